@@ -1,0 +1,1 @@
+"""MAVLink link layer: the codec (shared with the simulator) and transports."""

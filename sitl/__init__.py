@@ -1,0 +1,1 @@
+"""sitl: a BlueROV2 simulator that behaves like a stock ArduSub vehicle over MAVLink."""
