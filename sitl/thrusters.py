@@ -1,0 +1,239 @@
+"""T200 thrusters of the simulated BlueROV2: ArduSub mixing, PWM -> thrust/power, motor lag.
+
+Frames: NED body frame (x forward, y starboard, z down). Motor order M1..M6 as ArduSub's
+vectored frame. Written here independently of ``gcs`` (the app and the simulator share
+only the MAVLink codec, so each checks the other).
+
+ArduSub's vectored-frame mixing (AP_Motors6DOF) gives each motor a factor for
+(roll, pitch, yaw, throttle, forward, lateral)::
+
+    M1 ( 0, 0, +1,  0, -1, +1)      M4 ( 0, 0, +1,  0, +1, -1)
+    M2 ( 0, 0, -1,  0, -1, -1)      M5 (+1, 0,  0, -1,  0,  0)
+    M3 ( 0, 0, -1,  0, +1, +1)      M6 (-1, 0,  0, -1,  0,  0)
+
+Each output is clamped to [-1, 1] and sent as PWM = 1500 + 400 * output (us). A positive
+output (PWM > 1500) gives the T200 table's positive (forward) thrust along the motor's
+direction in ``ThrusterParams.directions``, chosen so the factors above mean what their
+names say (throttle > 0 is up, i.e. -Z in NED).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+from importlib import resources
+
+import numpy as np
+
+from sitl.params import GRAVITY_M_S2, ThrusterParams
+
+__all__ = [
+    "MIX_FACTORS",
+    "PWM_MIN_US",
+    "PWM_MAX_US",
+    "PWM_NEUTRAL_US",
+    "ardusub_mix",
+    "outputs_to_pwm",
+    "pwm_to_outputs",
+    "T200Table",
+    "load_t200_table",
+    "allocation_matrix",
+    "ThrusterBank",
+]
+
+PWM_MIN_US = 1100.0
+PWM_MAX_US = 1900.0
+PWM_NEUTRAL_US = 1500.0
+_PWM_SPAN_US = 400.0
+
+#: ArduSub vectored-frame factors; rows M1..M6, columns (roll, pitch, yaw, throttle, forward, lateral).
+MIX_FACTORS = np.array(
+    [
+        [0, 0, +1, 0, -1, +1],
+        [0, 0, -1, 0, -1, -1],
+        [0, 0, -1, 0, +1, +1],
+        [0, 0, +1, 0, +1, -1],
+        [+1, 0, 0, -1, 0, 0],
+        [-1, 0, 0, -1, 0, 0],
+    ],
+    dtype=float,
+)
+
+
+def ardusub_mix(roll: float, pitch: float, yaw: float, throttle: float, forward: float,
+                lateral: float) -> np.ndarray:
+    """Mix normalised pilot/controller demands into six motor outputs as ArduSub does.
+
+    Parameters
+    ----------
+    roll, pitch, yaw, throttle, forward, lateral : float
+        Demands in [-1, 1]; throttle > 0 is up, forward > 0 ahead, lateral > 0 starboard,
+        roll > 0 starboard down, yaw > 0 clockwise seen from above.
+
+    Returns
+    -------
+    ndarray, shape (6,)
+        Motor outputs M1..M6, each clamped to [-1, 1].
+    """
+    demand = np.array([roll, pitch, yaw, throttle, forward, lateral], dtype=float)
+    return np.clip(MIX_FACTORS @ demand, -1.0, 1.0)
+
+
+def outputs_to_pwm(outputs) -> np.ndarray:
+    """Motor outputs in [-1, 1] to PWM (us): 1500 + 400 * output, clamped to 1100..1900."""
+    out = np.clip(np.asarray(outputs, dtype=float), -1.0, 1.0)
+    return PWM_NEUTRAL_US + _PWM_SPAN_US * out
+
+
+def pwm_to_outputs(pwm_us) -> np.ndarray:
+    """Inverse of :func:`outputs_to_pwm`: (PWM - 1500) / 400, clamped to [-1, 1]."""
+    return np.clip((np.asarray(pwm_us, dtype=float) - PWM_NEUTRAL_US) / _PWM_SPAN_US, -1.0, 1.0)
+
+
+class T200Table:
+    """Blue Robotics T200 static thrust and electrical power versus PWM at one voltage.
+
+    Built from the public 12 V and 16 V tables (``sitl/data/t200-*.csv``, 4 us rows from
+    1100 to 1900 us, dead band included) by linear interpolation in voltage, then looked
+    up by linear interpolation in PWM.
+
+    Parameters
+    ----------
+    pwm_us, thrust_n, power_w : array_like
+        The table: PWM (us), thrust (N, negative = reverse), electrical power (W).
+    """
+
+    def __init__(self, pwm_us, thrust_n, power_w):
+        self.pwm_us = np.asarray(pwm_us, dtype=float)
+        self.thrust_n = np.asarray(thrust_n, dtype=float)
+        self.power_w = np.asarray(power_w, dtype=float)
+        if np.any(np.diff(self.pwm_us) <= 0):
+            raise ValueError("T200 table: PWM must be strictly increasing")
+
+    def thrust(self, pwm_us) -> np.ndarray:
+        """Static thrust (N) at ``pwm_us`` (clamped to the table's range)."""
+        return np.interp(pwm_us, self.pwm_us, self.thrust_n)
+
+    def power(self, pwm_us) -> np.ndarray:
+        """Electrical power (W) drawn at ``pwm_us``."""
+        return np.interp(pwm_us, self.pwm_us, self.power_w)
+
+
+def _read_csv(name: str) -> dict[str, np.ndarray]:
+    text = resources.files("sitl").joinpath("data", name).read_text(encoding="utf-8")
+    rows = list(csv.DictReader(io.StringIO(text)))
+    return {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
+
+
+def load_t200_table(voltage_v: float = 14.8) -> T200Table:
+    """The T200 table at ``voltage_v``, linearly interpolated between 12 V and 16 V.
+
+    Parameters
+    ----------
+    voltage_v : float
+        Battery voltage in [12, 16] V.
+
+    Returns
+    -------
+    T200Table
+        Thrust in N (kgf * 9.81) and power in W on the tables' PWM grid.
+    """
+    if not 12.0 <= voltage_v <= 16.0:
+        raise ValueError(f"voltage_v: expected a voltage in [12, 16] V, got {voltage_v!r}")
+    lo, hi = _read_csv("t200-12v.csv"), _read_csv("t200-16v.csv")
+    if not np.array_equal(lo["pwm_us"], hi["pwm_us"]):
+        raise ValueError("T200 tables: the 12 V and 16 V PWM grids differ")
+    a = (voltage_v - 12.0) / 4.0
+    force_kgf = (1.0 - a) * lo["force_kgf"] + a * hi["force_kgf"]
+    power_w = (1.0 - a) * lo["power_w"] + a * hi["power_w"]
+    return T200Table(lo["pwm_us"], force_kgf * GRAVITY_M_S2, power_w)
+
+
+def allocation_matrix(params: ThrusterParams) -> np.ndarray:
+    """Map from the six thrusts (N, positive along each motor's direction) to the body wrench.
+
+    Parameters
+    ----------
+    params : ThrusterParams
+        Positions (m) and directions in the NED body frame.
+
+    Returns
+    -------
+    ndarray, shape (6, 6)
+        Rows X, Y, Z (N), K, M, N (N m); column i is [d_i; r_i x d_i] (paper eq. 5, B_t).
+    """
+    b = np.zeros((6, 6))
+    for i, (r, d) in enumerate(zip(params.positions_m, params.directions)):
+        d = np.asarray(d, dtype=float)
+        d = d / np.linalg.norm(d)
+        b[:3, i] = d
+        b[3:, i] = np.cross(np.asarray(r, dtype=float), d)
+    return b
+
+
+class ThrusterBank:
+    """Six T200s: PWM command -> static thrust with a first-order lag -> body wrench.
+
+    The motor lag is kept apart from the rigid body: ``advance(h)`` moves the actual
+    thrusts towards the static thrust of the commanded PWM with the exact discretisation
+    of ``T_dot = (T_cmd - T) / time_constant`` over ``h`` seconds, and the rigid body sees
+    the thrust held over its integration step.
+
+    Parameters
+    ----------
+    params : ThrusterParams
+    """
+
+    def __init__(self, params: ThrusterParams | None = None):
+        self.params = params or ThrusterParams()
+        self.table = load_t200_table(self.params.battery_voltage_v)
+        self.allocation = allocation_matrix(self.params)
+        self._alloc_rows = [tuple(float(x) for x in row) for row in self.allocation]
+        self.pwm_us = np.full(6, PWM_NEUTRAL_US)
+        self._cmd_thrust = [0.0] * 6
+        self._cmd_power = [0.0] * 6
+        self._thrust = [0.0] * 6
+        self._lag_h = None
+        self._lag_k = 1.0
+
+    def set_pwm(self, pwm_us) -> None:
+        """Command six PWMs (us, motor order M1..M6), clamped to 1100..1900."""
+        pwm = np.clip(np.asarray(pwm_us, dtype=float).reshape(6), PWM_MIN_US, PWM_MAX_US)
+        if np.any(np.isnan(pwm)):
+            raise ValueError("pwm_us: expected 6 finite numbers")
+        self.pwm_us = pwm
+        self._cmd_thrust = self.table.thrust(pwm).tolist()
+        self._cmd_power = self.table.power(pwm).tolist()
+
+    def advance(self, h: float) -> None:
+        """Advance the motor lag by ``h`` seconds."""
+        if h != self._lag_h:
+            tc = self.params.time_constant_s
+            self._lag_k = 1.0 if tc <= 0.0 else 1.0 - math.exp(-h / tc)
+            self._lag_h = h
+        k = self._lag_k
+        t = self._thrust
+        c = self._cmd_thrust
+        for i in range(6):
+            t[i] += k * (c[i] - t[i])
+
+    def wrench(self) -> list[float]:
+        """Body wrench (X, Y, Z in N; K, M, N in N m) of the current thrusts."""
+        t0, t1, t2, t3, t4, t5 = self._thrust
+        return [r[0] * t0 + r[1] * t1 + r[2] * t2 + r[3] * t3 + r[4] * t4 + r[5] * t5
+                for r in self._alloc_rows]
+
+    @property
+    def thrust_n(self) -> np.ndarray:
+        """Actual (lagged) thrust of each motor (N, positive along its direction)."""
+        return np.array(self._thrust)
+
+    @property
+    def power_w(self) -> np.ndarray:
+        """Electrical power of each motor (W), from the table at the commanded PWM.
+
+        Taken at the commanded PWM (the ESC draws current as soon as it drives the motor),
+        not lagged.
+        """
+        return np.array(self._cmd_power)
