@@ -1,0 +1,118 @@
+"""The in-process simulator as just another transport, and the clock that drives it.
+
+The app and the simulated vehicle exchange real MAVLink 2 bytes: :class:`SimTransport`
+hands our frames to :meth:`sitl.ardusub.ArduSubVehicle.receive`, and :class:`SimClock`
+advances the vehicle in small steps of simulated time, delivering what it sends as it is
+produced. Simulated time moves only when the app sleeps, so a mission runs as fast as the
+CPU allows, deterministically for a given seed.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import heapq
+import time
+
+from gcs.link.transport import OnData, Transport
+
+
+class SimTransport(Transport):
+    def __init__(self, vehicle, link_id: int | None = None) -> None:  # noqa: ANN001
+        super().__init__()
+        self.vehicle = vehicle
+        self.link_id = vehicle.add_link() if link_id is None else link_id
+        self.description = f"in-process simulator (link {self.link_id})"
+        self.on_data: OnData | None = None
+        #: optional hook to alter outgoing bytes (fault injection): f(bytes) -> bytes
+        self.tx_filter = None
+
+    async def open(self, on_data: OnData) -> None:
+        self.on_data = on_data
+        self.connected = True
+
+    def write(self, data: bytes) -> None:
+        if self.tx_filter is not None:
+            data = self.tx_filter(data)
+            if not data:
+                return
+        self.vehicle.receive(data, self.link_id)
+
+    def deliver(self) -> None:
+        """Hand what the vehicle queued for this link to the app."""
+        data = self.vehicle.read_outgoing(self.link_id)
+        if data and self.on_data is not None:
+            self.on_data(data)
+
+
+class SimClock:
+    """Simulated time for the lock-step dry run: a tiny discrete-event scheduler.
+
+    Every coroutine that sleeps registers a wake-up time; one driver advances the vehicle
+    to the earliest of them in ``step_s`` slices (delivering what the vehicle sends after
+    each slice), wakes that sleeper, lets it run until it sleeps again, and repeats.
+    Several tasks (control loop, GCS heartbeat, command waits) can therefore sleep at once
+    without advancing the simulator twice. Time stands still while nobody sleeps.
+
+    Parameters
+    ----------
+    vehicle : sitl.ardusub.ArduSubVehicle
+    step_s : float
+        Slice of simulated time (s); 5 ms keeps message timing realistic at 10-100 Hz loops.
+    """
+
+    def __init__(self, vehicle, step_s: float = 0.005) -> None:  # noqa: ANN001
+        self.vehicle = vehicle
+        self.step_s = step_s
+        self.transports: list[SimTransport] = []
+        self._t = 0.0
+        self._epoch = time.time()
+        self._waiters: list[tuple[float, int, asyncio.Future]] = []
+        self._seq = 0
+        self._driver: asyncio.Task | None = None
+
+    def now(self) -> float:
+        return self._t
+
+    def wall_epoch_s(self) -> float:
+        return self._epoch
+
+    def attach(self, transport: SimTransport) -> SimTransport:
+        self.transports.append(transport)
+        return transport
+
+    async def sleep_until(self, t: float) -> None:
+        loop = asyncio.get_running_loop()
+        fut = loop.create_future()
+        self._seq += 1
+        heapq.heappush(self._waiters, (max(t, self._t), self._seq, fut))
+        if self._driver is None or self._driver.done():
+            self._driver = loop.create_task(self._drive(), name="sim-clock")
+        try:
+            await fut
+        except asyncio.CancelledError:
+            # Leave the heap entry; the driver skips cancelled futures.
+            raise
+
+    async def sleep(self, dt: float) -> None:
+        await self.sleep_until(self._t + dt)
+
+    async def _settle(self) -> None:
+        # Let woken coroutines run up to their next sleep before time moves on.
+        for _ in range(4):
+            await asyncio.sleep(0)
+
+    async def _drive(self) -> None:
+        await self._settle()
+        while self._waiters:
+            t_wake = self._waiters[0][0]
+            while self._t < t_wake - 1e-12:
+                dt = min(self.step_s, t_wake - self._t)
+                self.vehicle.advance(dt)
+                self._t += dt
+                for tr in self.transports:
+                    tr.deliver()
+            while self._waiters and self._waiters[0][0] <= self._t + 1e-12:
+                _, _, fut = heapq.heappop(self._waiters)
+                if not fut.done():
+                    fut.set_result(None)
+            await self._settle()

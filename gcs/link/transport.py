@@ -1,0 +1,266 @@
+"""Byte transports behind one small interface, chosen by a mavutil-style connection string.
+
+=====================  ======================================================================
+``udpin:HOST:PORT``    listen; the peer is learned from the first datagram (BlueOS's default
+                       endpoint sends to the topside at 14550)
+``udpout:HOST:PORT``   send to HOST:PORT; replies arrive on the same socket
+``tcp:HOST:PORT``      connect (ArduSub SITL's first serial port is tcp:127.0.0.1:5760);
+                       redialled with back-off when it drops
+``PATH[:BAUD]``        a serial device (needs the ``serial`` extra: pyserial)
+=====================  ======================================================================
+
+A transport moves bytes only; framing, identity and counters live in :class:`gcs.link.Link`.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+import logging
+from collections.abc import Callable
+
+log = logging.getLogger(__name__)
+
+OnData = Callable[[bytes], None]
+
+
+class LinkError(Exception):
+    """A connection string is invalid or a transport cannot be opened."""
+
+
+class Transport:
+    """Interface: ``open(on_data)``, ``write(bytes)``, ``close()``.
+
+    ``on_reconnect`` (settable) is called after a dropped connection comes back, so the
+    caller can assert stream rates again.
+    """
+
+    description = "transport"
+
+    def __init__(self) -> None:
+        self.connected = False
+        self.reconnects = 0
+        self.dropped_writes = 0
+        self.on_reconnect: Callable[[], None] | None = None
+        self.on_disconnect: Callable[[], None] | None = None
+
+    async def open(self, on_data: OnData) -> None:
+        raise NotImplementedError
+
+    def write(self, data: bytes) -> None:
+        raise NotImplementedError
+
+    async def close(self) -> None:
+        self.connected = False
+
+
+def _split_host_port(rest: str, url: str) -> tuple[str, int]:
+    host, sep, port = rest.rpartition(":")
+    if not sep or not host:
+        raise LinkError(f"{url!r}: expected HOST:PORT")
+    try:
+        port_n = int(port)
+    except ValueError:
+        raise LinkError(f"{url!r}: port {port!r} is not a number") from None
+    if not 0 < port_n < 65536:
+        raise LinkError(f"{url!r}: port {port_n} is outside 1..65535")
+    return host, port_n
+
+
+class _Datagram(asyncio.DatagramProtocol):
+    def __init__(self, owner: "UdpTransport") -> None:
+        self.owner = owner
+
+    def datagram_received(self, data: bytes, addr) -> None:  # noqa: ANN001
+        self.owner._received(data, addr)
+
+    def error_received(self, exc: Exception) -> None:
+        # ICMP port unreachable on udpout while the vehicle is not up yet: not fatal.
+        log.debug("udp error: %s", exc)
+
+
+class UdpTransport(Transport):
+    """``udpin`` (bind and learn the peer) or ``udpout`` (send to a fixed peer)."""
+
+    def __init__(self, host: str, port: int, listen: bool) -> None:
+        super().__init__()
+        self.host, self.port, self.listen = host, port, listen
+        self.peer: tuple[str, int] | None = None if listen else (host, port)
+        self.description = f"{'udpin' if listen else 'udpout'}:{host}:{port}"
+        self._transport: asyncio.DatagramTransport | None = None
+        self._on_data: OnData | None = None
+
+    async def open(self, on_data: OnData) -> None:
+        self._on_data = on_data
+        loop = asyncio.get_running_loop()
+        try:
+            if self.listen:
+                self._transport, _ = await loop.create_datagram_endpoint(
+                    lambda: _Datagram(self), local_addr=(self.host, self.port)
+                )
+            else:
+                self._transport, _ = await loop.create_datagram_endpoint(
+                    lambda: _Datagram(self), remote_addr=(self.host, self.port)
+                )
+        except OSError as exc:
+            raise LinkError(f"{self.description}: {exc.strerror or exc}") from None
+        self.connected = not self.listen
+
+    def _received(self, data: bytes, addr) -> None:  # noqa: ANN001
+        if self.listen and self.peer != addr:
+            self.peer = addr
+            self.connected = True
+        if self._on_data is not None:
+            self._on_data(data)
+
+    def write(self, data: bytes) -> None:
+        if self._transport is None or self.peer is None:
+            self.dropped_writes += 1
+            return
+        if self.listen:
+            self._transport.sendto(data, self.peer)
+        else:
+            self._transport.sendto(data)
+
+    async def close(self) -> None:
+        if self._transport is not None:
+            self._transport.close()
+        await super().close()
+
+
+class TcpTransport(Transport):
+    """TCP client, redialled with exponential back-off (0.25 s doubling to 4 s)."""
+
+    def __init__(self, host: str, port: int, reconnect: bool = True) -> None:
+        super().__init__()
+        self.host, self.port, self.reconnect = host, port, reconnect
+        self.description = f"tcp:{host}:{port}"
+        self._writer: asyncio.StreamWriter | None = None
+        self._task: asyncio.Task | None = None
+        self._closing = False
+
+    async def open(self, on_data: OnData) -> None:
+        try:
+            reader, self._writer = await asyncio.open_connection(self.host, self.port)
+        except OSError as exc:
+            raise LinkError(f"{self.description}: {exc.strerror or exc}") from None
+        self.connected = True
+        self._task = asyncio.create_task(self._pump(reader, on_data), name=self.description)
+
+    async def _pump(self, reader: asyncio.StreamReader, on_data: OnData) -> None:
+        backoff = 0.25
+        while not self._closing:
+            try:
+                data = await reader.read(65536)
+            except (OSError, asyncio.IncompleteReadError):
+                data = b""
+            if data:
+                on_data(data)
+                continue
+            # EOF or error: the link dropped.
+            self.connected = False
+            self._writer = None
+            if self.on_disconnect:
+                self.on_disconnect()
+            if not self.reconnect or self._closing:
+                return
+            while not self._closing:
+                await asyncio.sleep(backoff)
+                try:
+                    reader, self._writer = await asyncio.open_connection(self.host, self.port)
+                except OSError:
+                    backoff = min(backoff * 2, 4.0)
+                    continue
+                self.connected = True
+                self.reconnects += 1
+                backoff = 0.25
+                if self.on_reconnect:
+                    self.on_reconnect()
+                break
+
+    def write(self, data: bytes) -> None:
+        if self._writer is None or self._writer.is_closing():
+            self.dropped_writes += 1
+            return
+        self._writer.write(data)
+
+    async def close(self) -> None:
+        self._closing = True
+        if self._writer is not None:
+            self._writer.close()
+            with contextlib.suppress(Exception):
+                await self._writer.wait_closed()
+        if self._task is not None:
+            self._task.cancel()
+            with contextlib.suppress(asyncio.CancelledError, Exception):
+                await self._task
+        await super().close()
+
+
+class SerialTransport(Transport):
+    """A serial device read in a worker thread (pyserial, the ``serial`` extra)."""
+
+    def __init__(self, path: str, baud: int) -> None:
+        super().__init__()
+        self.path, self.baud = path, baud
+        self.description = f"{path}:{baud}"
+        self._port = None
+        self._task: asyncio.Task | None = None
+
+    async def open(self, on_data: OnData) -> None:
+        try:
+            import serial  # type: ignore[import-not-found]
+        except ImportError:
+            raise LinkError(
+                f"{self.description}: serial links need pyserial (pip install 'bluerov-gcs[serial]')"
+            ) from None
+        try:
+            self._port = serial.Serial(self.path, self.baud, timeout=0.05)
+        except (OSError, ValueError) as exc:
+            raise LinkError(f"{self.description}: {exc}") from None
+        self.connected = True
+        loop = asyncio.get_running_loop()
+
+        async def pump() -> None:
+            while self.connected:
+                data = await loop.run_in_executor(None, self._port.read, 4096)
+                if data:
+                    on_data(data)
+
+        self._task = asyncio.create_task(pump())
+
+    def write(self, data: bytes) -> None:
+        if self._port is None:
+            self.dropped_writes += 1
+            return
+        self._port.write(data)
+
+    async def close(self) -> None:
+        self.connected = False
+        if self._task is not None:
+            self._task.cancel()
+            with contextlib.suppress(asyncio.CancelledError, Exception):
+                await self._task
+        if self._port is not None:
+            self._port.close()
+        await super().close()
+
+
+def parse_url(url: str) -> Transport:
+    """Build the transport for a mavutil-style connection string (see module docstring)."""
+    scheme, sep, rest = url.partition(":")
+    if sep and scheme in ("udpin", "udp"):
+        return UdpTransport(*_split_host_port(rest, url), listen=True)
+    if sep and scheme == "udpout":
+        return UdpTransport(*_split_host_port(rest, url), listen=False)
+    if sep and scheme == "tcp":
+        return TcpTransport(*_split_host_port(rest, url))
+    if url.startswith("/") or url.upper().startswith("COM"):
+        path, _, baud = url.partition(":")
+        try:
+            return SerialTransport(path, int(baud) if baud else 115200)
+        except ValueError:
+            raise LinkError(f"{url!r}: baud rate {baud!r} is not a number") from None
+    raise LinkError(
+        f"{url!r}: expected udpin:HOST:PORT, udpout:HOST:PORT, tcp:HOST:PORT or a serial PATH[:BAUD]"
+    )

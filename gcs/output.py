@@ -1,0 +1,147 @@
+"""Outputs: turn ArduSub axis commands into MANUAL_CONTROL or RC_CHANNELS_OVERRIDE.
+
+Both take the normalised axis commands of ArduSub's mixer, in its input order
+``(roll, pitch, yaw, throttle, forward, lateral)``, each in [-1, 1] (a channel's
+``(pwm - 1500) / 400``), and send one message. A command goes out every control period,
+zero demand included: ArduSub's pilot-input failsafe counts on it.
+
+ArduSub's MANUAL_CONTROL conversion (joystick.cpp), with pilot gain g (NAMED_VALUE_FLOAT
+"PilotGain", JS_GAIN_DEFAULT until one arrives) and throttle gain g_t (JS_THR_GAIN):
+
+    ch3 throttle = 1500 + 0.8 g g_t (z - 500)    ch4 yaw / ch5 forward / ch6 lateral = 1500 + 0.4 g (r / x / y)
+    ch1 pitch = 1500 + s                          ch2 roll = 1500 + t
+
+so to put a channel at ``1500 + 400 a`` we send ``z = 500 + 500 a / (g g_t)``,
+``r = 1000 a / g`` and ``s = t = 400 a``: the vehicle's pilot gain is compensated, and the
+thrusters get the demanded thrust. Values the message cannot carry are clamped and the
+output reports itself saturated.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from gcs.link import Link
+from gcs.link.codec import mavlink
+
+ROLL, PITCH, YAW, THROTTLE, FORWARD, LATERAL = range(6)
+NEUTRAL = (0.0,) * 6
+
+#: MANUAL_CONTROL fields are int16; ArduSub clamps the resulting channels to 1100..1900.
+_INT16 = 32767
+#: ``enabled_extensions`` bits for the s (pitch) and t (roll) fields.
+_EXT_S_T = 0b11
+
+
+def _clamp(v: float, lo: float, hi: float) -> float:
+    return lo if v < lo else hi if v > hi else v
+
+
+@dataclass
+class OutputStatus:
+    saturated: bool = False
+    sent: int = 0
+    last: tuple[float, ...] = NEUTRAL
+
+
+class ManualControlOutput:
+    """MANUAL_CONTROL, compensating the vehicle's pilot gain (see module docstring)."""
+
+    name = "manual_control"
+
+    def __init__(self, link: Link, gain_source, thr_gain: float = 1.0) -> None:  # noqa: ANN001
+        """``gain_source()`` returns the vehicle's current pilot gain (0 < g <= 1)."""
+        self.link = link
+        self.gain_source = gain_source
+        self.thr_gain = thr_gain
+        self.status = OutputStatus()
+
+    def fields(self, axes) -> tuple[dict, bool]:  # noqa: ANN001
+        """The MANUAL_CONTROL fields for ``axes``; and whether any was clamped."""
+        g = _clamp(float(self.gain_source()), 0.05, 1.0)
+        a = [0.0 if not math.isfinite(v) else _clamp(v, -1.0, 1.0) for v in axes]
+        saturated = any(abs(v) >= 1.0 for v in a) or any(not math.isfinite(v) for v in axes)
+        z = 500.0 + 500.0 * a[THROTTLE] / (g * self.thr_gain)
+        r = 1000.0 * a[YAW] / g
+        x = 1000.0 * a[FORWARD] / g
+        y = 1000.0 * a[LATERAL] / g
+        out = dict(
+            x=int(round(_clamp(x, -_INT16, _INT16))),
+            y=int(round(_clamp(y, -_INT16, _INT16))),
+            z=int(round(_clamp(z, -_INT16, _INT16))),
+            r=int(round(_clamp(r, -_INT16, _INT16))),
+            s=int(round(400.0 * a[PITCH])),
+            t=int(round(400.0 * a[ROLL])),
+        )
+        return out, saturated
+
+    def send(self, axes) -> None:  # noqa: ANN001
+        f, sat = self.fields(axes)
+        tsys, _ = self.link.target
+        self.link.send(
+            mavlink.MAVLink_manual_control_message(
+                tsys, f["x"], f["y"], f["z"], f["r"], 0, 0, _EXT_S_T, f["s"], f["t"]
+            )
+        )
+        self.status.saturated = sat
+        self.status.sent += 1
+        self.status.last = tuple(axes)
+
+    def neutral(self) -> None:
+        self.send(NEUTRAL)
+
+    def release(self) -> None:
+        """MANUAL_CONTROL has nothing to release; neutral is the release."""
+        self.neutral()
+
+
+class RcOverrideOutput:
+    """RC_CHANNELS_OVERRIDE: ch1 pitch, ch2 roll, ch3 throttle, ch4 yaw, ch5 forward, ch6 lateral.
+
+    No pilot-gain scaling on this path. ArduSub ignores 30 us around 1500 (40 on yaw);
+    commands inside that dead zone are lifted to its edge so small demands are not lost.
+    """
+
+    name = "rc_override"
+    _ORDER = (PITCH, ROLL, THROTTLE, YAW, FORWARD, LATERAL)  # channel i+1 carries axis _ORDER[i]
+    _DEADZONE_US = (30, 30, 30, 40, 30, 30)
+
+    def __init__(self, link: Link) -> None:
+        self.link = link
+        self.status = OutputStatus()
+
+    def channels(self, axes) -> tuple[list[int], bool]:  # noqa: ANN001
+        pwm: list[int] = []
+        saturated = False
+        for ch, axis in enumerate(self._ORDER):
+            v = axes[axis]
+            if not math.isfinite(v):
+                v, saturated = 0.0, True
+            if abs(v) >= 1.0:
+                saturated = True
+            off = 400.0 * _clamp(v, -1.0, 1.0)
+            dz = self._DEADZONE_US[ch]
+            if 0.5 <= abs(off) < dz:
+                off = math.copysign(dz, off)
+            pwm.append(int(round(1500 + off)))
+        return pwm, saturated
+
+    def _send_raw(self, pwm: list[int]) -> None:
+        tsys, tcomp = self.link.target
+        chans = pwm + [65535] * (18 - len(pwm))  # 65535: leave the channel as it is
+        self.link.send(mavlink.MAVLink_rc_channels_override_message(tsys, tcomp, *chans))
+
+    def send(self, axes) -> None:  # noqa: ANN001
+        pwm, sat = self.channels(axes)
+        self._send_raw(pwm)
+        self.status.saturated = sat
+        self.status.sent += 1
+        self.status.last = tuple(axes)
+
+    def neutral(self) -> None:
+        self.send(NEUTRAL)
+
+    def release(self) -> None:
+        """0 on channels 1-8 hands them back to the vehicle."""
+        self._send_raw([0] * 8)

@@ -1,0 +1,110 @@
+"""A run's directory: ``telemetry.csv``, ``mission.tlog``, ``metrics.json``, the profile as run.
+
+The CSV is flushed at least every 0.2 s of wall time and the tlog with it, so a run killed
+with ``kill -9`` is readable up to its last 0.2 s.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import time
+from datetime import datetime
+from pathlib import Path
+
+#: The columns of telemetry.csv, in order (the contract other tools read).
+CSV_COLUMNS = (
+    ["t_s", "depth_m", "depth_d_m", "yaw_deg", "yaw_d_deg", "roll_deg", "roll_d_deg",
+     "depth_rate_mps", "yaw_rate_dps", "roll_rate_dps", "xi", "alpha_depth", "alpha_yaw",
+     "s_r_depth", "s_r_yaw", "tau_z_n", "tau_roll_nm", "tau_yaw_nm"]
+    + [f"u{i}" for i in range(1, 7)]
+    + [f"pwm{i}" for i in range(1, 7)]
+    + ["power_w", "latency_ms", "compute_ms", "safety", "saturated", "battery_v", "phase"]
+)
+
+FLUSH_EVERY_S = 0.2
+
+
+def new_run_dir(base: str | Path, name: str) -> Path:
+    """``base/<name>-YYYYmmdd-HHMMSS[-n]``, created."""
+    stamp = datetime.now().strftime("%Y%m%d-%H%M%S")
+    base = Path(base)
+    for n in range(1000):
+        d = base / (f"{name}-{stamp}" + (f"-{n}" if n else ""))
+        try:
+            d.mkdir(parents=True, exist_ok=False)
+            return d
+        except FileExistsError:
+            continue
+    raise OSError(f"cannot create a run directory under {base}")
+
+
+def _fmt(v) -> str:  # noqa: ANN001
+    if v is None:
+        return ""
+    if isinstance(v, float):
+        return "" if math.isnan(v) else f"{v:.6g}"
+    return str(v)
+
+
+class RunLog:
+    """Open files of one run. Use as a context manager; closing flushes everything."""
+
+    def __init__(self, directory: str | Path, tlog: bool = True) -> None:
+        self.dir = Path(directory)
+        self.dir.mkdir(parents=True, exist_ok=True)
+        self._csv_fh = open(self.dir / "telemetry.csv", "w", newline="", encoding="utf-8")
+        self._csv = csv.writer(self._csv_fh)
+        self._csv.writerow(CSV_COLUMNS)
+        self.tlog_fh = open(self.dir / "mission.tlog", "wb") if tlog else None
+        self._last_flush = time.monotonic()
+        self.rows = 0
+
+    def row(self, values: dict) -> None:
+        self._csv.writerow([_fmt(values.get(c)) for c in CSV_COLUMNS])
+        self.rows += 1
+        now = time.monotonic()
+        if now - self._last_flush >= FLUSH_EVERY_S:
+            self.flush()
+            self._last_flush = now
+
+    def flush(self) -> None:
+        self._csv_fh.flush()
+        if self.tlog_fh is not None:
+            self.tlog_fh.flush()
+
+    def write_json(self, name: str, data: dict) -> Path:
+        path = self.dir / name
+        path.write_text(json.dumps(data, indent=2, allow_nan=False, default=_json_default) + "\n", encoding="utf-8")
+        return path
+
+    def write_text(self, name: str, text: str) -> Path:
+        path = self.dir / name
+        path.write_text(text, encoding="utf-8")
+        return path
+
+    def close(self) -> None:
+        self.flush()
+        self._csv_fh.close()
+        if self.tlog_fh is not None:
+            self.tlog_fh.close()
+
+    def __enter__(self) -> "RunLog":
+        return self
+
+    def __exit__(self, *exc) -> None:  # noqa: ANN002
+        self.close()
+
+
+def _json_default(o):  # noqa: ANN001, ANN202
+    try:
+        import numpy as np
+
+        if isinstance(o, np.generic):
+            return o.item()
+        if isinstance(o, np.ndarray):
+            return o.tolist()
+    except ImportError:  # pragma: no cover
+        pass
+    raise TypeError(f"not JSON serialisable: {type(o).__name__}")

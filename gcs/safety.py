@@ -1,0 +1,105 @@
+"""The safety supervisor: which axes may be commanded now, and why not.
+
+Pure: it is given ages and values and returns a decision; the control loop applies it.
+
+- Vehicle heartbeat older than ``heartbeat_timeout_s`` → everything neutral, **latched**:
+  it never resumes by itself; the operator restarts (:meth:`Supervisor.reset`).
+- Depth sample older than ``depth_stale_s`` (or frozen: the same value repeated for
+  ``depth_frozen_s``) → heave neutral. Attitude stale → roll, pitch and yaw neutral.
+- Depth envelope: a heave demand that pushes further out of ``[min_depth_m, max_depth_m]``
+  is cut.
+- Abort → neutral, latched.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+X, Y, Z, ROLL, PITCH, YAW = range(6)
+
+
+@dataclass(frozen=True)
+class SafetyLimits:
+    heartbeat_timeout_s: float = 2.0
+    depth_stale_s: float = 0.5
+    attitude_stale_s: float = 0.5
+    depth_frozen_s: float = math.inf
+    min_depth_m: float = -0.2
+    max_depth_m: float = 10.0
+
+
+@dataclass(frozen=True)
+class Decision:
+    mask: np.ndarray  #: (6,) bool, axes that may be commanded
+    state: str  #: "ok" or the reasons, comma separated
+    latched: bool  #: everything neutral until reset
+
+    @property
+    def ok(self) -> bool:
+        return self.state == "ok"
+
+
+@dataclass
+class Supervisor:
+    limits: SafetyLimits = field(default_factory=SafetyLimits)
+    latched_reason: str | None = None
+    events: list[tuple[float, str]] = field(default_factory=list)
+    _last_state: str = "ok"
+    _depth_value: float | None = None
+    _depth_since: float = 0.0
+
+    def abort(self, t: float, why: str = "abort") -> None:
+        if self.latched_reason is None:
+            self.latched_reason = why
+            self.events.append((t, why))
+
+    def reset(self) -> None:
+        """The operator's restart after a latched stop."""
+        self.latched_reason = None
+
+    def check(
+        self,
+        t: float,
+        heartbeat_age_s: float,
+        depth_age_s: float,
+        attitude_age_s: float,
+        depth_m: float | None,
+    ) -> Decision:
+        lim = self.limits
+        if heartbeat_age_s > lim.heartbeat_timeout_s:
+            self.abort(t, f"vehicle heartbeat lost ({heartbeat_age_s:.1f} s)")
+        if self.latched_reason is not None:
+            return self._decide(t, np.zeros(6, dtype=bool), self.latched_reason, True)
+        mask = np.ones(6, dtype=bool)
+        reasons = []
+        frozen = False
+        if depth_m is not None and math.isfinite(depth_m):
+            if depth_m != self._depth_value:
+                self._depth_value, self._depth_since = depth_m, t
+            frozen = t - self._depth_since > lim.depth_frozen_s
+        if depth_age_s > lim.depth_stale_s or frozen or depth_m is None or not math.isfinite(depth_m):
+            mask[Z] = False
+            reasons.append("depth frozen" if frozen else "depth stale")
+        if attitude_age_s > lim.attitude_stale_s:
+            mask[[ROLL, PITCH, YAW]] = False
+            reasons.append("attitude stale")
+        return self._decide(t, mask, ", ".join(reasons) or "ok", False)
+
+    def _decide(self, t: float, mask: np.ndarray, state: str, latched: bool) -> Decision:
+        if state != self._last_state:
+            self.events.append((t, state))
+            self._last_state = state
+        return Decision(mask, state, latched)
+
+    def limit_heave(self, depth_m: float | None, tau_z: float) -> float:
+        """Cut a heave force (N, +down) that would push further out of the envelope."""
+        if depth_m is None:
+            return 0.0
+        if depth_m >= self.limits.max_depth_m and tau_z > 0:
+            return 0.0
+        if depth_m <= self.limits.min_depth_m and tau_z < 0:
+            return 0.0
+        return tau_z

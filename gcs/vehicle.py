@@ -1,0 +1,282 @@
+"""The vehicle facade: telemetry state and commands with ACKs, over a :class:`~gcs.link.Link`.
+
+Telemetry keeps the newest sample of each quantity with its vehicle timestamp and local
+receive time, so the supervisor can judge its age. Commands are ``async`` and return a
+result or raise :class:`VehicleError` with a sentence an operator can act on.
+
+Depth sources (ArduSub, see the package's README "ArduSub facts"): SCALED_PRESSURE2 / SCALED_PRESSURE
+(press_abs in hPa; depth = (p - p_surface) / (rho g)), GLOBAL_POSITION_INT.relative_alt
+(mm, negative underwater), VFR_HUD.alt (m, negative underwater, 0 until the EKF origin is
+set), LOCAL_POSITION_NED.z (+depth).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from gcs.clock import Clock
+from gcs.link import Link
+from gcs.link.codec import mavlink
+
+#: ArduSub's mode numbers (custom_mode) and names.
+MODES = {
+    "STABILIZE": 0, "ACRO": 1, "ALT_HOLD": 2, "AUTO": 3, "GUIDED": 4, "CIRCLE": 7,
+    "SURFACE": 9, "POSHOLD": 16, "MANUAL": 19, "MOTOR_DETECT": 20, "SURFTRAK": 21,
+}
+MODE_NAMES = {v: k for k, v in MODES.items()}
+
+DEPTH_SOURCES = ("scaled_pressure2", "scaled_pressure", "global_position_int", "vfr_hud", "local_position_ned")
+
+#: ArduSub converts pressure to depth with 9800 Pa/m times BARO_SPEC_GRAV (fresh water 1.0).
+PA_PER_M_FRESH = 9800.0
+
+RESULT_NAMES = {
+    mavlink.MAV_RESULT_ACCEPTED: "ACCEPTED",
+    mavlink.MAV_RESULT_TEMPORARILY_REJECTED: "TEMPORARILY_REJECTED",
+    mavlink.MAV_RESULT_DENIED: "DENIED",
+    mavlink.MAV_RESULT_UNSUPPORTED: "UNSUPPORTED",
+    mavlink.MAV_RESULT_FAILED: "FAILED",
+    mavlink.MAV_RESULT_IN_PROGRESS: "IN_PROGRESS",
+}
+
+
+class VehicleError(Exception):
+    """A command was refused or timed out; the message says which and why."""
+
+
+@dataclass
+class Sample:
+    """One telemetry value with its vehicle time (s since boot) and receive time (clock s)."""
+
+    value: object
+    t_vehicle_s: float
+    t_rx: float
+
+
+@dataclass
+class Telemetry:
+    """Newest values from the vehicle. Angles in rad, depth in m (+down), rates in rad/s."""
+
+    heartbeat: Sample | None = None  #: value = (armed, mode, system_status)
+    heartbeats: int = 0
+    attitude: Sample | None = None  #: value = (roll, pitch, yaw, p, q, r)
+    depth: dict[str, Sample] = field(default_factory=dict)  #: per source name
+    servo_pwm: Sample | None = None  #: value = tuple of 6 PWMs (us)
+    battery: Sample | None = None  #: value = (voltage_v, current_a, remaining_pct)
+    pilot_gain: Sample | None = None
+    position_ned: Sample | None = None  #: value = (x, y, z) m
+    statustext: list[tuple[float, int, str]] = field(default_factory=list)
+    params: dict[str, float] = field(default_factory=dict)
+    vehicle_boot_s: float | None = None  #: newest time_boot_ms seen, s
+
+    @property
+    def armed(self) -> bool:
+        return bool(self.heartbeat and self.heartbeat.value[0])
+
+    @property
+    def mode(self) -> int | None:
+        return self.heartbeat.value[1] if self.heartbeat else None
+
+    @property
+    def mode_name(self) -> str:
+        m = self.mode
+        return "-" if m is None else MODE_NAMES.get(m, str(m))
+
+
+class Vehicle:
+    """Commands and telemetry of one ArduSub vehicle.
+
+    Parameters
+    ----------
+    link : Link
+    clock : Clock
+        Waiting for an ACK is ``clock.sleep`` polling, so the same code waits in real time
+        and in the lock-step dry run.
+    spec_gravity : float
+        Water specific gravity for pressure → depth when the vehicle's BARO_SPEC_GRAV is not
+        read (1.0 fresh water, ~1.025 sea water).
+    """
+
+    POLL_S = 0.01
+
+    def __init__(self, link: Link, clock: Clock, spec_gravity: float = 1.0) -> None:
+        self.link = link
+        self.clock = clock
+        self.tm = Telemetry()
+        self.spec_gravity = spec_gravity
+        #: surface pressure (Pa) per pressure message; taken from the first sample unless set
+        self.surface_pa: dict[str, float] = {}
+        self._acks: dict[int, tuple[int, float]] = {}
+        self._param_waiters: set[str] = set()
+        self.reboots = 0
+        link.subscribe(self._on_message)
+
+    # -- telemetry --------------------------------------------------------------------------
+    def _on_message(self, msg, t: float) -> None:  # noqa: ANN001, C901 - a dispatch table
+        mtype = msg.get_type()
+        tm = self.tm
+        boot_ms = getattr(msg, "time_boot_ms", None)
+        tv = boot_ms / 1000.0 if boot_ms is not None else (tm.vehicle_boot_s or 0.0)
+        if boot_ms is not None:
+            if tm.vehicle_boot_s is not None and tv + 5.0 < tm.vehicle_boot_s:
+                self.reboots += 1  # time since boot jumped back: the vehicle rebooted
+            tm.vehicle_boot_s = tv
+        if mtype == "HEARTBEAT":
+            if msg.type != mavlink.MAV_TYPE_SUBMARINE and msg.type != mavlink.MAV_TYPE_GCS:
+                return
+            if msg.type == mavlink.MAV_TYPE_GCS:
+                return
+            armed = bool(msg.base_mode & mavlink.MAV_MODE_FLAG_SAFETY_ARMED)
+            tm.heartbeat = Sample((armed, msg.custom_mode, msg.system_status), tv, t)
+            tm.heartbeats += 1
+        elif mtype == "ATTITUDE":
+            vals = (msg.roll, msg.pitch, msg.yaw, msg.rollspeed, msg.pitchspeed, msg.yawspeed)
+            if all(math.isfinite(v) for v in vals):
+                tm.attitude = Sample(vals, tv, t)
+        elif mtype in ("SCALED_PRESSURE", "SCALED_PRESSURE2"):
+            p_pa = msg.press_abs * 100.0
+            if math.isfinite(p_pa) and p_pa > 0:
+                key = mtype.lower()
+                p0 = self.surface_pa.setdefault(key, self._surface_guess(key, p_pa))
+                depth = (p_pa - p0) / (PA_PER_M_FRESH * self.spec_gravity)
+                tm.depth[key] = Sample(depth, tv, t)
+        elif mtype == "GLOBAL_POSITION_INT":
+            tm.depth["global_position_int"] = Sample(-msg.relative_alt / 1000.0, tv, t)
+        elif mtype == "VFR_HUD":
+            if math.isfinite(msg.alt):
+                tm.depth["vfr_hud"] = Sample(-msg.alt, tv, t)
+        elif mtype == "LOCAL_POSITION_NED":
+            if all(math.isfinite(v) for v in (msg.x, msg.y, msg.z)):
+                tm.depth["local_position_ned"] = Sample(msg.z, tv, t)
+                tm.position_ned = Sample((msg.x, msg.y, msg.z), tv, t)
+        elif mtype == "SERVO_OUTPUT_RAW":
+            pwm = (msg.servo1_raw, msg.servo2_raw, msg.servo3_raw, msg.servo4_raw, msg.servo5_raw, msg.servo6_raw)
+            tm.servo_pwm = Sample(pwm, msg.time_usec / 1e6, t)
+        elif mtype == "SYS_STATUS":
+            tm.battery = Sample((msg.voltage_battery / 1000.0, msg.current_battery / 100.0, msg.battery_remaining), tv, t)
+        elif mtype == "NAMED_VALUE_FLOAT":
+            if msg.name.rstrip("\x00") == "PilotGain" and math.isfinite(msg.value) and msg.value > 0:
+                tm.pilot_gain = Sample(float(msg.value), tv, t)
+        elif mtype == "STATUSTEXT":
+            tm.statustext.append((t, msg.severity, msg.text.rstrip("\x00")))
+            del tm.statustext[:-200]
+        elif mtype == "COMMAND_ACK":
+            self._acks[msg.command] = (msg.result, t)
+        elif mtype == "PARAM_VALUE":
+            tm.params[msg.param_id.rstrip("\x00")] = float(msg.param_value)
+
+    def _surface_guess(self, key: str, first_pa: float) -> float:
+        """Surface pressure for ``key``: the vehicle's ground calibration if read, else the first sample.
+
+        ArduSub calibrates its ground pressure at boot (at the surface). When the app has not
+        read it, the first sample is taken as the surface: correct when connecting with the
+        vehicle at the surface, and stated in the log when not.
+        """
+        name = "BARO2_GND_PRESS" if key == "scaled_pressure2" else "BARO1_GND_PRESS"
+        return self.tm.params.get(name, first_pa)
+
+    def depth(self, source: str) -> Sample | None:
+        return self.tm.depth.get(source)
+
+    def pilot_gain(self, default: float) -> float:
+        """The vehicle's current pilot gain (NAMED_VALUE_FLOAT "PilotGain"), else ``default``."""
+        return float(self.tm.pilot_gain.value) if self.tm.pilot_gain else default
+
+    def heartbeat_age(self) -> float:
+        return math.inf if self.tm.heartbeat is None else self.clock.now() - self.tm.heartbeat.t_rx
+
+    # -- commands ---------------------------------------------------------------------------
+    async def wait_heartbeat(self, timeout_s: float) -> None:
+        deadline = self.clock.now() + timeout_s
+        while self.tm.heartbeat is None:
+            if self.clock.now() >= deadline:
+                raise VehicleError(f"no vehicle heartbeat within {timeout_s:g} s on {self.link.transport.description}")
+            await self.clock.sleep(self.POLL_S)
+
+    async def command(self, command: int, *params: float, timeout_s: float = 1.5, retries: int = 2) -> int:
+        """Send COMMAND_LONG and return the ACK's result (a MAV_RESULT), or raise on timeout."""
+        p = list(params) + [0.0] * (7 - len(params))
+        name = mavlink.enums["MAV_CMD"][command].name if command in mavlink.enums["MAV_CMD"] else str(command)
+        for attempt in range(retries + 1):
+            self._acks.pop(command, None)
+            tsys, tcomp = self.link.target
+            self.link.send(mavlink.MAVLink_command_long_message(tsys, tcomp, command, attempt, *p))
+            deadline = self.clock.now() + timeout_s
+            while self.clock.now() < deadline:
+                if command in self._acks:
+                    return self._acks.pop(command)[0]
+                await self.clock.sleep(self.POLL_S)
+        raise VehicleError(f"{name}: no COMMAND_ACK after {retries + 1} tries of {timeout_s:g} s")
+
+    async def arm(self, *, force: bool = False, retry_for_s: float = 5.0) -> None:
+        """Arm, retrying while a freshly booted vehicle refuses (ArduSub: ~1.5 s after boot)."""
+        deadline = self.clock.now() + retry_for_s
+        while True:
+            res = await self.command(
+                mavlink.MAV_CMD_COMPONENT_ARM_DISARM, 1, 21196 if force else 0
+            )
+            if res == mavlink.MAV_RESULT_ACCEPTED:
+                await self._wait_for(lambda: self.tm.armed, 2.0, "armed state in HEARTBEAT")
+                return
+            if self.clock.now() >= deadline:
+                why = self._last_statustext()
+                raise VehicleError(f"arming refused ({RESULT_NAMES.get(res, res)}){': ' + why if why else ''}")
+            await self.clock.sleep(0.5)
+
+    async def disarm(self, *, force: bool = False) -> None:
+        res = await self.command(mavlink.MAV_CMD_COMPONENT_ARM_DISARM, 0, 21196 if force else 0)
+        if res != mavlink.MAV_RESULT_ACCEPTED:
+            raise VehicleError(f"disarm refused ({RESULT_NAMES.get(res, res)})")
+
+    async def set_mode(self, mode: str | int) -> None:
+        number = MODES[mode] if isinstance(mode, str) else int(mode)
+        res = await self.command(mavlink.MAV_CMD_DO_SET_MODE, mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, number)
+        if res != mavlink.MAV_RESULT_ACCEPTED:
+            raise VehicleError(f"mode {MODE_NAMES.get(number, number)} refused ({RESULT_NAMES.get(res, res)})")
+        await self._wait_for(lambda: self.tm.mode == number, 3.0, f"mode {MODE_NAMES.get(number, number)} in HEARTBEAT")
+
+    async def set_message_interval(self, msg_id: int, rate_hz: float) -> int:
+        interval_us = -1 if rate_hz <= 0 else 1e6 / rate_hz
+        return await self.command(mavlink.MAV_CMD_SET_MESSAGE_INTERVAL, msg_id, interval_us)
+
+    async def read_param(self, name: str, timeout_s: float = 1.0, retries: int = 2) -> float | None:
+        """PARAM_REQUEST_READ by name; None if the vehicle does not answer (unknown name)."""
+        tsys, tcomp = self.link.target
+        for _ in range(retries + 1):
+            self.tm.params.pop(name, None)
+            self.link.send(mavlink.MAVLink_param_request_read_message(tsys, tcomp, name.encode(), -1))
+            deadline = self.clock.now() + timeout_s
+            while self.clock.now() < deadline:
+                if name in self.tm.params:
+                    return self.tm.params[name]
+                await self.clock.sleep(self.POLL_S)
+        return None
+
+    async def set_param(self, name: str, value: float, timeout_s: float = 1.0) -> None:
+        tsys, tcomp = self.link.target
+        self.tm.params.pop(name, None)
+        self.link.send(
+            mavlink.MAVLink_param_set_message(tsys, tcomp, name.encode(), float(value), mavlink.MAV_PARAM_TYPE_REAL32)
+        )
+        await self._wait_for(lambda: name in self.tm.params, timeout_s, f"PARAM_VALUE {name}")
+        if abs(self.tm.params[name] - value) > 1e-6 * max(1.0, abs(value)):
+            raise VehicleError(f"parameter {name}: vehicle kept {self.tm.params[name]:g}, not {value:g}")
+
+    async def gcs_sysid_param(self) -> tuple[str, float] | None:
+        """The vehicle's GCS sysid parameter under its 4.7 name, or its 4.5 name."""
+        for name in ("MAV_GCS_SYSID", "SYSID_MYGCS"):
+            v = await self.read_param(name, timeout_s=0.7, retries=1)
+            if v is not None:
+                return name, v
+        return None
+
+    async def _wait_for(self, cond, timeout_s: float, what: str) -> None:  # noqa: ANN001
+        deadline = self.clock.now() + timeout_s
+        while not cond():
+            if self.clock.now() >= deadline:
+                raise VehicleError(f"timed out after {timeout_s:g} s waiting for {what}")
+            await self.clock.sleep(self.POLL_S)
+
+    def _last_statustext(self) -> str:
+        return self.tm.statustext[-1][2] if self.tm.statustext else ""

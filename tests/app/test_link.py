@@ -1,0 +1,77 @@
+"""The Link: identity learning, foreign traffic, garbage, tlog readable by mavutil."""
+
+import random
+
+from gcs.clock import WallClock
+from gcs.link import Link, TlogWriter, parse_url
+from gcs.link.codec import Codec, mavlink
+from gcs.link.transport import LinkError, TcpTransport, UdpTransport
+
+import pytest
+
+
+class Sink:
+    description = "sink"
+
+    def __init__(self):
+        self.frames = []
+
+    def write(self, data):
+        self.frames.append(data)
+
+
+def hb(codec, mav_type=mavlink.MAV_TYPE_SUBMARINE):
+    return codec.encode(mavlink.MAVLink_heartbeat_message(mav_type, 3, 81, 19, 3, 3))
+
+
+def test_learns_vehicle_from_submarine_heartbeat_and_ignores_others(tmp_path):
+    link = Link(Sink(), WallClock())
+    got = []
+    link.subscribe(lambda m, t: got.append(m.get_type()))
+    veh, other, qgc = Codec(1, 1), Codec(7, 1), Codec(254, 190)
+    link.feed(other.encode(mavlink.MAVLink_attitude_message(0, 0, 0, 0, 0, 0, 0)))
+    link.feed(hb(veh))
+    assert link.vehicle_sysid == 1 and link.target == (1, 1)
+    link.feed(hb(other))
+    link.feed(qgc.encode(mavlink.MAVLink_manual_control_message(1, 0, 0, 500, 0, 0)))
+    link.feed(veh.encode(mavlink.MAVLink_attitude_message(10, 0.1, 0.2, 0.3, 0, 0, 0)))
+    assert got == ["HEARTBEAT", "ATTITUDE"]
+    assert link.stats.foreign == 3
+    assert 254 in link.stats.other_gcs
+
+
+def test_garbage_is_counted_not_raised():
+    link = Link(Sink(), WallClock())
+    veh = Codec(1, 1)
+    rng = random.Random(1)
+    junk = bytes(rng.randrange(256) for _ in range(20000)).replace(b"\xfd", b"\x00").replace(b"\xfe", b"\x00")
+    link.feed(junk + hb(veh))
+    assert link.stats.bad_bytes == len(junk)
+    assert link.vehicle_sysid == 1
+
+
+def test_tlog_is_readable_by_mavutil(tmp_path):
+    from pymavlink import mavutil
+
+    path = tmp_path / "x.tlog"
+    clock = WallClock()
+    with open(path, "wb") as fh:
+        link = Link(Sink(), clock)
+        link.tlog = TlogWriter(fh, clock)
+        link.feed(hb(Codec(1, 1)))
+        link.send(mavlink.MAVLink_manual_control_message(1, 0, 0, 700, 0, 0))
+    m = mavutil.mavlink_connection(str(path))
+    types = []
+    while (msg := m.recv_match()) is not None:
+        types.append((msg.get_type(), msg.get_srcSystem()))
+    assert types == [("HEARTBEAT", 1), ("MANUAL_CONTROL", 255)]
+
+
+def test_parse_url():
+    assert isinstance(parse_url("tcp:127.0.0.1:5760"), TcpTransport)
+    u = parse_url("udpin:0.0.0.0:14550")
+    assert isinstance(u, UdpTransport) and u.listen and u.port == 14550
+    assert not parse_url("udpout:127.0.0.1:14550").listen
+    for bad in ["tcp:5760", "udp:host:notaport", "bogus", "tcp:h:70000"]:
+        with pytest.raises(LinkError):
+            parse_url(bad)
