@@ -14,7 +14,8 @@ from sitl.sensors import Sample, Sensors
 
 
 def _collect(sim: BlueROV2Sim, seconds: float, dt: float):
-    depth, imu = {}, {}
+    depth = {sim.sensors.depth.t_s: sim.sensors.depth}
+    imu = {sim.sensors.attitude.t_s: sim.sensors.attitude}
     for _ in range(int(round(seconds / dt))):
         sim.step(dt)
         depth[sim.sensors.depth.t_s] = sim.sensors.depth
