@@ -1,0 +1,75 @@
+"""Control core of the BlueROV2 companion: the paper's controllers as a pure library.
+
+Implements González-García et al., "Experimental validation of a model-free high-order
+sliding mode controller with finite-time convergence ..." (BlueROV2, depth and heading),
+with the project's errata (shared/paper/NOTES.md). No I/O and no clock: time is always an
+argument. SI units; NED earth frame, body x fwd / y starboard / z down; vectors of shape
+(6,) over ``DOF = ("x", "y", "z", "roll", "pitch", "yaw")``.
+
+Import the public names from the package::
+
+    from gcs.control import (Reference6, Sinusoid, LevantDifferentiator,
+                             SlidingModeController, TBGGain, Allocator, body_wrench)
+
+A control step (earth-frame error -> thruster coefficients -> ArduSub inputs)::
+
+    eta_d, eta_d_dot, _ = ref.sample(t)
+    e = eta - eta_d; e[5] = angle_error(eta[5], eta_d[5])
+    _, e_dot = diff.update(t, e_continuous)      # or from measured rates
+    out = ctrl.update(t, e, e_dot)               # ctrl.start(t0, e, e_dot) first
+    alloc = allocator.allocate(body_wrench(eta, out.tau_eta))
+    a = axis_commands(alloc.coefficients)        # (roll, pitch, yaw, throttle, fwd, lat)
+
+Modules: :mod:`.tbg` (eq. 27-29), :mod:`.pid` (eq. 33), :mod:`.smc` (eq. 22-26, 35-37),
+:mod:`.differentiators` (eq. 38), :mod:`.angles`, :mod:`.trajectory` (eq. 31-32),
+:mod:`.kinematics` (eq. 8-17), :mod:`.allocation` (eq. 30 and ArduSub's mixing),
+:mod:`.t200`, :mod:`.metrics` (eq. 40).
+"""
+
+from .allocation import (
+    ARDUSUB_FACTORS,
+    ARDUSUB_INPUTS,
+    B_ARDUSUB,
+    PAPER_BT,
+    THRUSTER_DIRECTIONS,
+    THRUSTER_POSITIONS_M,
+    Allocation,
+    Allocator,
+    ardusub_mix,
+    axis_commands,
+    wrench_matrix,
+)
+from .angles import Unwrapper, angle_error, wrap_pi
+from .base import DOF, ControlOutput, Controller
+from .differentiators import EulerDifferentiator, LevantDifferentiator
+from .kinematics import J, J1, J2, body_wrench
+from .metrics import (
+    ANGLE_BAND_RAD,
+    DEPTH_BAND_M,
+    convergence_time,
+    max_abs_error_after,
+    rmse,
+    rmse_window_start,
+    u_rms,
+    u_rms_per_thruster,
+)
+from .pid import PAPER_PID_GAINS, PID
+from .smc import PAPER_SMC_GAINS, SlidingModeController
+from .t200 import T200Curve
+from .tbg import TBGGain, TimeBaseGenerator, predicted_error_ratio
+from .trajectory import Constant, Reference6, SmoothMove, Sinusoid, Trajectory, Waypoints
+
+__all__ = [
+    "DOF", "ControlOutput", "Controller",
+    "TimeBaseGenerator", "TBGGain", "predicted_error_ratio",
+    "PID", "PAPER_PID_GAINS", "SlidingModeController", "PAPER_SMC_GAINS",
+    "EulerDifferentiator", "LevantDifferentiator",
+    "wrap_pi", "angle_error", "Unwrapper",
+    "Trajectory", "Constant", "Sinusoid", "SmoothMove", "Waypoints", "Reference6",
+    "J", "J1", "J2", "body_wrench",
+    "B_ARDUSUB", "ARDUSUB_FACTORS", "ARDUSUB_INPUTS", "PAPER_BT", "THRUSTER_DIRECTIONS",
+    "THRUSTER_POSITIONS_M", "wrench_matrix", "Allocation", "Allocator", "ardusub_mix",
+    "axis_commands", "T200Curve",
+    "rmse", "rmse_window_start", "u_rms", "u_rms_per_thruster", "max_abs_error_after",
+    "convergence_time", "DEPTH_BAND_M", "ANGLE_BAND_RAD",
+]

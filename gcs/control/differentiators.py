@@ -1,0 +1,161 @@
+"""Signal differentiators for the error rate e_dot (paper section 2.4, 3.5).
+
+Both take irregular samples: ``update(t, f)`` uses the ACTUAL step since the previous
+sample (telemetry over a real link is not evenly spaced). A sample with a time not later
+than the previous one (duplicate or out of order) is ignored and the current estimate is
+returned. The first call initialises.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["EulerDifferentiator", "LevantDifferentiator"]
+
+
+def _vec(f, n: int) -> np.ndarray:
+    arr = np.array(f, dtype=float)  # copy: the caller may reuse its buffer
+    if arr.shape != (n,):
+        if arr.ndim == 0 and n == 1:
+            return arr.reshape(1)
+        raise ValueError(f"sample must have shape ({n},), got {arr.shape}")
+    return arr
+
+
+class EulerDifferentiator:
+    """Backward difference ``(f_k - f_{k-1}) / dt`` with an optional first-order low-pass.
+
+    Parameters
+    ----------
+    n : int
+        Number of channels.
+    tau_lp_s : float or array_like (n,)
+        Low-pass time constant (s) on the derivative; 0 = none. Discretised by backward
+        Euler, ``y += dt/(tau + dt) (raw - y)``, which is stable for any dt.
+
+    Notes
+    -----
+    ``update`` returns ``(f, derivative)``: the value is the raw sample. The first call
+    returns a zero derivative.
+    """
+
+    def __init__(self, n: int = 6, tau_lp_s=0.0) -> None:
+        self.n = int(n)
+        tau = np.broadcast_to(np.asarray(tau_lp_s, dtype=float), (self.n,)).copy()
+        if (tau < 0).any() or np.isnan(tau).any():
+            raise ValueError(f"tau_lp_s must be >= 0, got {tau_lp_s}")
+        self.tau_lp_s = tau
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget the history; the next call initialises."""
+        self._t: float | None = None
+        self._f = np.zeros(self.n)
+        self._d = np.zeros(self.n)
+
+    def update(self, t: float, f) -> tuple[np.ndarray, np.ndarray]:
+        """Feed sample ``f`` (shape (n,)) taken at time ``t`` (s); return (value, derivative)."""
+        f = _vec(f, self.n)
+        if self._t is None:
+            self._t, self._f, self._d = float(t), f, np.zeros(self.n)
+            return f.copy(), self._d.copy()
+        dt = float(t) - self._t
+        if dt <= 0.0:
+            return self._f.copy(), self._d.copy()
+        raw = (f - self._f) / dt
+        self._d = self._d + (dt / (self.tau_lp_s + dt)) * (raw - self._d)
+        self._t, self._f = float(t), f
+        return f.copy(), self._d.copy()
+
+
+class LevantDifferentiator:
+    """Levant's first-order robust exact differentiator (paper eq. 38, NOTES 9).
+
+    Continuous form, per channel, with e = j0 - f(t)::
+
+        j0_dot = -l1 |e|^(1/2) sign(e) + j1,     j1_dot = -l2 sign(e),
+        l1 = lambda1 * L^(1/2),  l2 = lambda2 * L,
+
+    where L (``lipschitz``) bounds |f''| (e.g. m/s^2 for depth). After convergence j0 ~ f
+    and j1 ~ f_dot, with errors of order L tau^2 and L tau for a sampling step tau, and
+    eps and (L eps)^(1/2) under noise of size eps.
+
+    Discrete step (one per sample, actual dt)::
+
+        predict:  j0p = j0 + dt j1,  e = j0p - f_k
+        correct:  j0 = f_k + x,  where x solves  x + dt l1 |x|^(1/2) sign(x) = e
+        j1 -= dt l2 sign(e)
+
+    The square-root correction is taken IMPLICITLY (semi-implicit Euler): x has the sign
+    of e and |x| < |e|, so the correction never carries j0 past the sample f_k — it
+    overshoots f by no more than the predicted jump, whatever dt, L or the size of a
+    step in f. Explicit Euler (``j0 -= dt l1 |e|^(1/2) sign(e)``) overshoots as soon as
+    |e| < (dt l1)^2 (0.0225 at 10 Hz for L = 1, 2.25 for L = 100) and then rings. For
+    small dt l1 the two agree to first order.
+
+    Parameters
+    ----------
+    n : int
+        Number of channels.
+    lambda1, lambda2 : float
+        Gains for L = 1 (paper: 1.5, 1.1).
+    lipschitz : float or array_like (n,)
+        L per channel (> 0), in the signal's units per s^2.
+    init : {"first_sample", "zero"}
+        "first_sample": j0 = first sample, j1 = 0 (no long start transient).
+        "zero": j0 = j1 = 0 as in the paper.
+    """
+
+    def __init__(self, n: int = 6, lambda1: float = 1.5, lambda2: float = 1.1,
+                 lipschitz=1.0, init: str = "first_sample") -> None:
+        if init not in ("first_sample", "zero"):
+            raise ValueError(f"init must be 'first_sample' or 'zero', got {init!r}")
+        if not (lambda1 > 0 and lambda2 > 0):
+            raise ValueError("lambda1 and lambda2 must be > 0")
+        self.n = int(n)
+        L = np.broadcast_to(np.asarray(lipschitz, dtype=float), (self.n,)).copy()
+        if not (L > 0).all():
+            raise ValueError(f"lipschitz must be > 0, got {lipschitz}")
+        self.lipschitz = L
+        self.lambda1 = float(lambda1)
+        self.lambda2 = float(lambda2)
+        self.init = init
+        self._l1 = self.lambda1 * np.sqrt(L)
+        self._l2 = self.lambda2 * L
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget the state; the next call initialises."""
+        self._t: float | None = None
+        self._j0 = np.zeros(self.n)
+        self._j1 = np.zeros(self.n)
+
+    @property
+    def state(self) -> tuple[np.ndarray, np.ndarray]:
+        """Copies of (j0, j1)."""
+        return self._j0.copy(), self._j1.copy()
+
+    def update(self, t: float, f) -> tuple[np.ndarray, np.ndarray]:
+        """Feed sample ``f`` (shape (n,)) at time ``t`` (s); return (j0, j1) ~ (f, f_dot)."""
+        f = _vec(f, self.n)
+        if self._t is None:
+            self._t = float(t)
+            if self.init == "first_sample":
+                self._j0 = f
+            else:
+                self._j0 = np.zeros(self.n)
+            self._j1 = np.zeros(self.n)
+            return self._j0.copy(), self._j1.copy()
+        dt = float(t) - self._t
+        if dt <= 0.0:
+            return self._j0.copy(), self._j1.copy()
+        self._t = float(t)
+        e = self._j0 + dt * self._j1 - f
+        a = dt * self._l1
+        ae = np.abs(e)
+        # |x| solves |x| + a |x|^(1/2) = |e|:  |x|^(1/2) = (-a + sqrt(a^2 + 4|e|)) / 2
+        r = 0.5 * (np.sqrt(a * a + 4.0 * ae) - a)
+        sgn = np.sign(e)
+        self._j0 = f + sgn * (r * r)
+        self._j1 = self._j1 - (dt * self._l2) * sgn
+        return self._j0.copy(), self._j1.copy()

@@ -1,0 +1,129 @@
+"""PID in the earth frame (paper eq. 33-34).
+
+    tau_eta = -kp e - ki ∫ e dt - kd e_dot
+
+``e_dot`` is an input (from a differentiator, :mod:`gcs.control.differentiators`); the
+controller never differences ``e`` itself.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ._integrate import deepens
+from .base import ControlOutput, axis_array, check_vec, saturation_mask
+
+__all__ = ["PID", "PAPER_PID_GAINS"]
+
+#: Paper eq. 34 gains, read as SI (NOTES 5): kp (N/m, N·m/rad), ki (N/(m s)), kd (N s/m).
+PAPER_PID_GAINS = {
+    "kp": (0.0, 0.0, 100.0, 100.0, 0.0, 100.0),
+    "ki": (0.0, 0.0, 1.0, 1.0, 0.0, 1.0),
+    "kd": (0.0, 0.0, 80.0, 10.0, 0.0, 80.0),
+}
+
+
+class PID:
+    """Per-axis PID with output clamp, conditional-integration anti-windup and bumpless restart.
+
+    Parameters
+    ----------
+    kp, ki, kd : float or array_like (6,)
+        Gains per axis, >= 0 (N/m, N/(m s), N s/m; N·m/rad ... for angles).
+    tau_limit : float or array_like (6,)
+        Output clamp per axis (N or N·m), > 0; ``inf`` for none.
+    restart_decay_s : float
+        Time constant (s) of the transfer offset used on axes with ki == 0 to make a
+        restart bumpless (they have no integral to seed).
+
+    Notes
+    -----
+    Anti-windup: the integral of an axis is not advanced at a step where doing so would
+    push the output further into saturation — the unclamped output exceeds
+    ``tau_limit``, or the caller passes ``saturated`` (e.g. from the allocator) for it.
+
+    Bumpless restart: ``start`` seeds the integral so that the output at ``t0`` with the
+    new ``e``, ``e_dot`` equals the last output (or ``tau0``); on axes with ki == 0 a
+    transfer offset decaying as exp(-(t - t0)/restart_decay_s) is used instead.
+    """
+
+    def __init__(self, kp, ki, kd, tau_limit=np.inf, *, restart_decay_s: float = 1.0) -> None:
+        self.kp = axis_array(kp, "kp", nonneg=True)
+        self.ki = axis_array(ki, "ki", nonneg=True)
+        self.kd = axis_array(kd, "kd", nonneg=True)
+        self.tau_limit = axis_array(tau_limit, "tau_limit", nonneg=True)
+        if (self.tau_limit <= 0).any():
+            raise ValueError(f"tau_limit must be > 0, got {self.tau_limit}")
+        if not restart_decay_s > 0:
+            raise ValueError(f"restart_decay_s must be > 0, got {restart_decay_s}")
+        self.restart_decay_s = float(restart_decay_s)
+        self._has_i = self.ki != 0.0
+        self._started = False
+        self._last_tau: np.ndarray | None = None
+        self._integral = np.zeros(6)
+        self._offset0 = np.zeros(6)
+        self._t0 = 0.0
+        self._t_last = 0.0
+
+    @property
+    def started(self) -> bool:
+        return self._started
+
+    @property
+    def integral(self) -> np.ndarray:
+        """Copy of ∫ e dt (m s or rad s)."""
+        return self._integral.copy()
+
+    def start(self, t0: float, e, e_dot, tb_s: float | None = None, *, tau0=None) -> None:
+        """(Re)start at ``t0`` (s). ``tb_s`` is accepted for interface symmetry and ignored.
+
+        The integral is seeded so the first output equals ``tau0`` if given, else the
+        last output of this controller, else the plain PD output (integral zero).
+        """
+        e = check_vec(e, "e")
+        e_dot = check_vec(e_dot, "e_dot")
+        target = self._last_tau if tau0 is None else check_vec(tau0, "tau0")
+        integral = np.zeros(6)
+        offset = np.zeros(6)
+        if target is not None:
+            target = np.clip(target, -self.tau_limit, self.tau_limit)
+            # what the output would miss without seeding: target - (-kp e - kd e_dot)
+            missing = target + self.kp * e + self.kd * e_dot
+            hi = self._has_i
+            integral[hi] = -missing[hi] / self.ki[hi]
+            offset[~hi] = missing[~hi]
+        self._integral = integral
+        self._offset0 = offset
+        self._t0 = self._t_last = float(t0)
+        self._started = True
+
+    def update(self, t: float, e, e_dot, saturated=None) -> ControlOutput:
+        """PID output at ``t`` (s) for error ``e`` and error rate ``e_dot`` (shape (6,))."""
+        if not self._started:
+            raise RuntimeError("PID.update() called before start()")
+        e = check_vec(e, "e")
+        e_dot = check_vec(e_dot, "e_dot")
+        t = float(t)
+        dt = t - self._t_last
+        if dt < 0.0:
+            raise ValueError(f"time went backwards: t={t} < previous {self._t_last}")
+        sat = saturation_mask(saturated)
+        base = -self.kp * e - self.kd * e_dot
+        if np.any(self._offset0):
+            base = base + self._offset0 * np.exp(-(t - self._t0) / self.restart_decay_s)
+        inc = e * dt  # rectangle rule with the actual step
+        cand = self._integral + inc
+        tau_un = base - self.ki * cand
+        hold = deepens(-self.ki * inc, tau_un, self.tau_limit, sat)
+        if hold.any():
+            cand = np.where(hold, self._integral, cand)
+            tau_un = base - self.ki * cand
+        self._integral = cand
+        self._t_last = t
+        tau = np.clip(tau_un, -self.tau_limit, self.tau_limit)
+        self._last_tau = tau
+        tau = tau.copy()
+        tau.flags.writeable = False
+        clamped = np.abs(tau_un) > self.tau_limit
+        clamped.flags.writeable = False
+        return ControlOutput(tau_eta=tau, clamped=clamped)

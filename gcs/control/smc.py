@@ -1,0 +1,238 @@
+"""Model-free second-order sliding-mode control, asymptotic (SMC) and predefined-time (SMC-FT).
+
+Paper eq. 22-26 and 35-37, section 3.4.3, with the TBG gain of eq. 29 as corrected in
+NOTES 1. Per axis, with e = eta - eta_d and e_dot = eta_dot - eta_d_dot::
+
+    S     = e_dot + alpha e                      (22)   alpha constant, or alpha(t) (29)
+    S_d   = S(t0) exp(-kappa (t - t0))           (23)
+    S_eta = S - S_d                              (24)
+    I     = ∫_{t0}^{t} sign(S_eta) dσ            rectangle rule with the actual dt
+    S_r   = S_eta + K_i I                        (25)
+    tau_eta = -K_d S_r                           (26)
+
+The paper writes S_d = S(t0) exp(-k t); it is measured from t0 here so a run may start at
+any time.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ._integrate import deepens
+from .base import ControlOutput, axis_array, check_vec, saturation_mask
+from .tbg import TBGGain, TimeBaseGenerator
+
+__all__ = ["SlidingModeController", "PAPER_SMC_GAINS"]
+
+#: Paper eq. 37 gains, read as SI (NOTES 5). SMC-FT: alpha_c = 10 (depth), 5 (heading),
+#: alpha0 = 1.005, delta = 0.001 (section 3.4.3).
+PAPER_SMC_GAINS = {
+    "alpha": 10.0,
+    "kappa": 5.0,
+    "k_i": (0.0, 0.0, 0.05, 0.005, 0.0, 0.001),
+    "k_d": (0.0, 0.0, 100.0, 0.1, 0.0, 0.1),
+    "alpha_c": (10.0, 10.0, 10.0, 10.0, 10.0, 5.0),
+}
+
+
+class SlidingModeController:
+    """Asymptotic SMC (constant ``alpha``) or SMC-FT (``tbg_gain`` + ``tb_s``), one class.
+
+    Parameters
+    ----------
+    alpha : float or array_like (6,), optional
+        Constant sliding gain (1/s), asymptotic SMC (eq. 36). Give this OR ``tbg_gain``.
+    tbg_gain : TBGGain, optional
+        Time-varying alpha(t) for predefined-time convergence (eq. 29).
+    tb_s : float, optional
+        Convergence time (s) AFTER t0 for SMC-FT, > 0 (the TBG's tb is t0 + tb_s). May be
+        changed at each :meth:`start`. Required with ``tbg_gain``.
+    kappa : float or array_like (6,)
+        Decay rate of S_d (1/s), > 0 (eq. 23).
+    k_i : float or array_like (6,)
+        Gain on the integral of sign(S_eta) (m/s per s, i.e. m/s^2; rad/s^2 for angles).
+    k_d : float or array_like (6,)
+        Output gain (N per m/s, N·m per rad/s) (eq. 26).
+    tau_limit : float or array_like (6,)
+        Output clamp (N, N·m), > 0; inf for none.
+    switching : {"sign", "sat"}
+        "sign": sign(S_eta) as in the paper. "sat": clip(S_eta / phi, -1, 1), a boundary
+        layer of width ``phi`` against chattering.
+    phi : float or array_like (6,), optional
+        Boundary-layer width (m/s, rad/s), > 0; required with ``switching="sat"``.
+
+    Notes
+    -----
+    Anti-windup: I is not advanced on an axis at a step where that would push the output
+    further into saturation (unclamped output beyond ``tau_limit``, or ``saturated``
+    reported by the caller for the axis).
+
+    Bumpless restart: at ``start`` S_eta(t0) = 0 by construction (S_d(t0) = S(t0)), so
+    the first output would be -K_d K_i I. I is seeded to K_i I = S_r_old - S_eta_new =
+    -tau_old / K_d, where tau_old is the last (clamped) output or ``tau0``. On axes with
+    K_i == 0 an explicit offset ``S_off(t0) exp(-kappa (t - t0))`` carries the same
+    value instead and decays like S_d. Axes with K_d == 0 always output 0.
+    """
+
+    def __init__(self, alpha=None, *, tbg_gain: TBGGain | None = None, tb_s: float | None = None,
+                 kappa=5.0, k_i=0.0, k_d=0.0, tau_limit=np.inf, switching: str = "sign",
+                 phi=None) -> None:
+        if (alpha is None) == (tbg_gain is None):
+            raise ValueError("give exactly one of alpha (asymptotic SMC) or tbg_gain (SMC-FT)")
+        if tbg_gain is not None:
+            if not isinstance(tbg_gain, TBGGain):
+                raise TypeError(f"tbg_gain must be a TBGGain, got {type(tbg_gain).__name__}")
+            if tb_s is None:
+                raise ValueError("SMC-FT needs tb_s (convergence time after t0, s)")
+            self._check_tb(tb_s)
+            self.alpha = None
+        else:
+            if tb_s is not None:
+                raise ValueError("tb_s only applies with tbg_gain (SMC-FT)")
+            self.alpha = axis_array(alpha, "alpha", nonneg=True)
+        self.tbg_gain = tbg_gain
+        self.tb_s = None if tb_s is None else float(tb_s)
+        self.kappa = axis_array(kappa, "kappa", nonneg=True)
+        if (self.kappa <= 0).any():
+            raise ValueError(f"kappa must be > 0, got {self.kappa}")
+        self.k_i = axis_array(k_i, "k_i", nonneg=True)
+        self.k_d = axis_array(k_d, "k_d", nonneg=True)
+        self.tau_limit = axis_array(tau_limit, "tau_limit", nonneg=True)
+        if (self.tau_limit <= 0).any():
+            raise ValueError(f"tau_limit must be > 0, got {self.tau_limit}")
+        if switching not in ("sign", "sat"):
+            raise ValueError(f"switching must be 'sign' or 'sat', got {switching!r}")
+        self.switching = switching
+        if switching == "sat":
+            if phi is None:
+                raise ValueError("switching='sat' needs phi (boundary-layer width)")
+            self.phi = axis_array(phi, "phi", nonneg=True)
+            if (self.phi <= 0).any():
+                raise ValueError(f"phi must be > 0, got {self.phi}")
+        else:
+            if phi is not None:
+                raise ValueError("phi only applies with switching='sat'")
+            self.phi = None
+        self._has_i = self.k_i != 0.0
+        self._kd_nz = self.k_d != 0.0
+        self._started = False
+        self._last_tau: np.ndarray | None = None
+        self._tbg: TimeBaseGenerator | None = None
+        self._I = np.zeros(6)
+        self._s0 = np.zeros(6)
+        self._off0 = np.zeros(6)
+        self._t0 = 0.0
+        self._t_last = 0.0
+
+    @staticmethod
+    def _check_tb(tb_s) -> None:
+        if not (tb_s is not None and math.isfinite(tb_s) and tb_s > 0):
+            raise ValueError(f"tb_s must be a finite duration > 0 (s after t0), got {tb_s}")
+
+    @property
+    def finite_time(self) -> bool:
+        """True for SMC-FT (alpha(t) from a TBG), False for the asymptotic SMC."""
+        return self.tbg_gain is not None
+
+    @property
+    def started(self) -> bool:
+        return self._started
+
+    @property
+    def tbg(self) -> TimeBaseGenerator | None:
+        """The current time-base generator (SMC-FT after start), else None."""
+        return self._tbg
+
+    @property
+    def integral(self) -> np.ndarray:
+        """Copy of I = ∫ sign(S_eta) dσ (s)."""
+        return self._I.copy()
+
+    def _alpha(self, t: float) -> np.ndarray:
+        if self.tbg_gain is None:
+            return self.alpha
+        return self.tbg_gain.alpha(self._tbg, t)
+
+    def start(self, t0: float, e, e_dot, tb_s: float | None = None, *, tau0=None) -> None:
+        """(Re)start at ``t0`` (s) from ``e``, ``e_dot``; bumpless (see class notes).
+
+        Parameters
+        ----------
+        t0 : float
+            Start time (s); S_d and the TBG are measured from it.
+        e, e_dot : array_like (6,)
+            Error and error rate at t0.
+        tb_s : float, optional
+            New SMC-FT convergence time (s after t0); default: keep the current one.
+            Rejected for the asymptotic SMC.
+        tau0 : array_like (6,), optional
+            Output to continue from (e.g. when switching from another controller);
+            default: this controller's last output, or zero on a first start.
+        """
+        e = check_vec(e, "e")
+        e_dot = check_vec(e_dot, "e_dot")
+        t0 = float(t0)
+        if tb_s is not None:
+            if not self.finite_time:
+                raise ValueError("tb_s only applies to SMC-FT")
+            self._check_tb(tb_s)
+            self.tb_s = float(tb_s)
+        if self.finite_time:
+            self._tbg = TimeBaseGenerator(t0, t0 + self.tb_s)
+        self._t0 = self._t_last = t0
+        self._s0 = e_dot + self._alpha(t0) * e  # S(t0): S_eta(t0) = 0
+        target = self._last_tau if tau0 is None else check_vec(tau0, "tau0")
+        I = np.zeros(6)
+        off = np.zeros(6)
+        if target is not None:
+            target = np.clip(target, -self.tau_limit, self.tau_limit)
+            s_r = np.zeros(6)
+            np.divide(-target, self.k_d, out=s_r, where=self._kd_nz)  # wanted S_r(t0)
+            hi = self._has_i
+            I[hi] = s_r[hi] / self.k_i[hi]
+            off[~hi] = s_r[~hi]
+        self._I = I
+        self._off0 = off
+        self._started = True
+
+    def update(self, t: float, e, e_dot, saturated=None) -> ControlOutput:
+        """Control output at ``t`` (s) for ``e`` and ``e_dot`` (shape (6,))."""
+        if not self._started:
+            raise RuntimeError("SlidingModeController.update() called before start()")
+        e = check_vec(e, "e")
+        e_dot = check_vec(e_dot, "e_dot")
+        t = float(t)
+        dt = t - self._t_last
+        if dt < 0.0:
+            raise ValueError(f"time went backwards: t={t} < previous {self._t_last}")
+        sat = saturation_mask(saturated)
+        alpha = self._alpha(t)
+        s = e_dot + alpha * e
+        decay = np.exp(-self.kappa * (t - self._t0))
+        s_eta = s - self._s0 * decay
+        if self.switching == "sign":
+            sw = np.sign(s_eta)
+        else:
+            sw = np.clip(s_eta / self.phi, -1.0, 1.0)
+        inc = sw * dt  # rectangle rule with the actual step
+        I = self._I + inc
+        base = s_eta + self._off0 * decay
+        s_r = base + self.k_i * I
+        tau_un = -self.k_d * s_r
+        hold = deepens(-self.k_d * self.k_i * inc, tau_un, self.tau_limit, sat)
+        if hold.any():
+            I = np.where(hold, self._I, I)
+            s_r = base + self.k_i * I
+            tau_un = -self.k_d * s_r
+        self._I = I
+        self._t_last = t
+        tau = np.clip(tau_un, -self.tau_limit, self.tau_limit)
+        self._last_tau = tau
+        xi = self._tbg.xi(t) if self._tbg is not None else float("nan")
+        out = ControlOutput(tau_eta=tau.copy(), alpha=np.array(alpha, dtype=float), xi=xi,
+                            s=s, s_eta=s_eta, s_r=s_r, clamped=np.abs(tau_un) > self.tau_limit)
+        for a in (out.tau_eta, out.alpha, out.s, out.s_eta, out.s_r, out.clamped):
+            a.flags.writeable = False
+        return out

@@ -1,0 +1,127 @@
+"""Blue Robotics T200 thruster curve (public 12 V / 16 V tables, gcs/data/t200-*.csv).
+
+Convention: a thruster command is a coefficient ``coef`` in [-1, 1], sent as PWM
+``1500 + 400 coef`` us (1100..1900); positive coefficient = positive ArduSub motor output
+= positive (forward) thrust. Thrust in N (kgf * g, g = 9.80665 m/s^2), positive forward,
+negative reverse. The dead band around 1500 us (no thrust) is part of the tables.
+
+Between the two measured voltages the force and power columns are interpolated linearly
+in voltage, PWM by PWM; outside [12, 16] V the voltage is CLAMPED to the nearest table
+(extrapolating a measured curve beyond the data is not trustworthy). The tables are made
+monotone outward from 1500 us (a running max/min), which only removes 0.02 kgf of
+measurement noise at the ends of the 12 V table, so that the inverse is well defined.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+from functools import lru_cache
+from importlib import resources
+
+import numpy as np
+
+__all__ = ["T200Curve", "G_M_S2", "PWM_NEUTRAL_US", "PWM_SPAN_US"]
+
+G_M_S2 = 9.80665  # standard gravity, kgf -> N
+PWM_NEUTRAL_US = 1500.0
+PWM_SPAN_US = 400.0  # coef 1 <-> 1900 us, coef -1 <-> 1100 us
+V_MIN, V_MAX = 12.0, 16.0
+
+
+@lru_cache(maxsize=None)
+def _table(volts: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(pwm_us, force_n, power_w) of one packaged table (read once)."""
+    text = resources.files("gcs.data").joinpath(f"t200-{volts}v.csv").read_text()
+    rows = list(csv.DictReader(io.StringIO(text)))
+    pwm = np.array([float(r["pwm_us"]) for r in rows])
+    force = np.array([float(r["force_kgf"]) for r in rows]) * G_M_S2
+    power = np.array([float(r["power_w"]) for r in rows])
+    order = np.argsort(pwm)
+    return pwm[order], force[order], power[order]
+
+
+class T200Curve:
+    """Thrust and power of one T200 as functions of the command coefficient.
+
+    Build with :meth:`at_voltage`; the constructor takes raw tables (for tests or other
+    thrusters): ``pwm_us`` increasing, ``force_n`` (N), ``power_w`` (W), same length.
+    """
+
+    def __init__(self, pwm_us, force_n, power_w, volts: float | None = None) -> None:
+        pwm = np.asarray(pwm_us, dtype=float)
+        f = np.asarray(force_n, dtype=float).copy()
+        p = np.asarray(power_w, dtype=float)
+        if not (pwm.shape == f.shape == p.shape and pwm.ndim == 1 and pwm.size >= 2):
+            raise ValueError("pwm_us, force_n and power_w must be 1-D of the same length >= 2")
+        if np.any(np.diff(pwm) <= 0):
+            raise ValueError("pwm_us must be strictly increasing")
+        i0 = int(np.searchsorted(pwm, PWM_NEUTRAL_US))
+        # monotone outward from neutral: forward side running max, reverse side running min
+        f[i0:] = np.maximum.accumulate(np.maximum(f[i0:], 0.0))
+        f[:i0] = np.minimum.accumulate(np.minimum(f[:i0], 0.0)[::-1])[::-1]
+        self.volts = volts
+        self._coef = (pwm - PWM_NEUTRAL_US) / PWM_SPAN_US
+        self._force = f
+        self._power = p
+        # forward branch (coef >= 0) and reverse branch as |force| vs |coef|, for the inverse
+        fwd = self._coef >= 0
+        rev = self._coef <= 0
+        self._fwd_c, self._fwd_f = self._coef[fwd], self._force[fwd]
+        self._rev_c, self._rev_f = -self._coef[rev][::-1], -self._force[rev][::-1]
+
+    @classmethod
+    def at_voltage(cls, volts: float) -> "T200Curve":
+        """Curve at battery voltage ``volts`` (V), linear between the 12 V and 16 V tables,
+        clamped to them outside [12, 16] V."""
+        v = float(np.clip(volts, V_MIN, V_MAX))
+        p12, f12, w12 = _table(12)
+        p16, f16, w16 = _table(16)
+        if not np.array_equal(p12, p16):
+            raise ValueError("the 12 V and 16 V tables must share a PWM grid")
+        a = (v - V_MIN) / (V_MAX - V_MIN)
+        return cls(p12, (1 - a) * f12 + a * f16, (1 - a) * w12 + a * w16, volts=float(volts))
+
+    @property
+    def max_forward_n(self) -> float:
+        """Thrust at coef = +1 (N, > 0)."""
+        return float(np.interp(1.0, self._coef, self._force))
+
+    @property
+    def max_reverse_n(self) -> float:
+        """Magnitude of the thrust at coef = -1 (N, > 0; the thrust itself is negative)."""
+        return float(-np.interp(-1.0, self._coef, self._force))
+
+    def thrust_n(self, coef):
+        """Thrust (N) for coefficient(s) ``coef`` (clipped to [-1, 1]); dead band included."""
+        c = np.clip(coef, -1.0, 1.0)
+        out = np.interp(c, self._coef, self._force)
+        return float(out) if np.ndim(out) == 0 else out
+
+    def power_w(self, coef):
+        """Electrical power (W) for coefficient(s) ``coef`` (clipped to [-1, 1])."""
+        out = np.interp(np.clip(coef, -1.0, 1.0), self._coef, self._power)
+        return float(out) if np.ndim(out) == 0 else out
+
+    @staticmethod
+    def _inverse(target: np.ndarray, c: np.ndarray, f: np.ndarray) -> np.ndarray:
+        # smallest c with f(c) >= target on a non-decreasing piecewise-linear f (f[0] = 0)
+        idx = np.searchsorted(f, target, side="left")
+        idx = np.clip(idx, 1, len(f) - 1)
+        f0, f1 = f[idx - 1], f[idx]
+        c0, c1 = c[idx - 1], c[idx]
+        span = f1 - f0
+        frac = np.divide(target - f0, span, out=np.zeros_like(target), where=span > 0)
+        out = c0 + np.clip(frac, 0.0, 1.0) * (c1 - c0)
+        out = np.where(target >= f[-1], c[-1], out)
+        return np.where(target <= 0.0, 0.0, out)
+
+    def coef_for_thrust(self, force_n):
+        """Coefficient(s) in [-1, 1] giving thrust ``force_n`` (N): the inverse of
+        :meth:`thrust_n`, monotone, the smallest |coef| reaching that thrust (so a tiny
+        thrust maps to the dead-band edge, zero to 0); saturates at +-1 beyond the limits."""
+        f = np.asarray(force_n, dtype=float)
+        pos = self._inverse(np.maximum(f, 0.0), self._fwd_c, self._fwd_f)
+        neg = self._inverse(np.maximum(-f, 0.0), self._rev_c, self._rev_f)
+        out = np.where(f >= 0.0, pos, -neg)
+        return float(out) if out.ndim == 0 else out
