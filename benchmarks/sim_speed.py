@@ -21,7 +21,7 @@ def _mission_sim(physics_rate_hz: float) -> BlueROV2Sim:
 
 
 def physics_mission_cpu_s(mission_s: float = 60.0, caller_rate_hz: float = 50.0,
-                          physics_rate_hz: float = 400.0, repeats: int = 3) -> float:
+                          physics_rate_hz: float = 200.0, repeats: int = 3) -> float:
     """Best-of-``repeats`` CPU time (s) to simulate ``mission_s`` stepped at ``caller_rate_hz``.
 
     PWMs change at the caller's rate (as a controller would set them), so the thruster
@@ -41,7 +41,7 @@ def physics_mission_cpu_s(mission_s: float = 60.0, caller_rate_hz: float = 50.0,
     return best
 
 
-def physics_steps_per_second(physics_rate_hz: float = 400.0, mission_s: float = 60.0,
+def physics_steps_per_second(physics_rate_hz: float = 200.0, mission_s: float = 60.0,
                              caller_rate_hz: float = 50.0) -> float:
     """Physics substeps (RK4 + thrusters + sensors) simulated per CPU second."""
     cpu_s = physics_mission_cpu_s(mission_s, caller_rate_hz, physics_rate_hz)

@@ -41,13 +41,16 @@ class BlueROV2Sim:
     initial_yaw_rad : float
         Starting heading (rad).
     physics_rate_hz : float
-        Fixed RK4 rate (Hz), at least 200.
+        Fixed RK4 rate (Hz), at least 200. The default is 200 Hz, not 400: the scalar RK4
+        step costs about 20 us in CPython, so 400 Hz runs physics at only ~100x real time
+        (``benchmarks/sim_speed.py``), while 200 Hz stays within ~1e-5 m / 3e-5 m/s of a
+        1600 Hz reference over a 5 s manoeuvre (``tests/sitl/test_physics.py``).
     """
 
     def __init__(self, vehicle: VehicleParams | None = None, thrusters: ThrusterParams | None = None,
                  env: EnvParams | None = None, sensors: SensorParams | None = None,
                  seed: int = 0, initial_depth_m: float = 0.0, initial_yaw_rad: float = 0.0,
-                 physics_rate_hz: float = 400.0):
+                 physics_rate_hz: float = 200.0):
         if not (isinstance(physics_rate_hz, (int, float)) and physics_rate_hz >= 200.0):
             raise ValueError(f"physics_rate_hz: expected a rate >= 200 Hz, got {physics_rate_hz!r}")
         self.vehicle_params = vehicle or VehicleParams()

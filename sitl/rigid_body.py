@@ -223,7 +223,10 @@ class RigidBody:
         self.nu = [0.0] * 6 if nu is None else [float(x) for x in nu]
         self.buoyancy_n = self.vp.buoyancy_n * water_density_kg_m3 / self.vp.buoyancy_ref_density_kg_m3
         self.minv = np.linalg.inv(mass_matrix(self.vp))
-        self._f = _make_derivative(self.vp, self.buoyancy_n, self.minv)
+        if _is_symmetric_vehicle(self.vp):
+            self._f = _make_derivative_symmetric(self.vp, self.buoyancy_n, self.minv)
+        else:
+            self._f = _make_derivative(self.vp, self.buoyancy_n, self.minv)
 
     def derivative(self, eta, nu, tau, current_ned_m_s=(0.0, 0.0, 0.0)):
         """Fast state derivative: (eta_dot, nu_dot) as lists (same model as the reference)."""
@@ -247,15 +250,16 @@ class RigidBody:
         x = self.eta + self.nu
         k1 = f(x, tau, vc)
         hh = 0.5 * h
-        k2 = f([a + hh * b for a, b in zip(x, k1)], tau, vc)
-        k3 = f([a + hh * b for a, b in zip(x, k2)], tau, vc)
-        k4 = f([a + h * b for a, b in zip(x, k3)], tau, vc)
-        h6 = h / 6.0
-        x = [a + h6 * (b1 + 2.0 * (b2 + b3) + b4) for a, b1, b2, b3, b4 in zip(x, k1, k2, k3, k4)]
+        k2 = f(_axpy(x, k1, hh), tau, vc)
+        k3 = f(_axpy(x, k2, hh), tau, vc)
+        k4 = f(_axpy(x, k3, h), tau, vc)
+        x = _rk4_combine(x, k1, k2, k3, k4, h / 6.0)
         eta = x[:6]
         nu = x[6:]
-        eta[3] = wrap_pi(eta[3])
-        eta[5] = wrap_pi(eta[5])
+        if not -math.pi < eta[3] <= math.pi:
+            eta[3] = wrap_pi(eta[3])
+        if not -math.pi < eta[5] <= math.pi:
+            eta[5] = wrap_pi(eta[5])
         self.eta = eta
         self.nu = nu
         self._constrain()
@@ -278,6 +282,19 @@ class RigidBody:
         if (upward and v_ned[2] < 0.0) or (not upward and v_ned[2] > 0.0):
             v_ned[2] = 0.0
             self.nu[:3] = (r.T @ v_ned).tolist()
+
+
+def _axpy(x, k, c):
+    """x + c k for 12-element lists (unrolled: about twice as fast as a comprehension)."""
+    x0, x1, x2, x3, x4, x5, x6, x7, x8, x9, x10, x11 = x
+    k0, k1, k2, k3, k4, k5, k6, k7, k8, k9, k10, k11 = k
+    return [x0 + c * k0, x1 + c * k1, x2 + c * k2, x3 + c * k3, x4 + c * k4, x5 + c * k5,
+            x6 + c * k6, x7 + c * k7, x8 + c * k8, x9 + c * k9, x10 + c * k10, x11 + c * k11]
+
+
+def _rk4_combine(x, k1, k2, k3, k4, h6):
+    """x + h/6 (k1 + 2 k2 + 2 k3 + k4)."""
+    return [a + h6 * (b1 + 2.0 * (b2 + b3) + b4) for a, b1, b2, b3, b4 in zip(x, k1, k2, k3, k4)]
 
 
 def _make_derivative(vp: VehicleParams, buoyancy_n: float, minv: np.ndarray):
@@ -381,6 +398,104 @@ def _make_derivative(vp: VehicleParams, buoyancy_n: float, minv: np.ndarray):
             m30 * f0 + m31 * f1 + m32 * f2 + m33 * f3 + m34 * f4 + m35 * f5,
             m40 * f0 + m41 * f1 + m42 * f2 + m43 * f3 + m44 * f4 + m45 * f5,
             m50 * f0 + m51 * f1 + m52 * f2 + m53 * f3 + m54 * f4 + m55 * f5,
+        ]
+
+    return f
+
+
+def _is_symmetric_vehicle(vp: VehicleParams) -> bool:
+    """True when r_g lies on the body z axis (x_g = y_g = 0), as for the BlueROV2 sets.
+
+    Then M couples only surge-pitch and sway-roll (through m z_g), so M^-1 has the same
+    sparsity and many Coriolis terms vanish: the specialised derivative below skips them.
+    """
+    return vp.r_g_m[0] == 0.0 and vp.r_g_m[1] == 0.0
+
+
+def _make_derivative_symmetric(vp: VehicleParams, buoyancy_n: float, minv: np.ndarray):
+    """As :func:`_make_derivative` for x_g = y_g = 0 (about 30 % fewer operations)."""
+    m = vp.mass
+    W = vp.weight_n
+    B0 = buoyancy_n
+    hgt = vp.height_m
+    zg = vp.r_g_m[2]
+    xb, yb, zb = vp.r_b_m
+    ix, iy, iz = vp.inertia_kg_m2
+    mzg = m * zg
+    a0, a1, a2, a3, a4, a5 = (-x for x in vp.added_mass)
+    l0, l1, l2, l3, l4, l5 = (-x for x in vp.linear_damping)
+    q0, q1, q2, q3, q4, q5 = (-x for x in vp.quadratic_damping)
+    mi = minv
+    # the only non-zero entries of M^-1 for this structure (checked in the tests)
+    m00, m04, m40, m44 = mi[0, 0], mi[0, 4], mi[4, 0], mi[4, 4]
+    m11, m13, m31, m33 = mi[1, 1], mi[1, 3], mi[3, 1], mi[3, 3]
+    m22, m55 = mi[2, 2], mi[5, 5]
+    m00, m04, m40, m44, m11, m13, m31, m33, m22, m55 = (
+        float(v) for v in (m00, m04, m40, m44, m11, m13, m31, m33, m22, m55)
+    )
+    cos, sin, fabs = math.cos, math.sin, abs
+
+    def f(x, tau, vc):
+        _, _, z, phi, theta, psi, u, v, w, p, q, r = x
+        cf, sf = cos(phi), sin(phi)
+        ct, st = cos(theta), sin(theta)
+        cp, sp = cos(psi), sin(psi)
+        if fabs(ct) < _MIN_COS_THETA:
+            ct = _MIN_COS_THETA if ct >= 0.0 else -_MIN_COS_THETA
+        r00 = cp * ct
+        r01 = -sp * cf + sf * st * cp
+        r02 = sp * sf + st * cp * cf
+        r10 = sp * ct
+        r11 = cp * cf + sf * st * sp
+        r12 = -cp * sf + st * sp * cf
+        r21 = sf * ct
+        r22 = cf * ct
+        sqcr = sf * q + cf * r
+        cx, cy, cz = vc
+        if cx or cy or cz:
+            ur = u - (r00 * cx + r10 * cy - st * cz)
+            vr = v - (r01 * cx + r11 * cy + r21 * cz)
+            wr = w - (r02 * cx + r12 * cy + r22 * cz)
+        else:
+            ur, vr, wr = u, v, w
+        p1x = m * u + mzg * q
+        p1y = m * v - mzg * p
+        p1z = m * w
+        p2x = ix * p - mzg * v
+        p2y = iy * q + mzg * u
+        p2z = iz * r
+        pax, pay, paz = a0 * ur, a1 * vr, a2 * wr
+        pbx, pby, pbz = a3 * p, a4 * q, a5 * r
+        B = B0 if z >= 0.0 else B0 * max(0.0, 1.0 + z / hgt)
+        wb = W - B
+        xw = -xb * B
+        yw = -yb * B
+        zw = zg * W - zb * B
+        ctcf = r22
+        ctsf = r21
+        t0, t1, t2, t3, t4, t5 = tau
+        f0 = (t0 - (q * (p1z + paz) - r * (p1y + pay)) - (l0 + q0 * fabs(ur)) * ur - wb * st)
+        f1 = (t1 - (r * (p1x + pax) - p * (p1z + paz)) - (l1 + q1 * fabs(vr)) * vr + wb * ctsf)
+        f2 = (t2 - (p * (p1y + pay) - q * (p1x + pax)) - (l2 + q2 * fabs(wr)) * wr + wb * ctcf)
+        f3 = (t3 - (v * p1z - w * p1y + q * p2z - r * p2y + vr * paz - wr * pay + q * pbz - r * pby)
+              - (l3 + q3 * fabs(p)) * p + yw * ctcf - zw * ctsf)
+        f4 = (t4 - (w * p1x - u * p1z + r * p2x - p * p2z + wr * pax - ur * paz + r * pbx - p * pbz)
+              - (l4 + q4 * fabs(q)) * q - zw * st - xw * ctcf)
+        f5 = (t5 - (u * p1y - v * p1x + p * p2y - q * p2x + ur * pay - vr * pax + p * pby - q * pbx)
+              - (l5 + q5 * fabs(r)) * r + xw * ctsf + yw * st)
+        return [
+            r00 * u + r01 * v + r02 * w,
+            r10 * u + r11 * v + r12 * w,
+            -st * u + r21 * v + r22 * w,
+            p + sqcr * st / ct,
+            cf * q - sf * r,
+            sqcr / ct,
+            m00 * f0 + m04 * f4,
+            m11 * f1 + m13 * f3,
+            m22 * f2,
+            m31 * f1 + m33 * f3,
+            m40 * f0 + m44 * f4,
+            m55 * f5,
         ]
 
     return f

@@ -194,8 +194,10 @@ class ThrusterBank:
         self._cmd_thrust = [0.0] * 6
         self._cmd_power = [0.0] * 6
         self._thrust = [0.0] * 6
+        self._mean = [0.0] * 6  # mean thrust over the last advance() interval
         self._lag_h = None
         self._lag_k = 1.0
+        self._mean_k = 1.0
 
     def set_pwm(self, pwm_us) -> None:
         """Command six PWMs (us, motor order M1..M6), clamped to 1100..1900."""
@@ -207,20 +209,34 @@ class ThrusterBank:
         self._cmd_power = self.table.power(pwm).tolist()
 
     def advance(self, h: float) -> None:
-        """Advance the motor lag by ``h`` seconds."""
+        """Advance the motor lag by ``h`` seconds.
+
+        Besides the thrust at the end of the interval, keeps its exact mean over the
+        interval, ``c + (T0 - c) (tau / h) (1 - exp(-h / tau))``: the rigid body holds the
+        wrench of the mean, which delivers the right impulse and keeps the coupled
+        integration second-order accurate in ``h`` (holding the end value is first-order).
+        """
         if h != self._lag_h:
             tc = self.params.time_constant_s
-            self._lag_k = 1.0 if tc <= 0.0 else 1.0 - math.exp(-h / tc)
+            if tc <= 0.0 or h <= 0.0:
+                self._lag_k, self._mean_k = 1.0, 1.0
+            else:
+                self._lag_k = 1.0 - math.exp(-h / tc)
+                self._mean_k = 1.0 - (tc / h) * self._lag_k
             self._lag_h = h
-        k = self._lag_k
+        k, km = self._lag_k, self._mean_k
         t = self._thrust
         c = self._cmd_thrust
+        mean = self._mean
         for i in range(6):
-            t[i] += k * (c[i] - t[i])
+            d = c[i] - t[i]
+            mean[i] = t[i] + km * d
+            t[i] += k * d
 
     def wrench(self) -> list[float]:
-        """Body wrench (X, Y, Z in N; K, M, N in N m) of the current thrusts."""
-        t0, t1, t2, t3, t4, t5 = self._thrust
+        """Body wrench (X, Y, Z in N; K, M, N in N m) of the thrusts averaged over the last
+        :meth:`advance` interval (of the current thrusts before any advance)."""
+        t0, t1, t2, t3, t4, t5 = self._mean
         return [r[0] * t0 + r[1] * t1 + r[2] * t2 + r[3] * t3 + r[4] * t4 + r[5] * t5
                 for r in self._alloc_rows]
 

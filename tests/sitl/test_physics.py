@@ -244,3 +244,22 @@ def test_thrust_lag_seen_by_body_thrust_state():
     sim.step(0.05)
     full = float(load_t200_table(14.8).thrust(1900))
     assert_allclose(sim.thrust_n, full * (1.0 - math.exp(-1.0)), rtol=1e-9)
+
+
+def _manoeuvre(rate_hz: float):
+    sim = BlueROV2Sim(initial_depth_m=0.5, physics_rate_hz=rate_hz)
+    for k in range(250):  # 5 s, PWMs changed at 50 Hz as a controller would
+        s = math.sin(0.5 * k * 0.02)
+        sim.set_pwm([1500 + 300 * s, 1500 - 250 * s, 1500 + 350 * s, 1500 - 150 * s, 1300 + 100 * s, 1400])
+        sim.step(0.02)
+    return sim.eta, sim.nu
+
+
+def test_default_rate_converges_to_a_fine_reference():
+    eta_ref, nu_ref = _manoeuvre(1600.0)
+    eta_200, nu_200 = _manoeuvre(200.0)
+    eta_400, nu_400 = _manoeuvre(400.0)
+    assert np.max(np.abs(eta_ref - eta_200)) < 5e-5 and np.max(np.abs(nu_ref - nu_200)) < 1e-4
+    # error falls faster than first order when the rate doubles (thrust lag held at its mean)
+    assert np.max(np.abs(nu_ref - nu_400)) < 0.25 * np.max(np.abs(nu_ref - nu_200))
+    assert BlueROV2Sim().physics_rate_hz == 200.0
