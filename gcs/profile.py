@@ -23,10 +23,17 @@ they do is reported as it comes out rather than tuned away.
 
 Per-axis values
 ---------------
-Written either as a number (all six axes) or as a mapping axis name -> number, missing
-axes = 0; stored as a 6-tuple of floats in DOF order :data:`AXES`
-(x, y, z, roll, pitch, yaw). Positivity requirements (``> 0``) apply to the axes the
-controller drives (``controller.axes``); the other axes only need to be ``>= 0``.
+Written either as a number (all six axes) or as a mapping axis name -> number; stored as
+a 6-tuple of floats in DOF order :data:`AXES` (x, y, z, roll, pitch, yaw). Two kinds:
+
+* gains (``pid.kp/ki/kd``, ``smc.alpha/ki/kd``, ``tbg.alpha_c``): >= 0, missing axes = 0,
+  required > 0 on the driven axes where a zero would disable the law; stored as 0 on the
+  axes not in ``controller.axes``, so those axes get zero demand by construction;
+* strictly positive quantities (``tau_limit``, ``smc.kappa``, ``smc.boundary``,
+  ``differentiator.lipschitz``): every value given must be > 0 and every driven axis must
+  be given; the undriven axes not named are filled with a valid neutral value (inf for
+  ``tau_limit``, 5 for ``kappa``, 1 for ``boundary`` and ``lipschitz``), so the tuples can
+  be handed to :mod:`gcs.control` as they are.
 
 Overrides
 ---------
@@ -114,7 +121,6 @@ BATTERY_RANGE_V = (12.0, 16.8)
 """The T200 tables cover 12-16 V; a 4S pack ranges from ~12 V (empty) to 16.8 V (full)."""
 
 Vec6 = tuple[float, float, float, float, float, float]
-_ZERO6: Vec6 = (0.0,) * 6  # type: ignore[assignment]
 
 
 def _axes_vec(**values: float) -> Vec6:
@@ -493,7 +499,7 @@ class ControllerConfig:
 
     type: str
     t_b_s: float | None = None
-    tau_limit: Vec6 = _axes_vec(z=80.0, roll=10.0, yaw=10.0)
+    tau_limit: Vec6 = (math.inf, math.inf, 80.0, 10.0, math.inf, 10.0)
     axes: tuple[str, ...] = ("z", "roll", "yaw")
     pid: PIDGains | None = None
     smc: SMCGains | None = None
@@ -534,7 +540,7 @@ class DifferentiatorConfig:
     type: str = "levant"
     lambda1: float = 1.5
     lambda2: float = 1.1
-    lipschitz: Vec6 = _axes_vec(z=1.0, roll=5.0, yaw=5.0)
+    lipschitz: Vec6 = (1.0, 1.0, 1.0, 5.0, 1.0, 5.0)
     init: str = "first_sample"
     lowpass_tau_s: float = 0.0
 
@@ -906,9 +912,22 @@ def _choice(value: Any, path: tuple, choices: tuple[str, ...]) -> str:
     return value
 
 
-def _per_axis(value: Any, path: tuple, *, allow_inf: bool = False) -> Vec6:
-    """A per-axis value: a number (all axes) or {axis: number}, missing axes 0; each >= 0."""
-    expected = "a number >= 0 or a mapping of axis name to number (x, y, z, roll, pitch, yaw)"
+def _per_axis(
+    value: Any, path: tuple, *, positive: bool = False, allow_inf: bool = False, fill: float = 0.0
+) -> tuple[list[float], set[str]]:
+    """A per-axis value: a number (all axes) or {axis: number}; returns (values, given axes).
+
+    Each given value must be >= 0 (``positive``: > 0); axes not given take ``fill``.
+    """
+    expected = (
+        f"{'a positive number' if positive else 'a number >= 0'} or a mapping of axis name "
+        f"to number (x, y, z, roll, pitch, yaw)"
+    )
+    low_open = positive
+
+    def one(v: Any, p: tuple) -> float:
+        return _number(v, p, low=0.0, low_open=low_open, allow_inf=allow_inf)
+
     if isinstance(value, Mapping):
         for key in value:
             if key not in AXES:
@@ -917,35 +936,44 @@ def _per_axis(value: Any, path: tuple, *, allow_inf: bool = False) -> Vec6:
                     f"unknown axis {_show(key)} (expected one of: {', '.join(AXES)})"
                     + (_did_you_mean(key, AXES) if isinstance(key, str) else ""),
                 )
-        return tuple(  # type: ignore[return-value]
-            _number(value[a], path + (a,), low=0.0, allow_inf=allow_inf) if a in value else 0.0
-            for a in AXES
-        )
+        vec = [one(value[a], path + (a,)) if a in value else fill for a in AXES]
+        return vec, set(value)
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         _fail(path, f"expected {expected}, got {_show(value)}")
-    x = _number(value, path, low=0.0, allow_inf=allow_inf)
-    return (x,) * 6  # type: ignore[return-value]
+    return [one(value, path)] * 6, set(AXES)
 
 
-def _require_positive_on(
-    vec: Vec6, raw: Any, path: tuple, axes: tuple[str, ...], why: str = ""
-) -> None:
-    """Check that ``vec`` is > 0 on every axis in ``axes`` (the controlled ones)."""
-    for a in axes:
+def _gain(
+    value: Any, path: tuple, axes: tuple[str, ...], *, positive_on: tuple[str, ...] = (), why: str = ""
+) -> Vec6:
+    """A per-axis gain: >= 0, missing axes 0, > 0 on ``positive_on`` axes; stored as 0 on
+    the axes the controller does not drive (so those get zero demand by construction)."""
+    vec, given = _per_axis(value, path)
+    for a in positive_on:
         if vec[AXES.index(a)] > 0:
             continue
-        if isinstance(raw, Mapping):
-            if a not in raw:
-                _fail(
-                    path + (a,),
-                    f"missing: {a} is in controller.axes, so it needs a positive value "
-                    f"(missing axes are 0){why}",
-                )
+        if a not in given:
             _fail(
                 path + (a,),
-                f"expected a positive number on controlled axis {a}, got {_show(raw[a])}{why}",
+                f"missing: {a} is in controller.axes, so it needs a positive value "
+                f"(missing axes are 0){why}",
             )
-        _fail(path, f"expected a positive number (controlled axes), got {_show(raw)}{why}")
+        sub = path + (a,) if isinstance(value, Mapping) else path
+        shown = value[a] if isinstance(value, Mapping) else value
+        _fail(sub, f"expected a positive number on controlled axis {a}, got {_show(shown)}{why}")
+    return tuple(v if a in axes else 0.0 for a, v in zip(AXES, vec))  # type: ignore[return-value]
+
+
+def _positive_axes(
+    value: Any, path: tuple, axes: tuple[str, ...], *, fill: float, allow_inf: bool = False, why: str = ""
+) -> Vec6:
+    """A strictly positive per-axis quantity (a limit, a rate, a width): every given value
+    > 0; every axis in ``axes`` must be given; the others default to ``fill``."""
+    vec, given = _per_axis(value, path, positive=True, allow_inf=allow_inf, fill=fill)
+    for a in axes:
+        if a not in given:
+            _fail(path + (a,), f"missing: {a} is in controller.axes, so it needs a positive value{why}")
+    return tuple(vec)  # type: ignore[return-value]
 
 
 # --------------------------------------------------------------------------------------
@@ -1042,9 +1070,16 @@ _D_LOG = _defaults(LoggingConfig)
 _D_SIM = _defaults(SimConfig)
 
 
-# The per-axis defaults (tau_limit, tbg.alpha_c, lipschitz) are non-zero on z, roll and
-# yaw only; a profile driving other axes must give them (checked as if written this way).
-_DEFAULT_COVER = {"z": 1.0, "roll": 1.0, "yaw": 1.0}
+# Fills for the axes a strictly positive per-axis quantity does not name: the axes the
+# controller does not drive (their gains are 0, so the value only has to be valid).
+_FILL_TAU_LIMIT = math.inf  # no clamp where there is no demand
+_FILL_KAPPA = 5.0  # the paper's kappa
+_FILL_BOUNDARY = 1.0
+_FILL_LIPSCHITZ = 1.0  # Levant's standard L
+# The per-axis defaults cover z, roll and yaw only; they are parsed as if written so.
+_DEFAULT_TAU_LIMIT = {"z": 80.0, "roll": 10.0, "yaw": 10.0}
+_DEFAULT_ALPHA_C = {"z": 10.0, "roll": 10.0, "yaw": 5.0}
+_DEFAULT_LIPSCHITZ = {"z": 1.0, "roll": 5.0, "yaw": 5.0}
 _DEFAULT_NOTE = " (the default covers z, roll and yaw only)"
 
 
@@ -1117,7 +1152,7 @@ def _parse_axes(raw: Any, path: tuple) -> tuple[str, ...]:
 
 def _parse_pid(raw: Any, path: tuple, axes: tuple[str, ...]) -> PIDGains:
     s = _Section(raw, path, ("kp", "ki", "kd"))
-    gains = {k: _per_axis(s.get(k), s.at(k)) for k in ("kp", "ki", "kd")}
+    gains = {k: _gain(s.get(k), s.at(k), axes) for k in ("kp", "ki", "kd")}
     for a in axes:
         i = AXES.index(a)
         if all(gains[k][i] == 0 for k in ("kp", "ki", "kd")):
@@ -1129,45 +1164,38 @@ def _parse_smc(raw: Any, path: tuple, ctype: str, axes: tuple[str, ...]) -> SMCG
     s = _Section(raw, path, ("alpha", "kappa", "ki", "kd", "switching", "boundary"))
     alpha = None
     if s.has("alpha"):
-        alpha = _per_axis(s.get("alpha"), s.at("alpha"))
-        _require_positive_on(alpha, s.get("alpha"), s.at("alpha"), axes)
+        alpha = _gain(s.get("alpha"), s.at("alpha"), axes, positive_on=axes)
     elif ctype == "asmc":
         s.get("alpha", required="required when controller.type is asmc (the constant alpha, eq. 36)")
     kappa = _D_SMC["kappa"]
     if s.has("kappa"):
-        kappa = _per_axis(s.get("kappa"), s.at("kappa"))
-        _require_positive_on(kappa, s.get("kappa"), s.at("kappa"), axes)
-    ki = _per_axis(s.get("ki"), s.at("ki"))
-    kd_raw = s.get("kd")
-    kd = _per_axis(kd_raw, s.at("kd"))
-    _require_positive_on(kd, kd_raw, s.at("kd"), axes, " (tau_eta = -K_d S_r)")
+        kappa = _positive_axes(s.get("kappa"), s.at("kappa"), axes, fill=_FILL_KAPPA)
+    ki = _gain(s.get("ki"), s.at("ki"), axes)
+    kd = _gain(s.get("kd"), s.at("kd"), axes, positive_on=axes, why=" (tau_eta = -K_d S_r)")
     switching = _choice(s.get("switching", _D_SMC["switching"]), s.at("switching"), SWITCHING_MODES)
     boundary = None
     if s.has("boundary"):
-        boundary = _per_axis(s.get("boundary"), s.at("boundary"))
-        _require_positive_on(boundary, s.get("boundary"), s.at("boundary"), axes)
+        boundary = _positive_axes(s.get("boundary"), s.at("boundary"), axes, fill=_FILL_BOUNDARY)
     elif switching == "sat":
         s.get("boundary", required="required when controller.smc.switching is sat")
     return SMCGains(ki=ki, kd=kd, alpha=alpha, kappa=kappa, switching=switching, boundary=boundary)
 
 
-def _parse_tbg(raw: Any, path: tuple, check_axes: tuple[str, ...]) -> TBGConfig:
+def _parse_tbg(raw: Any, path: tuple, axes: tuple[str, ...], used: bool) -> TBGConfig:
     s = _Section(raw, path, ("alpha0", "delta", "alpha_c"))
-    alpha0_raw = s.get("alpha0", _D_TBG["alpha0"])
     alpha0 = _number(
-        alpha0_raw,
+        s.get("alpha0", _D_TBG["alpha0"]),
         s.at("alpha0"),
         low=0.0,
         low_open=True,
         expected="a positive number (the paper uses 1 + eps, 0 < eps << 1, e.g. 1.005)",
     )
     delta = _number(s.get("delta", _D_TBG["delta"]), s.at("delta"), low=0.0, high=1.0, low_open=True, high_open=True)
-    if s.has("alpha_c"):
-        alpha_c = _per_axis(s.get("alpha_c"), s.at("alpha_c"))
-        _require_positive_on(alpha_c, s.get("alpha_c"), s.at("alpha_c"), check_axes)
-    else:
-        alpha_c = _D_TBG["alpha_c"]
-        _require_positive_on(alpha_c, _DEFAULT_COVER, s.at("alpha_c"), check_axes, _DEFAULT_NOTE)
+    raw_c = s.get("alpha_c", _DEFAULT_ALPHA_C)
+    alpha_c = _gain(
+        raw_c, s.at("alpha_c"), axes, positive_on=axes if used else (),
+        why="" if s.has("alpha_c") else _DEFAULT_NOTE,
+    )
     return TBGConfig(alpha0, delta, alpha_c)
 
 
@@ -1199,13 +1227,10 @@ def _parse_controller(raw: Any, path: tuple, duration_s: float, rate_hz: float) 
     elif t_b_s is not None:
         _fail(s.at("t_b_s"), f"only used by controller.type smcft, not {ctype} (remove it or set it to null)")
 
-    if s.has("tau_limit"):
-        tau_raw = s.get("tau_limit")
-        tau_limit = _per_axis(tau_raw, s.at("tau_limit"), allow_inf=True)
-        _require_positive_on(tau_limit, tau_raw, s.at("tau_limit"), axes)
-    else:
-        tau_limit = _D_CTRL["tau_limit"]
-        _require_positive_on(tau_limit, _DEFAULT_COVER, s.at("tau_limit"), axes, _DEFAULT_NOTE)
+    tau_limit = _positive_axes(
+        s.get("tau_limit", _DEFAULT_TAU_LIMIT), s.at("tau_limit"), axes,
+        fill=_FILL_TAU_LIMIT, allow_inf=True, why="" if s.has("tau_limit") else _DEFAULT_NOTE,
+    )
 
     pid = smc = None
     if s.get("pid", None) is not None:
@@ -1216,7 +1241,7 @@ def _parse_controller(raw: Any, path: tuple, duration_s: float, rate_hz: float) 
         smc = _parse_smc(s.get("smc"), s.at("smc"), ctype, axes)
     elif ctype in ("asmc", "smcft"):
         _fail(s.at("smc"), f"required when controller.type is {ctype} (kappa, ki, kd, ...)")
-    tbg = _parse_tbg(s.get("tbg", None), s.at("tbg"), axes if ctype == "smcft" else ())
+    tbg = _parse_tbg(s.get("tbg", None), s.at("tbg"), axes, used=ctype == "smcft")
     return ControllerConfig(ctype, t_b_s, tau_limit, axes, pid, smc, tbg)
 
 
@@ -1231,13 +1256,10 @@ def _parse_differentiator(raw: Any, path: tuple, axes: tuple[str, ...]) -> Diffe
         low_open=True,
         expected="a number > 1 (j1 must outrun a signal whose derivative is L-Lipschitz)",
     )
-    check = axes if dtype == "levant" else ()
-    if s.has("lipschitz"):
-        lip = _per_axis(s.get("lipschitz"), s.at("lipschitz"))
-        _require_positive_on(lip, s.get("lipschitz"), s.at("lipschitz"), check)
-    else:
-        lip = _D_DIFF["lipschitz"]
-        _require_positive_on(lip, _DEFAULT_COVER, s.at("lipschitz"), check, _DEFAULT_NOTE)
+    lip = _positive_axes(
+        s.get("lipschitz", _DEFAULT_LIPSCHITZ), s.at("lipschitz"), axes if dtype == "levant" else (),
+        fill=_FILL_LIPSCHITZ, why="" if s.has("lipschitz") else _DEFAULT_NOTE,
+    )
     init = _choice(s.get("init", _D_DIFF["init"]), s.at("init"), DIFFERENTIATOR_INITS)
     lp = _nonneg(s.get("lowpass_tau_s", _D_DIFF["lowpass_tau_s"]), s.at("lowpass_tau_s"))
     if lp > 0 and dtype != "euler":
