@@ -146,6 +146,13 @@ class VehicleParams(_FromDict):
         X_u, Y_v, Z_w, K_p, M_q, N_r (N s/m, N m s/rad).
     quadratic_damping : tuple of 6 floats
         X_u|u|, Y_v|v|, Z_w|w|, K_p|p|, M_q|q|, N_r|r| (N s^2/m^2, N m s^2/rad^2).
+    added_mass_coriolis_scale : float
+        Factor in [0, 1] on the added-mass Coriolis-centripetal term C_A(nu_r) nu_r (1 = the
+        full Fossen model). With the Wu set and full C_A, the Munk moment
+        (Z_wdot - X_udot) u w exceeds the righting moment z_g W above a surge speed of
+        sqrt(z_g W / (X_udot - Z_wdot)) ~ 0.5 m/s, and the vehicle tumbles in pitch; a real
+        BlueROV2 (a bluff, separated-flow body) does not. A smaller factor keeps the term's
+        skew-symmetry (energy is still conserved) while moving that threshold up.
     height_m : float
         Vertical extent used for the surface model: buoyancy falls linearly to zero as the
         vehicle emerges over this height (so at rest it floats at z = -h (1 - W/B) ~ -4 mm).
@@ -162,6 +169,9 @@ class VehicleParams(_FromDict):
     linear_damping: tuple = _checked(_vec6_nonpos, default=(-4.03, -6.22, -5.18, -0.07, -0.07, -0.07))
     quadratic_damping: tuple = _checked(
         _vec6_nonpos, default=(-18.18, -21.66, -36.99, -1.55, -1.55, -1.55)
+    )
+    added_mass_coriolis_scale: float = _checked(
+        _scalar(lambda v: 0.0 <= v <= 1.0, "a number in [0, 1]"), default=1.0
     )
     height_m: float = _checked(_positive, default=0.25)
 

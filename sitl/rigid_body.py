@@ -8,7 +8,8 @@ Conventions (stated once for the whole simulator)
   ``nu = [u, v, w, p, q, r]`` (m/s, rad/s).
 - Model (eq. 4): ``M nu_dot + C(nu) nu + D(nu_r) nu_r + g(eta) = tau`` with
   ``M = M_RB + M_A``; the Coriolis-centripetal part is split into ``C_RB(nu) nu`` and
-  ``C_A(nu_r) nu_r``, and damping acts on the velocity relative to the water
+  ``C_A(nu_r) nu_r`` (optionally scaled, see ``VehicleParams.added_mass_coriolis_scale``),
+  and damping acts on the velocity relative to the water
   ``nu_r = nu - [R^T v_c; 0]`` (v_c the NED current). The current's own acceleration
   (Froude-Krylov term ``M_A nu_c_dot``) is neglected: the current changes slowly.
 - Kinematics (eq. 6, 8-11): ``eta_dot = J(eta) nu``. Euler angles are singular at
@@ -188,7 +189,7 @@ def derivative_reference(vp: VehicleParams, eta, nu, tau, current_ned_m_s=(0.0, 
     rhs = (
         np.asarray(tau, dtype=float)
         - coriolis_matrix(mrb, nu) @ nu
-        - coriolis_matrix(ma, nu_r) @ nu_r
+        - vp.added_mass_coriolis_scale * coriolis_matrix(ma, nu_r) @ nu_r
         - damping_matrix(vp, nu_r) @ nu_r
         - restoring_forces(eta, vp.weight_n, b, vp.r_g_m, vp.r_b_m)
     )
@@ -306,7 +307,8 @@ def _make_derivative(vp: VehicleParams, buoyancy_n: float, minv: np.ndarray):
     xg, yg, zg = vp.r_g_m
     xb, yb, zb = vp.r_b_m
     ix, iy, iz = vp.inertia_kg_m2
-    a0, a1, a2, a3, a4, a5 = (-x for x in vp.added_mass)
+    # added-mass momenta in C_A(nu_r) nu_r, scaled by added_mass_coriolis_scale
+    s0, s1, s2, s3, s4, s5 = (-x * vp.added_mass_coriolis_scale for x in vp.added_mass)
     l0, l1, l2, l3, l4, l5 = (-x for x in vp.linear_damping)
     q0, q1, q2, q3, q4, q5 = (-x for x in vp.quadratic_damping)
     (
@@ -360,8 +362,8 @@ def _make_derivative(vp: VehicleParams, buoyancy_n: float, minv: np.ndarray):
         p2y = m * (zg * u - xg * w) + iy * q
         p2z = m * (xg * v - yg * u) + iz * r
         # C_A(nu_r) nu_r with diagonal added mass
-        pax, pay, paz = a0 * ur, a1 * vr, a2 * wr
-        pbx, pby, pbz = a3 * p, a4 * q, a5 * r
+        pax, pay, paz = s0 * ur, s1 * vr, s2 * wr
+        pbx, pby, pbz = s3 * p, s4 * q, s5 * r
         c0 = (q * p1z - r * p1y) + (q * paz - r * pay)
         c1 = (r * p1x - p * p1z) + (r * pax - p * paz)
         c2 = (p * p1y - q * p1x) + (p * pay - q * pax)
@@ -422,7 +424,8 @@ def _make_derivative_symmetric(vp: VehicleParams, buoyancy_n: float, minv: np.nd
     xb, yb, zb = vp.r_b_m
     ix, iy, iz = vp.inertia_kg_m2
     mzg = m * zg
-    a0, a1, a2, a3, a4, a5 = (-x for x in vp.added_mass)
+    # added-mass momenta in C_A(nu_r) nu_r, scaled by added_mass_coriolis_scale
+    s0, s1, s2, s3, s4, s5 = (-x * vp.added_mass_coriolis_scale for x in vp.added_mass)
     l0, l1, l2, l3, l4, l5 = (-x for x in vp.linear_damping)
     q0, q1, q2, q3, q4, q5 = (-x for x in vp.quadratic_damping)
     mi = minv
@@ -464,8 +467,8 @@ def _make_derivative_symmetric(vp: VehicleParams, buoyancy_n: float, minv: np.nd
         p2x = ix * p - mzg * v
         p2y = iy * q + mzg * u
         p2z = iz * r
-        pax, pay, paz = a0 * ur, a1 * vr, a2 * wr
-        pbx, pby, pbz = a3 * p, a4 * q, a5 * r
+        pax, pay, paz = s0 * ur, s1 * vr, s2 * wr
+        pbx, pby, pbz = s3 * p, s4 * q, s5 * r
         B = B0 if z >= 0.0 else B0 * max(0.0, 1.0 + z / hgt)
         wb = W - B
         xw = -xb * B

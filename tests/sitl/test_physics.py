@@ -263,3 +263,49 @@ def test_default_rate_converges_to_a_fine_reference():
     # error falls faster than first order when the rate doubles (thrust lag held at its mean)
     assert np.max(np.abs(nu_ref - nu_400)) < 0.25 * np.max(np.abs(nu_ref - nu_200))
     assert BlueROV2Sim().physics_rate_hz == 200.0
+
+
+def test_scaled_added_mass_coriolis_matches_reference_and_conserves_energy():
+    vp = dataclasses.replace(VP, added_mass_coriolis_scale=0.3)
+    rb = RigidBody(vp)
+    rng = np.random.default_rng(9)
+    for _ in range(5):
+        eta, nu, tau, vc = rng.normal(size=6) * 0.5, rng.normal(size=6), rng.normal(size=6), rng.normal(size=3) * 0.2
+        e_ref, n_ref = derivative_reference(vp, eta, nu, tau, vc)
+        assert_allclose(rb.derivative(eta, nu, tau, vc)[1], n_ref, rtol=1e-10, atol=1e-10)
+    free = dataclasses.replace(vp, weight_n=0.0, buoyancy_n=0.0,
+                               linear_damping=(0.0,) * 6, quadratic_damping=(0.0,) * 6)
+    nu0 = [0.3, -0.2, 0.1, 0.5, -0.4, 0.8]
+    rb = RigidBody(free, eta=[0, 0, 10.0, 0, 0, 0], nu=nu0)
+    for _ in range(800):
+        rb.step(1.0 / 400.0, [0.0] * 6)
+    assert_allclose(kinetic_energy(free, rb.nu), kinetic_energy(free, nu0), rtol=1e-6)
+
+
+def _forward_half_stick(scale: float) -> BlueROV2Sim:
+    sim = BlueROV2Sim(vehicle=dataclasses.replace(VP, added_mass_coriolis_scale=scale), initial_depth_m=30.0)
+    sim.set_pwm([1300, 1300, 1700, 1700, 1500, 1500])  # forward = 0.5 through ArduSub's factors
+    return sim
+
+
+def test_forward_flight_without_munk_moment_is_level_at_the_drag_balance_speed():
+    sim = _forward_half_stick(0.0)
+    sim.step(20.0)
+    t = load_t200_table(14.8)
+    fx = 2.0 * math.sqrt(0.5) * (float(t.thrust(1700)) - float(t.thrust(1300)))
+    u_t = _terminal_speed(fx, -VP.linear_damping[0], -VP.quadratic_damping[0])
+    assert_allclose(sim.nu[0], u_t, rtol=2e-3)  # about 0.64 m/s
+    assert abs(sim.eta[4]) < 0.05
+
+
+def test_full_munk_moment_tumbles_above_the_static_pitch_threshold():
+    # documents a property of the Wu set with the full Fossen C_A: (Z_wdot - X_udot) u w
+    # beats z_g W above u ~ 0.5 m/s (see VehicleParams.added_mass_coriolis_scale)
+    u_crit = math.sqrt(VP.r_g_m[2] * VP.weight_n / (VP.added_mass[0] - VP.added_mass[2]))
+    assert_allclose(u_crit, 0.50, atol=0.01)
+    sim = _forward_half_stick(1.0)
+    pitch = []
+    for _ in range(100):
+        sim.step(0.1)
+        pitch.append(abs(sim.eta[4]))
+    assert max(pitch) > 1.0
