@@ -39,15 +39,16 @@ controller:
 differentiator:
   type: levant                 # Levant's robust exact differentiator, eq. 38
   lambda1: 1.5                 # the paper's gains (standard for Lipschitz constant 1)
-  lambda2: 1.1
+  lambda2: 1.1                 # (scaled by L^(1/2) and L per axis, NOTES 9)
   lipschitz: 1.0               # L = 1 on every axis: exactly the paper's unscaled gains
   init: first_sample           # the paper starts at j0 = 0; NOTES 9 advises the first sample
                                # (override differentiator.init=zero for the literal paper)
   lowpass_tau_s: 0.0           # Euler only
 
 trajectory:                    # eq. 31, with w = 2 pi / T (NOTES 4) and +w A cos (NOTES 3)
+  # z_d = 0.50 + 0.25 sin(2 pi t / 20) m; psi_d = 270 + 30 sin(2 pi t / 20) deg
   z:    {type: sinusoid, offset: 0.50, amplitude: 0.25, period_s: 20, phase_deg: 0}
-  yaw:  {type: sinusoid, offset_deg: 270, amplitude_deg: 30, period_s: 20, phase_deg: 0}
+  yaw:  {type: sinusoid, offset_deg: 270, amplitude_deg: 30, period_s: 20, phase_deg: 0}  # heading
   roll: {type: constant, value_deg: 0}     # desired roll = 0 (section 4)
 
 mission:

@@ -38,22 +38,23 @@ controller:
     switching: sign            # the paper's sign(); sat needs a boundary width
   tbg:                         # time-base generator gain alpha(t), eq. 27-29 (NOTES 1)
     alpha0: 1.005              # 1 + eps
-    delta: 0.001
+    delta: 0.001               # 0 < delta << 1: e(t_b) = e(t0) (delta/(1+delta))^alpha0
     alpha_c: {z: 10, roll: 10, yaw: 5}      # alpha after t_b: 10 depth, 5 heading (paper);
                                             # roll is not given in the paper: 10, like depth
 
 differentiator:
   type: levant                 # Levant's robust exact differentiator, eq. 38
   lambda1: 1.5                 # the paper's gains (standard for Lipschitz constant 1)
-  lambda2: 1.1
+  lambda2: 1.1                 # (scaled by L^(1/2) and L per axis, NOTES 9)
   lipschitz: 1.0               # L = 1 on every axis: exactly the paper's unscaled gains
   init: first_sample           # the paper starts at j0 = 0; NOTES 9 advises the first sample
                                # (override differentiator.init=zero for the literal paper)
   lowpass_tau_s: 0.0           # Euler only
 
 trajectory:                    # eq. 31, with w = 2 pi / T (NOTES 4) and +w A cos (NOTES 3)
+  # z_d = 0.50 + 0.25 sin(2 pi t / 20) m; psi_d = 270 + 30 sin(2 pi t / 20) deg
   z:    {type: sinusoid, offset: 0.50, amplitude: 0.25, period_s: 20, phase_deg: 0}
-  yaw:  {type: sinusoid, offset_deg: 270, amplitude_deg: 30, period_s: 20, phase_deg: 0}
+  yaw:  {type: sinusoid, offset_deg: 270, amplitude_deg: 30, period_s: 20, phase_deg: 0}  # heading
   roll: {type: constant, value_deg: 0}     # desired roll = 0 (section 4)
 
 mission:

@@ -41,21 +41,22 @@ controller:
     boundary: {z: 0.02, roll: 0.05, yaw: 0.05}   # ...of this width in S units (m/s, rad/s)
   tbg:
     alpha0: 1.005              # 1 + eps, as in the paper
-    delta: 0.001
+    delta: 0.001               # 0 < delta << 1: e(t_b) = e(t0) (delta/(1+delta))^alpha0
     alpha_c: {z: 2.0, roll: 4.0, yaw: 2.0}  # slope after t_b, 1/s: below K_d/m so S stays
                                             # the fast loop and e the slow one
 
 differentiator:
   type: levant
   lambda1: 1.5
-  lambda2: 1.1
+  lambda2: 1.1                 # (scaled by L^(1/2) and L per axis, NOTES 9)
   lipschitz: {z: 0.5, roll: 5.0, yaw: 2.0}   # bound on |f''|: m/s^2, rad/s^2
   init: first_sample
   lowpass_tau_s: 0.0           # Euler only
 
 trajectory:
+  # z_d = 0.50 + 0.25 sin(2 pi t / 20) m; psi_d = 270 + 30 sin(2 pi t / 20) deg
   z:    {type: sinusoid, offset: 0.50, amplitude: 0.25, period_s: 20, phase_deg: 0}
-  yaw:  {type: sinusoid, offset_deg: 270, amplitude_deg: 30, period_s: 20, phase_deg: 0}
+  yaw:  {type: sinusoid, offset_deg: 270, amplitude_deg: 30, period_s: 20, phase_deg: 0}  # heading
   roll: {type: constant, value_deg: 0}
 
 mission:
