@@ -219,7 +219,8 @@ def _show(value: Any) -> str:
     if isinstance(value, Mapping):
         return "a mapping"
     if isinstance(value, (list, tuple)):
-        return "a list"
+        n = len(value)
+        return f"a list of {n} item{'' if n == 1 else 's'}"
     text = f"{value!r} ({type(value).__name__})"
     return text if len(text) <= 60 else text[:57] + "..."
 
@@ -805,7 +806,7 @@ class _Section:
         allowed = tuple(allowed)
         for key in value:
             if not isinstance(key, str):
-                _fail(path, f"keys must be strings, got {_show(key)}")
+                _fail(path + (str(key),), f"keys must be strings, got {_show(key)}")
             if key not in allowed:
                 hint = (hints or {}).get(key)
                 extra = f"; {hint}" if hint else _did_you_mean(key, allowed)
@@ -1171,7 +1172,7 @@ def _parse_smc(raw: Any, path: tuple, ctype: str, axes: tuple[str, ...]) -> SMCG
     if s.has("kappa"):
         kappa = _positive_axes(s.get("kappa"), s.at("kappa"), axes, fill=_FILL_KAPPA)
     ki = _gain(s.get("ki"), s.at("ki"), axes)
-    kd = _gain(s.get("kd"), s.at("kd"), axes, positive_on=axes, why=" (tau_eta = -K_d S_r)")
+    kd = _gain(s.get("kd"), s.at("kd"), axes, positive_on=axes, why="; K_d = 0 gives no output")
     switching = _choice(s.get("switching", _D_SMC["switching"]), s.at("switching"), SWITCHING_MODES)
     boundary = None
     if s.has("boundary"):
@@ -1602,7 +1603,7 @@ class _Builder:
             except yaml.YAMLError as err:
                 raise _YAMLProblem(_yaml_problem_text(err), _line(node), path) from None
         if node.tag not in ("tag:yaml.org,2002:map", "tag:yaml.org,2002:seq"):
-            raise _YAMLProblem(f"unsupported YAML tag {node.tag}", _line(node), path)
+            raise _YAMLProblem(f"invalid YAML: unsupported tag {node.tag}", _line(node), path)
         self.stack.add(id(node))
         try:
             if isinstance(node, yaml.SequenceNode):
@@ -1633,7 +1634,7 @@ class _Builder:
             line = _line(key_node)
             if key in out:
                 raise _YAMLProblem(
-                    f"duplicate key (line {line}; first at line {first_line[key]})",
+                    f"duplicate key (first at line {first_line[key]})",
                     line,
                     path + (key,),
                 )
