@@ -28,10 +28,12 @@ _YAW_RATE_MAX = math.radians(90.0)  # rad/s, heading-hold rate limit
 _YAW_CAPTURE_RATE = math.radians(5.0)  # rad/s: capture the heading once the turn has decayed
 _ROLL_P = 1.5  # output per rad of roll error
 _ROLL_D = 0.3  # output per rad/s of roll rate
-_DEPTH_P = 3.0  # output per m of depth error
-_DEPTH_I = 1.0  # output per m s
-_DEPTH_D = 3.0  # output per m/s of vertical speed error
+_DEPTH_POS_P = 1.5  # 1/s: depth error (m) -> vertical speed target (m/s)
+_DEPTH_SPEED_MAX = 0.5  # m/s, speed target limit when closing a large depth error
+_DEPTH_SPEED_P = 6.0  # output per m/s of vertical speed error
+_DEPTH_I = 3.0  # output per m s of depth error
 _DEPTH_I_LIMIT = 0.4  # anti-windup bound on the integral term (output units)
+_DEPTH_I_ZONE_M = 0.1  # integrate only this close to the target
 _DEPTH_LEASH_M = 0.5  # the depth target never leads the vehicle by more than this
 
 
@@ -178,9 +180,12 @@ class DepthController:
         if min_target_depth_m is not None and self.target_depth_m < min_target_depth_m:
             self.target_depth_m = min_target_depth_m
         err = depth_m - self.target_depth_m  # > 0: too deep, push up
-        speed_err = down_speed_m_s - (-climb_cmd_m_s)  # > 0: sinking faster than wanted
-        if not climb_cmd_m_s:  # integrate only while holding: no wind-up from the climb's lag
+        # cascade: depth error -> vertical speed target (limited) -> throttle, plus an
+        # integral on the depth error near the target (buoyancy, T200 dead band)
+        speed_target_down = clamp(-_DEPTH_POS_P * err, -_DEPTH_SPEED_MAX, _DEPTH_SPEED_MAX)
+        speed_target_down -= climb_cmd_m_s
+        if not climb_cmd_m_s and abs(err) < _DEPTH_I_ZONE_M:
             self.integral = clamp(self.integral + _DEPTH_I * err * dt_s, -_DEPTH_I_LIMIT,
                                   _DEPTH_I_LIMIT)
-        out = _DEPTH_P * err + self.integral + _DEPTH_D * speed_err
+        out = _DEPTH_SPEED_P * (down_speed_m_s - speed_target_down) + self.integral
         return clamp(out, -1.0, 1.0)
