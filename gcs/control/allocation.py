@@ -135,8 +135,8 @@ def axis_commands(coefficients) -> np.ndarray:
     dropped. Pitch is always 0 (the frame has no pitch authority, its factor column is 0).
     """
     a = _FACTORS_PINV @ np.asarray(coefficients, dtype=float)
-    a[1] = 0.0
-    return np.clip(a, -1.0, 1.0)
+    a[1] = 0.0  # already ~0: the pitch column of the factors is zero
+    return np.minimum(np.maximum(a, -1.0), 1.0)
 
 
 @dataclass(frozen=True, slots=True)
@@ -205,13 +205,15 @@ class Allocator:
         if tau.shape != (6,):
             raise ValueError(f"tau_body must have shape (6,), got {tau.shape}")
         forces = self._pinv @ tau
-        lim = np.where(forces >= 0.0, self.max_forward_n, self.max_reverse_n)
-        mag = np.abs(forces)
-        worst = float(np.max(mag / lim))
+        # largest |force| / limit with plain floats: cheaper than np.where on 6 values
+        fwd, rev = self.max_forward_n, self.max_reverse_n
+        worst = max((f / fwd if f >= 0.0 else -f / rev) for f in forces.tolist())
         scale = 1.0
         if worst > 1.0:
             scale = 1.0 / worst
             forces = forces * scale
-        coefs = np.clip(self.curve.coef_for_thrust(forces), -self.max_coef, self.max_coef)
+        coefs = self.curve.coef_for_thrust(forces)
+        if self.max_coef < 1.0:
+            coefs = np.minimum(np.maximum(coefs, -self.max_coef), self.max_coef)
         return Allocation(forces_n=forces, coefficients=coefs, saturated=worst > 1.0,
                           scale=scale, achieved_wrench=self.B @ forces)

@@ -8,6 +8,8 @@ returned. The first call initialises.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 __all__ = ["EulerDifferentiator", "LevantDifferentiator"]
@@ -120,42 +122,52 @@ class LevantDifferentiator:
         self.lambda1 = float(lambda1)
         self.lambda2 = float(lambda2)
         self.init = init
-        self._l1 = self.lambda1 * np.sqrt(L)
-        self._l2 = self.lambda2 * L
+        self._l1l = (self.lambda1 * np.sqrt(L)).tolist()
+        self._l2l = (self.lambda2 * L).tolist()
         self.reset()
 
     def reset(self) -> None:
         """Forget the state; the next call initialises."""
         self._t: float | None = None
-        self._j0 = np.zeros(self.n)
-        self._j1 = np.zeros(self.n)
+        self._j0l = [0.0] * self.n
+        self._j1l = [0.0] * self.n
 
     @property
     def state(self) -> tuple[np.ndarray, np.ndarray]:
         """Copies of (j0, j1)."""
-        return self._j0.copy(), self._j1.copy()
+        return np.array(self._j0l), np.array(self._j1l)
 
     def update(self, t: float, f) -> tuple[np.ndarray, np.ndarray]:
         """Feed sample ``f`` (shape (n,)) at time ``t`` (s); return (j0, j1) ~ (f, f_dot)."""
         f = _vec(f, self.n)
         if self._t is None:
             self._t = float(t)
-            if self.init == "first_sample":
-                self._j0 = f
-            else:
-                self._j0 = np.zeros(self.n)
-            self._j1 = np.zeros(self.n)
-            return self._j0.copy(), self._j1.copy()
+            self._j0l = f.tolist() if self.init == "first_sample" else [0.0] * self.n
+            self._j1l = [0.0] * self.n
+            return self.state
         dt = float(t) - self._t
         if dt <= 0.0:
-            return self._j0.copy(), self._j1.copy()
+            return self.state
         self._t = float(t)
-        e = self._j0 + dt * self._j1 - f
-        a = dt * self._l1
-        ae = np.abs(e)
-        # |x| solves |x| + a |x|^(1/2) = |e|:  |x|^(1/2) = (-a + sqrt(a^2 + 4|e|)) / 2
-        r = 0.5 * (np.sqrt(a * a + 4.0 * ae) - a)
-        sgn = np.sign(e)
-        self._j0 = f + sgn * (r * r)
-        self._j1 = self._j1 - (dt * self._l2) * sgn
-        return self._j0.copy(), self._j1.copy()
+        # Plain Python floats per channel: cheaper than numpy's per-call overhead at n = 6.
+        fl = f.tolist()
+        j0l, j1l = self._j0l, self._j1l
+        l1, l2 = self._l1l, self._l2l
+        j0n, j1n = [], []
+        sqrt = math.sqrt
+        for i in range(self.n):
+            e = j0l[i] + dt * j1l[i] - fl[i]
+            a = dt * l1[i]
+            # |x| solves |x| + a |x|^(1/2) = |e|:  |x|^(1/2) = (-a + sqrt(a^2 + 4|e|)) / 2
+            r = 0.5 * (sqrt(a * a + 4.0 * abs(e)) - a)
+            if e > 0.0:
+                j0n.append(fl[i] + r * r)
+                j1n.append(j1l[i] - dt * l2[i])
+            elif e < 0.0:
+                j0n.append(fl[i] - r * r)
+                j1n.append(j1l[i] + dt * l2[i])
+            else:
+                j0n.append(fl[i])
+                j1n.append(j1l[i])
+        self._j0l, self._j1l = j0n, j1n
+        return np.array(j0n), np.array(j1n)

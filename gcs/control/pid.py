@@ -8,9 +8,10 @@ controller never differences ``e`` itself.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
-from ._integrate import deepens
 from .base import ControlOutput, axis_array, check_vec, saturation_mask
 
 __all__ = ["PID", "PAPER_PID_GAINS"]
@@ -60,8 +61,11 @@ class PID:
         self._has_i = self.ki != 0.0
         self._started = False
         self._last_tau: np.ndarray | None = None
-        self._integral = np.zeros(6)
-        self._offset0 = np.zeros(6)
+        self._Il = [0.0] * 6
+        self._offl = [0.0] * 6
+        self._offset_active = False
+        self._kp, self._ki = self.kp.tolist(), self.ki.tolist()
+        self._kd, self._lim = self.kd.tolist(), self.tau_limit.tolist()
         self._t0 = 0.0
         self._t_last = 0.0
 
@@ -72,7 +76,7 @@ class PID:
     @property
     def integral(self) -> np.ndarray:
         """Copy of ∫ e dt (m s or rad s)."""
-        return self._integral.copy()
+        return np.array(self._Il)
 
     def start(self, t0: float, e, e_dot, tb_s: float | None = None, *, tau0=None) -> None:
         """(Re)start at ``t0`` (s). ``tb_s`` is accepted for interface symmetry and ignored.
@@ -92,8 +96,9 @@ class PID:
             hi = self._has_i
             integral[hi] = -missing[hi] / self.ki[hi]
             offset[~hi] = missing[~hi]
-        self._integral = integral
-        self._offset0 = offset
+        self._Il = integral.tolist()
+        self._offl = offset.tolist()
+        self._offset_active = bool(np.any(offset))
         self._t0 = self._t_last = float(t0)
         self._started = True
 
@@ -107,23 +112,36 @@ class PID:
         dt = t - self._t_last
         if dt < 0.0:
             raise ValueError(f"time went backwards: t={t} < previous {self._t_last}")
-        sat = saturation_mask(saturated)
-        base = -self.kp * e - self.kd * e_dot
-        if np.any(self._offset0):
-            base = base + self._offset0 * np.exp(-(t - self._t0) / self.restart_decay_s)
-        inc = e * dt  # rectangle rule with the actual step
-        cand = self._integral + inc
-        tau_un = base - self.ki * cand
-        hold = deepens(-self.ki * inc, tau_un, self.tau_limit, sat)
-        if hold.any():
-            cand = np.where(hold, self._integral, cand)
-            tau_un = base - self.ki * cand
-        self._integral = cand
+        sat = (None if saturated is None or saturated is False
+               else saturation_mask(saturated).tolist())
+        # Plain Python floats over the six axes (numpy's per-call overhead dominates on
+        # (6,) arrays, see benchmarks/control_step.py).
+        decay = (math.exp(-(t - self._t0) / self.restart_decay_s)
+                 if self._offset_active else 0.0)
+        el, edl = e.tolist(), e_dot.tolist()
+        kp, ki, kd, lims = self._kp, self._ki, self._kd, self._lim
+        Il, offl = self._Il, self._offl
+        tau_l, I_new, cl = [], [], []
+        for i in range(6):
+            base = -kp[i] * el[i] - kd[i] * edl[i] + offl[i] * decay
+            inc = el[i] * dt  # rectangle rule with the actual step
+            I = Il[i] + inc
+            tau = base - ki[i] * I
+            lim = lims[i]
+            over = abs(tau) > lim
+            if over or (sat is not None and sat[i]):
+                # anti-windup: do not integrate in the direction that deepens saturation
+                if -ki[i] * inc * tau > 0.0:
+                    I = Il[i]
+                    tau = base - ki[i] * I
+                    over = abs(tau) > lim
+                tau = lim if tau > lim else (-lim if tau < -lim else tau)
+            tau_l.append(tau)
+            I_new.append(I)
+            cl.append(over)
+        self._Il = I_new
         self._t_last = t
-        tau = np.clip(tau_un, -self.tau_limit, self.tau_limit)
-        self._last_tau = tau
-        tau = tau.copy()
-        tau.flags.writeable = False
-        clamped = np.abs(tau_un) > self.tau_limit
-        clamped.flags.writeable = False
+        self._last_tau = np.array(tau_l)
+        tau = np.array(tau_l)
+        clamped = np.array(cl)
         return ControlOutput(tau_eta=tau, clamped=clamped)

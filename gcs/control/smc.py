@@ -20,7 +20,6 @@ import math
 
 import numpy as np
 
-from ._integrate import deepens
 from .base import ControlOutput, axis_array, check_vec, saturation_mask
 from .tbg import TBGGain, TimeBaseGenerator
 
@@ -115,14 +114,29 @@ class SlidingModeController:
             if phi is not None:
                 raise ValueError("phi only applies with switching='sat'")
             self.phi = None
+        self._kappa_uniform = bool(np.all(self.kappa == self.kappa[0]))
+        self._kappa0 = float(self.kappa[0])
         self._has_i = self.k_i != 0.0
         self._kd_nz = self.k_d != 0.0
         self._started = False
         self._last_tau: np.ndarray | None = None
         self._tbg: TimeBaseGenerator | None = None
-        self._I = np.zeros(6)
+        self._Il = [0.0] * 6
         self._s0 = np.zeros(6)
-        self._off0 = np.zeros(6)
+        self._s0l = [0.0] * 6
+        self._offl = [0.0] * 6
+        # gains as Python floats for the hot path of update()
+        self._g = {
+            "alpha": None if self.alpha is None else self.alpha.tolist(),
+            "alpha0": None if tbg_gain is None else tbg_gain.alpha0.tolist(),
+            "delta": None if tbg_gain is None else tbg_gain.delta.tolist(),
+            "alpha_c": None if tbg_gain is None else tbg_gain.alpha_c.tolist(),
+            "kappa": self.kappa.tolist(),
+            "k_i": self.k_i.tolist(),
+            "k_d": self.k_d.tolist(),
+            "tau_limit": self.tau_limit.tolist(),
+            "phi": None if self.phi is None else self.phi.tolist(),
+        }
         self._t0 = 0.0
         self._t_last = 0.0
 
@@ -148,7 +162,7 @@ class SlidingModeController:
     @property
     def integral(self) -> np.ndarray:
         """Copy of I = ∫ sign(S_eta) dσ (s)."""
-        return self._I.copy()
+        return np.array(self._Il)
 
     def _alpha(self, t: float) -> np.ndarray:
         if self.tbg_gain is None:
@@ -193,46 +207,77 @@ class SlidingModeController:
             hi = self._has_i
             I[hi] = s_r[hi] / self.k_i[hi]
             off[~hi] = s_r[~hi]
-        self._I = I
-        self._off0 = off
+        self._Il = I.tolist()
+        self._offl = off.tolist()
+        self._s0l = self._s0.tolist()
         self._started = True
 
     def update(self, t: float, e, e_dot, saturated=None) -> ControlOutput:
         """Control output at ``t`` (s) for ``e`` and ``e_dot`` (shape (6,))."""
         if not self._started:
             raise RuntimeError("SlidingModeController.update() called before start()")
-        e = check_vec(e, "e")
-        e_dot = check_vec(e_dot, "e_dot")
+        e = check_vec(e, "e").tolist()
+        e_dot = check_vec(e_dot, "e_dot").tolist()
         t = float(t)
         dt = t - self._t_last
         if dt < 0.0:
             raise ValueError(f"time went backwards: t={t} < previous {self._t_last}")
-        sat = saturation_mask(saturated)
-        alpha = self._alpha(t)
-        s = e_dot + alpha * e
-        decay = np.exp(-self.kappa * (t - self._t0))
-        s_eta = s - self._s0 * decay
-        if self.switching == "sign":
-            sw = np.sign(s_eta)
+        sat = (None if saturated is None or saturated is False
+               else saturation_mask(saturated).tolist())
+        # Plain Python floats over the six axes: on (6,) arrays numpy's per-call overhead
+        # (~0.5 us per operation) costs more than the arithmetic (benchmarks/control_step.py).
+        g = self._g
+        if self._tbg is None:
+            alpha = g["alpha"]
+            xi = float("nan")
         else:
-            sw = np.clip(s_eta / self.phi, -1.0, 1.0)
-        inc = sw * dt  # rectangle rule with the actual step
-        I = self._I + inc
-        base = s_eta + self._off0 * decay
-        s_r = base + self.k_i * I
-        tau_un = -self.k_d * s_r
-        hold = deepens(-self.k_d * self.k_i * inc, tau_un, self.tau_limit, sat)
-        if hold.any():
-            I = np.where(hold, self._I, I)
-            s_r = base + self.k_i * I
-            tau_un = -self.k_d * s_r
-        self._I = I
+            tbg = self._tbg
+            xi = tbg.xi(t)
+            if t > tbg.tb:
+                alpha = g["alpha_c"]
+            else:
+                xd = tbg.xi_dot(t)
+                one_m = 1.0 - xi
+                alpha = [a0 * xd / (one_m + d) for a0, d in zip(g["alpha0"], g["delta"])]
+        el = t - self._t0
+        decay = [math.exp(-k * el) for k in g["kappa"]] if not self._kappa_uniform else \
+            [math.exp(-self._kappa0 * el)] * 6
+        use_sign = self.switching == "sign"
+        phi = g["phi"]
+        s_l, se_l, sr_l, tau_l, I_l, cl_l = [], [], [], [], [], []
+        for i in range(6):
+            s = e_dot[i] + alpha[i] * e[i]
+            se = s - self._s0l[i] * decay[i]
+            if use_sign:
+                sw = 1.0 if se > 0.0 else (-1.0 if se < 0.0 else 0.0)
+            else:
+                sw = se / phi[i]
+                sw = 1.0 if sw > 1.0 else (-1.0 if sw < -1.0 else sw)
+            inc = sw * dt  # rectangle rule with the actual step
+            I_old = self._Il[i]
+            I = I_old + inc
+            base = se + self._offl[i] * decay[i]
+            ki, kd, lim = g["k_i"][i], g["k_d"][i], g["tau_limit"][i]
+            sr = base + ki * I
+            tau = -kd * sr
+            over = abs(tau) > lim
+            if over or (sat is not None and sat[i]):
+                # anti-windup: do not integrate in the direction that deepens saturation
+                if -kd * ki * inc * tau > 0.0:
+                    I = I_old
+                    sr = base + ki * I
+                    tau = -kd * sr
+                    over = abs(tau) > lim
+                tau = lim if tau > lim else (-lim if tau < -lim else tau)
+            s_l.append(s)
+            se_l.append(se)
+            sr_l.append(sr)
+            tau_l.append(tau)
+            I_l.append(I)
+            cl_l.append(over)
+        self._Il = I_l
         self._t_last = t
-        tau = np.clip(tau_un, -self.tau_limit, self.tau_limit)
-        self._last_tau = tau
-        xi = self._tbg.xi(t) if self._tbg is not None else float("nan")
-        out = ControlOutput(tau_eta=tau.copy(), alpha=np.array(alpha, dtype=float), xi=xi,
-                            s=s, s_eta=s_eta, s_r=s_r, clamped=np.abs(tau_un) > self.tau_limit)
-        for a in (out.tau_eta, out.alpha, out.s, out.s_eta, out.s_r, out.clamped):
-            a.flags.writeable = False
-        return out
+        self._last_tau = np.array(tau_l)
+        return ControlOutput(tau_eta=np.array(tau_l), alpha=np.array(alpha, dtype=float),
+                             xi=xi, s=np.array(s_l), s_eta=np.array(se_l),
+                             s_r=np.array(sr_l), clamped=np.array(cl_l))

@@ -64,11 +64,40 @@ class T200Curve:
         self._coef = (pwm - PWM_NEUTRAL_US) / PWM_SPAN_US
         self._force = f
         self._power = p
-        # forward branch (coef >= 0) and reverse branch as |force| vs |coef|, for the inverse
+        self._inv_f, self._inv_c = self._inverse_table()
+
+    def _inverse_table(self) -> tuple[np.ndarray, np.ndarray]:
+        """One strictly increasing (force, coef) table for np.interp realising the inverse.
+
+        On each side, a run of equal forces (the dead band, a flat top) is represented by
+        the point that gives the SMALLEST |coef| for forces beyond it: the dead-band edge
+        (last zero) and the start of a flat top (first maximum). The jump from 0 to the
+        dead-band edge is represented by points at +-1e-9 N around (0, 0).
+        """
+        def side(c, f):  # c >= 0 increasing, f >= 0 non-decreasing, f[0] = 0
+            keep_c, keep_f = [], []
+            top = f[-1]
+            for ci, fi in zip(c, f):
+                if keep_f and fi == keep_f[-1]:
+                    if fi != top:
+                        keep_c[-1] = ci  # plateau below the top: keep its last point
+                    continue
+                keep_c.append(ci)
+                keep_f.append(fi)
+            if len(keep_f) < 2 or keep_f[0] != 0.0:
+                raise ValueError("thrust table must start at 0 N at neutral and rise")
+            return np.array(keep_c), np.array(keep_f)  # keep_c[0]: dead-band edge
+
         fwd = self._coef >= 0
         rev = self._coef <= 0
-        self._fwd_c, self._fwd_f = self._coef[fwd], self._force[fwd]
-        self._rev_c, self._rev_f = -self._coef[rev][::-1], -self._force[rev][::-1]
+        cf, ff = side(self._coef[fwd], self._force[fwd])
+        cr, fr = side(-self._coef[rev][::-1], -self._force[rev][::-1])
+        eps = 1e-9
+        xs = np.concatenate([-fr[:0:-1], [-eps, 0.0, eps], ff[1:]])
+        ys = np.concatenate([-cr[:0:-1], [-cr[0], 0.0, cf[0]], cf[1:]])
+        if not np.all(np.diff(xs) > 0):
+            raise ValueError("thrust table is not invertible")
+        return xs, ys
 
     @classmethod
     def at_voltage(cls, volts: float) -> "T200Curve":
@@ -103,25 +132,10 @@ class T200Curve:
         out = np.interp(np.clip(coef, -1.0, 1.0), self._coef, self._power)
         return float(out) if np.ndim(out) == 0 else out
 
-    @staticmethod
-    def _inverse(target: np.ndarray, c: np.ndarray, f: np.ndarray) -> np.ndarray:
-        # smallest c with f(c) >= target on a non-decreasing piecewise-linear f (f[0] = 0)
-        idx = np.searchsorted(f, target, side="left")
-        idx = np.clip(idx, 1, len(f) - 1)
-        f0, f1 = f[idx - 1], f[idx]
-        c0, c1 = c[idx - 1], c[idx]
-        span = f1 - f0
-        frac = np.divide(target - f0, span, out=np.zeros_like(target), where=span > 0)
-        out = c0 + np.clip(frac, 0.0, 1.0) * (c1 - c0)
-        out = np.where(target >= f[-1], c[-1], out)
-        return np.where(target <= 0.0, 0.0, out)
-
     def coef_for_thrust(self, force_n):
         """Coefficient(s) in [-1, 1] giving thrust ``force_n`` (N): the inverse of
         :meth:`thrust_n`, monotone, the smallest |coef| reaching that thrust (so a tiny
-        thrust maps to the dead-band edge, zero to 0); saturates at +-1 beyond the limits."""
-        f = np.asarray(force_n, dtype=float)
-        pos = self._inverse(np.maximum(f, 0.0), self._fwd_c, self._fwd_f)
-        neg = self._inverse(np.maximum(-f, 0.0), self._rev_c, self._rev_f)
-        out = np.where(f >= 0.0, pos, -neg)
-        return float(out) if out.ndim == 0 else out
+        thrust maps to the dead-band edge, zero to 0); saturates at +-1 beyond the limits
+        (or at the start of a flat top)."""
+        out = np.interp(force_n, self._inv_f, self._inv_c)
+        return float(out) if np.ndim(out) == 0 else out
