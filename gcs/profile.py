@@ -173,7 +173,11 @@ class ProfileError(ValueError):
             message += f" (line {line})"
         if note:
             message += f" ({note})"
+        self._note = note
         super().__init__(message)
+
+    def __reduce__(self):
+        return (ProfileError, (self.file, self.key_path, self.problem, self.line, self._note))
 
 
 class _Invalid(Exception):
@@ -440,8 +444,10 @@ class SMCGains:
     switching : str
         ``"sign"`` (the paper) or ``"sat"`` (boundary layer against chattering).
     boundary : tuple of 6 float or None
-        Boundary-layer width phi in units of S, > 0 on the controlled axes; required when
-        ``switching`` is ``"sat"``.
+        Boundary-layer width phi in units of S, > 0; required when ``switching`` is
+        ``"sat"``. It may also be present with ``"sign"`` (kept, unused): pass it to
+        :class:`gcs.control.SlidingModeController` as ``phi`` only when switching is
+        ``"sat"``.
     """
 
     ki: Vec6
@@ -1130,7 +1136,7 @@ def _parse_loop(raw: Any, path: tuple) -> LoopConfig:
 
 
 def _parse_axes(raw: Any, path: tuple) -> tuple[str, ...]:
-    if not isinstance(raw, list):
+    if not isinstance(raw, (list, tuple)):
         _fail(path, f"expected a list of axis names ({', '.join(AXES)}), got {_show(raw)}")
     if not raw:
         _fail(path, "expected at least one axis")
@@ -1324,14 +1330,14 @@ def _parse_trajectory_ref(raw: Any, path: tuple, axis: str, duration_s: float) -
     key = _traj_yaml_key("points", True, angle)
     pts_raw = s.get(key)
     unit_name = "deg" if angle else "m"
-    if not isinstance(pts_raw, list):
+    if not isinstance(pts_raw, (list, tuple)):
         _fail(s.at(key), f"expected a list of [t_s, value_{unit_name}] pairs, got {_show(pts_raw)}")
     if len(pts_raw) < 2:
         _fail(s.at(key), "expected at least two [t_s, value] points (use type: constant for one value)")
     points: list[tuple[float, float]] = []
     for i, p in enumerate(pts_raw):
         pp = s.at(key) + (i,)
-        if not isinstance(p, list) or len(p) != 2:
+        if not isinstance(p, (list, tuple)) or len(p) != 2:
             _fail(pp, f"expected a [t_s, value_{unit_name}] pair, got {_show(p)}")
         t = _number(p[0], pp + (0,), low=0.0)
         v = _number(p[1], pp + (1,))
@@ -1397,7 +1403,7 @@ def _check_free_form(value: Any, path: tuple) -> None:
             if not isinstance(k, str):
                 _fail(path, f"keys must be strings, got {_show(k)}")
             _check_free_form(v, path + (k,))
-    elif isinstance(value, list):
+    elif isinstance(value, (list, tuple)):
         for i, v in enumerate(value):
             _check_free_form(v, path + (i,))
     elif value is not None and not isinstance(value, (bool, int, float, str)):
@@ -1427,7 +1433,7 @@ def _parse_sim(raw: Any, path: tuple) -> SimConfig:
         if depth0 > floor:
             _fail(s.at("initial_depth_m"), f"{_fmt(depth0)} m is below sim.floor_depth_m ({_fmt(floor)} m)")
     cur = s.get("current_ned_mps", list(_D_SIM["current_ned_mps"]))
-    if not isinstance(cur, list) or len(cur) != 3:
+    if not isinstance(cur, (list, tuple)) or len(cur) != 3:
         _fail(s.at("current_ned_mps"), f"expected a list of 3 numbers [north, east, down] in m/s, got {_show(cur)}")
     current = tuple(_number(c, s.at("current_ned_mps") + (i,)) for i, c in enumerate(cur))
     sigma = _nonneg(s.get("current_sigma_mps", _D_SIM["current_sigma_mps"]), s.at("current_sigma_mps"))
@@ -1441,7 +1447,7 @@ def _parse_sim(raw: Any, path: tuple) -> SimConfig:
     return SimConfig(seed, depth0, yaw0, battery, floor, current, sigma, noise, FrozenDict(vehicle))  # type: ignore[arg-type]
 
 
-def _check_envelope(traj: TrajectoryConfig, safety: SafetyConfig, sim: SimConfig) -> None:
+def _check_envelope(traj: TrajectoryConfig, safety: SafetyConfig, sim: SimConfig, dry_run: bool) -> None:
     lo, hi = safety.min_depth_m, safety.max_depth_m
     env = f"outside the safety envelope [{_fmt(lo)}, {_fmt(hi)}] m (safety.min_depth_m, safety.max_depth_m)"
     z = traj.z
@@ -1464,8 +1470,10 @@ def _check_envelope(traj: TrajectoryConfig, safety: SafetyConfig, sim: SimConfig
         for i, (_, v) in enumerate(z.points):
             if not lo <= v <= hi:
                 _fail(path + ("points", i, 1), f"depth {_fmt(v)} m is {env}")
-    if not lo <= sim.initial_depth_m <= hi:
-        _fail(("sim", "initial_depth_m"), f"{_fmt(sim.initial_depth_m)} m is {env}")
+    # The sim section only matters for dry runs; there, starting outside the envelope
+    # would stop the run at once.
+    if dry_run and not lo <= sim.initial_depth_m <= hi:
+        _fail(("sim", "initial_depth_m"), f"{_fmt(sim.initial_depth_m)} m is {env} (dry run)")
 
 
 _TOP_KEYS = (
@@ -1506,7 +1514,7 @@ def _parse(data: Any, source: str) -> Profile:
     safety = _parse_safety(top.get("safety", None), ("safety",))
     logging_ = _parse_logging(top.get("logging", None), ("logging",))
     sim = _parse_sim(top.get("sim", None), ("sim",))
-    _check_envelope(trajectory, safety, sim)
+    _check_envelope(trajectory, safety, sim, dry_run=connection.url == "sitl")
     return Profile(
         name=name,
         description=description,
@@ -1744,7 +1752,9 @@ def load_profile(path: str | Path, overrides: dict | None = None) -> Profile:
     overrides : dict, optional
         Values to set before validation, as nested mappings and/or dotted key paths
         (``{"controller.t_b_s": 3.0, "loop": {"rate_hz": 50}}``). Values are the same
-        kinds YAML gives (degrees on ``_deg`` keys).
+        kinds YAML gives (degrees on ``_deg`` keys). A mapping value is merged key by key
+        into the file's mapping; any other value replaces. Errors caused by an override
+        say "(from overrides)" instead of a line number.
 
     Returns
     -------

@@ -337,8 +337,7 @@ def test_yaml12_exponent_floats_are_numbers(tmp_path):
 def test_per_axis_scalar_mapping_and_zeroing_of_undriven_axes():
     data = minimal()
     data["controller"]["pid"] = {"kp": 7, "ki": {"z": 0.5}, "kd": {"x": 3, "yaw": 2}}
-    data["controller"]["tau_limit"] = {"z": 50, "roll": ".inf", "yaw": 4}
-    data["controller"]["tau_limit"]["roll"] = math.inf
+    data["controller"]["tau_limit"] = {"z": 50, "roll": math.inf, "yaw": 4}
     pid = parse_profile(data).controller.pid
     # a scalar applies to every axis, then undriven axes (x, y, pitch) are zeroed
     assert pid.kp == (0.0, 0.0, 7.0, 7.0, 0.0, 7.0)
@@ -508,10 +507,6 @@ def test_sim_vehicle_is_frozen_but_hands_out_plain_dicts():
 
 def test_anchors_and_merge_keys(tmp_path):
     text = """
-gains: &g {z: 2, roll: 1, yaw: 1}
-""".strip()
-    # 'gains' is not a profile key, so anchor inside a legal place instead:
-    text = """
 controller:
   type: pid
   pid:
@@ -560,3 +555,28 @@ def test_missing_file_is_a_profile_error(tmp_path):
 
 def test_axes_constant_is_the_dof_order():
     assert AXES == ("x", "y", "z", "roll", "pitch", "yaw")
+
+
+def test_profile_error_pickles():
+    err = ProfileError("p.yaml", "loop.rate_hz", "expected a positive number, got 0", line=3)
+    back = pickle.loads(pickle.dumps(err))
+    assert str(back) == str(err) and (back.file, back.key_path, back.line) == ("p.yaml", "loop.rate_hz", 3)
+
+
+def test_python_tuples_are_accepted_like_lists():
+    data = minimal()
+    data["controller"]["axes"] = ("z", "roll", "yaw")
+    data["trajectory"]["z"] = {"type": "waypoints", "points": ((0, 0.3), (4, 0.5))}
+    data["sim"] = {"current_ned_mps": (0.1, 0, 0)}
+    p = parse_profile(data)
+    assert p.trajectory.z.points == ((0.0, 0.3), (4.0, 0.5))
+    assert p.sim.current_ned_mps == (0.1, 0.0, 0.0)
+
+
+def test_sim_start_outside_the_envelope_matters_only_for_dry_runs():
+    real = minimal(connection={"url": "udpin:0.0.0.0:14550"}, safety={"min_depth_m": 0.3})
+    real["trajectory"]["z"]["value"] = 0.5
+    assert parse_profile(real).sim.initial_depth_m == 0.2  # unused on a real vehicle
+    real["connection"]["url"] = "sitl"
+    with pytest.raises(ProfileError, match=r"sim\.initial_depth_m: .*dry run"):
+        parse_profile(real)
