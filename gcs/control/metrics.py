@@ -26,6 +26,8 @@ __all__ = [
 DEPTH_BAND_M = 0.02
 ANGLE_BAND_RAD = math.radians(2.0)
 
+_T_EPS_S = 1e-9
+
 _FT_NAMES = {"smc_ft", "smc-ft", "smcft", "ft"}
 _ASYM_NAMES = {"pid", "smc", "asmc", "smc_asym", "asymptotic"}
 
@@ -35,24 +37,32 @@ def _window(t, err, t_from):
     err = np.asarray(err, dtype=float)
     if err.shape[0] != t.shape[0]:
         raise ValueError(f"t and err lengths differ: {t.shape[0]} vs {err.shape[0]}")
-    mask = t >= t_from
-    if not mask.any():
-        raise ValueError(f"no samples at or after t_from={t_from}")
-    return err[mask]
+    # 1 ns slack: sample times built by accumulating dt land a hair below t0 + tb
+    return err[t >= t_from - _T_EPS_S]
 
 
 def rmse(t, err, t_from: float = -np.inf):
     """Root-mean-square of ``err`` over samples with ``t >= t_from`` (units of err).
 
-    Returns a float for 1-D ``err``, an array per column for 2-D."""
+    Returns a float for 1-D ``err``, an array per column for 2-D; NaN if no sample lies
+    in the window (a run that ended before ``t_from``). Times within 1 ns below
+    ``t_from`` count as inside (float time stamps)."""
     w = _window(t, err, t_from)
+    if w.shape[0] == 0:
+        out = np.full(w.shape[1:], np.nan)
+        return float(out) if out.ndim == 0 else out
     out = np.sqrt(np.mean(w * w, axis=0))
     return float(out) if np.ndim(out) == 0 else out
 
 
 def max_abs_error_after(t, err, t_from: float):
-    """max |err| over samples with ``t >= t_from`` (float, or per column for 2-D)."""
-    out = np.max(np.abs(_window(t, err, t_from)), axis=0)
+    """max |err| over samples with ``t >= t_from`` (float, or per column for 2-D); NaN if
+    the window is empty."""
+    w = _window(t, err, t_from)
+    if w.shape[0] == 0:
+        out = np.full(w.shape[1:], np.nan)
+        return float(out) if out.ndim == 0 else out
+    out = np.max(np.abs(w), axis=0)
     return float(out) if np.ndim(out) == 0 else out
 
 

@@ -26,13 +26,15 @@ def test_rmse_by_hand():
     assert_allclose(rmse(T, ERR, t_from=0.3), math.sqrt((1 + 1 + 4) / 7))
     assert_allclose(rmse(T, np.column_stack([ERR, 2 * ERR]), 0.3),
                     [math.sqrt(6 / 7), 2 * math.sqrt(6 / 7)])
-    with pytest.raises(ValueError, match="no samples"):
-        rmse(T, ERR, t_from=5.0)
+    assert math.isnan(rmse(T, ERR, t_from=5.0))  # run ended before the window
+    assert_allclose(rmse(T, ERR, t_from=0.3 + 5e-10), math.sqrt(6 / 7))  # float time stamps
+    assert np.isnan(rmse(T, np.column_stack([ERR, ERR]), 9.0)).all()
 
 
 def test_max_abs_error_after():
     assert max_abs_error_after(T, ERR, 0.0) == 4.0
     assert max_abs_error_after(T, ERR, 0.25) == 2.0
+    assert math.isnan(max_abs_error_after(T, ERR, 2.0))
 
 
 def test_window_start_notes7():
