@@ -1,20 +1,184 @@
-"""Command line entry point (`gcs`)."""
+"""gcs: a topside control companion for the BlueROV2 (ArduSub over MAVLink).
+
+Commands:
+  gcs dry-run PROFILE     the mission against the in-process simulator, faster than real time
+  gcs run PROFILE         the mission against a vehicle or SITL (--connect URL), in real time
+  gcs check PROFILE       validate a profile and exit
+  gcs sitl ...            the standalone ArduSub-like simulator (python -m sitl)
+  gcs tui                 the operator's terminal UI
+
+Exit codes: 0 done, 1 the mission failed (vehicle refused, link lost), 2 bad input.
+"""
 
 from __future__ import annotations
 
 import argparse
+import logging
+import math
 import sys
+from pathlib import Path
+
+
+class UsageError(Exception):
+    """Bad arguments: exit 2 with one line."""
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="gcs", description=__doc__.split("\n\n")[0],
+                                formatter_class=argparse.RawDescriptionHelpFormatter,
+                                epilog="\n".join(__doc__.split("\n\n")[1:]))
+    p.add_argument("--version", action="store_true", help="print the version and exit")
+    p.add_argument("--debug", action="store_true", help="show tracebacks and debug logs")
+    sub = p.add_subparsers(dest="cmd")
+
+    d = sub.add_parser("dry-run", help="fly a profile against the in-process simulator")
+    d.add_argument("profile")
+    d.add_argument("--out", default=None, help="run directories go here (default: the profile's logging.dir)")
+    d.add_argument("--seed", type=int, default=None, help="simulator seed (default: the profile's sim.seed)")
+    d.add_argument("--tb", type=float, default=None, help="override the SMC-FT convergence time t_b (s)")
+    d.add_argument("--quiet", action="store_true")
+
+    r = sub.add_parser("run", help="fly a profile against a vehicle or SITL in real time")
+    r.add_argument("profile")
+    r.add_argument("--connect", default=None, help="connection URL (default: the profile's connection.url)")
+    r.add_argument("--out", default=None)
+    r.add_argument("--tb", type=float, default=None)
+    r.add_argument("--quiet", action="store_true")
+
+    c = sub.add_parser("check", help="validate a profile")
+    c.add_argument("profile", nargs="+")
+
+    s = sub.add_parser("sitl", help="run the standalone simulator (same as python -m sitl)", add_help=False)
+    s.add_argument("rest", nargs=argparse.REMAINDER)
+
+    t = sub.add_parser("tui", help="the operator's terminal UI")
+    t.add_argument("--connect", default=None, help="vehicle or SITL connection URL")
+    t.add_argument("--sitl", action="store_true", help="fly the embedded simulator in real time")
+    t.add_argument("--profile", default=None, help="preload a mission profile")
+    return p
+
+
+def _load(path: str, tb: float | None = None):  # noqa: ANN202
+    from gcs.profile import load_profile
+
+    overrides = None
+    if tb is not None:
+        overrides = {"controller": {"t_b_s": tb}}
+    return load_profile(path, overrides=overrides)
+
+
+def _progress_line(m) -> None:  # noqa: ANN001
+    s = m.snapshot
+    e = s.e
+    depth_cm = e[2] * 100 if math.isfinite(e[2]) else math.nan
+    yaw_deg = math.degrees(e[5]) if math.isfinite(e[5]) else math.nan
+    line = (f"\r t={s.t_s:6.1f}s  {m.phase:<9} depth err {depth_cm:+7.1f} cm  yaw err {yaw_deg:+6.1f} deg"
+            f"  safety: {s.safety:<14}")
+    sys.stderr.write(line)
+    sys.stderr.flush()
+
+
+def _summary(res) -> str:  # noqa: ANN001
+    m = res.metrics
+    parts = [f"{res.reason}"]
+    for name, unit in (("depth", "m"), ("yaw", "deg")):
+        a = m["axes"].get(name)
+        if a and a.get(f"rmse_{unit}") is not None:
+            v = a[f"rmse_{unit}"] * (100 if unit == "m" else 1)
+            parts.append(f"{name} RMSE {v:.2f} {'cm' if unit == 'm' else 'deg'}")
+        if a and a.get("convergence_time_s") is not None:
+            parts.append(f"{name} converged at {a['convergence_time_s']:.2f} s")
+    if m.get("u_rms") is not None:
+        parts.append(f"u_rms {m['u_rms']:.3f}")
+    if m.get("realtime_factor"):
+        parts.append(f"{m['realtime_factor']:.0f}x real time")
+    if res.run_dir is not None:
+        parts.append(f"logs in {res.run_dir}")
+    return "; ".join(parts)
+
+
+def _cmd_dry_run(args) -> int:  # noqa: ANN001
+    from gcs.runtime.runner import dry_run
+
+    profile = _load(args.profile, args.tb)
+    out = args.out if args.out is not None else profile.logging.dir
+    res = dry_run(profile, out_dir=out, seed=args.seed, progress=None if args.quiet else _progress_line)
+    if not args.quiet:
+        sys.stderr.write("\n")
+    print(_summary(res))
+    return 0
+
+
+def _cmd_run(args) -> int:  # noqa: ANN001
+    from gcs.runtime.runner import run_live
+
+    profile = _load(args.profile, args.tb)
+    url = args.connect or profile.connection.url
+    if url == "sitl":
+        raise UsageError("connection.url is 'sitl' (the in-process simulator): use 'gcs dry-run', or pass --connect URL")
+    out = args.out if args.out is not None else profile.logging.dir
+    res = run_live(profile, url, out_dir=out, progress=None if args.quiet else _progress_line)
+    if not args.quiet:
+        sys.stderr.write("\n")
+    print(_summary(res))
+    return 0 if res.reason in ("mission complete", "stopped by operator") else 1
+
+
+def _cmd_check(args) -> int:  # noqa: ANN001
+    for path in args.profile:
+        p = _load(path)
+        print(f"{path}: ok ({p.controller.type}, {p.loop.rate_hz:g} Hz, {p.mission.duration_s:g} s)")
+    return 0
+
+
+def _cmd_sitl(args) -> int:  # noqa: ANN001
+    from sitl.__main__ import main as sitl_main
+
+    return int(sitl_main(args.rest) or 0)
+
+
+def _cmd_tui(args) -> int:  # noqa: ANN001
+    from gcs.tui.app import run_tui
+
+    if not args.sitl and not args.connect:
+        raise UsageError("gcs tui needs --sitl or --connect URL")
+    return run_tui(connect=args.connect, sitl=args.sitl, profile_path=args.profile)
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="gcs", description=__doc__)
-    parser.add_argument("--version", action="store_true")
+    from gcs.link import LinkError
+    from gcs.profile import ProfileError
+    from gcs.runtime.mission import MissionError
+    from gcs.vehicle import VehicleError
+
+    parser = _parser()
     args = parser.parse_args(argv)
+    logging.basicConfig(level=logging.DEBUG if args.debug else logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
     if args.version:
         from gcs import __version__
 
         print(__version__)
-    return 0
+        return 0
+    handlers = {"dry-run": _cmd_dry_run, "run": _cmd_run, "check": _cmd_check, "sitl": _cmd_sitl, "tui": _cmd_tui}
+    if args.cmd is None:
+        parser.print_help()
+        return 2
+    try:
+        return handlers[args.cmd](args)
+    except (ProfileError, UsageError, FileNotFoundError, IsADirectoryError, PermissionError) as exc:
+        if args.debug:
+            raise
+        msg = str(exc) if not isinstance(exc, OSError) else f"{exc.filename}: {exc.strerror}"
+        print(f"gcs: error: {msg}", file=sys.stderr)
+        return 2
+    except (MissionError, VehicleError, LinkError) as exc:
+        if args.debug:
+            raise
+        print(f"\ngcs: mission failed: {exc}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print("\ngcs: interrupted", file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":

@@ -104,6 +104,9 @@ class SimClock:
     async def _drive(self) -> None:
         await self._settle()
         while self._waiters:
+            if self._waiters[0][2].done():  # cancelled sleeper: time need not go there
+                heapq.heappop(self._waiters)
+                continue
             t_wake = self._waiters[0][0]
             while self._t < t_wake - 1e-12:
                 dt = min(self.step_s, t_wake - self._t)

@@ -99,13 +99,13 @@ class ManualControlOutput:
 class RcOverrideOutput:
     """RC_CHANNELS_OVERRIDE: ch1 pitch, ch2 roll, ch3 throttle, ch4 yaw, ch5 forward, ch6 lateral.
 
-    No pilot-gain scaling on this path. ArduSub ignores 30 us around 1500 (40 on yaw);
-    commands inside that dead zone are lifted to its edge so small demands are not lost.
+    No pilot-gain scaling on this path. ArduSub's RC dead zone (30 us, 40 on yaw) applies
+    only where its modes read ``norm_input_dz``; MANUAL, where our loops fly, reads
+    ``norm_input`` (mode_manual.cpp), so small demands pass unchanged.
     """
 
     name = "rc_override"
     _ORDER = (PITCH, ROLL, THROTTLE, YAW, FORWARD, LATERAL)  # channel i+1 carries axis _ORDER[i]
-    _DEADZONE_US = (30, 30, 30, 40, 30, 30)
 
     def __init__(self, link: Link) -> None:
         self.link = link
@@ -121,9 +121,6 @@ class RcOverrideOutput:
             if abs(v) >= 1.0:
                 saturated = True
             off = 400.0 * _clamp(v, -1.0, 1.0)
-            dz = self._DEADZONE_US[ch]
-            if 0.5 <= abs(off) < dz:
-                off = math.copysign(dz, off)
             pwm.append(int(round(1500 + off)))
         return pwm, saturated
 

@@ -58,8 +58,14 @@ class RunLog:
         self._csv = csv.writer(self._csv_fh)
         self._csv.writerow(CSV_COLUMNS)
         self.tlog_fh = open(self.dir / "mission.tlog", "wb") if tlog else None
+        self._events_fh = open(self.dir / "events.log", "w", encoding="utf-8")
         self._last_flush = time.monotonic()
         self.rows = 0
+
+    def event(self, t_s: float, text: str) -> None:
+        """One line per operator-visible event (safety state changes, arming, errors)."""
+        self._events_fh.write(f"{t_s:10.3f}  {text}\n")
+        self._events_fh.flush()
 
     def row(self, values: dict) -> None:
         self._csv.writerow([_fmt(values.get(c)) for c in CSV_COLUMNS])
@@ -87,6 +93,7 @@ class RunLog:
     def close(self) -> None:
         self.flush()
         self._csv_fh.close()
+        self._events_fh.close()
         if self.tlog_fh is not None:
             self.tlog_fh.close()
 

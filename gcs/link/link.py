@@ -83,6 +83,7 @@ class Link:
         self.stats = LinkStats()
         self.tlog: TlogWriter | None = None
         self._handlers: list[Handler] = []
+        self.closed = False
 
     # -- identity ---------------------------------------------------------------------------
     @property
@@ -103,12 +104,15 @@ class Link:
         await self.transport.open(self.feed)
 
     async def close(self) -> None:
+        self.closed = True
         await self.transport.close()
         if self.tlog is not None:
             self.tlog.flush()
 
     def feed(self, data: bytes, t_rx: float | None = None) -> None:
         """Bytes from the transport. Never raises on bad input."""
+        if self.closed:
+            return
         t = self.clock.now() if t_rx is None else t_rx
         before = self.codec.bad_bytes
         msgs = self.codec.decode(data)
@@ -140,6 +144,8 @@ class Link:
     def send(self, msg) -> bytes:  # noqa: ANN001
         """Encode and send one message; returns the frame (as written to the tlog)."""
         frame = self.codec.encode(msg)
+        if self.closed:
+            return frame
         self.stats.tx += 1
         if self.tlog is not None:
             self.tlog.write(frame)

@@ -89,8 +89,8 @@ def test_rc_override_channels_and_release():
     m1, m2 = _decode(sink.frames)
     assert m1.get_type() == "RC_CHANNELS_OVERRIDE"
     assert (m1.chan1_raw, m1.chan2_raw, m1.chan3_raw, m1.chan4_raw) == (1500, 1700, 1900, 1400)
-    # 0.05 -> 20 us is inside ArduSub's 30 us dead zone: lifted to its edge
-    assert m1.chan5_raw == 1530 and m1.chan6_raw == 1500
+    # 0.05 -> 20 us: MANUAL reads channels without a dead zone, so it is sent as is
+    assert m1.chan5_raw == 1520 and m1.chan6_raw == 1500
     assert m1.chan7_raw == 65535 and m1.chan8_raw == 65535
     assert [getattr(m2, f"chan{i}_raw") for i in range(1, 9)] == [0] * 8
     assert out.status.saturated  # yaw at 1.0

@@ -1,0 +1,4 @@
+"""The app's control runtime: mission sequence, control loop, dry runs.
+
+    from gcs.runtime import Mission, dry_run, run_live
+"""

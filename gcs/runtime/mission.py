@@ -1,0 +1,378 @@
+"""The mission: connect, check, arm, fly the control loop, and always leave the vehicle neutral.
+
+Data flows one way each control period::
+
+    telemetry (Vehicle) -> differentiators -> controller -> supervisor -> kinematics
+      -> allocation -> output (MANUAL_CONTROL / RC override) -> link
+
+Time comes from the clock only, so the same code runs in real time against a vehicle or a
+SITL, and in lock step against the in-process simulator.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import logging
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from gcs.clock import Clock
+from gcs.control import angle_error, axis_commands, body_wrench
+from gcs.link.codec import mavlink
+from gcs.runlog import RunLog
+from gcs.runtime.build import Plan
+from gcs.safety import Supervisor
+from gcs.vehicle import Vehicle, VehicleError
+
+log = logging.getLogger(__name__)
+
+X, Y, Z, ROLL, PITCH, YAW = range(6)
+
+#: Message ids whose rates the loop needs (asserted at start and after reconnects).
+_MSG = mavlink
+
+
+class MissionError(Exception):
+    """The mission could not start or had to stop (vehicle refused, link lost)."""
+
+
+@dataclass
+class LoopStats:
+    steps: int = 0
+    deadline_misses: int = 0
+    latency_ms: list[float] = field(default_factory=list)
+    compute_ms: list[float] = field(default_factory=list)
+    period_s: float = 0.1
+
+
+@dataclass
+class StepSnapshot:
+    """What the last control step saw and did (for the TUI and the progress line)."""
+
+    t_s: float = 0.0
+    eta: np.ndarray = field(default_factory=lambda: np.full(6, np.nan))
+    eta_d: np.ndarray = field(default_factory=lambda: np.full(6, np.nan))
+    e: np.ndarray = field(default_factory=lambda: np.full(6, np.nan))
+    eta_dot: np.ndarray = field(default_factory=lambda: np.full(6, np.nan))
+    tau_eta: np.ndarray = field(default_factory=lambda: np.zeros(6))
+    coefficients: np.ndarray = field(default_factory=lambda: np.zeros(6))
+    xi: float = math.nan
+    alpha: np.ndarray = field(default_factory=lambda: np.full(6, np.nan))
+    s_r: np.ndarray = field(default_factory=lambda: np.full(6, np.nan))
+    safety: str = "ok"
+    saturated: bool = False
+
+
+class Mission:
+    """One mission on one vehicle.
+
+    Parameters
+    ----------
+    plan : Plan
+        The profile turned into ready objects (controller, differentiators, reference...).
+    vehicle : Vehicle
+    output : ManualControlOutput or RcOverrideOutput
+    clock : Clock
+    runlog : RunLog or None
+    """
+
+    def __init__(self, plan: Plan, vehicle: Vehicle, output, clock: Clock, runlog: RunLog | None = None) -> None:  # noqa: ANN001
+        self.plan = plan
+        self.profile = plan.profile
+        self.vehicle = vehicle
+        self.output = output
+        self.clock = clock
+        self.runlog = runlog
+        self.supervisor = Supervisor(plan.safety)
+        self.phase = "idle"
+        self.stats = LoopStats(period_s=1.0 / plan.rate_hz)
+        self.snapshot = StepSnapshot()
+        self.messages: list[str] = []
+        self.t_start: float | None = None  # clock time of mission t = 0
+        self.t0_controller = 0.0  # mission time of the controller's (re)start
+        self._stop_reason: str | None = None
+        self._last_sat = False
+        self._energy_j = 0.0
+        self._depth_seen: float | None = None
+        self._att_seen: float | None = None
+        self._eta_dot = np.zeros(6)
+        self._eta_meas = np.full(6, np.nan)
+        self._hb_task: asyncio.Task | None = None
+        self._restart_request: float | None | bool = False
+        self.history: dict[str, list] = {k: [] for k in ("t", "eta", "eta_d", "coef", "power")}
+
+    # -- operator commands -----------------------------------------------------------------
+    def note(self, text: str) -> None:
+        t = self.clock.now()
+        self.messages.append(text)
+        log.info(text)
+        if self.runlog is not None:
+            self.runlog.event(t, text)
+
+    def request_stop(self, reason: str = "stopped by operator") -> None:
+        if self._stop_reason is None:
+            self._stop_reason = reason
+
+    def abort(self, reason: str = "abort") -> None:
+        """Neutral at the next control step (within one period), then release and disarm."""
+        self.supervisor.abort(self.clock.now(), reason)
+        self.request_stop(reason)
+
+    def restart_convergence(self, tb_s: float | None = None) -> None:
+        """Restart the controller from the current state at the next step (new t0, optional new t_b)."""
+        self._restart_request = tb_s if tb_s is not None else True
+
+    # -- sequence --------------------------------------------------------------------------
+    async def prepare(self) -> None:
+        """Heartbeat, GCS-sysid check, stream rates, MANUAL, arm (as the profile says)."""
+        p = self.plan
+        v = self.vehicle
+        self.phase = "connecting"
+        await v.wait_heartbeat(p.connect_timeout_s)
+        self._hb_task = asyncio.get_running_loop().create_task(self._gcs_heartbeat())
+        self.phase = "checking"
+        found = await v.gcs_sysid_param()
+        if found is None:
+            self.note("warning: could not read the vehicle's GCS sysid parameter; assuming it accepts us")
+        else:
+            name, value = found
+            if int(value) != v.link.sysid:
+                raise MissionError(
+                    f"the vehicle's {name} is {int(value)} but we are sysid {v.link.sysid}: it would ignore "
+                    f"our commands; set connection.gcs_sysid: {int(value)} in the profile (or {name} on the vehicle)"
+                )
+        gain = await v.read_param("JS_GAIN_DEFAULT", timeout_s=0.5, retries=1)
+        if gain is not None and gain > 0:
+            p.default_pilot_gain = gain
+        thr = await v.read_param("JS_THR_GAIN", timeout_s=0.5, retries=1)
+        if thr is not None and thr > 0 and hasattr(self.output, "thr_gain"):
+            self.output.thr_gain = thr
+        for name in ("BARO1_GND_PRESS", "BARO2_GND_PRESS"):
+            await v.read_param(name, timeout_s=0.3, retries=0)
+        await self.assert_streams()
+        self.phase = "mode"
+        await v.set_mode("MANUAL")
+        if p.arm:
+            self.phase = "arming"
+            self.output.neutral()  # ArduSub wants the throttle centred to arm
+            await v.arm(retry_for_s=p.arm_retry_s)
+            self.note("armed")
+
+    async def assert_streams(self) -> None:
+        """Ask for the message rates the loop needs (again after any reconnect)."""
+        p = self.plan
+        # Faster than the loop: a sample then waits at most a fraction of a period on the
+        # vehicle before it is sent (the sensor's own rate is the vehicle's business).
+        att_hz = min(200.0, max(2.0 * p.rate_hz, 50.0))
+        depth_hz = 50.0
+        wanted = {
+            mavlink.MAVLINK_MSG_ID_ATTITUDE: att_hz,
+            p.depth_msg_id: depth_hz,
+            mavlink.MAVLINK_MSG_ID_SERVO_OUTPUT_RAW: min(p.rate_hz, 10.0),
+            mavlink.MAVLINK_MSG_ID_SYS_STATUS: 2.0,
+        }
+        for msg_id, hz in wanted.items():
+            res = await self.vehicle.set_message_interval(msg_id, hz)
+            if res != mavlink.MAV_RESULT_ACCEPTED:
+                self.note(f"warning: vehicle refused {hz:g} Hz for message {msg_id} (result {res})")
+
+    async def _gcs_heartbeat(self) -> None:
+        """Our HEARTBEAT at 1 Hz: ArduSub's GCS failsafe counts on it."""
+        while True:
+            self.vehicle.link.send(
+                mavlink.MAVLink_heartbeat_message(mavlink.MAV_TYPE_GCS, mavlink.MAV_AUTOPILOT_INVALID, 0, 0, mavlink.MAV_STATE_ACTIVE, 3)
+            )
+            await self.clock.sleep(1.0)
+
+    async def run(self) -> str:
+        """Prepare, fly, and shut down whatever happens. Returns why the mission ended."""
+        try:
+            await self.prepare()
+            reason = await self.fly()
+        except (VehicleError, MissionError) as exc:
+            self.phase = "failed"
+            self.note(f"mission failed: {exc}")
+            raise MissionError(str(exc)) from None
+        finally:
+            await self.shutdown()
+        return reason
+
+    async def fly(self) -> str:
+        """The fixed-rate control loop. Returns the end reason."""
+        p = self.plan
+        period = 1.0 / p.rate_hz
+        self.phase = "running"
+        self.t_start = self.clock.now()
+        k = 0
+        started = False
+        while True:
+            t_k = self.t_start + k * period
+            await self.clock.sleep_until(t_k)
+            now = self.clock.now()
+            if now - t_k > period:
+                # Late by a whole period: count it, and skip the periods we lost so the
+                # schedule stays fixed to the start instead of drifting.
+                self.stats.deadline_misses += 1
+                k = int((now - self.t_start) / period)
+            t_m = now - self.t_start
+            if self._stop_reason is not None:
+                return self._stop_reason
+            if t_m > p.duration_s + 1e-9:
+                return "mission complete"
+            self._step(t_m, now, start=not started)
+            started = True
+            k += 1
+
+    def _measure(self) -> tuple[float, float, float | None]:
+        """Feed new samples to the differentiators; return (depth age, attitude age, depth)."""
+        p = self.plan
+        now = self.clock.now()
+        d = self.vehicle.depth(p.depth_source)
+        a = self.vehicle.tm.attitude
+        depth_age = math.inf if d is None else now - d.t_rx
+        att_age = math.inf if a is None else now - a.t_rx
+        depth = None
+        if d is not None and math.isfinite(d.value):
+            depth = float(d.value)
+            if d.t_rx != self._depth_seen:
+                self._depth_seen = d.t_rx
+                self._eta_meas[Z] = depth
+                _, rate = p.diff_depth.update(d.t_vehicle_s, [depth])
+                self._eta_dot[Z] = rate[0]
+        if a is not None and a.t_rx != self._att_seen:
+            self._att_seen = a.t_rx
+            roll, pitch, yaw = a.value[0], a.value[1], a.value[2]
+            yaw_c = p.yaw_unwrapper.update(yaw)
+            self._eta_meas[ROLL], self._eta_meas[PITCH], self._eta_meas[YAW] = roll, pitch, yaw
+            _, rates = p.diff_att.update(a.t_vehicle_s, [roll, pitch, yaw_c])
+            self._eta_dot[ROLL], self._eta_dot[PITCH], self._eta_dot[YAW] = rates
+        return depth_age, att_age, depth
+
+    def _step(self, t_m: float, now: float, start: bool) -> None:
+        p = self.plan
+        wall0 = time.perf_counter()
+        depth_age, att_age, depth = self._measure()
+        eta = np.where(np.isfinite(self._eta_meas), self._eta_meas, 0.0)
+        eta_d, eta_d_dot, _ = p.reference.sample(t_m)
+        e = eta - eta_d
+        for i in (ROLL, PITCH, YAW):
+            e[i] = angle_error(eta[i], eta_d[i])
+        e_dot = self._eta_dot - eta_d_dot
+        e = np.where(p.axis_mask, e, 0.0)
+        e_dot = np.where(p.axis_mask, e_dot, 0.0)
+
+        if start:
+            p.controller.start(t_m, e, e_dot, p.tb_s)
+            self.t0_controller = t_m
+        elif self._restart_request is not False:
+            tb = None if self._restart_request is True else float(self._restart_request)
+            p.controller.start(t_m, e, e_dot, tb)
+            if tb is not None:
+                p.tb_s = tb
+            self.t0_controller = t_m
+            self._restart_request = False
+            self.note(f"convergence restarted at t = {t_m:.2f} s" + (f" with t_b = {tb:g} s" if tb else ""))
+
+        decision = self.supervisor.check(now, self.vehicle.heartbeat_age(), depth_age, att_age, depth)
+        if decision.state != self.snapshot.safety:
+            self.note(f"safety: {decision.state}")
+        out = p.controller.update(t_m, e, e_dot, saturated=self._last_sat)
+        tau = np.where(p.axis_mask & decision.mask, out.tau_eta, 0.0)
+        tau[Z] = self.supervisor.limit_heave(depth, tau[Z])
+        wrench = body_wrench(eta, tau)
+        alloc = p.allocator.allocate(wrench)
+        coef = alloc.coefficients
+        axes = axis_commands(coef)
+        if decision.latched:
+            self.output.neutral()
+            coef = np.zeros(6)
+        else:
+            self.output.send(axes)
+        self._last_sat = bool(alloc.saturated)
+        compute_ms = (time.perf_counter() - wall0) * 1e3
+        newest = max(x for x in (self._depth_seen, self._att_seen, -math.inf) if x is not None)
+        latency_ms = (self.clock.now() - newest) * 1e3 + compute_ms if math.isfinite(newest) else math.nan
+
+        power = float(sum(p.curve.power_w(c) for c in coef))
+        self._energy_j += power / p.rate_hz
+        self.stats.steps += 1
+        self.stats.compute_ms.append(compute_ms)
+        self.stats.latency_ms.append(latency_ms)
+
+        s = self.snapshot
+        s.t_s, s.eta, s.eta_d, s.e, s.eta_dot = t_m, eta, eta_d, e, self._eta_dot.copy()
+        s.tau_eta, s.coefficients, s.xi, s.alpha, s.s_r = tau, coef, out.xi, out.alpha, out.s_r
+        s.safety, s.saturated = decision.state, bool(alloc.saturated or self.output.status.saturated)
+        h = self.history
+        h["t"].append(t_m)
+        h["eta"].append(eta.copy())
+        h["eta_d"].append(eta_d.copy())
+        h["coef"].append(np.asarray(coef, dtype=float).copy())
+        h["power"].append(power)
+        if self.runlog is not None:
+            pwm = self.vehicle.tm.servo_pwm.value if self.vehicle.tm.servo_pwm else (None,) * 6
+            bat = self.vehicle.tm.battery.value[0] if self.vehicle.tm.battery else None
+            row = {
+                "t_s": t_m,
+                "depth_m": depth,
+                "depth_d_m": eta_d[Z],
+                "yaw_deg": math.degrees(eta[YAW]) % 360.0,
+                "yaw_d_deg": math.degrees(eta_d[YAW]) % 360.0,
+                "roll_deg": math.degrees(eta[ROLL]),
+                "roll_d_deg": math.degrees(eta_d[ROLL]),
+                "depth_rate_mps": self._eta_dot[Z],
+                "yaw_rate_dps": math.degrees(self._eta_dot[YAW]),
+                "roll_rate_dps": math.degrees(self._eta_dot[ROLL]),
+                "xi": out.xi,
+                "alpha_depth": out.alpha[Z],
+                "alpha_yaw": out.alpha[YAW],
+                "s_r_depth": out.s_r[Z],
+                "s_r_yaw": out.s_r[YAW],
+                "tau_z_n": tau[Z],
+                "tau_roll_nm": tau[ROLL],
+                "tau_yaw_nm": tau[YAW],
+                "power_w": power,
+                "latency_ms": latency_ms,
+                "compute_ms": compute_ms,
+                "safety": decision.state,
+                "saturated": int(s.saturated),
+                "battery_v": bat,
+                "phase": self.phase,
+            }
+            for i in range(6):
+                row[f"u{i + 1}"] = float(coef[i])
+                row[f"pwm{i + 1}"] = pwm[i]
+            self.runlog.row(row)
+
+    async def shutdown(self) -> None:
+        """Neutral, release overrides, then disarm if configured — whatever state we are in."""
+        prev = self.phase
+        self.phase = "stopping"
+        try:
+            if self.vehicle.link.vehicle_sysid is not None:
+                for _ in range(3):  # a lost frame must not leave the last demand standing
+                    self.output.neutral()
+                self.output.release()
+                if self.plan.disarm_at_end and self.vehicle.tm.armed:
+                    try:
+                        await self.vehicle.disarm()
+                        self.note("disarmed")
+                    except VehicleError as exc:
+                        self.note(f"warning: {exc}")
+        finally:
+            if self._hb_task is not None:
+                self._hb_task.cancel()
+                try:
+                    await self._hb_task
+                except (asyncio.CancelledError, Exception):
+                    pass
+                self._hb_task = None
+            self.phase = "failed" if prev == "failed" else "done"
+
+    # -- results ---------------------------------------------------------------------------
+    @property
+    def energy_j(self) -> float:
+        return self._energy_j

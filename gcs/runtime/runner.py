@@ -1,0 +1,218 @@
+"""Run a mission end to end: against the in-process simulator (dry run) or a live link.
+
+Both paths build the same :class:`~gcs.runtime.mission.Mission` on a
+:class:`~gcs.link.Link`; only the transport and the clock differ.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import math
+import signal
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from gcs.clock import Clock, WallClock
+from gcs.control import metrics
+from gcs.dryrun import SimClock, SimTransport
+from gcs.link import Link, TlogWriter, parse_url
+from gcs.output import ManualControlOutput, RcOverrideOutput
+from gcs.profile import Profile, profile_to_dict
+from gcs.runlog import RunLog, new_run_dir
+from gcs.runtime.build import build_plan
+from gcs.runtime.mission import Mission, MissionError
+from gcs.vehicle import Vehicle
+
+Z, YAW = 2, 5
+
+
+@dataclass
+class RunResult:
+    run_dir: Path | None
+    reason: str
+    metrics: dict
+    mission: Mission
+
+
+def make_simulator(profile: Profile, seed: int | None = None):  # noqa: ANN201
+    """The in-process ArduSub vehicle for a profile's ``sim`` section."""
+    from sitl.ardusub import ArduSubVehicle
+    from sitl.model import BlueROV2Sim
+    from sitl.params import EnvParams, SensorParams, ThrusterParams, VehicleParams
+
+    s = profile.sim
+    sd = seed if seed is not None else s.seed
+    vehicle = VehicleParams.from_dict(dict(s.vehicle), "sim.vehicle")
+    env = EnvParams(
+        floor_depth_m=s.floor_depth_m,
+        current_ned_m_s=tuple(s.current_ned_mps),
+        current_gm_sigma_m_s=(s.current_sigma_mps,) * 3,
+    )
+    sensors = SensorParams(depth_noise_sigma_m=s.depth_noise_m)
+    thrusters = ThrusterParams(battery_voltage_v=s.battery_v)
+    sim = BlueROV2Sim(
+        vehicle, thrusters, env, sensors, seed=sd,
+        initial_depth_m=s.initial_depth_m, initial_yaw_rad=s.initial_yaw_rad,
+    )
+    return ArduSubVehicle(sim, seed=sd, params={"SYSID_MYGCS": profile.connection.gcs_sysid})
+
+
+def compute_metrics(mission: Mission, wall_s: float) -> dict:
+    """metrics.json for one run (RMSE windows as in the paper, NOTES 7)."""
+    h = mission.history
+    plan = mission.plan
+    out: dict = {
+        "controller": plan.controller_type,
+        "t_b_s": plan.tb_s,
+        "rate_hz": plan.rate_hz,
+        "duration_s": float(h["t"][-1]) if h["t"] else 0.0,
+        "axes": {},
+    }
+    if len(h["t"]) >= 2:
+        t = np.asarray(h["t"])
+        eta = np.asarray(h["eta"])
+        eta_d = np.asarray(h["eta_d"])
+        coef = np.asarray(h["coef"])
+        tb_abs = None if plan.tb_s is None else mission.t0_controller + plan.tb_s
+        band = {"depth": 0.02, "yaw": math.radians(2.0)}
+        for name, i, unit, scale in (("depth", Z, "m", 1.0), ("yaw", YAW, "deg", math.degrees(1.0))):
+            if not plan.axis_mask[i]:
+                continue
+            err = eta[:, i] - eta_d[:, i]
+            if i == YAW:
+                err = (err + math.pi) % (2 * math.pi) - math.pi
+            t_from = metrics.rmse_window_start(t, eta[:, i], eta_d[:, i], plan.controller_type, tb_abs)
+            conv = metrics.convergence_time(t, err, band[name])
+            try:
+                rmse = metrics.rmse(t, err, t_from) if t_from is not None else None
+                mx = metrics.max_abs_error_after(t, err, t_from) if t_from is not None else None
+            except ValueError:  # the window is empty (mission shorter than t_b)
+                rmse = mx = None
+            out["axes"][name] = {
+                f"rmse_{unit}": None if rmse is None or not math.isfinite(rmse) else rmse * scale,
+                "rmse_from_s": t_from,
+                "convergence_time_s": None if conv is None else conv - mission.t0_controller,
+                f"max_abs_error_after_{unit}": None if mx is None or not math.isfinite(mx) else mx * scale,
+            }
+        out["u_rms"] = float(metrics.u_rms(coef))
+        out["u_rms_per_thruster"] = [float(v) for v in metrics.u_rms_per_thruster(coef)]
+    else:
+        out["u_rms"] = None
+        out["u_rms_per_thruster"] = [None] * 6
+    out["energy_j"] = mission.energy_j
+    lat = np.asarray([v for v in mission.stats.latency_ms if math.isfinite(v)])
+    out["loop"] = {
+        "steps": mission.stats.steps,
+        "latency_ms_p50": float(np.percentile(lat, 50)) if lat.size else None,
+        "latency_ms_p99": float(np.percentile(lat, 99)) if lat.size else None,
+        "compute_ms_p50": float(np.percentile(mission.stats.compute_ms, 50)) if mission.stats.compute_ms else None,
+        "deadline_misses": mission.stats.deadline_misses,
+    }
+    st = mission.vehicle.link.stats
+    out["link"] = {"rx": st.rx, "tx": st.tx, "bad_bytes": st.bad_bytes, "foreign": st.foreign,
+                   "other_gcs": sorted(st.other_gcs)}
+    out["safety_events"] = [{"t_s": round(t - (mission.t_start or 0.0), 3), "state": s} for t, s in mission.supervisor.events]
+    out["wall_s"] = wall_s
+    out["realtime_factor"] = (out["duration_s"] / wall_s) if wall_s > 0 else None
+    return out
+
+
+async def execute(
+    profile: Profile,
+    link: Link,
+    clock: Clock,
+    out_dir: str | Path | None,
+    progress: Callable[[Mission], None] | None = None,
+    on_mission: Callable[[Mission], None] | None = None,
+) -> RunResult:
+    """Open the run directory, fly the mission on ``link``, write metrics. Always ends neutral."""
+    wall0 = time.perf_counter()
+    run_dir = None
+    runlog = None
+    if out_dir is not None:
+        run_dir = new_run_dir(out_dir, profile.name)
+        runlog = RunLog(run_dir, tlog=profile.logging.tlog)
+        import yaml
+
+        runlog.write_text("profile.yaml", yaml.safe_dump(profile_to_dict(profile), sort_keys=False))
+        if runlog.tlog_fh is not None:
+            link.tlog = TlogWriter(runlog.tlog_fh, clock)
+    vehicle = Vehicle(link, clock)
+    plan = build_plan(profile)
+    if profile.output.mode == "rc_override":
+        output = RcOverrideOutput(link)
+    else:
+        output = ManualControlOutput(link, lambda: vehicle.pilot_gain(plan.default_pilot_gain))
+    mission = Mission(plan, vehicle, output, clock, runlog)
+    if on_mission:
+        on_mission(mission)
+    await link.open()
+    link.transport.on_reconnect = lambda: asyncio.get_running_loop().create_task(mission.assert_streams())
+    prog_task = None
+    if progress is not None:
+        async def _progress() -> None:
+            while True:
+                progress(mission)
+                await asyncio.sleep(0.5)
+        prog_task = asyncio.get_running_loop().create_task(_progress())
+    try:
+        reason = await mission.run()
+    finally:
+        if prog_task:
+            prog_task.cancel()
+        await link.close()
+        m = compute_metrics(mission, time.perf_counter() - wall0)
+        if runlog is not None:
+            runlog.write_json("metrics.json", m)
+            runlog.close()
+    return RunResult(run_dir, reason, m, mission)
+
+
+async def dry_run_async(profile: Profile, out_dir=None, seed: int | None = None, progress=None, on_mission=None) -> RunResult:  # noqa: ANN001
+    vehicle = make_simulator(profile, seed)
+    clock = SimClock(vehicle)
+    transport = clock.attach(SimTransport(vehicle))
+    link = Link(transport, clock, profile.connection.gcs_sysid, profile.connection.gcs_compid,
+                profile.connection.vehicle_sysid)
+    res = await execute(profile, link, clock, out_dir, progress, on_mission)
+    res.simulator = vehicle  # type: ignore[attr-defined]
+    return res
+
+
+def dry_run(profile: Profile, out_dir=None, seed: int | None = None, progress=None) -> RunResult:  # noqa: ANN001
+    """The mission against the in-process simulator, in lock step (faster than real time)."""
+    return asyncio.run(dry_run_async(profile, out_dir, seed, progress))
+
+
+async def run_live_async(profile: Profile, url: str, out_dir=None, progress=None) -> RunResult:  # noqa: ANN001
+    clock = WallClock()
+    link = Link(parse_url(url), clock, profile.connection.gcs_sysid, profile.connection.gcs_compid,
+                profile.connection.vehicle_sysid)
+    task = asyncio.current_task()
+    mission_ref: list[Mission] = []
+
+    def _abort(*_):  # noqa: ANN002, ANN202
+        if mission_ref:
+            mission_ref[0].abort("signal received")
+        elif task:
+            task.cancel()
+
+    loop = asyncio.get_running_loop()
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        try:
+            loop.add_signal_handler(sig, _abort)
+        except (NotImplementedError, RuntimeError):  # pragma: no cover - not on this platform
+            pass
+    return await execute(profile, link, clock, out_dir, progress, mission_ref.append)
+
+
+def run_live(profile: Profile, url: str, out_dir=None, progress=None) -> RunResult:  # noqa: ANN001
+    """The mission against a real vehicle or SITL at ``url``, in real time."""
+    return asyncio.run(run_live_async(profile, url, out_dir, progress))
+
+
+__all__ = ["RunResult", "dry_run", "run_live", "execute", "make_simulator", "compute_metrics", "MissionError"]
