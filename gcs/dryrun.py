@@ -119,3 +119,65 @@ class SimClock:
                 if not fut.done():
                     fut.set_result(None)
             await self._settle()
+
+
+class RealTimeSimClock:
+    """Wall-clock time for the embedded simulator (``gcs tui --sitl``, ``gcs sitl``-like use).
+
+    A background task advances the vehicle at ``speedup`` times real time in ``step_s``
+    slices and delivers its output; sleepers wait on asyncio's clock. Call :meth:`start`
+    from inside the running loop and :meth:`stop` when done.
+    """
+
+    def __init__(self, vehicle, speedup: float = 1.0, step_s: float = 0.01) -> None:  # noqa: ANN001
+        if not speedup > 0:
+            raise ValueError(f"speedup must be > 0, got {speedup}")
+        self.vehicle = vehicle
+        self.speedup = float(speedup)
+        self.step_s = step_s
+        self.transports: list[SimTransport] = []
+        self._t0 = time.monotonic()
+        self._epoch = time.time()
+        self._task: asyncio.Task | None = None
+
+    def attach(self, transport: SimTransport) -> SimTransport:
+        self.transports.append(transport)
+        return transport
+
+    def now(self) -> float:
+        return (time.monotonic() - self._t0) * self.speedup
+
+    def wall_epoch_s(self) -> float:
+        return self._epoch
+
+    async def sleep_until(self, t: float) -> None:
+        delay = (t - self.now()) / self.speedup
+        await asyncio.sleep(max(0.0, delay))
+
+    async def sleep(self, dt: float) -> None:
+        await self.sleep_until(self.now() + dt)
+
+    def start(self) -> None:
+        if self._task is None:
+            self._task = asyncio.get_running_loop().create_task(self._run(), name="sim-realtime")
+
+    async def stop(self) -> None:
+        if self._task is not None:
+            self._task.cancel()
+            try:
+                await self._task
+            except asyncio.CancelledError:
+                pass
+            self._task = None
+
+    async def _run(self) -> None:
+        sim_t = 0.0
+        while True:
+            target = self.now()
+            while sim_t < target:
+                dt = min(self.step_s, target - sim_t)
+                self.vehicle.advance(dt)
+                sim_t += dt
+                for tr in self.transports:
+                    tr.deliver()
+            await asyncio.sleep(self.step_s / self.speedup)

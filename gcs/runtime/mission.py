@@ -24,6 +24,7 @@ from gcs.control import angle_error, axis_commands, body_wrench
 from gcs.link.codec import mavlink
 from gcs.runlog import RunLog
 from gcs.runtime.build import Plan
+from gcs.runtime.session import Session, SessionError
 from gcs.safety import Supervisor
 from gcs.vehicle import Vehicle, VehicleError
 
@@ -73,18 +74,18 @@ class Mission:
     ----------
     plan : Plan
         The profile turned into ready objects (controller, differentiators, reference...).
-    vehicle : Vehicle
-    output : ManualControlOutput or RcOverrideOutput
-    clock : Clock
+    session : Session
+        The connection (link, vehicle, output, clock) the mission flies on.
     runlog : RunLog or None
     """
 
-    def __init__(self, plan: Plan, vehicle: Vehicle, output, clock: Clock, runlog: RunLog | None = None) -> None:  # noqa: ANN001
+    def __init__(self, plan: Plan, session: Session, runlog: RunLog | None = None) -> None:
         self.plan = plan
         self.profile = plan.profile
-        self.vehicle = vehicle
-        self.output = output
-        self.clock = clock
+        self.session = session
+        self.vehicle = session.vehicle
+        self.output = session.output
+        self.clock = session.clock
         self.runlog = runlog
         self.supervisor = Supervisor(plan.safety)
         self.phase = "idle"
@@ -100,7 +101,6 @@ class Mission:
         self._att_seen: float | None = None
         self._eta_dot = np.zeros(6)
         self._eta_meas = np.full(6, np.nan)
-        self._hb_task: asyncio.Task | None = None
         self._restart_request: float | None | bool = False
         self.history: dict[str, list] = {k: [] for k in ("t", "eta", "eta_d", "coef", "power")}
 
@@ -127,72 +127,30 @@ class Mission:
 
     # -- sequence --------------------------------------------------------------------------
     async def prepare(self) -> None:
-        """Heartbeat, GCS-sysid check, stream rates, MANUAL, arm (as the profile says)."""
+        """Connect if needed, streams, MANUAL, arm (as the profile says)."""
         p = self.plan
-        v = self.vehicle
-        self.phase = "connecting"
-        await v.wait_heartbeat(p.connect_timeout_s)
-        self._hb_task = asyncio.get_running_loop().create_task(self._gcs_heartbeat())
+        sess = self.session
+        if not sess.connected:
+            self.phase = "connecting"
+            await sess.connect(p.connect_timeout_s)
         self.phase = "checking"
-        found = await v.gcs_sysid_param()
-        if found is None:
-            self.note("warning: could not read the vehicle's GCS sysid parameter; assuming it accepts us")
-        else:
-            name, value = found
-            if int(value) != v.link.sysid:
-                raise MissionError(
-                    f"the vehicle's {name} is {int(value)} but we are sysid {v.link.sysid}: it would ignore "
-                    f"our commands; set connection.gcs_sysid: {int(value)} in the profile (or {name} on the vehicle)"
-                )
-        gain = await v.read_param("JS_GAIN_DEFAULT", timeout_s=0.5, retries=1)
-        if gain is not None and gain > 0:
-            p.default_pilot_gain = gain
-        thr = await v.read_param("JS_THR_GAIN", timeout_s=0.5, retries=1)
-        if thr is not None and thr > 0 and hasattr(self.output, "thr_gain"):
-            self.output.thr_gain = thr
-        for name in ("BARO1_GND_PRESS", "BARO2_GND_PRESS"):
-            await v.read_param(name, timeout_s=0.3, retries=0)
         await self.assert_streams()
         self.phase = "mode"
-        await v.set_mode("MANUAL")
-        if p.arm:
+        await self.vehicle.set_mode("MANUAL")
+        if p.arm and not self.vehicle.tm.armed:
             self.phase = "arming"
-            self.output.neutral()  # ArduSub wants the throttle centred to arm
-            await v.arm(retry_for_s=p.arm_retry_s)
+            await sess.arm(retry_for_s=p.arm_retry_s)
             self.note("armed")
 
     async def assert_streams(self) -> None:
-        """Ask for the message rates the loop needs (again after any reconnect)."""
-        p = self.plan
-        # Faster than the loop: a sample then waits at most a fraction of a period on the
-        # vehicle before it is sent (the sensor's own rate is the vehicle's business).
-        att_hz = min(200.0, max(2.0 * p.rate_hz, 50.0))
-        depth_hz = 50.0
-        wanted = {
-            mavlink.MAVLINK_MSG_ID_ATTITUDE: att_hz,
-            p.depth_msg_id: depth_hz,
-            mavlink.MAVLINK_MSG_ID_SERVO_OUTPUT_RAW: min(p.rate_hz, 10.0),
-            mavlink.MAVLINK_MSG_ID_SYS_STATUS: 2.0,
-        }
-        for msg_id, hz in wanted.items():
-            res = await self.vehicle.set_message_interval(msg_id, hz)
-            if res != mavlink.MAV_RESULT_ACCEPTED:
-                self.note(f"warning: vehicle refused {hz:g} Hz for message {msg_id} (result {res})")
-
-    async def _gcs_heartbeat(self) -> None:
-        """Our HEARTBEAT at 1 Hz: ArduSub's GCS failsafe counts on it."""
-        while True:
-            self.vehicle.link.send(
-                mavlink.MAVLink_heartbeat_message(mavlink.MAV_TYPE_GCS, mavlink.MAV_AUTOPILOT_INVALID, 0, 0, mavlink.MAV_STATE_ACTIVE, 3)
-            )
-            await self.clock.sleep(1.0)
+        await self.session.assert_streams(self.plan.rate_hz, self.plan.depth_msg_id)
 
     async def run(self) -> str:
         """Prepare, fly, and shut down whatever happens. Returns why the mission ended."""
         try:
             await self.prepare()
             reason = await self.fly()
-        except (VehicleError, MissionError) as exc:
+        except (VehicleError, MissionError, SessionError) as exc:
             self.phase = "failed"
             self.note(f"mission failed: {exc}")
             raise MissionError(str(exc)) from None
@@ -351,26 +309,8 @@ class Mission:
         """Neutral, release overrides, then disarm if configured — whatever state we are in."""
         prev = self.phase
         self.phase = "stopping"
-        try:
-            if self.vehicle.link.vehicle_sysid is not None:
-                for _ in range(3):  # a lost frame must not leave the last demand standing
-                    self.output.neutral()
-                self.output.release()
-                if self.plan.disarm_at_end and self.vehicle.tm.armed:
-                    try:
-                        await self.vehicle.disarm()
-                        self.note("disarmed")
-                    except VehicleError as exc:
-                        self.note(f"warning: {exc}")
-        finally:
-            if self._hb_task is not None:
-                self._hb_task.cancel()
-                try:
-                    await self._hb_task
-                except (asyncio.CancelledError, Exception):
-                    pass
-                self._hb_task = None
-            self.phase = "failed" if prev == "failed" else "done"
+        await self.session.safe_stop(self.plan.disarm_at_end)
+        self.phase = "failed" if prev == "failed" else "done"
 
     # -- results ---------------------------------------------------------------------------
     @property

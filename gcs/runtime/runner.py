@@ -18,14 +18,13 @@ import numpy as np
 
 from gcs.clock import Clock, WallClock
 from gcs.control import metrics
-from gcs.dryrun import SimClock, SimTransport
+from gcs.dryrun import RealTimeSimClock, SimClock, SimTransport
 from gcs.link import Link, TlogWriter, parse_url
-from gcs.output import ManualControlOutput, RcOverrideOutput
-from gcs.profile import Profile, profile_to_dict
+from gcs.profile import Profile, dump_profile
 from gcs.runlog import RunLog, new_run_dir
 from gcs.runtime.build import build_plan
 from gcs.runtime.mission import Mission, MissionError
-from gcs.vehicle import Vehicle
+from gcs.runtime.session import Session
 
 Z, YAW = 2, 5
 
@@ -85,7 +84,9 @@ def compute_metrics(mission: Mission, wall_s: float) -> dict:
             err = eta[:, i] - eta_d[:, i]
             if i == YAW:
                 err = (err + math.pi) % (2 * math.pi) - math.pi
-            t_from = metrics.rmse_window_start(t, eta[:, i], eta_d[:, i], plan.controller_type, tb_abs)
+            # window relative to t[0] = 0 (mission start); the error is wrapped for yaw
+            t_from = metrics.rmse_window_start(t - t[0], err, np.zeros_like(err), plan.controller_type, tb_abs)
+            t_from = None if t_from is None else t_from + t[0]
             conv = metrics.convergence_time(t, err, band[name])
             try:
                 rmse = metrics.rmse(t, err, t_from) if t_from is not None else None
@@ -121,36 +122,53 @@ def compute_metrics(mission: Mission, wall_s: float) -> dict:
     return out
 
 
-async def execute(
+def sim_session(profile: Profile, *, realtime: bool = False, speedup: float = 1.0, seed: int | None = None):  # noqa: ANN201
+    """A session on the embedded simulator: lock-step (tests, dry runs) or real time (TUI).
+
+    Returns ``(session, simulator)``; with ``realtime`` call ``session.clock.start()`` inside
+    the running loop.
+    """
+    vehicle = make_simulator(profile, seed)
+    clock = RealTimeSimClock(vehicle, speedup) if realtime else SimClock(vehicle)
+    transport = clock.attach(SimTransport(vehicle))
+    c = profile.connection
+    link = Link(transport, clock, c.gcs_sysid, c.gcs_compid, c.vehicle_sysid)
+    return Session(link, clock, profile.output.mode), vehicle
+
+
+def live_session(profile: Profile, url: str) -> Session:
+    """A session on a real vehicle or SITL at ``url`` (real time)."""
+    clock = WallClock()
+    c = profile.connection
+    link = Link(parse_url(url), clock, c.gcs_sysid, c.gcs_compid, c.vehicle_sysid)
+    return Session(link, clock, profile.output.mode)
+
+
+async def fly(
     profile: Profile,
-    link: Link,
-    clock: Clock,
+    session: Session,
     out_dir: str | Path | None,
+    *,
+    tb_s: float | None = None,
     progress: Callable[[Mission], None] | None = None,
     on_mission: Callable[[Mission], None] | None = None,
 ) -> RunResult:
-    """Open the run directory, fly the mission on ``link``, write metrics. Always ends neutral."""
+    """Fly one mission on an open session; the session stays open (the vehicle left neutral)."""
     wall0 = time.perf_counter()
     run_dir = None
     runlog = None
+    link, clock = session.link, session.clock
     if out_dir is not None:
         run_dir = new_run_dir(out_dir, profile.name)
         runlog = RunLog(run_dir, tlog=profile.logging.tlog)
-        import yaml
-
-        runlog.write_text("profile.yaml", yaml.safe_dump(profile_to_dict(profile), sort_keys=False))
+        runlog.write_text("profile.yaml", dump_profile(profile))
         if runlog.tlog_fh is not None:
             link.tlog = TlogWriter(runlog.tlog_fh, clock)
-    vehicle = Vehicle(link, clock)
-    plan = build_plan(profile)
-    if profile.output.mode == "rc_override":
-        output = RcOverrideOutput(link)
-    else:
-        output = ManualControlOutput(link, lambda: vehicle.pilot_gain(plan.default_pilot_gain))
-    mission = Mission(plan, vehicle, output, clock, runlog)
+    plan = build_plan(profile, tb_s=tb_s)
+    mission = Mission(plan, session, runlog)
     if on_mission:
         on_mission(mission)
-    await link.open()
+    await session.open()
     link.transport.on_reconnect = lambda: asyncio.get_running_loop().create_task(mission.assert_streams())
     prog_task = None
     if progress is not None:
@@ -164,21 +182,26 @@ async def execute(
     finally:
         if prog_task:
             prog_task.cancel()
-        await link.close()
         m = compute_metrics(mission, time.perf_counter() - wall0)
         if runlog is not None:
+            link.tlog = None
             runlog.write_json("metrics.json", m)
             runlog.close()
     return RunResult(run_dir, reason, m, mission)
 
 
+async def execute(profile: Profile, session: Session, out_dir=None, progress=None, on_mission=None,  # noqa: ANN001
+                  tb_s: float | None = None) -> RunResult:
+    """One mission on a fresh session, closing it (neutral, release, disarm) afterwards."""
+    try:
+        return await fly(profile, session, out_dir, tb_s=tb_s, progress=progress, on_mission=on_mission)
+    finally:
+        await session.close(disarm=profile.mission.disarm_at_end)
+
+
 async def dry_run_async(profile: Profile, out_dir=None, seed: int | None = None, progress=None, on_mission=None) -> RunResult:  # noqa: ANN001
-    vehicle = make_simulator(profile, seed)
-    clock = SimClock(vehicle)
-    transport = clock.attach(SimTransport(vehicle))
-    link = Link(transport, clock, profile.connection.gcs_sysid, profile.connection.gcs_compid,
-                profile.connection.vehicle_sysid)
-    res = await execute(profile, link, clock, out_dir, progress, on_mission)
+    session, vehicle = sim_session(profile, seed=seed)
+    res = await execute(profile, session, out_dir, progress, on_mission)
     res.simulator = vehicle  # type: ignore[attr-defined]
     return res
 
@@ -189,9 +212,7 @@ def dry_run(profile: Profile, out_dir=None, seed: int | None = None, progress=No
 
 
 async def run_live_async(profile: Profile, url: str, out_dir=None, progress=None) -> RunResult:  # noqa: ANN001
-    clock = WallClock()
-    link = Link(parse_url(url), clock, profile.connection.gcs_sysid, profile.connection.gcs_compid,
-                profile.connection.vehicle_sysid)
+    session = live_session(profile, url)
     task = asyncio.current_task()
     mission_ref: list[Mission] = []
 
@@ -207,7 +228,7 @@ async def run_live_async(profile: Profile, url: str, out_dir=None, progress=None
             loop.add_signal_handler(sig, _abort)
         except (NotImplementedError, RuntimeError):  # pragma: no cover - not on this platform
             pass
-    return await execute(profile, link, clock, out_dir, progress, mission_ref.append)
+    return await execute(profile, session, out_dir, progress, mission_ref.append)
 
 
 def run_live(profile: Profile, url: str, out_dir=None, progress=None) -> RunResult:  # noqa: ANN001
@@ -215,4 +236,5 @@ def run_live(profile: Profile, url: str, out_dir=None, progress=None) -> RunResu
     return asyncio.run(run_live_async(profile, url, out_dir, progress))
 
 
-__all__ = ["RunResult", "dry_run", "run_live", "execute", "make_simulator", "compute_metrics", "MissionError"]
+__all__ = ["RunResult", "dry_run", "run_live", "execute", "fly", "sim_session", "live_session", "make_simulator",
+           "compute_metrics", "MissionError"]

@@ -1,0 +1,150 @@
+"""A session: one connection to one vehicle, on which missions are flown one after another.
+
+The session owns the link, the vehicle facade, the output and our 1 Hz GCS heartbeat; it
+checks once that the vehicle will listen to us (its GCS sysid parameter equals ours) and
+reads the pilot gains the output compensates. The TUI keeps one session open while the
+operator arms, starts, stops and restarts missions; ``gcs run`` opens one for one mission.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+import logging
+
+from gcs.clock import Clock
+from gcs.link import Link
+from gcs.link.codec import mavlink
+from gcs.output import ManualControlOutput, RcOverrideOutput
+from gcs.vehicle import Vehicle, VehicleError
+
+log = logging.getLogger(__name__)
+
+
+class SessionError(Exception):
+    """The vehicle cannot be flown from this session (it would ignore us, or never answered)."""
+
+
+class Session:
+    """Link + vehicle + output + GCS heartbeat.
+
+    Parameters
+    ----------
+    link : Link
+    clock : Clock
+    output_mode : {"manual_control", "rc_override"}
+    default_pilot_gain : float
+        ArduSub's JS_GAIN_DEFAULT until the vehicle says otherwise.
+    """
+
+    def __init__(self, link: Link, clock: Clock, output_mode: str = "manual_control",
+                 default_pilot_gain: float = 0.5) -> None:
+        self.link = link
+        self.clock = clock
+        self.vehicle = Vehicle(link, clock)
+        self.default_pilot_gain = default_pilot_gain
+        if output_mode == "rc_override":
+            self.output = RcOverrideOutput(link)
+        else:
+            self.output = ManualControlOutput(link, lambda: self.vehicle.pilot_gain(self.default_pilot_gain))
+        self.connected = False
+        self.notes: list[str] = []
+        self._hb_task: asyncio.Task | None = None
+        self._opened = False
+
+    def note(self, text: str) -> None:
+        self.notes.append(text)
+        del self.notes[:-200]
+        log.info(text)
+
+    async def open(self) -> None:
+        if not self._opened:
+            await self.link.open()
+            self._opened = True
+
+    async def connect(self, heartbeat_timeout_s: float = 5.0) -> None:
+        """Wait for the vehicle, start our heartbeat, and check it will obey us."""
+        await self.open()
+        v = self.vehicle
+        await v.wait_heartbeat(heartbeat_timeout_s)
+        if self._hb_task is None:
+            self._hb_task = asyncio.get_running_loop().create_task(self._gcs_heartbeat(), name="gcs-heartbeat")
+        found = await v.gcs_sysid_param()
+        if found is None:
+            self.note("warning: could not read the vehicle's GCS sysid parameter; assuming it accepts us")
+        else:
+            name, value = found
+            if int(value) != self.link.sysid:
+                raise SessionError(
+                    f"the vehicle's {name} is {int(value)} but we are sysid {self.link.sysid}: it would ignore "
+                    f"our commands; set connection.gcs_sysid: {int(value)} in the profile (or {name} on the vehicle)"
+                )
+        gain = await v.read_param("JS_GAIN_DEFAULT", timeout_s=0.5, retries=1)
+        if gain is not None and gain > 0:
+            self.default_pilot_gain = gain
+        thr = await v.read_param("JS_THR_GAIN", timeout_s=0.5, retries=1)
+        if thr is not None and thr > 0 and isinstance(self.output, ManualControlOutput):
+            self.output.thr_gain = thr
+        for name in ("BARO1_GND_PRESS", "BARO2_GND_PRESS"):  # the vehicle's surface calibration
+            await v.read_param(name, timeout_s=0.3, retries=0)
+        self.connected = True
+
+    async def assert_streams(self, rate_hz: float, depth_msg_id: int) -> None:
+        """Ask for the message rates a loop at ``rate_hz`` needs (again after any reconnect)."""
+        # Faster than the loop: a sample then waits at most a fraction of a period on the
+        # vehicle before it is sent (the sensor's own rate is the vehicle's business).
+        wanted = {
+            mavlink.MAVLINK_MSG_ID_ATTITUDE: min(200.0, max(2.0 * rate_hz, 50.0)),
+            depth_msg_id: 50.0,
+            mavlink.MAVLINK_MSG_ID_SERVO_OUTPUT_RAW: min(rate_hz, 10.0),
+            mavlink.MAVLINK_MSG_ID_SYS_STATUS: 2.0,
+        }
+        for msg_id, hz in wanted.items():
+            res = await self.vehicle.set_message_interval(msg_id, hz)
+            if res != mavlink.MAV_RESULT_ACCEPTED:
+                self.note(f"warning: vehicle refused {hz:g} Hz for message {msg_id} (result {res})")
+
+    async def _gcs_heartbeat(self) -> None:
+        """Our HEARTBEAT at 1 Hz: ArduSub's GCS failsafe counts on it."""
+        while True:
+            self.link.send(
+                mavlink.MAVLink_heartbeat_message(
+                    mavlink.MAV_TYPE_GCS, mavlink.MAV_AUTOPILOT_INVALID, 0, 0, mavlink.MAV_STATE_ACTIVE, 3
+                )
+            )
+            await self.clock.sleep(1.0)
+
+    async def arm(self, retry_for_s: float = 8.0) -> None:
+        await self.vehicle.set_mode("MANUAL")
+        self.output.neutral()  # ArduSub wants the throttle centred to arm
+        await self.vehicle.arm(retry_for_s=retry_for_s)
+        self.note("armed")
+
+    async def disarm(self) -> None:
+        await self.vehicle.disarm()
+        self.note("disarmed")
+
+    async def safe_stop(self, disarm: bool) -> None:
+        """Neutral, release overrides, then disarm if asked — never raises."""
+        if self.link.vehicle_sysid is None:
+            return
+        for _ in range(3):  # a lost frame must not leave the last demand standing
+            self.output.neutral()
+        self.output.release()
+        if disarm and self.vehicle.tm.armed:
+            try:
+                await self.disarm()
+            except VehicleError as exc:
+                self.note(f"warning: {exc}")
+
+    async def close(self, disarm: bool = True) -> None:
+        """Leave the vehicle neutral (and disarmed), stop our heartbeat, close the link."""
+        try:
+            await self.safe_stop(disarm)
+        finally:
+            if self._hb_task is not None:
+                self._hb_task.cancel()
+                with contextlib.suppress(asyncio.CancelledError, Exception):
+                    await self._hb_task
+                self._hb_task = None
+            await self.link.close()
