@@ -125,6 +125,7 @@ class Link:
     streams: LinkStreams
     out: bytearray = field(default_factory=bytearray)
     signing: object | None = None
+    active: bool = True
 
 
 class ArduSubVehicle:
@@ -234,11 +235,31 @@ class ArduSubVehicle:
         return self.params.get(name)
 
     def add_link(self) -> int:
-        """Open a new link (own stream rates, sequence numbers and parser); its number."""
-        n = len(self._links)
+        """Open a new link (own stream rates, sequence numbers and parser); its number.
+
+        A link closed with :meth:`close_link` is reused (fresh parser and message
+        intervals; its stream-rate parameters, if any, kept like a serial port's).
+        """
+        for n, lk in enumerate(self._links):
+            if not lk.active:
+                break
+        else:
+            n = len(self._links)
+            self._links.append(None)  # type: ignore[arg-type]
         codec = Codec(self.sysid, self.compid)
-        self._links.append(Link(codec=codec, streams=LinkStreams(n, self.params)))
+        self._links[n] = Link(codec=codec, streams=LinkStreams(n, self.params))
         return n
+
+    def close_link(self, link: int) -> None:
+        """Stop streaming to ``link`` and drop what is queued (a client went away)."""
+        lk = self._links[link]
+        lk.active = False
+        lk.out.clear()
+
+    @property
+    def links(self) -> list[int]:
+        """Numbers of the open links."""
+        return [i for i, lk in enumerate(self._links) if lk.active]
 
     def read_outgoing(self, link: int = 0) -> bytes:
         """Drain and return the bytes queued for ``link``."""
@@ -287,6 +308,8 @@ class ArduSubVehicle:
         self._update_battery(dt)
         t = self.time_s
         for i, lk in enumerate(self._links):
+            if not lk.active:
+                continue
             due = lk.streams.due(t)
             if due:
                 for mid in due:
@@ -716,6 +739,8 @@ class ArduSubVehicle:
 
     def _send(self, link: int, msg) -> None:
         lk = self._links[link]
+        if not lk.active:
+            return
         frame = lk.codec.encode(msg)
         if len(lk.out) + len(frame) > _OUTGOING_LIMIT_BYTES:
             self.stats["tx_dropped_bytes"] += len(lk.out)
