@@ -341,12 +341,22 @@ class ArduSubVehicle:
         return v if v else _PWM_NEUTRAL
 
     def _norm(self, ch: int) -> float:
-        """Channel as a demand in [-1, 1]: 0 inside the RCn_DZ dead zone, else (pwm-1500)/400."""
+        """Channel as a demand in [-1, 1]: (pwm - 1500) / 400 (ArduPilot's norm_input, no dead zone)."""
+        return (clamp(self.channel(ch), _PWM_MIN, _PWM_MAX) - _PWM_NEUTRAL) / 400.0
+
+    def _norm_dz(self, ch: int) -> float:
+        """Channel through its RCn_DZ dead zone, rescaled to reach +-1 at 1100/1900 us.
+
+        ArduPilot's get_control_in (pwm_to_angle_dz): what the stabilised modes turn into
+        yaw-rate and lean-angle targets.
+        """
         pwm = clamp(self.channel(ch), _PWM_MIN, _PWM_MAX)
-        dz = self.params.get(f"RC{ch}_DZ")
-        if abs(pwm - _PWM_NEUTRAL) <= dz:
-            return 0.0
-        return (pwm - _PWM_NEUTRAL) / 400.0
+        dz = clamp(self.params.get(f"RC{ch}_DZ"), 0.0, 399.0)
+        if pwm > _PWM_NEUTRAL + dz:
+            return (pwm - _PWM_NEUTRAL - dz) / (400.0 - dz)
+        if pwm < _PWM_NEUTRAL - dz:
+            return (pwm - _PWM_NEUTRAL + dz) / (400.0 - dz)
+        return 0.0
 
     def _set_override(self, ch: int, value: int, t: float) -> None:
         self._rc_override[ch - 1] = int(value)
@@ -457,14 +467,15 @@ class ArduSubVehicle:
         pitch_in, roll_in, thr_in = self._norm(1), self._norm(2), self._norm(3)
         yaw_in, fwd_in, lat_in = self._norm(4), self._norm(5), self._norm(6)
         mode = self.mode
-        if mode == Mode.MANUAL:
+        if mode == Mode.MANUAL:  # passthrough: norm_input, no dead zone (mode_manual.cpp)
             return (roll_in, pitch_in, yaw_in, thr_in, fwd_in, lat_in)
         att = self.sim.sensors.attitude.value
         gyro = self.sim.sensors.gyro.value
         roll, yaw = att[0], att[2]
         p_rate, r_rate = gyro[0], gyro[2]
-        yaw_rate_cmd = yaw_in * math.radians(45.0 * self.params.get("ACRO_YAW_P"))
-        target_roll = roll_in * _LEAN_MAX_RAD
+        # the stabilised modes read the sticks through their dead zones (get_control_in)
+        yaw_rate_cmd = self._norm_dz(4) * math.radians(45.0 * self.params.get("ACRO_YAW_P"))
+        target_roll = self._norm_dz(2) * _LEAN_MAX_RAD
         target_att = self._attitude_target
         if target_att is not None and t - target_att[0] >= _ATTITUDE_TARGET_TIMEOUT_S:
             target_att = self._attitude_target = None
@@ -505,6 +516,10 @@ class ArduSubVehicle:
         return mavlink.MAV_RESULT_ACCEPTED
 
     def _enter_mode(self, mode: int) -> None:
+        if mode == Mode.MANUAL:
+            # ModeManual::init: attitude inputs become thrusts, so start from neutral sticks
+            for ch in range(1, 7):
+                self._set_override(ch, _PWM_NEUTRAL, self.time_s)
         self._yaw.reset(self.sim.sensors.attitude.value[2])
         self._depth.reset(self.depth_estimate_m())
         self._attitude_target = None

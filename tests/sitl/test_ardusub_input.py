@@ -272,12 +272,43 @@ def test_combined_demands_clamp_per_motor(armed):
     assert got[0] == 1500 + 400 * 1 and got[1] == 1100  # M1 clamped at +1, M2 at -1
 
 
-def test_dead_zone_30us_and_40us_on_yaw(armed):
+def test_manual_mode_has_no_dead_zone(armed):
+    """MANUAL passes norm_input() = (pwm - 1500) / 400 straight to the mixer."""
     v, g = armed
-    assert _servos_after(g, [1500, 1500, 1500, 1500, 1530]) == [1500] * 6
-    assert_allclose(_servos_after(g, [1500, 1500, 1500, 1500, 1540]), expected_pwm(forward=0.1))
-    assert _servos_after(g, [1500, 1500, 1500, 1540, 1500]) == [1500] * 6
-    assert_allclose(_servos_after(g, [1500, 1500, 1500, 1548, 1500]), expected_pwm(yaw=0.12))
+    assert_allclose(_servos_after(g, [1500, 1500, 1500, 1500, 1520]), expected_pwm(forward=0.05))
+    assert_allclose(_servos_after(g, [1500, 1500, 1500, 1530, 1500]), expected_pwm(yaw=0.075))
+    assert_allclose(_servos_after(g, [1500, 1500, 1490, 1500, 1500]), expected_pwm(throttle=-0.025))
+
+
+def test_stabilized_yaw_stick_dead_zone_40us(armed):
+    """STABILIZE reads the yaw stick through RC4_DZ (40 us): inside it, no turn is asked."""
+    v, g = armed
+    g.set_mode(0)
+    g.rc_override([1500, 1500, 1500, 1539])
+    g.run(1.0)
+    assert abs(v.sim.nu[5]) < 0.02  # rad/s: heading held
+    g.rc_override([1500, 1500, 1500, 1600])
+    g.run(1.0)
+    assert v.sim.nu[5] > 0.1
+
+
+def test_dead_zone_parameter(make_vehicle, new_gcs):
+    v = make_vehicle(initial_depth_m=1.0, params={"RC4_DZ": 150})
+    g = new_gcs(v)
+    g.run(2.0)
+    g.set_mode(0)
+    g.arm()
+    g.rc_override([1500, 1500, 1500, 1640])
+    g.run(1.0)
+    assert abs(v.sim.nu[5]) < 0.02
+
+
+def test_entering_manual_neutralises_the_sticks(armed):
+    v, g = armed
+    g.set_mode(0)
+    g.rc_override([1500, 1500, 1500, 1500, 1700])
+    g.set_mode(19)
+    assert channels(g)[4] == 1500
 
 
 def test_disarmed_motors_stay_neutral(gcs):
