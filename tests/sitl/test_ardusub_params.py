@@ -125,3 +125,18 @@ def test_constructor_overrides_and_unknown_names():
         ArduSubVehicle(params={"JS_GAIN": 0.5})
     with pytest.raises(KeyError):
         v.param("NOPE")
+
+
+def test_sysid_thismav_set_at_runtime(gcs):
+    _set(gcs, "SYSID_THISMAV", 3, mavlink.MAV_PARAM_TYPE_INT16)
+    hb = gcs.of_type(gcs.run(1.0), "HEARTBEAT")[-1]
+    assert hb.get_srcSystem() == 3
+    gcs.manual(z=1000, target=3)
+    assert gcs.vehicle.channel(3) == 1700
+
+
+def test_stream_rate_parameters_exist_for_the_first_four_links(gcs):
+    for link in range(4):
+        assert _read(gcs, f"MAV{link + 1}_EXTRA1")[0].param_value == 10
+        assert _read(gcs, f"SR{link}_EXTRA1")[0].param_value == 10
+    assert _read(gcs, "SR4_EXTRA1") == []
