@@ -18,10 +18,21 @@ commands take effect at once (arming, mode) and their effect shows from the next
 
 What is simulated
 -----------------
-Modes MANUAL, STABILIZE, ACRO (yaw rate only), ALT_HOLD, SURFACE. AUTO, GUIDED, CIRCLE,
-POSHOLD need a position estimate, MOTOR_DETECT and SURFTRAK hardware the simulated
-vehicle does not model: setting them answers FAILED, as a real vehicle without a
-positioning system does. Unknown mode numbers answer FAILED too.
+Modes MANUAL (sticks straight to the mixer, ArduPilot's norm_input: no dead zone),
+STABILIZE (yaw stick through RC4_DZ = 40 us -> yaw rate, heading held after release,
+roll levelled; throttle/forward/lateral passed through), ACRO (yaw rate, no hold),
+ALT_HOLD (as STABILIZE, throttle stick -> climb rate with THR_DZ, depth held; takes
+SET_POSITION_TARGET_GLOBAL_INT z and SET_ATTITUDE_TARGET for 5 s), SURFACE (climbs at
+PILOT_SPEED_UP, idles at the surface). AUTO, GUIDED, CIRCLE, POSHOLD need a position
+estimate, MOTOR_DETECT and SURFTRAK hardware the simulated vehicle does not model:
+setting them answers FAILED, as a real vehicle without a positioning system does.
+Unknown mode numbers answer FAILED too.
+
+Depth is ArduSub's: (Bar30 pressure - ground pressure) / (9800 * BARO_SPEC_GRAV), with
+the ground pressure taken as the sim's surface pressure (a boot-time calibration done at
+the surface). The vertical speed the depth hold uses is the truth (standing in for the
+EKF). The pilot gain starts at JS_GAIN_DEFAULT and moves with the default gain buttons
+(11 up, 12 down).
 
 Not yet: MAVLink 2 signing (SETUP_SIGNING is ignored; see ``Link.signing``), missions,
 joystick button functions other than the defaults for mode, arm/disarm and gain.
