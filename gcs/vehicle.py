@@ -105,8 +105,9 @@ class Vehicle:
         self.clock = clock
         self.tm = Telemetry()
         self.spec_gravity = spec_gravity
-        #: surface pressure (Pa) per pressure message; taken from the first sample unless set
+        #: surface pressure (Pa) per pressure message, when the app sets it (a surface zero)
         self.surface_pa: dict[str, float] = {}
+        self._first_pa: dict[str, float] = {}
         self._acks: dict[int, tuple[int, float]] = {}
         self._param_waiters: set[str] = set()
         self.reboots = 0
@@ -138,7 +139,7 @@ class Vehicle:
             p_pa = msg.press_abs * 100.0
             if math.isfinite(p_pa) and p_pa > 0:
                 key = mtype.lower()
-                p0 = self.surface_pa.setdefault(key, self._surface_guess(key, p_pa))
+                p0 = self._surface_pressure(key, p_pa)
                 depth = (p_pa - p0) / (PA_PER_M_FRESH * self.spec_gravity)
                 tm.depth[key] = Sample(depth, tv, t)
         elif mtype == "GLOBAL_POSITION_INT":
@@ -166,15 +167,19 @@ class Vehicle:
         elif mtype == "PARAM_VALUE":
             tm.params[msg.param_id.rstrip("\x00")] = float(msg.param_value)
 
-    def _surface_guess(self, key: str, first_pa: float) -> float:
-        """Surface pressure for ``key``: the vehicle's ground calibration if read, else the first sample.
+    def _surface_pressure(self, key: str, sample_pa: float) -> float:
+        """Surface pressure (Pa) for ``key``: set by the app, else the vehicle's ground calibration.
 
-        ArduSub calibrates its ground pressure at boot (at the surface). When the app has not
-        read it, the first sample is taken as the surface: correct when connecting with the
-        vehicle at the surface, and stated in the log when not.
+        ArduSub calibrates its ground pressure at boot (at the surface) and keeps it as
+        BARO<n>_GND_PRESS, which the session reads at connect. Until then the first sample
+        stands in (right when connecting with the vehicle at the surface).
         """
+        if key in self.surface_pa:
+            return self.surface_pa[key]
         name = "BARO2_GND_PRESS" if key == "scaled_pressure2" else "BARO1_GND_PRESS"
-        return self.tm.params.get(name, first_pa)
+        if name in self.tm.params and self.tm.params[name] > 0:
+            return self.tm.params[name]
+        return self._first_pa.setdefault(key, sample_pa)
 
     def depth(self, source: str) -> Sample | None:
         return self.tm.depth.get(source)

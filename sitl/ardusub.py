@@ -222,6 +222,10 @@ class ArduSubVehicle:
         if surface_pa is None:
             surface_pa = sim.sensors.pressure_pa.value - _ARDUSUB_RHO_G * max(sim.depth_m, 0.0)
         self._ground_pa = float(surface_pa)
+        # ArduPilot saves the boot calibration as BARO<n>_GND_PRESS; a GCS reads it to turn
+        # SCALED_PRESSURE<n> into depth the way the vehicle does.
+        self.params.set("BARO1_GND_PRESS", self._ground_pa)
+        self.params.set("BARO2_GND_PRESS", self._ground_pa)
         self.add_link()
 
     # --- public contract -------------------------------------------------------------------

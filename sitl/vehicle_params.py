@@ -86,6 +86,9 @@ def _specs() -> tuple[ParamSpec, ...]:
         ParamSpec("THR_DZ", 100, _INT16),  # ALT_HOLD throttle dead band, 0-1000 control units
         ParamSpec("ACRO_YAW_P", 4.5),  # yaw rate (deg/s) per degree of stick (45 deg full)
         ParamSpec("BARO_SPEC_GRAV", 1.0),  # specific gravity of the water, depth from pressure
+        # Ground pressure (Pa) each barometer calibrated at boot; the vehicle overwrites them.
+        ParamSpec("BARO1_GND_PRESS", 101325.0),
+        ParamSpec("BARO2_GND_PRESS", 101325.0),
         ParamSpec("SURFACE_DEPTH", -10.0),  # cm; above this depth counts as at the surface
     ]
     for ch in range(1, 9):

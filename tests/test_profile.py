@@ -182,7 +182,8 @@ def test_tuned_profile_runs_at_50_hz_with_a_boundary_layer():
     assert p.controller.type == "smcft"
     assert p.controller.smc.switching == "sat"
     assert all(p.controller.smc.boundary[i] > 0 for i in p.controller.axis_indices)
-    assert "TODO" in (PROFILES_DIR / "tuned-smcft-50hz.yaml").read_text()
+    # its depth comes from the EKF stream (50 Hz), not the 10 Hz Bar30 (see the file)
+    assert p.mission.depth_source == "local_position_ned"
 
 
 @pytest.mark.parametrize("path", SHIPPED, ids=lambda p: p.name)

@@ -79,6 +79,10 @@ class Mission:
     runlog : RunLog or None
     """
 
+    #: A repeated depth reading is fed to the differentiator as a new sample only this
+    #: long (s) after the last one fed (a vehicle that holds still still gets updates).
+    REPEAT_HOLD_S = 0.25
+
     def __init__(self, plan: Plan, session: Session, runlog: RunLog | None = None) -> None:
         self.plan = plan
         self.profile = plan.profile
@@ -100,6 +104,8 @@ class Mission:
         self._depth_seen: float | None = None
         self._att_seen: float | None = None
         self._eta_dot = np.zeros(6)
+        self._depth_fed: float | None = None
+        self._depth_fed_t = -math.inf
         self._eta_meas = np.full(6, np.nan)
         self._restart_request: float | None | bool = False
         self.history: dict[str, list] = {k: [] for k in ("t", "eta", "eta_d", "coef", "power")}
@@ -198,8 +204,13 @@ class Mission:
             if d.t_rx != self._depth_seen:
                 self._depth_seen = d.t_rx
                 self._eta_meas[Z] = depth
-                _, rate = p.diff_depth.update(d.t_vehicle_s, [depth])
-                self._eta_dot[Z] = rate[0]
+                # A stream faster than the sensor repeats its last reading (the Bar30 gives
+                # ~10 Hz): feeding repeats as new samples would make a staircase of the
+                # signal and of its derivative. A repeat counts only after REPEAT_HOLD_S.
+                if depth != self._depth_fed or d.t_vehicle_s - self._depth_fed_t >= self.REPEAT_HOLD_S:
+                    self._depth_fed, self._depth_fed_t = depth, d.t_vehicle_s
+                    _, rate = p.diff_depth.update(d.t_vehicle_s, [depth])
+                    self._eta_dot[Z] = rate[0]
         if a is not None and a.t_rx != self._att_seen:
             self._att_seen = a.t_rx
             roll, pitch, yaw = a.value[0], a.value[1], a.value[2]
