@@ -35,6 +35,8 @@ def _parser() -> argparse.ArgumentParser:
     d.add_argument("profile")
     d.add_argument("--out", default=None, help="run directories go here (default: the profile's logging.dir)")
     d.add_argument("--seed", type=int, default=None, help="simulator seed (default: the profile's sim.seed)")
+    d.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a profile value, e.g. --set mission.duration_s=20 (repeatable)")
     d.add_argument("--tb", type=float, default=None, help="override the SMC-FT convergence time t_b (s)")
     d.add_argument("--quiet", action="store_true")
 
@@ -42,6 +44,8 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("profile")
     r.add_argument("--connect", default=None, help="connection URL (default: the profile's connection.url)")
     r.add_argument("--out", default=None)
+    r.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a profile value, e.g. --set mission.duration_s=20 (repeatable)")
     r.add_argument("--tb", type=float, default=None)
     r.add_argument("--quiet", action="store_true")
 
@@ -58,13 +62,13 @@ def _parser() -> argparse.ArgumentParser:
     return p
 
 
-def _load(path: str, tb: float | None = None):  # noqa: ANN202
-    from gcs.profile import load_profile
+def _load(path: str, tb: float | None = None, sets: list[str] | None = None):  # noqa: ANN202
+    from gcs.profile import load_profile, parse_overrides
 
-    overrides = None
+    overrides = parse_overrides(sets or [])
     if tb is not None:
-        overrides = {"controller": {"t_b_s": tb}}
-    return load_profile(path, overrides=overrides)
+        overrides["controller.t_b_s"] = tb
+    return load_profile(path, overrides=overrides or None)
 
 
 def _progress_line(m) -> None:  # noqa: ANN001
@@ -100,7 +104,7 @@ def _summary(res) -> str:  # noqa: ANN001
 def _cmd_dry_run(args) -> int:  # noqa: ANN001
     from gcs.runtime.runner import dry_run
 
-    profile = _load(args.profile, args.tb)
+    profile = _load(args.profile, args.tb, args.set)
     out = args.out if args.out is not None else profile.logging.dir
     res = dry_run(profile, out_dir=out, seed=args.seed, progress=None if args.quiet else _progress_line)
     if not args.quiet:
@@ -112,7 +116,7 @@ def _cmd_dry_run(args) -> int:  # noqa: ANN001
 def _cmd_run(args) -> int:  # noqa: ANN001
     from gcs.runtime.runner import run_live
 
-    profile = _load(args.profile, args.tb)
+    profile = _load(args.profile, args.tb, args.set)
     url = args.connect or profile.connection.url
     if url == "sitl":
         raise UsageError("connection.url is 'sitl' (the in-process simulator): use 'gcs dry-run', or pass --connect URL")

@@ -1,0 +1,90 @@
+"""The `gcs` command: exit codes, one-line errors, and a mission over the network."""
+
+import json
+import os
+import re
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def gcs(*args, timeout=120, cwd=None):
+    return subprocess.run([sys.executable, "-m", "gcs", *args], capture_output=True, text=True,
+                          timeout=timeout, cwd=cwd or ROOT)
+
+
+@pytest.mark.parametrize(
+    "text, key",
+    [
+        ("controller: {type: smcft, t_b_s: -3}\n", "controller.t_b_s"),
+        ("controller: [1, 2\n", "line"),
+        ("bogus_key: 1\ncontroller: {type: pid}\n", "bogus_key"),
+        ("", "empty"),
+    ],
+)
+def test_bad_profile_exits_2_with_one_line(tmp_path, text, key):
+    f = tmp_path / "bad.yaml"
+    f.write_text(text)
+    for cmd in ("check", "dry-run"):
+        r = gcs(cmd, str(f))
+        assert r.returncode == 2, r.stderr
+        lines = r.stderr.strip().splitlines()
+        assert len(lines) == 1, r.stderr
+        assert "bad.yaml" in lines[0] and key in lines[0].lower(), lines[0]
+        assert "Traceback" not in r.stderr
+
+
+def test_missing_file_and_bad_args_exit_2(tmp_path):
+    r = gcs("dry-run", str(tmp_path / "nope.yaml"))
+    assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1
+    r = gcs("run", str(ROOT / "profiles/paper-pid.yaml"))  # url: sitl needs --connect
+    assert r.returncode == 2 and "dry-run" in r.stderr
+
+
+def test_check_accepts_the_shipped_profiles():
+    r = gcs("check", *sorted(str(p) for p in (ROOT / "profiles").glob("*.yaml")))
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.count(": ok") == len(list((ROOT / "profiles").glob("*.yaml")))
+
+
+def test_dry_run_cli_writes_a_run_dir(tmp_path):
+    r = gcs("dry-run", "profiles/tuned-smcft-50hz.yaml", "--out", str(tmp_path), "--quiet",
+            "--seed", "3")
+    assert r.returncode == 0, r.stderr
+    (run,) = list(tmp_path.iterdir())
+    m = json.loads((run / "metrics.json").read_text())
+    assert m["duration_s"] == pytest.approx(60.0, abs=0.05)
+    assert m["axes"]["depth"]["rmse_m"] < 0.01
+    assert "logs in" in r.stdout
+
+
+@pytest.mark.slow
+def test_gcs_run_against_standalone_sitl_over_tcp(tmp_path):
+    sim = subprocess.Popen([sys.executable, "-m", "sitl", "--listen", "tcp:127.0.0.1:0"],
+                           stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        line = ""
+        deadline = time.monotonic() + 20
+        while time.monotonic() < deadline and "tcp:" not in line:
+            line = sim.stderr.readline()
+        m = re.search(r"tcp:127\.0\.0\.1:(\d+)", line)
+        assert m, f"simulator did not say where it listens: {line!r}"
+        url = f"tcp:127.0.0.1:{m.group(1)}"
+        r = gcs("run", "profiles/tuned-smcft-50hz.yaml", "--connect", url, "--out", str(tmp_path),
+                "--quiet", "--set", "mission.duration_s=4", "--set", "controller.t_b_s=2", timeout=60)
+        assert r.returncode == 0, r.stderr + r.stdout
+        (run,) = list(tmp_path.iterdir())
+        m = json.loads((run / "metrics.json").read_text())
+        # real time at 50 Hz: about 200 steps, most of them on time on a shared machine
+        assert 150 <= m["loop"]["steps"] <= 202
+        assert m["link"]["rx"] > 100 and m["link"]["bad_bytes"] == 0
+        print(f"over TCP: {m['loop']['steps']} steps, latency p50 {m['loop']['latency_ms_p50']:.1f} ms, "
+              f"{m['loop']['deadline_misses']} deadline misses")
+    finally:
+        sim.terminate()
+        sim.wait(10)
