@@ -6,6 +6,8 @@ Commands:
   gcs check PROFILE       validate a profile and exit
   gcs sitl ...            the standalone ArduSub-like simulator (python -m sitl)
   gcs tui                 the operator's terminal UI
+  gcs compare PROFILE...  batch comparison (t_b sweep, seeds) with a report
+  gcs report RUN_DIR...   the report from existing run directories
 
 Exit codes: 0 done, 1 the mission failed (vehicle refused, link lost), 2 bad input.
 """
@@ -54,6 +56,21 @@ def _parser() -> argparse.ArgumentParser:
 
     s = sub.add_parser("sitl", help="run the standalone simulator (same as python -m sitl)", add_help=False)
     s.add_argument("rest", nargs=argparse.REMAINDER)
+
+    cp = sub.add_parser("compare", help="dry-run profiles x t_b sweep x seeds in parallel and write a report")
+    cp.add_argument("profiles", nargs="+")
+    cp.add_argument("--tb", default=None, help="comma-separated t_b sweep for finite-time controllers, e.g. 2.5,5,10,20")
+    cp.add_argument("--seeds", type=int, default=1, help="noise/current seeds per combination")
+    cp.add_argument("--rate", type=float, default=None, help="override the loop rate (Hz)")
+    cp.add_argument("--duration", type=float, default=None, help="override the mission duration (s)")
+    cp.add_argument("--out", default="reports", help="the report directory goes under here")
+    cp.add_argument("--jobs", type=int, default=None, help="parallel processes (default: CPU count)")
+    cp.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
+
+    rp = sub.add_parser("report", help="the same report from existing run directories")
+    rp.add_argument("runs", nargs="+")
+    rp.add_argument("--out", default=None, help="report directory (default: reports/report-<time>)")
+    rp.add_argument("--no-plots", action="store_true")
 
     t = sub.add_parser("tui", help="the operator's terminal UI")
     t.add_argument("--connect", default=None, help="vehicle or SITL connection URL")
@@ -141,6 +158,18 @@ def _cmd_sitl(args) -> int:  # noqa: ANN001
     return int(sitl_main(args.rest) or 0)
 
 
+def _cmd_compare(args) -> int:  # noqa: ANN001
+    from gcs.report.compare import cli_compare
+
+    return cli_compare(args)
+
+
+def _cmd_report(args) -> int:  # noqa: ANN001
+    from gcs.report.build import cli_report
+
+    return cli_report(args)
+
+
 def _cmd_tui(args) -> int:  # noqa: ANN001
     from gcs.tui.app import run_tui
 
@@ -163,7 +192,8 @@ def main(argv: list[str] | None = None) -> int:
 
         print(__version__)
         return 0
-    handlers = {"dry-run": _cmd_dry_run, "run": _cmd_run, "check": _cmd_check, "sitl": _cmd_sitl, "tui": _cmd_tui}
+    handlers = {"dry-run": _cmd_dry_run, "run": _cmd_run, "check": _cmd_check, "sitl": _cmd_sitl, "tui": _cmd_tui,
+                "compare": _cmd_compare, "report": _cmd_report}
     if args.cmd is None:
         parser.print_help()
         return 2
