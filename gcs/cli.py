@@ -37,6 +37,14 @@ def _parser() -> argparse.ArgumentParser:
     d.add_argument("profile")
     d.add_argument("--out", default=None, help="run directories go here (default: the profile's logging.dir)")
     d.add_argument("--seed", type=int, default=None, help="simulator seed (default: the profile's sim.seed)")
+    d.add_argument("--faults", default=None, metavar="SPEC",
+                   help="inject link faults, e.g. loss=0.3,latency_ms=200,jitter_ms=50,drop=20:5")
+    d.add_argument("--fault-seed", type=int, default=0)
+    d.add_argument("--key-file", default=None, help="MAVLink 2 signing key file (32 bytes, or hex)")
+    d.add_argument("--passphrase-env", default=None, metavar="VAR",
+                   help="take the signing passphrase from this environment variable (key = SHA-256)")
+    d.add_argument("--setup-signing", action="store_true",
+                   help="install the signing key on the vehicle at connect (vehicle must be disarmed)")
     d.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                    help="override a profile value, e.g. --set mission.duration_s=20 (repeatable)")
     d.add_argument("--tb", type=float, default=None, help="override the SMC-FT convergence time t_b (s)")
@@ -46,6 +54,14 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("profile")
     r.add_argument("--connect", default=None, help="connection URL (default: the profile's connection.url)")
     r.add_argument("--out", default=None)
+    r.add_argument("--faults", default=None, metavar="SPEC",
+                   help="inject link faults, e.g. loss=0.3,latency_ms=200,jitter_ms=50,drop=20:5")
+    r.add_argument("--fault-seed", type=int, default=0)
+    r.add_argument("--key-file", default=None, help="MAVLink 2 signing key file (32 bytes, or hex)")
+    r.add_argument("--passphrase-env", default=None, metavar="VAR",
+                   help="take the signing passphrase from this environment variable (key = SHA-256)")
+    r.add_argument("--setup-signing", action="store_true",
+                   help="install the signing key on the vehicle at connect (vehicle must be disarmed)")
     r.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                    help="override a profile value, e.g. --set mission.duration_s=20 (repeatable)")
     r.add_argument("--tb", type=float, default=None)
@@ -88,6 +104,35 @@ def _load(path: str, tb: float | None = None, sets: list[str] | None = None):  #
     return load_profile(path, overrides=overrides or None)
 
 
+def _link_options(args):  # noqa: ANN001, ANN202
+    import os
+
+    from gcs.runtime.runner import LinkOptions
+
+    key = None
+    if args.key_file or args.passphrase_env:
+        from gcs.link.signing import load_key
+
+        passphrase = None
+        if args.passphrase_env:
+            passphrase = os.environ.get(args.passphrase_env)
+            if not passphrase:
+                raise UsageError(f"environment variable {args.passphrase_env} is empty or not set")
+        try:
+            key = load_key(file=args.key_file, passphrase=passphrase)
+        except (ValueError, OSError) as exc:
+            raise UsageError(f"signing key: {exc}") from None
+    if args.faults:
+        from gcs.link.faults import parse_spec
+
+        try:
+            parse_spec(args.faults)  # a bad spec is a usage error before anything starts
+        except ValueError as exc:
+            raise UsageError(f"--faults: {exc}") from None
+    return LinkOptions(faults=args.faults, fault_seed=args.fault_seed, signing_key=key,
+                       setup_signing=args.setup_signing)
+
+
 def _progress_line(m) -> None:  # noqa: ANN001
     s = m.snapshot
     e = s.e
@@ -123,7 +168,8 @@ def _cmd_dry_run(args) -> int:  # noqa: ANN001
 
     profile = _load(args.profile, args.tb, args.set)
     out = args.out if args.out is not None else profile.logging.dir
-    res = dry_run(profile, out_dir=out, seed=args.seed, progress=None if args.quiet else _progress_line)
+    res = dry_run(profile, out_dir=out, seed=args.seed, progress=None if args.quiet else _progress_line,
+                  opts=_link_options(args))
     if not args.quiet:
         sys.stderr.write("\n")
     print(_summary(res))
@@ -138,7 +184,8 @@ def _cmd_run(args) -> int:  # noqa: ANN001
     if url == "sitl":
         raise UsageError("connection.url is 'sitl' (the in-process simulator): use 'gcs dry-run', or pass --connect URL")
     out = args.out if args.out is not None else profile.logging.dir
-    res = run_live(profile, url, out_dir=out, progress=None if args.quiet else _progress_line)
+    res = run_live(profile, url, out_dir=out, progress=None if args.quiet else _progress_line,
+                   opts=_link_options(args))
     if not args.quiet:
         sys.stderr.write("\n")
     print(_summary(res))

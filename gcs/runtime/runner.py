@@ -11,7 +11,7 @@ import math
 import signal
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -122,26 +122,66 @@ def compute_metrics(mission: Mission, wall_s: float) -> dict:
     return out
 
 
-def sim_session(profile: Profile, *, realtime: bool = False, speedup: float = 1.0, seed: int | None = None):  # noqa: ANN201
+@dataclass(frozen=True)
+class LinkOptions:
+    """How the link is set up beyond the profile (command-line options).
+
+    faults : str or None
+        A fault-injection spec (``loss=0.3,latency_ms=200,...``, see :mod:`gcs.link.faults`).
+    fault_seed : int
+        Seed of the fault injector's random stream.
+    signing_key : bytes or None
+        32-byte MAVLink 2 signing key: sign everything we send (:mod:`gcs.link.signing`).
+    setup_signing : bool
+        Send SETUP_SIGNING with that key to the vehicle at connect (only while disarmed).
+    """
+
+    faults: str | None = None
+    fault_seed: int = 0
+    signing_key: bytes | None = field(default=None, repr=False)  # never in logs
+    setup_signing: bool = False
+
+
+def _wrap_transport(transport, clock, opts: LinkOptions):  # noqa: ANN001, ANN202
+    if opts.faults:
+        from gcs.link.faults import wrap
+
+        return wrap(transport, opts.faults, clock, seed=opts.fault_seed)
+    return transport
+
+
+def _session(link: Link, clock, profile: Profile, opts: LinkOptions) -> Session:  # noqa: ANN001
+    if opts.signing_key is not None:
+        link.enable_signing(opts.signing_key)
+    session = Session(link, clock, profile.output.mode)
+    session.setup_signing_key = opts.signing_key if opts.setup_signing else None
+    return session
+
+
+def sim_session(profile: Profile, *, realtime: bool = False, speedup: float = 1.0, seed: int | None = None,
+                opts: LinkOptions | None = None):  # noqa: ANN201
     """A session on the embedded simulator: lock-step (tests, dry runs) or real time (TUI).
 
     Returns ``(session, simulator)``; with ``realtime`` call ``session.clock.start()`` inside
     the running loop.
     """
+    opts = opts or LinkOptions()
     vehicle = make_simulator(profile, seed)
     clock = RealTimeSimClock(vehicle, speedup) if realtime else SimClock(vehicle)
-    transport = clock.attach(SimTransport(vehicle))
+    transport = SimTransport(vehicle)
+    transport = clock.attach(_wrap_transport(transport, clock, opts))
     c = profile.connection
     link = Link(transport, clock, c.gcs_sysid, c.gcs_compid, c.vehicle_sysid)
-    return Session(link, clock, profile.output.mode), vehicle
+    return _session(link, clock, profile, opts), vehicle
 
 
-def live_session(profile: Profile, url: str) -> Session:
+def live_session(profile: Profile, url: str, opts: LinkOptions | None = None) -> Session:
     """A session on a real vehicle or SITL at ``url`` (real time)."""
+    opts = opts or LinkOptions()
     clock = WallClock()
     c = profile.connection
-    link = Link(parse_url(url), clock, c.gcs_sysid, c.gcs_compid, c.vehicle_sysid)
-    return Session(link, clock, profile.output.mode)
+    link = Link(_wrap_transport(parse_url(url), clock, opts), clock, c.gcs_sysid, c.gcs_compid, c.vehicle_sysid)
+    return _session(link, clock, profile, opts)
 
 
 async def fly(
@@ -199,20 +239,23 @@ async def execute(profile: Profile, session: Session, out_dir=None, progress=Non
         await session.close(disarm=profile.mission.disarm_at_end)
 
 
-async def dry_run_async(profile: Profile, out_dir=None, seed: int | None = None, progress=None, on_mission=None) -> RunResult:  # noqa: ANN001
-    session, vehicle = sim_session(profile, seed=seed)
+async def dry_run_async(profile: Profile, out_dir=None, seed: int | None = None, progress=None, on_mission=None,  # noqa: ANN001
+                        opts: LinkOptions | None = None) -> RunResult:
+    session, vehicle = sim_session(profile, seed=seed, opts=opts)
     res = await execute(profile, session, out_dir, progress, on_mission)
     res.simulator = vehicle  # type: ignore[attr-defined]
     return res
 
 
-def dry_run(profile: Profile, out_dir=None, seed: int | None = None, progress=None) -> RunResult:  # noqa: ANN001
+def dry_run(profile: Profile, out_dir=None, seed: int | None = None, progress=None,  # noqa: ANN001
+            opts: LinkOptions | None = None) -> RunResult:
     """The mission against the in-process simulator, in lock step (faster than real time)."""
-    return asyncio.run(dry_run_async(profile, out_dir, seed, progress))
+    return asyncio.run(dry_run_async(profile, out_dir, seed, progress, opts=opts))
 
 
-async def run_live_async(profile: Profile, url: str, out_dir=None, progress=None) -> RunResult:  # noqa: ANN001
-    session = live_session(profile, url)
+async def run_live_async(profile: Profile, url: str, out_dir=None, progress=None,  # noqa: ANN001
+                         opts: LinkOptions | None = None) -> RunResult:
+    session = live_session(profile, url, opts)
     task = asyncio.current_task()
     mission_ref: list[Mission] = []
 
@@ -231,10 +274,11 @@ async def run_live_async(profile: Profile, url: str, out_dir=None, progress=None
     return await execute(profile, session, out_dir, progress, mission_ref.append)
 
 
-def run_live(profile: Profile, url: str, out_dir=None, progress=None) -> RunResult:  # noqa: ANN001
+def run_live(profile: Profile, url: str, out_dir=None, progress=None,  # noqa: ANN001
+             opts: LinkOptions | None = None) -> RunResult:
     """The mission against a real vehicle or SITL at ``url``, in real time."""
-    return asyncio.run(run_live_async(profile, url, out_dir, progress))
+    return asyncio.run(run_live_async(profile, url, out_dir, progress, opts))
 
 
-__all__ = ["RunResult", "dry_run", "run_live", "execute", "fly", "sim_session", "live_session", "make_simulator",
+__all__ = ["RunResult", "LinkOptions", "dry_run", "run_live", "execute", "fly", "sim_session", "live_session", "make_simulator",
            "compute_metrics", "MissionError"]

@@ -48,6 +48,8 @@ class Session:
         else:
             self.output = ManualControlOutput(link, lambda: self.vehicle.pilot_gain(self.default_pilot_gain))
         self.connected = False
+        #: a signing key to install on the vehicle at connect (SETUP_SIGNING), or None
+        self.setup_signing_key: bytes | None = None
         self.notes: list[str] = []
         self._hb_task: asyncio.Task | None = None
         self._opened = False
@@ -87,6 +89,9 @@ class Session:
             self.output.thr_gain = thr
         for name in ("BARO1_GND_PRESS", "BARO2_GND_PRESS"):  # the vehicle's surface calibration
             await v.read_param(name, timeout_s=0.3, retries=0)
+        if self.setup_signing_key is not None:
+            await v.setup_signing(self.setup_signing_key)  # refuses while armed
+            self.note("signing set up on the vehicle")
         self.connected = True
 
     async def assert_streams(self, rate_hz: float, depth_msg_id: int) -> None:
