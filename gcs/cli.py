@@ -173,7 +173,7 @@ def _cmd_dry_run(args) -> int:  # noqa: ANN001
     if not args.quiet:
         sys.stderr.write("\n")
     print(_summary(res))
-    return 0
+    return 0 if res.reason == "mission complete" else 1
 
 
 def _cmd_run(args) -> int:  # noqa: ANN001

@@ -80,9 +80,11 @@ class Supervisor:
             if depth_m != self._depth_value:
                 self._depth_value, self._depth_since = depth_m, t
             frozen = t - self._depth_since > lim.depth_frozen_s
-        if depth_age_s > lim.depth_stale_s or frozen or depth_m is None or not math.isfinite(depth_m):
+        stale = depth_age_s > lim.depth_stale_s or depth_m is None or not math.isfinite(depth_m)
+        if stale or frozen:
             mask[Z] = False
-            reasons.append("depth frozen" if frozen else "depth stale")
+            # An old sample also repeats its value: say "stale", the root cause, first.
+            reasons.append("depth stale" if stale else "depth frozen")
         if attitude_age_s > lim.attitude_stale_s:
             mask[[ROLL, PITCH, YAW]] = False
             reasons.append("attitude stale")

@@ -99,6 +99,8 @@ class Vehicle:
     """
 
     POLL_S = 0.01
+    #: time_boot_ms going back by more than this (s) means a reboot, not reordering
+    REBOOT_JUMP_S = 1.0
 
     def __init__(self, link: Link, clock: Clock, spec_gravity: float = 1.0) -> None:
         self.link = link
@@ -111,6 +113,7 @@ class Vehicle:
         self._acks: dict[int, tuple[int, float]] = {}
         self._param_waiters: set[str] = set()
         self.reboots = 0
+        self.reboot_times: list[float] = []
         link.subscribe(self._on_message)
 
     # -- telemetry --------------------------------------------------------------------------
@@ -120,8 +123,9 @@ class Vehicle:
         boot_ms = getattr(msg, "time_boot_ms", None)
         tv = boot_ms / 1000.0 if boot_ms is not None else (tm.vehicle_boot_s or 0.0)
         if boot_ms is not None:
-            if tm.vehicle_boot_s is not None and tv + 5.0 < tm.vehicle_boot_s:
+            if tm.vehicle_boot_s is not None and tv + self.REBOOT_JUMP_S < tm.vehicle_boot_s:
                 self.reboots += 1  # time since boot jumped back: the vehicle rebooted
+                self.reboot_times.append(t)
             tm.vehicle_boot_s = tv
         if mtype == "HEARTBEAT":
             if msg.type != mavlink.MAV_TYPE_SUBMARINE and msg.type != mavlink.MAV_TYPE_GCS:

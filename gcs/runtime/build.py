@@ -133,6 +133,7 @@ def build_plan(profile, initial_eta=None, tb_s: float | None = None) -> Plan:  #
             heartbeat_timeout_s=s.heartbeat_timeout_s,
             depth_stale_s=s.depth_stale_s,
             attitude_stale_s=s.attitude_stale_s,
+            depth_frozen_s=s.depth_frozen_s,
             min_depth_m=s.min_depth_m,
             max_depth_m=s.max_depth_m,
         ),

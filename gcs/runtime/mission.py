@@ -104,6 +104,8 @@ class Mission:
         self._depth_seen: float | None = None
         self._att_seen: float | None = None
         self._eta_dot = np.zeros(6)
+        self._reboots_at_start = 0
+        self._was_armed = False
         self._depth_fed: float | None = None
         self._depth_fed_t = -math.inf
         self._eta_meas = np.full(6, np.nan)
@@ -124,6 +126,8 @@ class Mission:
 
     def abort(self, reason: str = "abort") -> None:
         """Neutral at the next control step (within one period), then release and disarm."""
+        if self.supervisor.latched_reason is None:
+            self.note(f"stop: {reason}")
         self.supervisor.abort(self.clock.now(), reason)
         self.request_stop(reason)
 
@@ -170,6 +174,8 @@ class Mission:
         period = 1.0 / p.rate_hz
         self.phase = "running"
         self.t_start = self.clock.now()
+        self._reboots_at_start = self.vehicle.reboots
+        self._was_armed = self.vehicle.tm.armed
         k = 0
         started = False
         while True:
@@ -182,13 +188,24 @@ class Mission:
                 self.stats.deadline_misses += 1
                 k = int((now - self.t_start) / period)
             t_m = now - self.t_start
+            self._check_vehicle(now)
             if self._stop_reason is not None:
                 return self._stop_reason
             if t_m > p.duration_s + 1e-9:
-                return "mission complete"
+                latched = self.supervisor.latched_reason
+                return "mission complete" if latched is None else f"stopped: {latched}"
             self._step(t_m, now, start=not started)
             started = True
             k += 1
+
+    def _check_vehicle(self, now: float) -> None:
+        """Stop (latched neutral) if the vehicle rebooted or disarmed under us."""
+        v = self.vehicle
+        if v.reboots > self._reboots_at_start:
+            self.abort("vehicle rebooted")
+        elif self._was_armed and not v.tm.armed and self._stop_reason is None:
+            self.abort("vehicle disarmed (its own failsafe or another station)")
+        self._was_armed = self._was_armed or v.tm.armed
 
     def _measure(self) -> tuple[float, float, float | None]:
         """Feed new samples to the differentiators; return (depth age, attitude age, depth)."""

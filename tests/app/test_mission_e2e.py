@@ -12,7 +12,7 @@ from gcs.dryrun import SimClock, SimTransport
 from gcs.link import Link
 from gcs.link.codec import mavlink
 from gcs.runlog import CSV_COLUMNS
-from gcs.runtime.runner import dry_run, execute, make_simulator
+from gcs.runtime.runner import dry_run, execute, make_simulator, sim_session
 from gcs.runtime.session import Session
 
 from .conftest import frames_of
@@ -171,3 +171,41 @@ def test_stale_depth_neutralises_heave(paper_profile, tmp_path):
     assert all("depth stale" in r["safety"] for r in late)
     # yaw is still controlled
     assert any(abs(float(r["tau_yaw_nm"])) > 0 for r in late)
+
+
+def test_vehicle_reboot_mid_mission_stops_safely(paper_profile, tmp_path):
+    """A new boot (time_boot_ms restarts, disarmed, MANUAL) is detected; the mission stops."""
+    prof = paper_profile("tuned-smcft-50hz.yaml", mission={"duration_s": 15.0})
+
+    async def go():
+        session, vehicle = sim_session(prof)
+        clock = session.clock
+        tr = clock.transports[0]
+        holder = {}
+        sent = []
+        orig_write = tr.write
+        tr.write = lambda data: (sent.append((clock.now(), data)), orig_write(data))
+
+        async def reboot_later():
+            while "m" not in holder or holder["m"].t_start is None or clock.now() - holder["m"].t_start < 5.0:
+                await clock.sleep(0.05)
+            fresh = make_simulator(prof)
+            fresh.add_link()
+            clock.vehicle = tr.vehicle = fresh
+            holder["t_reboot"] = clock.now()
+
+        task = asyncio.get_running_loop().create_task(reboot_later())
+        res = await execute(prof, session, tmp_path, on_mission=lambda m: holder.__setitem__("m", m))
+        task.cancel()
+        return res, holder, sent
+
+    res, holder, sent = asyncio.run(go())
+    assert "rebooted" in res.reason
+    t_reboot = holder["t_reboot"]
+    period = 1.0 / prof.loop.rate_hz
+    neutral = lambda m: (m.x, m.y, m.z, m.r, m.s, m.t) == (0, 0, 500, 0, 0, 0)  # noqa: E731
+    after = [(t, m) for t, m in _manual_controls(sent) if t >= t_reboot]
+    # detected at the first message of the new boot, within two control periods
+    assert all(neutral(m) for t, m in after if t > t_reboot + 2 * period)
+    assert len(after) >= 3 and all(neutral(m) for _, m in after[-3:]), "shutdown did not send neutral"
+    print(f"reboot at {t_reboot - holder['m'].t_start:.2f} s; mission ended: {res.reason}")
