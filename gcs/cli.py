@@ -139,7 +139,7 @@ def _progress_line(m) -> None:  # noqa: ANN001
     depth_cm = e[2] * 100 if math.isfinite(e[2]) else math.nan
     yaw_deg = math.degrees(e[5]) if math.isfinite(e[5]) else math.nan
     line = (f"\r t={s.t_s:6.1f}s  {m.phase:<9} depth err {depth_cm:+7.1f} cm  yaw err {yaw_deg:+6.1f} deg"
-            f"  safety: {s.safety:<14}")
+            f"  safety: {s.safety:<14}{' SATURATED' if s.saturated else '          '}")
     sys.stderr.write(line)
     sys.stderr.flush()
 
