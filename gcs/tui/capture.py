@@ -1,0 +1,104 @@
+"""Run ``gcs tui --sitl`` in a real terminal (tmux, 100x30) and capture the screen as text.
+
+``python -m gcs.tui.capture [OUT] [--seconds S] [--keys KEYS]`` writes the capture to OUT
+(default ``docs/tui.txt``). KEYS are tmux key names sent once the UI is up, e.g.
+``"a s"`` to arm and start a mission before the capture. Used by the tmux test too.
+Needs tmux (Debian: ``apt-get install -y tmux``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import subprocess
+import sys
+import time
+import uuid
+from pathlib import Path
+
+__all__ = ["tmux_available", "capture_tui"]
+
+
+def tmux_available() -> bool:
+    return shutil.which("tmux") is not None
+
+
+def _tmux(*args: str, check: bool = True) -> subprocess.CompletedProcess:
+    return subprocess.run(["tmux", *args], check=check, capture_output=True, text=True, timeout=30)
+
+
+def capture_tui(
+    extra_args: tuple[str, ...] = ("--sitl",),
+    *,
+    width: int = 100,
+    height: int = 30,
+    ready_text: str = "connected",
+    keys: tuple[str, ...] = (),
+    settle_s: float = 3.0,
+    guard_s: float = 30.0,
+    cwd: str | os.PathLike | None = None,
+) -> tuple[str, bool]:
+    """Launch the TUI in a detached tmux session, wait for ``ready_text``, send ``keys``,
+    wait ``settle_s``, capture the pane, then quit with ``q`` (and ``y`` if it asks).
+
+    Returns
+    -------
+    (capture, exited) : (str, bool)
+        The screen text, and whether the app ended by itself after ``q``.
+    """
+    name = f"gcs-tui-{uuid.uuid4().hex[:8]}"
+    cmd = f"{sys.executable} -m gcs tui {' '.join(extra_args)}; sleep 30"
+    _tmux("new-session", "-d", "-s", name, "-x", str(width), "-y", str(height), *(["-c", str(cwd)] if cwd else []), cmd)
+    try:
+        _tmux("set-option", "-t", name, "escape-time", "50", check=False)
+        deadline = time.monotonic() + guard_s
+        screen = ""
+        while time.monotonic() < deadline:
+            screen = _tmux("capture-pane", "-p", "-t", name).stdout
+            if ready_text in screen or "Traceback" in screen:
+                break
+            time.sleep(0.2)
+        for k in keys:
+            _tmux("send-keys", "-t", name, k)
+            time.sleep(0.5)
+        time.sleep(settle_s)
+        screen = _tmux("capture-pane", "-p", "-t", name).stdout
+        _tmux("send-keys", "-t", name, "q")
+        time.sleep(1.0)
+        if "Quit anyway" in _tmux("capture-pane", "-p", "-t", name).stdout:
+            _tmux("send-keys", "-t", name, "y")
+        exited = False
+        deadline = time.monotonic() + 15.0
+        while time.monotonic() < deadline:
+            # the shell's "sleep 30" keeps the pane; the app is gone once its screen is
+            after = _tmux("capture-pane", "-p", "-t", name).stdout
+            if "SAFETY" not in after:
+                exited = True
+                break
+            time.sleep(0.2)
+        return screen, exited
+    finally:
+        _tmux("kill-session", "-t", name, check=False)
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("out", nargs="?", default="docs/tui.txt")
+    ap.add_argument("--seconds", type=float, default=3.0, help="wait this long after the keys")
+    ap.add_argument("--keys", default="", help="tmux key names to send, space separated (e.g. 'a s')")
+    ap.add_argument("--profile", default=None)
+    args = ap.parse_args(argv)
+    if not tmux_available():
+        print("tmux is not installed", file=sys.stderr)
+        return 2
+    extra = ("--sitl",) + (("--profile", args.profile) if args.profile else ())
+    screen, exited = capture_tui(extra, keys=tuple(args.keys.split()), settle_s=args.seconds)
+    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+    Path(args.out).write_text(screen)
+    print(f"wrote {args.out} ({len(screen.splitlines())} lines); app exited on q: {exited}")
+    return 0 if exited and "Traceback" not in screen else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
