@@ -25,6 +25,23 @@ class UsageError(Exception):
     """Bad arguments: exit 2 with one line."""
 
 
+def _flight_args(p: argparse.ArgumentParser) -> None:
+    """The options dry-run and run share."""
+    p.add_argument("--out", default=None, help="run directories go here (default: the profile's logging.dir)")
+    p.add_argument("--faults", default=None, metavar="SPEC",
+                   help="inject link faults, e.g. loss=0.3,latency_ms=200,jitter_ms=50,drop=20:5")
+    p.add_argument("--fault-seed", type=int, default=0)
+    p.add_argument("--key-file", default=None, help="MAVLink 2 signing key file (32 bytes, or hex)")
+    p.add_argument("--passphrase-env", default=None, metavar="VAR",
+                   help="take the signing passphrase from this environment variable (key = SHA-256)")
+    p.add_argument("--setup-signing", action="store_true",
+                   help="install the signing key on the vehicle at connect (vehicle must be disarmed)")
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a profile value, e.g. --set mission.duration_s=20 (repeatable)")
+    p.add_argument("--tb", type=float, default=None, help="override the SMC-FT convergence time t_b (s)")
+    p.add_argument("--quiet", action="store_true", help="no progress line")
+
+
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="gcs", description=__doc__.split("\n\n")[0],
                                 formatter_class=argparse.RawDescriptionHelpFormatter,
@@ -35,37 +52,13 @@ def _parser() -> argparse.ArgumentParser:
 
     d = sub.add_parser("dry-run", help="fly a profile against the in-process simulator")
     d.add_argument("profile")
-    d.add_argument("--out", default=None, help="run directories go here (default: the profile's logging.dir)")
     d.add_argument("--seed", type=int, default=None, help="simulator seed (default: the profile's sim.seed)")
-    d.add_argument("--faults", default=None, metavar="SPEC",
-                   help="inject link faults, e.g. loss=0.3,latency_ms=200,jitter_ms=50,drop=20:5")
-    d.add_argument("--fault-seed", type=int, default=0)
-    d.add_argument("--key-file", default=None, help="MAVLink 2 signing key file (32 bytes, or hex)")
-    d.add_argument("--passphrase-env", default=None, metavar="VAR",
-                   help="take the signing passphrase from this environment variable (key = SHA-256)")
-    d.add_argument("--setup-signing", action="store_true",
-                   help="install the signing key on the vehicle at connect (vehicle must be disarmed)")
-    d.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                   help="override a profile value, e.g. --set mission.duration_s=20 (repeatable)")
-    d.add_argument("--tb", type=float, default=None, help="override the SMC-FT convergence time t_b (s)")
-    d.add_argument("--quiet", action="store_true")
+    _flight_args(d)
 
     r = sub.add_parser("run", help="fly a profile against a vehicle or SITL in real time")
     r.add_argument("profile")
     r.add_argument("--connect", default=None, help="connection URL (default: the profile's connection.url)")
-    r.add_argument("--out", default=None)
-    r.add_argument("--faults", default=None, metavar="SPEC",
-                   help="inject link faults, e.g. loss=0.3,latency_ms=200,jitter_ms=50,drop=20:5")
-    r.add_argument("--fault-seed", type=int, default=0)
-    r.add_argument("--key-file", default=None, help="MAVLink 2 signing key file (32 bytes, or hex)")
-    r.add_argument("--passphrase-env", default=None, metavar="VAR",
-                   help="take the signing passphrase from this environment variable (key = SHA-256)")
-    r.add_argument("--setup-signing", action="store_true",
-                   help="install the signing key on the vehicle at connect (vehicle must be disarmed)")
-    r.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                   help="override a profile value, e.g. --set mission.duration_s=20 (repeatable)")
-    r.add_argument("--tb", type=float, default=None)
-    r.add_argument("--quiet", action="store_true")
+    _flight_args(r)
 
     c = sub.add_parser("check", help="validate a profile")
     c.add_argument("profile", nargs="+")

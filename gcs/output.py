@@ -45,17 +45,38 @@ class OutputStatus:
     last: tuple[float, ...] = NEUTRAL
 
 
-class ManualControlOutput:
+class _Output:
+    """Shared behaviour: one message per :meth:`send`, the status, neutral."""
+
+    def __init__(self, link: Link) -> None:
+        self.link = link
+        self.status = OutputStatus()
+
+    def _message(self, axes):  # noqa: ANN001, ANN202
+        """(MAVLink message for ``axes``, whether anything was clamped)."""
+        raise NotImplementedError
+
+    def send(self, axes) -> None:  # noqa: ANN001
+        msg, sat = self._message(axes)
+        self.link.send(msg)
+        self.status.saturated = sat
+        self.status.sent += 1
+        self.status.last = tuple(axes)
+
+    def neutral(self) -> None:
+        self.send(NEUTRAL)
+
+
+class ManualControlOutput(_Output):
     """MANUAL_CONTROL, compensating the vehicle's pilot gain (see module docstring)."""
 
     name = "manual_control"
 
     def __init__(self, link: Link, gain_source, thr_gain: float = 1.0) -> None:  # noqa: ANN001
         """``gain_source()`` returns the vehicle's current pilot gain (0 < g <= 1)."""
-        self.link = link
+        super().__init__(link)
         self.gain_source = gain_source
         self.thr_gain = thr_gain
-        self.status = OutputStatus()
 
     def fields(self, axes) -> tuple[dict, bool]:  # noqa: ANN001
         """The MANUAL_CONTROL fields for ``axes``; and whether any was clamped."""
@@ -76,27 +97,18 @@ class ManualControlOutput:
         )
         return out, saturated
 
-    def send(self, axes) -> None:  # noqa: ANN001
+    def _message(self, axes):  # noqa: ANN001, ANN202
         f, sat = self.fields(axes)
         tsys, _ = self.link.target
-        self.link.send(
-            mavlink.MAVLink_manual_control_message(
-                tsys, f["x"], f["y"], f["z"], f["r"], 0, 0, _EXT_S_T, f["s"], f["t"]
-            )
-        )
-        self.status.saturated = sat
-        self.status.sent += 1
-        self.status.last = tuple(axes)
-
-    def neutral(self) -> None:
-        self.send(NEUTRAL)
+        msg = mavlink.MAVLink_manual_control_message(tsys, f["x"], f["y"], f["z"], f["r"], 0, 0, _EXT_S_T, f["s"], f["t"])
+        return msg, sat
 
     def release(self) -> None:
         """MANUAL_CONTROL has nothing to release; neutral is the release."""
         self.neutral()
 
 
-class RcOverrideOutput:
+class RcOverrideOutput(_Output):
     """RC_CHANNELS_OVERRIDE: ch1 pitch, ch2 roll, ch3 throttle, ch4 yaw, ch5 forward, ch6 lateral.
 
     No pilot-gain scaling on this path. ArduSub's RC dead zone (30 us, 40 on yaw) applies
@@ -106,10 +118,6 @@ class RcOverrideOutput:
 
     name = "rc_override"
     _ORDER = (PITCH, ROLL, THROTTLE, YAW, FORWARD, LATERAL)  # channel i+1 carries axis _ORDER[i]
-
-    def __init__(self, link: Link) -> None:
-        self.link = link
-        self.status = OutputStatus()
 
     def channels(self, axes) -> tuple[list[int], bool]:  # noqa: ANN001
         pwm: list[int] = []
@@ -124,21 +132,15 @@ class RcOverrideOutput:
             pwm.append(int(round(1500 + off)))
         return pwm, saturated
 
-    def _send_raw(self, pwm: list[int]) -> None:
+    def _raw(self, pwm: list[int]):  # noqa: ANN202
         tsys, tcomp = self.link.target
         chans = pwm + [65535] * (18 - len(pwm))  # 65535: leave the channel as it is
-        self.link.send(mavlink.MAVLink_rc_channels_override_message(tsys, tcomp, *chans))
+        return mavlink.MAVLink_rc_channels_override_message(tsys, tcomp, *chans)
 
-    def send(self, axes) -> None:  # noqa: ANN001
+    def _message(self, axes):  # noqa: ANN001, ANN202
         pwm, sat = self.channels(axes)
-        self._send_raw(pwm)
-        self.status.saturated = sat
-        self.status.sent += 1
-        self.status.last = tuple(axes)
-
-    def neutral(self) -> None:
-        self.send(NEUTRAL)
+        return self._raw(pwm), sat
 
     def release(self) -> None:
         """0 on channels 1-8 hands them back to the vehicle."""
-        self._send_raw([0] * 8)
+        self.link.send(self._raw([0] * 8))

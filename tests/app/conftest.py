@@ -27,3 +27,15 @@ def frames_of(data: bytes):
     return [(m, bytes(m.get_msgbuf())) for m in c.decode(data)]
 
 
+
+
+class Sink:
+    """A transport that keeps what is written (for Link/output tests)."""
+
+    description = "sink"
+
+    def __init__(self):
+        self.frames = []
+
+    def write(self, data):
+        self.frames.append(data)

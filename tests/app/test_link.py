@@ -9,15 +9,7 @@ from gcs.link.transport import LinkError, TcpTransport, UdpTransport
 
 import pytest
 
-
-class Sink:
-    description = "sink"
-
-    def __init__(self):
-        self.frames = []
-
-    def write(self, data):
-        self.frames.append(data)
+from .conftest import Sink
 
 
 def hb(codec, mav_type=mavlink.MAV_TYPE_SUBMARINE):

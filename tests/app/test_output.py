@@ -7,20 +7,12 @@ ch1 = 1500 + s, ch2 = 1500 + t.
 
 import pytest
 
+from .conftest import Sink
+
 from gcs.clock import WallClock
 from gcs.link import Link
 from gcs.link.codec import Codec
 from gcs.output import ManualControlOutput, RcOverrideOutput
-
-
-class Sink:
-    description = "sink"
-
-    def __init__(self):
-        self.frames = []
-
-    def write(self, data):
-        self.frames.append(data)
 
 
 def _link():
