@@ -40,11 +40,21 @@ class Codec:
         Bytes discarded as garbage (bad CRC, unknown message, truncated frame, noise).
     tx_messages : int
         Frames encoded.
+
+    Notes
+    -----
+    Signing (:meth:`enable_signing`) signs what we *encode*; decoding never checks
+    signatures (``decode`` returns signed and unsigned frames alike, signature block kept
+    in ``msg.get_msgbuf()``): the caller checks them with :class:`gcs.link.signing.Verifier`,
+    which tells unsigned, wrongly signed and replayed frames apart. That is why the parser
+    is a second pymavlink object: pymavlink verifies (and drops) on the object that holds
+    the key.
     """
 
     def __init__(self, sysid: int, compid: int) -> None:
         self.mav = mavlink.MAVLink(None, srcSystem=sysid, srcComponent=compid)
-        self.mav.robust_parsing = True
+        self._rx = mavlink.MAVLink(None, srcSystem=sysid, srcComponent=compid)  # never holds a key
+        self._rx.robust_parsing = True
         self.rx_messages = 0
         self.bad_bytes = 0
         self.tx_messages = 0
@@ -56,6 +66,45 @@ class Codec:
     @property
     def compid(self) -> int:
         return self.mav.srcComponent
+
+    # -- signing (MAVLink 2, see gcs.link.signing) ----------------------------------------------
+    def enable_signing(self, key: bytes, link_id: int = 0, timestamp: int = 0) -> None:
+        """Sign every frame encoded from now on with ``key`` (32 bytes).
+
+        ``link_id`` (0-255) goes in each signature block; ``timestamp`` (10 us units since
+        2015-01-01) is where the frames' timestamps start (pymavlink adds 1 per frame; raise
+        it with :meth:`advance_signing_timestamp`).
+        """
+        key = bytes(key)
+        if len(key) != 32:
+            raise ValueError(f"a signing key is 32 bytes, got {len(key)}")
+        s = self.mav.signing
+        s.secret_key = key
+        s.link_id = int(link_id) & 0xFF
+        s.timestamp = max(int(timestamp), s.timestamp)
+        s.sign_outgoing = True
+
+    def disable_signing(self) -> None:
+        """Send unsigned frames again (and forget the key)."""
+        s = self.mav.signing
+        s.sign_outgoing = False
+        s.secret_key = None
+
+    @property
+    def signing(self) -> bool:
+        """True while encoded frames are signed."""
+        return bool(self.mav.signing.sign_outgoing)
+
+    @property
+    def signing_timestamp(self) -> int:
+        """The timestamp the next signed frame gets (10 us units since 2015-01-01)."""
+        return self.mav.signing.timestamp
+
+    def advance_signing_timestamp(self, timestamp: int) -> None:
+        """Move the signing timestamp up to ``timestamp`` (never back: receivers reject that)."""
+        s = self.mav.signing
+        if timestamp > s.timestamp:
+            s.timestamp = int(timestamp)
 
     def encode(self, msg: mavlink.MAVLink_message) -> bytes:
         """Pack ``msg`` (built with ``mavlink.MAVLink_<name>_message(...)``) as one frame."""
@@ -70,11 +119,11 @@ class Codec:
         """
         out: list[mavlink.MAVLink_message] = []
         try:
-            msgs = self.mav.parse_buffer(data) or []
+            msgs = self._rx.parse_buffer(data) or []
         except Exception:  # pymavlink can raise on pathological input; never let it out
             self.bad_bytes += len(data)
-            self.mav.buf = bytearray()
-            self.mav.buf_index = 0
+            self._rx.buf = bytearray()
+            self._rx.buf_index = 0
             return out
         for m in msgs:
             if isinstance(m, mavlink.MAVLink_bad_data):
