@@ -34,8 +34,16 @@ the surface). The vertical speed the depth hold uses is the truth (standing in f
 EKF). The pilot gain starts at JS_GAIN_DEFAULT and moves with the default gain buttons
 (11 up, 12 down).
 
-Not yet: MAVLink 2 signing (SETUP_SIGNING is ignored; see ``Link.signing``), missions,
-joystick button functions other than the defaults for mode, arm/disarm and gain.
+MAVLink 2 signing (:mod:`sitl.signing`): SETUP_SIGNING, taken only while disarmed (ignored
+and counted in ``stats["signing_setup_refused"]`` while armed), turns signing on for every
+link as ArduPilot does; then each link signs what it sends and drops every frame not signed
+with the key (counted in ``signing_rejected_unsigned`` / ``signing_rejected_bad``), except
+RADIO_STATUS/RADIO and except on the links listed in ``unsigned_ok_links`` (ArduPilot's
+"first serial port accepts unsigned"; none by default). An all-zero key with a zero
+timestamp turns it off. The key is not kept across a reboot (a real vehicle stores it).
+
+Not yet: missions, joystick button functions other than the defaults for mode,
+arm/disarm and gain.
 """
 
 from __future__ import annotations
@@ -47,9 +55,12 @@ import numpy as np
 
 from gcs.link.codec import Codec, mavlink
 
+from gcs.link.signing import is_disable_key
+
 from sitl.ardusub_control import (DepthController, YawController, clamp, level_roll,
                                   throttle_to_climb_rate, wrap_pi)
 from sitl.streams import STREAMED_MESSAGES, LinkStreams
+from sitl.signing import LinkSigning, VehicleKey
 from sitl.thrusters import ardusub_mix, outputs_to_pwm
 from sitl.vehicle_params import STREAM_GROUPS, ParamStore
 
@@ -127,15 +138,15 @@ class Link:
 
     Attributes
     ----------
-    signing : object or None
-        Where MAVLink 2 signing will plug in (a later issue): when set, ``receive`` will ask
-        ``signing.accept(msg)`` for every frame and sign outgoing frames. None: unsigned.
+    signing : sitl.signing.LinkSigning or None
+        Set while the vehicle signs: ``receive`` asks ``signing.accept(msg)`` for every
+        frame, and the link's codec signs outgoing frames. None: unsigned.
     """
 
     codec: Codec
     streams: LinkStreams
     out: bytearray = field(default_factory=bytearray)
-    signing: object | None = None
+    signing: LinkSigning | None = None
     active: bool = True
 
 
@@ -158,6 +169,10 @@ class ArduSubVehicle:
         GLOBAL_POSITION_INT.alt and AHRS2 read 0 and lat/lon read 0.
     seed : int
         Seed of the default sim (ignored when ``sim`` is given).
+    unsigned_ok_links : tuple of int
+        Links that accept unsigned (and wrongly signed) input even while signing is on:
+        ArduPilot's first serial port, a USB cable assumed trusted. Default none: every link
+        of the in-process simulator is treated as a network link.
 
     Attributes
     ----------
@@ -170,14 +185,17 @@ class ArduSubVehicle:
         ``rx`` valid frames, ``bad_bytes`` garbage, ``ignored_foreign`` control messages
         from a sender that is not the GCS sysid (or not aimed at us), ``not_for_us``
         other messages aimed at another system, ``unhandled`` messages we do not act on,
-        ``tx`` frames queued, ``tx_dropped_bytes`` dropped from undrained links.
+        ``tx`` frames queued, ``tx_dropped_bytes`` dropped from undrained links;
+        signing: ``signing_rejected_unsigned`` and ``signing_rejected_bad`` frames dropped
+        on a signed link, ``signing_setup_refused`` SETUP_SIGNING ignored while armed.
     """
 
     LOOP_RATE_HZ = 100.0
 
     def __init__(self, sim=None, *, sysid: int = 1, compid: int = 1,
                  params: dict[str, float] | None = None, boot_refusal_s: float = 1.5,
-                 ekf_origin_s: float = 15.0, seed: int = 0) -> None:
+                 ekf_origin_s: float = 15.0, seed: int = 0,
+                 unsigned_ok_links: tuple[int, ...] = ()) -> None:
         if sim is None:
             from sitl.model import BlueROV2Sim
 
@@ -195,7 +213,10 @@ class ArduSubVehicle:
         self.mode = Mode.MANUAL
         self.stats: dict[str, int] = {"rx": 0, "bad_bytes": 0, "ignored_foreign": 0,
                                       "not_for_us": 0, "unhandled": 0, "tx": 0,
-                                      "tx_dropped_bytes": 0}
+                                      "tx_dropped_bytes": 0, "signing_rejected_unsigned": 0,
+                                      "signing_rejected_bad": 0, "signing_setup_refused": 0}
+        self.unsigned_ok_links = tuple(int(n) for n in unsigned_ok_links)
+        self._signing_key: VehicleKey | None = None  # vehicle-wide, as ArduPilot stores one
         self._links: list[Link] = []
         # RC inputs: override value (0 = none) and time it was set, channels 1..18 at 0..17
         self._rc_override = [0] * _N_RC
@@ -263,7 +284,17 @@ class ArduSubVehicle:
             self._links.append(None)  # type: ignore[arg-type]
         codec = Codec(self.sysid, self.compid)
         self._links[n] = Link(codec=codec, streams=LinkStreams(n, self.params))
+        if self._signing_key is not None:  # the key is the vehicle's: new links sign too
+            self._links[n].signing = self._link_signing(n, codec)
         return n
+
+    @property
+    def signing_enabled(self) -> bool:
+        """True while a signing key is installed (SETUP_SIGNING)."""
+        return self._signing_key is not None
+
+    def _link_signing(self, n: int, codec: Codec) -> LinkSigning:
+        return LinkSigning(self._signing_key, codec, n, n in self.unsigned_ok_links, self.stats)
 
     def close_link(self, link: int) -> None:
         """Stop streaming to ``link`` and drop what is queued (a client went away)."""
@@ -290,7 +321,7 @@ class ArduSubVehicle:
         msgs = lk.codec.decode(bytes(data))
         self.stats["bad_bytes"] += lk.codec.bad_bytes - before
         for msg in msgs:
-            if lk.signing is not None and not lk.signing.accept(msg):  # later: signing
+            if lk.signing is not None and not lk.signing.accept(msg):  # counted by accept
                 continue
             self.stats["rx"] += 1
             try:
@@ -742,6 +773,25 @@ class ArduSubVehicle:
         for i in range(len(self._links)):
             self._send(i, self._param_value(name))
 
+    def _on_setup_signing(self, msg, link: int) -> None:
+        if not self._for_us(msg.target_system, msg.target_component):
+            self.stats["not_for_us"] += 1
+            return
+        if self.armed:  # ArduSub: only while disarmed, silently
+            self.stats["signing_setup_refused"] += 1
+            return
+        key = bytes(int(b) & 0xFF for b in msg.secret_key)
+        for lk in self._links:
+            if lk.signing is not None:
+                lk.signing.stop()
+                lk.signing = None
+        if is_disable_key(key, int(msg.initial_timestamp)):
+            self._signing_key = None
+            return
+        self._signing_key = VehicleKey(key, int(msg.initial_timestamp), self.time_s)
+        for i, lk in enumerate(self._links):
+            lk.signing = self._link_signing(i, lk.codec)
+
     def _on_set_position_target_global_int(self, msg, link: int) -> None:
         if not self._for_us(msg.target_system, msg.target_component):
             self.stats["not_for_us"] += 1
@@ -771,6 +821,8 @@ class ArduSubVehicle:
         lk = self._links[link]
         if not lk.active:
             return
+        if lk.signing is not None:
+            lk.signing.before_send(self.time_s)
         frame = lk.codec.encode(msg)
         if len(lk.out) + len(frame) > _OUTGOING_LIMIT_BYTES:
             self.stats["tx_dropped_bytes"] += len(lk.out)
@@ -942,6 +994,7 @@ _HANDLERS = {
     mavlink.MAVLINK_MSG_ID_PARAM_SET: ArduSubVehicle._on_param_set,
     mavlink.MAVLINK_MSG_ID_SET_POSITION_TARGET_GLOBAL_INT: ArduSubVehicle._on_set_position_target_global_int,
     mavlink.MAVLINK_MSG_ID_SET_ATTITUDE_TARGET: ArduSubVehicle._on_set_attitude_target,
+    mavlink.MAVLINK_MSG_ID_SETUP_SIGNING: ArduSubVehicle._on_setup_signing,
 }
 
 _BUILDERS = {
