@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 from gcs.clock import Clock
 from gcs.link import Link
 from gcs.link.codec import mavlink
+from gcs.link.signing import KEY_LEN, signing_timestamp
 
 #: ArduSub's mode numbers (custom_mode) and names.
 MODES = {
@@ -200,7 +201,9 @@ class Vehicle:
         deadline = self.clock.now() + timeout_s
         while self.tm.heartbeat is None:
             if self.clock.now() >= deadline:
-                raise VehicleError(f"no vehicle heartbeat within {timeout_s:g} s on {self.link.transport.description}")
+                bad = self.link.stats.bad_signature  # signing: the likely cause, say so
+                hint = f" ({bad} frames dropped for a wrong signature: is the signing key right?)" if bad else ""
+                raise VehicleError(f"no vehicle heartbeat within {timeout_s:g} s on {self.link.transport.description}{hint}")
             await self.clock.sleep(self.POLL_S)
 
     async def command(self, command: int, *params: float, timeout_s: float = 1.5, retries: int = 2) -> int:
@@ -279,6 +282,52 @@ class Vehicle:
             if v is not None:
                 return name, v
         return None
+
+    async def setup_signing(self, key: bytes, timeout_s: float = 1.5, retries: int = 2) -> None:
+        """Install a MAVLink 2 signing key on the vehicle (SETUP_SIGNING), then sign with it.
+
+        ArduSub takes SETUP_SIGNING only while disarmed and does not acknowledge it; success
+        shows as the vehicle's frames arriving signed with ``key``, which is waited for. The
+        link signs with ``key`` from then on (it is switched to it if it was not already),
+        because the vehicle then drops unsigned input. The initial timestamp is now (10 us
+        units since 2015-01-01). An all-zero key disables signing on the vehicle (sent with
+        timestamp 0, the message's "disable" form); the link is then left as it was.
+
+        The key travels in clear inside SETUP_SIGNING: do this over a link you trust (the
+        tether, USB). The frame is not written to the tlog.
+
+        Raises
+        ------
+        VehicleError
+            The vehicle is armed or not heard yet (refused locally, nothing sent), or it
+            never started signing with the key.
+        ValueError
+            ``key`` is not 32 bytes.
+        """
+        key = bytes(key)
+        if len(key) != KEY_LEN:
+            raise ValueError(f"a signing key is {KEY_LEN} bytes, got {len(key)}")
+        if self.tm.heartbeat is None:
+            raise VehicleError("SETUP_SIGNING: no vehicle heartbeat yet, so it is not known to be disarmed")
+        if self.tm.armed:
+            raise VehicleError("SETUP_SIGNING refused: the vehicle is armed (ArduSub takes it only while disarmed); "
+                               "disarm first")
+        disable = not any(key)
+        tsys, tcomp = self.link.target
+        for _ in range(retries + 1):
+            ts = 0 if disable else signing_timestamp(self.clock.wall_epoch_s() + self.clock.now())
+            self.link.send(mavlink.MAVLink_setup_signing_message(tsys, tcomp, list(key), ts))
+            if disable:
+                return  # nothing to wait for: the vehicle's frames simply arrive unsigned
+            if not self.link.signing_key_is(key):
+                self.link.enable_signing(key)
+            deadline = self.clock.now() + timeout_s
+            while self.clock.now() < deadline:
+                if self.link.vehicle_signs:
+                    return
+                await self.clock.sleep(self.POLL_S)
+        raise VehicleError(f"SETUP_SIGNING: the vehicle did not start signing with our key after {retries + 1} tries "
+                           f"of {timeout_s:g} s")
 
     async def _wait_for(self, cond, timeout_s: float, what: str) -> None:  # noqa: ANN001
         deadline = self.clock.now() + timeout_s

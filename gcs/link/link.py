@@ -4,18 +4,29 @@ Every frame in and out passes here as real MAVLink 2 bytes (the in-process simul
 The first SUBMARINE heartbeat fixes the vehicle's sysid (unless configured); traffic from
 other systems is ignored and counted, except that another ground station sending pilot
 input is remembered, because its commands would interleave with ours on the vehicle.
+
+Signing (:meth:`Link.enable_signing`): everything we send is signed; a frame that carries a
+signature which does not verify with our key (or replays an old timestamp) is dropped and
+counted. Unsigned frames are accepted until the vehicle is seen signing with our key (a
+vehicle without the key, or before SETUP_SIGNING, sends unsigned telemetry, and MAVProxy
+accepts unsigned input by default too); from then on an unsigned frame claiming the
+vehicle's sysid is a forgery or a stray and is dropped. ``accept_unsigned=False`` drops
+unsigned frames from the start. SETUP_SIGNING frames carry the key in clear and are never
+written to the tlog.
 """
 
 from __future__ import annotations
 
 import logging
 import struct
+from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import BinaryIO
 
 from gcs.clock import Clock
 from gcs.link.codec import GCS_COMPID, GCS_SYSID, Codec, mavlink
+from gcs.link.signing import Check, Verifier, signing_timestamp
 from gcs.link.transport import Transport
 
 log = logging.getLogger(__name__)
@@ -24,6 +35,9 @@ Handler = Callable[[object, float], None]  # (message, receive time on the clock
 
 #: Messages by which another ground station drives a vehicle.
 _PILOT_MSGS = frozenset({"MANUAL_CONTROL", "RC_CHANNELS_OVERRIDE"})
+#: How many of our own pilot frames are remembered to recognise them echoed back by a
+#: router or a broadcast bus (about 5 s at 50 Hz).
+_ECHO_MEMORY = 256
 
 
 class TlogWriter:
@@ -49,6 +63,9 @@ class LinkStats:
     bad_bytes: int = 0  #: garbage discarded by the codec
     foreign: int = 0  #: valid frames from other systems, ignored
     other_gcs: dict[int, float] = field(default_factory=dict)  #: sysid -> last time it sent pilot input
+    signed_ok: int = 0  #: frames whose signature verified with our key (signing on)
+    bad_signature: int = 0  #: signed frames dropped: wrong key, altered, replayed or stale
+    unsigned_rejected: int = 0  #: unsigned frames from the vehicle dropped once it signs
 
 
 class Link:
@@ -84,6 +101,15 @@ class Link:
         self.tlog: TlogWriter | None = None
         self._handlers: list[Handler] = []
         self.closed = False
+        self._verifier: Verifier | None = None
+        self.accept_unsigned = True
+        #: True once a frame from the vehicle verified with our key (then unsigned ones are dropped)
+        self.vehicle_signs = False
+        #: called once per (sysid, compid) of another ground station sending pilot input
+        self.on_other_gcs: Callable[[int, int], None] | None = None
+        self._other_gcs_ids: set[tuple[int, int]] = set()
+        self._sent_pilot: deque[bytes] = deque(maxlen=_ECHO_MEMORY)
+        self._sent_pilot_set: set[bytes] = set()
 
     # -- identity ---------------------------------------------------------------------------
     @property
@@ -93,6 +119,76 @@ class Link:
     @property
     def compid(self) -> int:
         return self.codec.compid
+
+    # -- signing ----------------------------------------------------------------------------
+    def enable_signing(self, key: bytes, link_id: int = 0, *, accept_unsigned: bool = True) -> None:
+        """Sign everything we send from now on with ``key`` and check signed input against it.
+
+        Parameters
+        ----------
+        key : bytes
+            32-byte secret (:func:`gcs.link.signing.load_key`).
+        link_id : int
+            Our link id in the signature blocks (0-255).
+        accept_unsigned : bool
+            True (default): unsigned frames are accepted until the vehicle is seen signing
+            with this key, then unsigned frames from its sysid are dropped. False: unsigned
+            frames are always dropped.
+
+        Frames signed with another key, altered, or replayed are always dropped.
+        """
+        now_ts = self._now_signing_timestamp()
+        self._verifier = Verifier(key, timestamp=now_ts)
+        self.accept_unsigned = accept_unsigned
+        self.vehicle_signs = False
+        self.codec.enable_signing(key, link_id, now_ts)
+
+    @property
+    def signing(self) -> bool:
+        """True while we sign what we send."""
+        return self._verifier is not None
+
+    def signing_key_is(self, key: bytes) -> bool:
+        """True if signing is on with ``key`` (constant-time compare; the key is never exposed)."""
+        return self._verifier is not None and self._verifier.matches(key)
+
+    def _now_signing_timestamp(self) -> int:
+        return signing_timestamp(self.clock.wall_epoch_s() + self.clock.now())
+
+    def _signature_ok(self, msg, frame: bytes, src: int) -> bool:  # noqa: ANN001
+        """Signing policy for one received frame (see the module docstring)."""
+        result = self._verifier.check(frame)
+        if result is Check.OK:
+            self.stats.signed_ok += 1
+            if src == self.vehicle_sysid:
+                self.vehicle_signs = True
+            return True
+        if result is not Check.UNSIGNED:
+            self.stats.bad_signature += 1
+            return False
+        if not self.accept_unsigned or (self.vehicle_signs and src == self.vehicle_sysid):
+            self.stats.unsigned_rejected += 1
+            return False
+        return True
+
+    # -- another ground station ------------------------------------------------------------
+    def _pilot_input_seen(self, msg, frame: bytes, t: float) -> None:  # noqa: ANN001
+        """Pilot input not from the vehicle: ours echoed back, or another GCS driving it."""
+        if frame in self._sent_pilot_set:
+            return  # our own frame, back from a router or a broadcast bus
+        src, comp = msg.get_srcSystem(), msg.get_srcComponent()
+        self.stats.other_gcs[src] = t
+        if (src, comp) not in self._other_gcs_ids:
+            self._other_gcs_ids.add((src, comp))
+            log.warning("another ground station (sysid %d, compid %d) is sending %s", src, comp, msg.get_type())
+            if self.on_other_gcs is not None:
+                self.on_other_gcs(src, comp)
+
+    def _remember_sent_pilot(self, frame: bytes) -> None:
+        if len(self._sent_pilot) == self._sent_pilot.maxlen:
+            self._sent_pilot_set.discard(self._sent_pilot[0])
+        self._sent_pilot.append(frame)
+        self._sent_pilot_set.add(frame)
 
     # -- plumbing ---------------------------------------------------------------------------
     def subscribe(self, handler: Handler) -> Callable[[], None]:
@@ -118,10 +214,17 @@ class Link:
         msgs = self.codec.decode(data)
         self.stats.bad_bytes += self.codec.bad_bytes - before
         for msg in msgs:
-            if self.tlog is not None:
-                self.tlog.write(bytes(msg.get_msgbuf()), t)
+            frame = bytes(msg.get_msgbuf())
             src = msg.get_srcSystem()
             mtype = msg.get_type()
+            if self.tlog is not None and mtype != "SETUP_SIGNING":  # it carries a key in clear
+                self.tlog.write(frame, t)
+            if mtype in _PILOT_MSGS and src != self.vehicle_sysid:
+                # before the signature check: a second GCS is worth reporting even if the
+                # vehicle (signing on) will ignore it
+                self._pilot_input_seen(msg, frame, t)
+            if self._verifier is not None and not self._signature_ok(msg, frame, src):
+                continue
             if self.vehicle_sysid is None:
                 if mtype == "HEARTBEAT" and msg.type == mavlink.MAV_TYPE_SUBMARINE:
                     self.vehicle_sysid = src
@@ -132,8 +235,6 @@ class Link:
                     continue
             if src != self.vehicle_sysid:
                 self.stats.foreign += 1
-                if mtype in _PILOT_MSGS and src != self.sysid:
-                    self.stats.other_gcs[src] = t
                 continue
             if self.vehicle_compid is None and mtype == "HEARTBEAT":
                 self.vehicle_compid = msg.get_srcComponent()
@@ -142,12 +243,22 @@ class Link:
                 handler(msg, t)
 
     def send(self, msg) -> bytes:  # noqa: ANN001
-        """Encode and send one message; returns the frame (as written to the tlog)."""
+        """Encode and send one message; returns the frame (as written to the tlog).
+
+        Signed frames are stamped with at least the current time (pymavlink alone would only
+        add 1 per frame, falling behind the vehicle's clock). SETUP_SIGNING is sent but not
+        logged: it carries the key.
+        """
+        if self._verifier is not None:
+            self.codec.advance_signing_timestamp(max(self._now_signing_timestamp(), self._verifier.timestamp))
         frame = self.codec.encode(msg)
         if self.closed:
             return frame
         self.stats.tx += 1
-        if self.tlog is not None:
+        mtype = msg.get_type()
+        if mtype in _PILOT_MSGS:
+            self._remember_sent_pilot(frame)
+        if self.tlog is not None and mtype != "SETUP_SIGNING":
             self.tlog.write(frame)
         self.transport.write(frame)
         return frame

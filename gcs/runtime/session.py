@@ -51,6 +51,11 @@ class Session:
         #: a signing key to install on the vehicle at connect (SETUP_SIGNING), or None
         self.setup_signing_key: bytes | None = None
         self.notes: list[str] = []
+        # Another GCS driving the vehicle interleaves its commands with ours: warn once per
+        # (sysid, compid) — the Link calls this on the first pilot frame it did not send.
+        link.on_other_gcs = lambda sysid, compid: self.note(
+            f"warning: another ground station (sysid {sysid}, compid {compid}) is sending pilot input "
+            "on this link; its commands interleave with ours")
         self._hb_task: asyncio.Task | None = None
         self._opened = False
 
