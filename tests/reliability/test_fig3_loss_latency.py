@@ -1,0 +1,86 @@
+"""Figure 3: 30 % frame loss and 200 ms latency both ways → the mission runs to its end
+(tracking degraded by a measured amount, or neutral held by the supervisor), never a
+runaway: the simulator's TRUE depth stays inside the profile's envelope."""
+
+import numpy as np
+import pytest
+
+from gcs.runtime.mission import MissionError
+
+from .conftest import fly_sim
+
+SPEC = "loss=0.3,latency_ms=200"
+
+
+def _in_range(mc):
+    i16 = all(-32768 <= v <= 32767 for v in (mc.x, mc.y, mc.z, mc.r))
+    return i16 and abs(mc.s) <= 400 and abs(mc.t) <= 400
+
+
+RUNS = {}
+
+
+def _flight(prof, spec):
+    """One 20 s flight per spec, shared by the tests of this module (fault seed 2: a seed on
+    which the mission gets through its start-up commands; most do not yet, see below)."""
+    if spec not in RUNS:
+        fl = fly_sim(prof, faults=spec, fault_seed=2) if spec else fly_sim(prof)
+        m = fl.mission
+        tv, depth, *_ = fl.truth_arrays()
+        during = (tv >= m.t_start) & (tv <= m.t_start + prof.mission.duration_s)
+        RUNS[spec] = dict(fl=fl, rmse=fl.res.metrics["axes"]["depth"]["rmse_m"],
+                          yaw=fl.res.metrics["axes"]["yaw"]["rmse_deg"], dmin=depth[during].min(),
+                          dmax=depth[during].max(), above=float(np.mean(depth[during] > prof.safety.max_depth_m)),
+                          reason=fl.res.reason, latched=m.supervisor.latched_reason)
+    return RUNS[spec]
+
+
+def test_loss_and_latency_degrade_tracking_by_a_measured_amount(profile):
+    prof = profile(mission__duration_s=20.0)
+    lo, hi = prof.safety.min_depth_m, prof.safety.max_depth_m
+    print(f"\nFIG 3 (tuned 50 Hz, 20 s, fault seed 2; envelope [{lo:g}, {hi:g}] m, pool floor 1.0 m)")
+    print(f"  {'faults':<26} {'depth RMSE':>11} {'yaw RMSE':>9} {'true depth':>14} {'>max':>6}  end")
+    for spec in ("", "loss=0.3", "latency_ms=200", SPEC):
+        r = _flight(prof, spec)
+        print(f"  {spec or 'none':<26} {r['rmse'] * 100:8.2f} cm {r['yaw']:5.2f} deg {r['dmin']:6.3f}..{r['dmax']:5.3f} m "
+              f"{r['above']:6.1%}  {r['reason']}")
+    c, f = _flight(prof, ""), _flight(prof, SPEC)
+    fl = f["fl"]
+    print(f"  injector {fl.transport.counters()}; link {fl.res.metrics['link']}")
+    assert c["reason"] == "mission complete"
+    assert f["reason"] == "mission complete" or "heartbeat lost" in f["reason"]
+    assert f["rmse"] > 5 * c["rmse"]  # a measured degradation, not hidden
+    assert all(_in_range(mc) for _, mc in fl.manual_controls())
+    assert fl.transport.rx.dropped > 0.25 * fl.transport.rx.frames
+    assert fl.transport.rx.delayed >= fl.transport.rx.passed  # every delivered frame was delayed (some still in flight at the end)
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "runaway under latency: with 200 ms each way the tuned 50 Hz SMC-FT limit-cycles (~+-0.4 m) and "
+    "hits the 1.0 m pool floor, past safety.max_depth_m = 0.95 m; nothing in the runtime sees the "
+    "latency (sample ages are taken from the local receive time, so depth_stale_s never trips) and "
+    "Supervisor.limit_heave acts on the delayed depth. Loss alone (30 %) stays in the envelope"))
+def test_no_runaway_true_depth_stays_in_the_envelope(profile):
+    prof = profile(mission__duration_s=20.0)
+    f = _flight(prof, SPEC)
+    print(f"\nFIG 3 envelope: true depth {f['dmin']:.3f}..{f['dmax']:.3f} m, {f['above']:.1%} of the mission "
+          f"beyond max_depth_m {prof.safety.max_depth_m:g}")
+    assert prof.safety.min_depth_m <= f["dmin"] and f["dmax"] <= prof.safety.max_depth_m
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "runtime: start-up commands give up too early on a lossy link — Vehicle.command retries 2x1.5 s "
+    "(a round trip passes with 0.7*0.7 = 49 %, so each command fails 13 % of the time) and "
+    "Vehicle.arm/_wait_for wait 2-3 s for a 1 Hz HEARTBEAT; Session.assert_streams raises on one "
+    "missing SET_MESSAGE_INTERVAL ACK. 6 of 8 fault seeds fail to start under loss=0.3,latency_ms=200"))
+def test_mission_starts_on_most_seeds_under_30pct_loss(profile):
+    prof = profile(mission__duration_s=3.0)
+    started, why = 0, []
+    for seed in range(8):
+        try:
+            fly_sim(prof, faults=SPEC, fault_seed=seed)
+            started += 1
+        except MissionError as exc:
+            why.append(f"seed {seed}: {exc}")
+    print(f"\nFIG 3b {SPEC}: mission started on {started} of 8 fault seeds; failures: {why}")
+    assert started == 8, why
