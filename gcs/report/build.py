@@ -147,9 +147,33 @@ def _conditions(groups: list[Group]) -> list[str]:
         if g.profile_name in seen:
             continue
         seen.add(g.profile_name)
-        c = g.runs[0].profile.controller
-        lines.append(f"- `{g.profile_name}` ({_NAMES.get(c.type, c.type)}, {g.label}): {paper.gains_text(c)}")
+        prof = g.runs[0].profile
+        c = prof.controller
+        lines.append(f"- `{g.profile_name}` ({_NAMES.get(c.type, c.type)}, {g.label}; {prof.loop.rate_hz:g} Hz, "
+                     f"depth from {prof.mission.depth_source.upper()}, {prof.differentiator.type} differentiator): "
+                     f"{paper.gains_text(c)}")
     return lines
+
+
+def _against_paper(groups: list[Group]) -> list[str]:
+    """One factual line per row that has the paper's figures: ours, theirs, the ratio."""
+    out = []
+    for g in groups:
+        prow = paper.paper_row(g.controller, g.t_b_s, g.paper_gains)
+        if prow is None:
+            continue
+        parts = []
+        for key, name, unit, d in (("depth_rmse_cm", "depth RMSE", " cm", 2), ("yaw_rmse_deg", "yaw RMSE", " deg", 2),
+                                   ("u_rms", "u_rms", "", 3)):
+            m = g.stat(key)["mean"]
+            if m is None:
+                parts.append(f"{name}: none (the RMSE window never opened)")
+            else:
+                parts.append(f"{name} {m:.{d}f}{unit} vs the paper's {prow[key]:.{d}f}{unit} (x{m / prow[key]:.2f})")
+        tb = "" if g.t_b_s is None else f", t_b = {g.t_b_s:g} s"
+        out.append(f"- {_NAMES.get(g.controller, g.controller)} ({g.profile_name}{tb}, {g.rate_hz:g} Hz): "
+                   + "; ".join(parts) + ".")
+    return out
 
 
 def render_markdown(groups: list[Group], figures: list[tuple[str, str]], figure_note: str | None,
@@ -186,6 +210,10 @@ def render_markdown(groups: list[Group], figures: list[tuple[str, str]], figure_
             f"{_ms(g.stat('yaw_rmse_deg'), 2)} | {_paper_cell(prow, 'yaw_rmse_deg', 2)} | "
             f"{_ms(g.stat('u_rms'), 3)} | {_paper_cell(prow, 'u_rms', 3)} | {_ms(g.stat('energy_j'), 0)} |")
     L.append("")
+    against = _against_paper(groups)
+    if against:
+        L += ["Against the paper (ours / theirs; the paper's gains are run as they are, nothing in the "
+              "simulator is adjusted):", ""] + against + [""]
 
     ft = [g for g in groups if g.controller == "smcft"]
     L += ["## Convergence time against t_b", ""]
