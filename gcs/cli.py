@@ -8,6 +8,7 @@ Commands:
   gcs tui                 the operator's terminal UI
   gcs compare PROFILE...  batch comparison (t_b sweep, seeds) with a report
   gcs report RUN_DIR...   the report from existing run directories
+  gcs fleet PROFILE...    several vehicles from one process, started at one common t0
 
 Exit codes: 0 done, 1 the mission failed (vehicle refused, link lost), 2 bad input.
 """
@@ -80,6 +81,13 @@ def _parser() -> argparse.ArgumentParser:
     rp.add_argument("runs", nargs="+")
     rp.add_argument("--out", default=None, help="report directory (default: reports/report-<time>)")
     rp.add_argument("--no-plots", action="store_true")
+
+    fl = sub.add_parser("fleet", help="fly several vehicles from one process, all started at one t0")
+    fl.add_argument("profiles", nargs="+", help="one vehicle per profile (a profile's fleet: section adds more)")
+    fl.add_argument("--tb", type=float, default=None, help="the common t_b (s) for every vehicle")
+    fl.add_argument("--out", default=None, help="the fleet directory goes here (default: the first profile's logging.dir)")
+    fl.add_argument("--realtime", action="store_true", help="embedded simulator in real time instead of lock step")
+    fl.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override in every profile")
 
     t = sub.add_parser("tui", help="the operator's terminal UI")
     t.add_argument("--connect", default=None, help="vehicle or SITL connection URL")
@@ -210,6 +218,30 @@ def _cmd_report(args) -> int:  # noqa: ANN001
     return cli_report(args)
 
 
+def _cmd_fleet(args) -> int:  # noqa: ANN001
+    import asyncio
+
+    from gcs.profile import fleet_members
+    from gcs.runtime.fleet import run_fleet
+
+    profiles = [m for path in args.profiles for m in fleet_members(_load(path, args.tb, args.set))]
+    out = args.out if args.out is not None else profiles[0].logging.dir
+    try:
+        res = asyncio.run(run_fleet(profiles, out, tb_s=args.tb, realtime=args.realtime))
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    s = res.summary
+    def sec(v):  # noqa: ANN001, ANN202
+        return "never" if v is None else f"{v:.2f} s"
+
+    for v in s["vehicles"]:
+        print(f"{v['name']}: depth converged at {sec(v['depth_convergence_s'])}, heading at "
+              f"{sec(v['yaw_convergence_s'])} after t0 ({v['reason']})")
+    print(f"t_b = {s['t_b_s']:g} s; spread: depth {sec(s['depth_convergence_spread_s'])}, heading "
+          f"{sec(s['yaw_convergence_spread_s'])}; report in {res.out_dir}")
+    return 0 if all(v["reason"] == "mission complete" for v in s["vehicles"]) else 1
+
+
 def _cmd_tui(args) -> int:  # noqa: ANN001
     from gcs.tui.app import run_tui
 
@@ -233,7 +265,7 @@ def main(argv: list[str] | None = None) -> int:
         print(__version__)
         return 0
     handlers = {"dry-run": _cmd_dry_run, "run": _cmd_run, "check": _cmd_check, "sitl": _cmd_sitl, "tui": _cmd_tui,
-                "compare": _cmd_compare, "report": _cmd_report}
+                "compare": _cmd_compare, "report": _cmd_report, "fleet": _cmd_fleet}
     if args.cmd is None:
         parser.print_help()
         return 2

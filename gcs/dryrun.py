@@ -44,7 +44,26 @@ class SimTransport(Transport):
             self.on_data(data)
 
 
-class SimClock:
+class _Vehicles:
+    """One or several simulated vehicles advanced together (a fleet shares one clock)."""
+
+    vehicles: list
+
+    @property
+    def vehicle(self):  # noqa: ANN201
+        """The first (or only) vehicle."""
+        return self.vehicles[0]
+
+    @vehicle.setter
+    def vehicle(self, v) -> None:  # noqa: ANN001
+        self.vehicles[0] = v
+
+    def _advance(self, dt: float) -> None:
+        for v in self.vehicles:
+            v.advance(dt)
+
+
+class SimClock(_Vehicles):
     """Simulated time for the lock-step dry run: a tiny discrete-event scheduler.
 
     Every coroutine that sleeps registers a wake-up time; one driver advances the vehicle
@@ -55,13 +74,17 @@ class SimClock:
 
     Parameters
     ----------
-    vehicle : sitl.ardusub.ArduSubVehicle
+    vehicle : sitl.ardusub.ArduSubVehicle or list of them
+        Several vehicles (a fleet) advance together on the one clock.
     step_s : float
         Slice of simulated time (s); 5 ms keeps message timing realistic at 10-100 Hz loops.
     """
 
+    #: time moves only when someone sleeps (no real-time deadlines)
+    lock_step = True
+
     def __init__(self, vehicle, step_s: float = 0.005) -> None:  # noqa: ANN001
-        self.vehicle = vehicle
+        self.vehicles = list(vehicle) if isinstance(vehicle, (list, tuple)) else [vehicle]
         self.step_s = step_s
         self.transports: list[SimTransport] = []
         self._t = 0.0
@@ -110,7 +133,7 @@ class SimClock:
             t_wake = self._waiters[0][0]
             while self._t < t_wake - 1e-12:
                 dt = min(self.step_s, t_wake - self._t)
-                self.vehicle.advance(dt)
+                self._advance(dt)
                 self._t += dt
                 for tr in self.transports:
                     tr.deliver()
@@ -121,7 +144,7 @@ class SimClock:
             await self._settle()
 
 
-class RealTimeSimClock:
+class RealTimeSimClock(_Vehicles):
     """Wall-clock time for the embedded simulator (``gcs tui --sitl``, ``gcs sitl``-like use).
 
     A background task advances the vehicle at ``speedup`` times real time in ``step_s``
@@ -132,7 +155,7 @@ class RealTimeSimClock:
     def __init__(self, vehicle, speedup: float = 1.0, step_s: float = 0.01) -> None:  # noqa: ANN001
         if not speedup > 0:
             raise ValueError(f"speedup must be > 0, got {speedup}")
-        self.vehicle = vehicle
+        self.vehicles = list(vehicle) if isinstance(vehicle, (list, tuple)) else [vehicle]
         self.speedup = float(speedup)
         self.step_s = step_s
         self.transports: list[SimTransport] = []
@@ -176,7 +199,7 @@ class RealTimeSimClock:
             target = self.now()
             while sim_t < target:
                 dt = min(self.step_s, target - sim_t)
-                self.vehicle.advance(dt)
+                self._advance(dt)
                 sim_t += dt
                 for tr in self.transports:
                     tr.deliver()

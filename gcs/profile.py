@@ -787,6 +787,7 @@ class Profile:
     safety: SafetyConfig = SafetyConfig()
     logging: LoggingConfig = LoggingConfig()
     sim: SimConfig = SimConfig()
+    fleet: tuple = ()  #: per-vehicle override mappings (FrozenDict); see :func:`fleet_members`
     source: str = field(default="<profile>", compare=False)
 
 
@@ -1486,8 +1487,47 @@ def _check_envelope(traj: TrajectoryConfig, safety: SafetyConfig, sim: SimConfig
 
 _TOP_KEYS = (
     "name", "description", "connection", "output", "loop", "controller", "differentiator",
-    "trajectory", "mission", "safety", "logging", "sim",
+    "trajectory", "mission", "safety", "logging", "sim", "fleet",
 )
+
+#: At most this many vehicles in one fleet section.
+MAX_FLEET = 32
+
+
+def _deep_merge(base: dict, over: Mapping) -> dict:
+    """``base`` with ``over`` merged key by key (mappings recursively; anything else replaces)."""
+    out = dict(base)
+    for k, v in over.items():
+        if isinstance(v, Mapping) and isinstance(out.get(k), Mapping):
+            out[k] = _deep_merge(dict(out[k]), v)
+        else:
+            out[k] = v
+    return out
+
+
+def _parse_fleet(raw: Any, data: Mapping, source: str) -> tuple:
+    """``fleet:`` — a list of per-vehicle overrides of this profile (e.g. its own ``sim``
+    start, ``connection.url`` and ``connection.vehicle_sysid``). Each member must itself
+    make a valid profile; errors name ``fleet[i]`` and the key."""
+    if raw is None:
+        return ()
+    if not isinstance(raw, list) or not raw:
+        _fail(("fleet",), f"expected a non-empty list of per-vehicle overrides, got {_show(raw)}")
+    if len(raw) > MAX_FLEET:
+        _fail(("fleet",), f"at most {MAX_FLEET} vehicles, got {len(raw)}")
+    base = {k: v for k, v in data.items() if k != "fleet"}
+    members = []
+    for i, member in enumerate(raw):
+        if not isinstance(member, Mapping):
+            _fail(("fleet", i), f"expected a mapping of profile keys to override, got {_show(member)}")
+        if "fleet" in member:
+            _fail(("fleet", i, "fleet"), "a fleet member cannot have a fleet of its own")
+        try:
+            _parse(_deep_merge(base, member), source)
+        except _Invalid as err:
+            raise _Invalid(("fleet", i) + tuple(err.path), err.problem) from None
+        members.append(_freeze(_thaw(member)))
+    return tuple(members)
 
 
 def _default_name(source: str) -> str:
@@ -1523,6 +1563,7 @@ def _parse(data: Any, source: str) -> Profile:
     logging_ = _parse_logging(top.get("logging", None), ("logging",))
     sim = _parse_sim(top.get("sim", None), ("sim",))
     _check_envelope(trajectory, safety, sim, dry_run=connection.url == "sitl")
+    fleet = _parse_fleet(top.get("fleet", None), data, source)
     return Profile(
         name=name,
         description=description,
@@ -1536,6 +1577,7 @@ def _parse(data: Any, source: str) -> Profile:
         safety=safety,
         logging=logging_,
         sim=sim,
+        fleet=fleet,
         source=source,
     )
 
@@ -1965,7 +2007,16 @@ def profile_to_dict(p: Profile) -> dict:
             "depth_noise_m": sim.depth_noise_m,
             "vehicle": sim.vehicle.to_dict(),
         },
+        **({"fleet": [_thaw(m) for m in p.fleet]} if p.fleet else {}),
     }
+
+
+def fleet_members(p: Profile) -> list[Profile]:
+    """The profiles of a fleet section's vehicles (just ``[p]`` when it has none)."""
+    if not p.fleet:
+        return [p]
+    base = {k: v for k, v in profile_to_dict(p).items() if k != "fleet"}
+    return [parse_profile(_deep_merge(base, _thaw(m)), p.source) for m in p.fleet]
 
 
 def dump_profile(p: Profile) -> str:

@@ -12,6 +12,7 @@ SITL, and in lock step against the in-process simulator.
 from __future__ import annotations
 
 import asyncio
+import gc
 import logging
 import math
 import time
@@ -44,6 +45,7 @@ class MissionError(Exception):
 class LoopStats:
     steps: int = 0
     deadline_misses: int = 0
+    miss_times_s: list[float] = field(default_factory=list)  #: mission times of the misses
     latency_ms: list[float] = field(default_factory=list)
     compute_ms: list[float] = field(default_factory=list)
     period_s: float = 0.1
@@ -106,6 +108,8 @@ class Mission:
         self._eta_dot = np.zeros(6)
         self._reboots_at_start = 0
         self._was_armed = False
+        #: async callable(mission) -> common t0 (clock s), set by a fleet; None flies at once
+        self.start_barrier = None
         self._depth_fed: float | None = None
         self._depth_fed_t = -math.inf
         self._eta_meas = np.full(6, np.nan)
@@ -156,10 +160,21 @@ class Mission:
         await self.session.assert_streams(self.plan.rate_hz, self.plan.depth_msg_id)
 
     async def run(self) -> str:
-        """Prepare, fly, and shut down whatever happens. Returns why the mission ended."""
+        """Prepare, fly, and shut down whatever happens. Returns why the mission ended.
+
+        With :attr:`start_barrier` set (a fleet), every vehicle prepares first and all of
+        them start their controllers at the common t0 the barrier returns.
+        """
         try:
             await self.prepare()
-            reason = await self.fly()
+            t0 = None
+            if self.start_barrier is not None:
+                self.phase = "waiting"
+                try:
+                    t0 = await self.start_barrier(self)
+                except asyncio.BrokenBarrierError:
+                    raise MissionError("another vehicle of the fleet failed to start") from None
+            reason = await self.fly(t_start=t0)
         except (VehicleError, MissionError, SessionError) as exc:
             self.phase = "failed"
             self.note(f"mission failed: {exc}")
@@ -168,12 +183,19 @@ class Mission:
             await self.shutdown()
         return reason
 
-    async def fly(self) -> str:
-        """The fixed-rate control loop. Returns the end reason."""
+    async def fly(self, t_start: float | None = None) -> str:
+        """The fixed-rate control loop from ``t_start`` (clock s; default now). Returns the end reason."""
         p = self.plan
         period = 1.0 / p.rate_hz
+        if not getattr(self.clock, "lock_step", False):
+            # Real time: move what setup allocated out of the collector's way, so a full
+            # collection does not stall every loop of the process for tens of ms.
+            gc.collect()
+            gc.freeze()
+        if t_start is not None:
+            await self.clock.sleep_until(t_start)
         self.phase = "running"
-        self.t_start = self.clock.now()
+        self.t_start = self.clock.now() if t_start is None else t_start
         self._reboots_at_start = self.vehicle.reboots
         self._was_armed = self.vehicle.tm.armed
         k = 0
@@ -186,6 +208,7 @@ class Mission:
                 # Late by a whole period: count it, and skip the periods we lost so the
                 # schedule stays fixed to the start instead of drifting.
                 self.stats.deadline_misses += 1
+                self.stats.miss_times_s.append(round(now - self.t_start, 3))
                 k = int((now - self.t_start) / period)
             t_m = now - self.t_start
             self._check_vehicle(now)

@@ -37,8 +37,8 @@ class RunResult:
     mission: Mission
 
 
-def make_simulator(profile: Profile, seed: int | None = None):  # noqa: ANN201
-    """The in-process ArduSub vehicle for a profile's ``sim`` section."""
+def make_simulator(profile: Profile, seed: int | None = None, sysid: int = 1):  # noqa: ANN201
+    """The in-process ArduSub vehicle (MAVLink system ``sysid``) for a profile's ``sim`` section."""
     from sitl.ardusub import ArduSubVehicle
     from sitl.model import BlueROV2Sim
     from sitl.params import EnvParams, SensorParams, ThrusterParams, VehicleParams
@@ -57,7 +57,7 @@ def make_simulator(profile: Profile, seed: int | None = None):  # noqa: ANN201
         vehicle, thrusters, env, sensors, seed=sd,
         initial_depth_m=s.initial_depth_m, initial_yaw_rad=s.initial_yaw_rad,
     )
-    return ArduSubVehicle(sim, seed=sd, params={"SYSID_MYGCS": profile.connection.gcs_sysid})
+    return ArduSubVehicle(sim, sysid=sysid, seed=sd, params={"SYSID_MYGCS": profile.connection.gcs_sysid})
 
 
 def compute_metrics(mission: Mission, wall_s: float) -> dict:

@@ -1,0 +1,39 @@
+# Three BlueROV2s that cannot talk to each other, started at one common t0 with one t_b:
+# each SMC-FT converges at t_b whatever its own initial error, so they reach their
+# trajectories at the same moment (the paper's motivation, section 1).
+# Run: gcs fleet profiles/fleet-3-smcft.yaml      (embedded simulator, three vehicles)
+# Against real vehicles: give each member its own connection.url and vehicle_sysid.
+name: fleet-3-smcft
+description: Three vehicles, different initial depth and heading errors, one t_b.
+
+connection: {url: sitl}
+loop: {rate_hz: 50}
+controller:
+  type: smcft
+  t_b_s: 8.0
+  axes: [z, roll, yaw]
+  tau_limit: {z: 80, roll: 8, yaw: 20}
+  smc:
+    kappa: 5.0
+    kd: {z: 150, roll: 2.0, yaw: 2.5}
+    ki: {z: 0.5, roll: 0.05, yaw: 0.05}
+    switching: sat
+    boundary: {z: 0.02, roll: 0.05, yaw: 0.05}
+  tbg: {alpha0: 1.005, delta: 0.001, alpha_c: {z: 2.0, roll: 4.0, yaw: 2.0}}
+differentiator:
+  type: levant
+  lipschitz: {z: 2.0, roll: 5.0, yaw: 2.0}
+trajectory:
+  z:    {type: sinusoid, offset: 0.50, amplitude: 0.25, period_s: 20}
+  yaw:  {type: sinusoid, offset_deg: 270, amplitude_deg: 30, period_s: 20}
+  roll: {type: constant, value_deg: 0}
+mission:
+  duration_s: 20
+  depth_source: local_position_ned   # the EKF depth (see tuned-smcft-50hz.yaml)
+safety: {min_depth_m: -0.2, max_depth_m: 0.95}
+sim: {floor_depth_m: 1.0}
+
+fleet:                       # one entry per vehicle: what differs from the profile above
+  - sim: {initial_depth_m: 0.1, initial_yaw_deg: 230, seed: 1}
+  - sim: {initial_depth_m: 0.9, initial_yaw_deg: 300, seed: 2}
+  - sim: {initial_depth_m: 0.85, initial_yaw_deg: 320, seed: 3}
