@@ -8,6 +8,9 @@ tick and spoken to over
 * UDP (``--udp-out HOST:PORT``): telemetry sent to that endpoint, and whatever arrives on
   the same socket is taken as that GCS's input (how MAVProxy's ``--out`` behaves).
 
+With ``--json-physics [HOST:]PORT`` it serves only the BlueROV2 physics, to real ArduSub
+SITL firmware over ArduPilot's JSON interface (:mod:`sitl.json_physics`).
+
 Only loopback addresses may be listened on unless ``--bind-any`` is given: the vehicle
 obeys whoever reaches the port.
 
@@ -101,10 +104,18 @@ def build_parser(prog: str = "python -m sitl") -> argparse.ArgumentParser:
                    help="real-time ticks per second at which the simulation is advanced (default 100)")
     p.add_argument("--param", type=_param_pair, action="append", default=[], metavar="NAME=VALUE",
                    help="ArduSub parameter at boot, e.g. --param FS_PILOT_INPUT=1 (repeatable)")
+    # physics-only mode for real ArduSub SITL firmware (sitl/json_physics.py)
+    p.add_argument("--json-physics", nargs="?", const="127.0.0.1:9002", metavar="[HOST:]PORT",
+                   help="serve only the BlueROV2 physics to ArduPilot SITL (ardusub --model JSON) "
+                        "on this UDP port (default 127.0.0.1:9002); no MAVLink here")
     return p
 
 
 def _check_args(args: argparse.Namespace) -> tuple[tuple[str, int] | None, tuple[str, int] | None]:
+    if getattr(args, "json_physics", None) is not None:  # its own checks; no TCP/UDP MAVLink
+        from sitl.json_physics import check_args
+        check_args(args)
+        return None, None
     listen = args.listen
     if listen is None and args.udp_out is None:
         listen = _DEFAULT_LISTEN
@@ -153,6 +164,9 @@ async def serve(args: argparse.Namespace, *, ready: Callable[[list[str]], None] 
     from sitl.ardusub import ArduSubVehicle
     from sitl.model import BlueROV2Sim
 
+    if getattr(args, "json_physics", None) is not None:  # physics for real firmware instead
+        from sitl.json_physics import serve_from_args
+        return await serve_from_args(args, ready=ready, log=log)
     log = log or sys.stderr
     tcp, udp = _check_args(args)
     sim = BlueROV2Sim(seed=args.seed, initial_depth_m=args.initial_depth)
