@@ -180,15 +180,14 @@ def read_csv(path: str | Path) -> tuple[dict[str, np.ndarray], np.ndarray]:
     body = [r for r in rows[1:] if len(r) == len(header)]  # a run killed mid-row: drop the torn row
     col = {name: i for i, name in enumerate(header)}
     series: dict[str, np.ndarray] = {}
-    for name in list(_NUMERIC_CSV) + [f"pwm{i}" for i in range(1, 7)] + ["saturated"]:
+    for name in list(_NUMERIC_CSV) + [f"u{i}" for i in range(1, 7)] + [f"pwm{i}" for i in range(1, 7)] + ["saturated"]:
         if name in col:
             j = col[name]
             series[name] = np.array([_float(r[j]) for r in body], dtype=float)
     for name in ("safety", "phase"):
         if name in col:
             series[name] = np.array([r[col[name]] for r in body], dtype=object)
-    u = np.column_stack([series.get(f"u{i}", np.array([_float(r[col[f'u{i}']]) for r in body]))
-                         for i in range(1, 7)]) if body else np.zeros((0, 6))
+    u = np.column_stack([series[f"u{i}"] for i in range(1, 7)]) if body else np.zeros((0, 6))
     return series, u
 
 
@@ -262,7 +261,7 @@ def read_tlog(path: str | Path, profile) -> tuple[dict[str, np.ndarray], np.ndar
     att = depth = None
     arm_t = disarm_t = None
     last_arm_cmd = None
-    steps: list[tuple[float, float, float, float, tuple]] = []  # (t, yaw_rad, roll_rad, depth_m, cmd)
+    steps: list[tuple] = []  # (t, (roll_rad, yaw_rad) or None, depth_m or None, (x, y, z, r))
     servo: list[tuple[float, tuple]] = []
     conn = mavutil.mavlink_connection(str(path), robust_parsing=True)
     try:

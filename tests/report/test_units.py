@@ -115,3 +115,11 @@ def test_find_run_dirs(tmp_path):
         find_run_dirs([run / "profile.yaml"])
     with pytest.raises(NotARunDir, match="no such directory"):
         find_run_dirs([tmp_path / "nope"])
+
+
+def test_a_failing_run_is_reported_not_raised(tmp_path):
+    from gcs.report.compare import Job, _run_job
+
+    r = _run_job(Job(str(tmp_path / "gone.yaml"), {}, "gone", "pid", None, 0), str(tmp_path))
+    assert r.run_dir is None and r.reason is None
+    assert "gone.yaml" in r.error and "\n" not in r.error
