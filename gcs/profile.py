@@ -787,7 +787,7 @@ class Profile:
     safety: SafetyConfig = SafetyConfig()
     logging: LoggingConfig = LoggingConfig()
     sim: SimConfig = SimConfig()
-    fleet: tuple = ()  #: per-vehicle override mappings (FrozenDict); see :func:`fleet_members`
+    fleet: tuple | None = None  #: per-vehicle override mappings (FrozenDict); see :func:`fleet_members`
     source: str = field(default="<profile>", compare=False)
 
 
@@ -1505,12 +1505,12 @@ def _deep_merge(base: dict, over: Mapping) -> dict:
     return out
 
 
-def _parse_fleet(raw: Any, data: Mapping, source: str) -> tuple:
+def _parse_fleet(raw: Any, data: Mapping, source: str) -> tuple | None:
     """``fleet:`` — a list of per-vehicle overrides of this profile (e.g. its own ``sim``
     start, ``connection.url`` and ``connection.vehicle_sysid``). Each member must itself
     make a valid profile; errors name ``fleet[i]`` and the key."""
     if raw is None:
-        return ()
+        return None
     if not isinstance(raw, list) or not raw:
         _fail(("fleet",), f"expected a non-empty list of per-vehicle overrides, got {_show(raw)}")
     if len(raw) > MAX_FLEET:
