@@ -132,12 +132,14 @@ def _conditions(groups: list[Group]) -> list[str]:
     seeds = sorted({r.seed for g in groups for r in g.runs})
     where = uniq(lambda r: "in-process simulator (dry run)" if r.profile.connection.url == "sitl"
                  else f"vehicle at {r.profile.connection.url}")
+    dry = any(r.profile.connection.url == "sitl" for g in groups for r in g.runs)
+    sim = (f"simulated depth noise {one(noise, ' mm')} (1 sigma); water current {one(cur)} m/s NED with "
+           f"{one(sig, ' m/s')} fluctuation (1 sigma); battery {one(bat, ' V')}; "
+           f"seeds {', '.join(str(s) for s in seeds)}. The simulator is not adjusted per controller."
+           if dry else "the profiles' sim settings do not apply (not dry runs).")
     lines = [
         f"**Conditions:** {one(rates, ' Hz')} control loop; {one(durs, ' s')} missions; {one(where)}; "
-        f"depth from {one(srcs)}; simulated depth noise {one(noise, ' mm')} (1 sigma); "
-        f"water current {one(cur)} m/s NED with {one(sig, ' m/s')} fluctuation (1 sigma); "
-        f"battery {one(bat, ' V')}; seeds {', '.join(str(s) for s in seeds)}. "
-        f"The simulator is not adjusted per controller.",
+        f"depth from {one(srcs)}; {sim}",
         "",
         "Gains as read from the profiles (SI: N, m, s on z; N·m, rad, s on roll and yaw):",
         "",
