@@ -38,6 +38,9 @@ _PILOT_MSGS = frozenset({"MANUAL_CONTROL", "RC_CHANNELS_OVERRIDE"})
 #: How many of our own pilot frames are remembered to recognise them echoed back by a
 #: router or a broadcast bus (about 5 s at 50 Hz).
 _ECHO_MEMORY = 256
+#: Distinct other-GCS identities reported one by one; beyond that (a flood of forged
+#: sysids) they are still counted in ``stats.other_gcs`` but not reported each.
+_MAX_OTHER_GCS_REPORTS = 8
 
 
 class TlogWriter:
@@ -82,6 +85,15 @@ class Link:
         our pilot input.
     vehicle_sysid : int or None
         Fix the vehicle's sysid; None learns it from the first submarine heartbeat.
+
+    Attributes
+    ----------
+    on_other_gcs : callable(sysid, compid) or None
+        Called once per identity (up to 8) of another ground station seen sending pilot
+        input (MANUAL_CONTROL, RC_CHANNELS_OVERRIDE) that we did not send; frames of ours
+        echoed back by a router are recognised by their bytes and not reported.
+    vehicle_signs : bool
+        Signing on and a frame from the vehicle verified with our key.
     """
 
     def __init__(
@@ -178,7 +190,7 @@ class Link:
             return  # our own frame, back from a router or a broadcast bus
         src, comp = msg.get_srcSystem(), msg.get_srcComponent()
         self.stats.other_gcs[src] = t
-        if (src, comp) not in self._other_gcs_ids:
+        if (src, comp) not in self._other_gcs_ids and len(self._other_gcs_ids) < _MAX_OTHER_GCS_REPORTS:
             self._other_gcs_ids.add((src, comp))
             log.warning("another ground station (sysid %d, compid %d) is sending %s", src, comp, msg.get_type())
             if self.on_other_gcs is not None:

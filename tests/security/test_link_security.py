@@ -140,3 +140,13 @@ def test_other_gcs_is_reported_even_when_signing_drops_its_frames():
     link.on_other_gcs = lambda s, c: seen.append((s, c))
     link.feed(Codec(255, 190).encode(mavlink.MAVLink_manual_control_message(1, 0, 0, 800, 0, 0)))
     assert seen == [(255, 190)]
+
+
+def test_a_flood_of_forged_gcs_ids_is_counted_but_reported_only_a_few_times():
+    link, _ = _link()
+    seen = []
+    link.on_other_gcs = lambda s, c: seen.append((s, c))
+    for sysid in range(2, 202):
+        link.feed(Codec(sysid, 190).encode(mavlink.MAVLink_manual_control_message(1, 0, 0, 800, 0, 0)))
+    assert len(link.stats.other_gcs) == 200
+    assert seen == [(s, 190) for s in range(2, 10)]
