@@ -68,6 +68,30 @@ def test_a_gcs_at_sysid_254_cannot_drive_the_simulator(paper_profile, tmp_path):
     assert not session.link.stats.other_gcs  # on its own link: we never saw it
 
 
+def test_a_second_vehicle_on_our_link_is_not_listened_to(paper_profile, tmp_path):
+    """Another submarine (sysid 2) on the bus streams heartbeats, attitude and pressure that
+    disagree wildly with ours: the app listens to sysid 1 only, so the flight is unchanged."""
+    prof = paper_profile(mission={"duration_s": 8.0})
+    clean, _, _ = _run(prof, tmp_path / "clean")
+    other = Codec(2, 1)
+    state = {"next": 0.0}
+
+    def inject(sim, link, t):
+        if t >= state["next"] and link.vehicle_sysid is not None:
+            state["next"] = t + 0.05
+            ms = int(t * 1000)
+            for msg in (mavlink.MAVLink_heartbeat_message(12, 3, 81, 0, 3, 3),
+                        mavlink.MAVLink_attitude_message(ms, 1.0, -1.0, 3.0, 2.0, 2.0, 2.0),
+                        mavlink.MAVLink_scaled_pressure2_message(ms, 5000.0, 0.0, 1500, 0)):
+                link.feed(other.encode(msg))
+
+    res, session, _sim = _run(prof, tmp_path / "other", inject=inject)
+    assert clean.reason == res.reason == "mission complete"
+    print(f"sysid 2 on the bus: {session.link.stats.foreign} frames ignored; flight unchanged")
+    assert session.link.stats.foreign > 300 and session.link.vehicle_sysid == 1
+    assert_allclose(_track(res.run_dir), _track(clean.run_dir), rtol=0, atol=1e-9)
+
+
 def test_a_second_gcs_on_our_bus_is_detected_and_noted_once(paper_profile, tmp_path):
     """QGroundControl at 255/190 (our own ids) on a shared bus: the vehicle obeys it (same
     sysid as its GCS), so its commands interleave with ours; we notice and say so, once."""
