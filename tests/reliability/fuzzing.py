@@ -19,10 +19,12 @@ HOSTILE_FLOATS = (math.nan, math.inf, -math.inf, 3.4e38, -3.4e38, 1e30, -1e30, 0
 TELEMETRY = ("HEARTBEAT", "ATTITUDE", "SCALED_PRESSURE", "SCALED_PRESSURE2", "GLOBAL_POSITION_INT", "VFR_HUD",
              "LOCAL_POSITION_NED", "SERVO_OUTPUT_RAW", "SYS_STATUS", "NAMED_VALUE_FLOAT", "STATUSTEXT",
              "COMMAND_ACK", "PARAM_VALUE", "SYSTEM_TIME", "MANUAL_CONTROL", "RC_CHANNELS_OVERRIDE")
-#: What a ground station sends and the simulator acts on.
+#: What a ground station sends and the simulator acts on. Not SETUP_SIGNING: a random key
+#: accepted while disarmed turns signing on, and every later unsigned frame is (rightly)
+#: rejected, which would leave the rest of the fuzz unexercised.
 COMMANDS = ("MANUAL_CONTROL", "RC_CHANNELS_OVERRIDE", "COMMAND_LONG", "COMMAND_INT", "SET_MODE", "PARAM_SET",
             "PARAM_REQUEST_READ", "PARAM_REQUEST_LIST", "REQUEST_DATA_STREAM", "SET_POSITION_TARGET_GLOBAL_INT",
-            "SET_ATTITUDE_TARGET", "HEARTBEAT", "SETUP_SIGNING")
+            "SET_ATTITUDE_TARGET", "HEARTBEAT")
 
 
 def _classes():
@@ -54,7 +56,7 @@ class FrameFuzzer:
         self.sysids = tuple(sysids)
         self.p_sysid = p_sysid
         self.names = [n for n in names if n in CLASSES]
-        self.all = sorted(CLASSES)
+        self.all = sorted(n for n in CLASSES if n != "SETUP_SIGNING" or n in self.names)
         self.p_named = p_named
         self.p_hostile = p_hostile
         self._codecs: dict[int, Codec] = {}
