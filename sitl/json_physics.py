@@ -353,7 +353,7 @@ class JsonPhysics:
         self._rate_hz = pkt.frame_rate_hz
         self._t_seg_s, self._n_seg = 0.0, 0
         self._v_ned = _velocity_ned(self.sim)
-        self._pwm: list[float] | None = None  # last PWM commanded to the new sim
+        self._pwm = None  # nothing commanded to the new sim yet
 
     def _restart(self, pkt: ServoPacket, peer) -> None:
         self.stats.restarts += 1
@@ -370,7 +370,7 @@ class JsonPhysics:
         sim = self.sim
         dt = 1.0 / pkt.frame_rate_hz
         pwm = self._motor_pwm(pkt.pwm_us)
-        if pwm != self._pwm:  # the table look-up is a third of a frame's cost
+        if pwm != self._pwm:  # skip the T200 table look-ups (~15% of a frame) when unchanged
             sim.set_pwm(pwm)
             self._pwm = pwm
         sim.step(dt)
