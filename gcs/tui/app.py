@@ -31,6 +31,7 @@ from textual import on
 from textual.app import App, ComposeResult, SystemCommand
 from textual.binding import Binding
 from textual.containers import Horizontal
+from textual.css.query import NoMatches
 from textual.reactive import var
 from textual.screen import Screen
 from textual.validation import ValidationResult, Validator
@@ -190,6 +191,7 @@ class GcsApp(App[int]):
         self._hist_i = 0
         self._seen = {"mission": 0, "notes": 0, "statustext": 0}
         self.log_records: deque[str] = deque(maxlen=50)
+        self._main_screen: Screen | None = None
 
     # -- layout ------------------------------------------------------------------------------
     def compose(self) -> ComposeResult:
@@ -219,7 +221,13 @@ class GcsApp(App[int]):
         yield Static("", id="logs")
         yield Footer()
 
+    def _w(self, selector: str, kind: type | None = None):  # noqa: ANN202
+        """A widget of the main screen (``App.query_one`` would search a modal on top)."""
+        screen = self._main_screen if self._main_screen is not None else self.screen
+        return screen.query_one(selector, kind) if kind else screen.query_one(selector)
+
     def on_mount(self) -> None:
+        self._main_screen = self.screen
         start = getattr(self.session.clock, "start", None)
         if callable(start):  # the real-time simulator clock runs in this loop
             start()
@@ -242,7 +250,7 @@ class GcsApp(App[int]):
         """One line for the operator (status line; the last 200 are kept in ``messages``)."""
         self.messages.append(text)
         with contextlib.suppress(Exception):  # before mount there is no status line yet
-            self.query_one("#status", Static).update(text)
+            self._w("#status", Static).update(text)
 
     @property
     def last_message(self) -> str:
@@ -265,27 +273,35 @@ class GcsApp(App[int]):
 
     def _show_profile(self, p: Profile) -> None:
         with contextlib.suppress(Exception):
-            self.query_one("#tb", Input).value = self._tb_text(p)
-            self.query_one("#controller", ControllerPanel).view = controller_view(self.mission if self._flying() else None, p)
+            self._w("#tb", Input).value = self._tb_text(p)
+            self._w("#controller", ControllerPanel).view = controller_view(self.mission if self._flying() else None, p)
 
     # -- refresh -----------------------------------------------------------------------------
     def refresh_panels(self) -> None:
         """Copy the runtime's state into the panels (4 Hz, wall clock)."""
+        if self._vehicle_closed or self._main_screen is None:
+            return
+        try:
+            self._refresh_panels()
+        except NoMatches:  # shutting down: the timer outlived the widgets
+            pass
+
+    def _refresh_panels(self) -> None:
         s, m, p = self.session, self.mission, self.profile
         now = s.clock.now()
         rx_rate = self._rx_meter.update(now, s.link.stats.rx)
         step_rate = self._step_meter.update(now, m.stats.steps) if m is not None and self._flying() else math.nan
-        self.query_one("#banner", SafetyBanner).view = safety_view(s, m, p.safety.heartbeat_timeout_s, self.abort_reason)
-        self.query_one("#link", LinkPanel).view = link_view(s, rx_rate, self.link_state)
-        self.query_one("#telemetry", TelemetryPanel).view = telemetry_view(s, m, p)
-        self.query_one("#controller", ControllerPanel).view = controller_view(m if self._flying() else None, p)
-        self.query_one("#loop", LoopPanel).view = loop_view(m, p, step_rate)
+        self._w("#banner", SafetyBanner).view = safety_view(s, m, p.safety.heartbeat_timeout_s, self.abort_reason)
+        self._w("#link", LinkPanel).view = link_view(s, rx_rate, self.link_state)
+        self._w("#telemetry", TelemetryPanel).view = telemetry_view(s, m, p)
+        self._w("#controller", ControllerPanel).view = controller_view(m if self._flying() else None, p)
+        self._w("#loop", LoopPanel).view = loop_view(m, p, step_rate)
         if m is not None:
             self._feed_charts(m)
             if m.runlog is not None:
-                self.query_one("#logs", Static).update(f"logs: {m.runlog.dir}")
+                self._w("#logs", Static).update(f"logs: {m.runlog.dir}")
         else:
-            self.query_one("#logs", Static).update(f"logs: a run directory under {p.logging.dir}/ at start")
+            self._w("#logs", Static).update(f"logs: a run directory under {p.logging.dir}/ at start")
         self._collect_messages()
 
     def _feed_charts(self, m: Mission) -> None:
@@ -293,8 +309,8 @@ class GcsApp(App[int]):
         n = len(h["t"])
         if n <= self._hist_i:
             return
-        depth = self.query_one("#depth-chart", TraceChart)
-        head = self.query_one("#heading-chart", TraceChart)
+        depth = self._w("#depth-chart", TraceChart)
+        head = self._w("#heading-chart", TraceChart)
         for i in range(self._hist_i, n):
             t, eta, eta_d = h["t"][i], h["eta"][i], h["eta_d"][i]
             depth.add(t, float(eta[2]), float(eta_d[2]))
@@ -411,7 +427,7 @@ class GcsApp(App[int]):
         self._seen["mission"] = 0
         self._step_meter.reset()
         for cid in ("#depth-chart", "#heading-chart"):
-            self.query_one(cid, TraceChart).clear()
+            self._w(cid, TraceChart).clear()
         profile = self.profile
         self.say(f"starting {CONTROLLER_LABELS[profile.controller.type]} mission, {profile.mission.duration_s:g} s")
         self._mission_worker = self.run_worker(self._fly(profile), group="mission", exit_on_error=False)
@@ -485,7 +501,12 @@ class GcsApp(App[int]):
         self.say(f"differentiator {new}")
 
     def action_edit(self, which: str) -> None:
-        self.query_one(f"#{which}", Input).focus()
+        """Focus an input with its text selected, so what is typed replaces it."""
+        inp = self._w(f"#{which}", Input)
+        # Now, not via call_later (Widget.focus): keys typed right after b/g/p must land in
+        # the input, never run as commands (an "a" in "abc" would arm).
+        self.screen.set_focus(inp)
+        inp.select_all()
 
     def action_help(self) -> None:
         if not isinstance(self.screen, HelpScreen):
@@ -493,7 +514,7 @@ class GcsApp(App[int]):
 
     @on(Input.Changed, "#tb, #set")
     def _typed(self, event: Input.Changed) -> None:
-        fb = self.query_one("#feedback", Static)
+        fb = self._w("#feedback", Static)
         res = event.validation_result
         if not event.value.strip() or not event.input.has_focus:  # not typed: a value set by the app
             fb.update("")
@@ -556,7 +577,7 @@ class GcsApp(App[int]):
         return True
 
     def _done_typing(self) -> None:
-        self.query_one("#feedback", Static).update("")
+        self._w("#feedback", Static).update("")
         self.screen.set_focus(None)  # back to command keys (a, s, Esc...) after Enter
 
     # -- quitting ----------------------------------------------------------------------------

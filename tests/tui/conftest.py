@@ -1,0 +1,99 @@
+"""Fixtures for the TUI tests: the app on the in-process simulator in LOCK STEP.
+
+Simulated time advances whenever the mission loop (or our heartbeat) sleeps on the
+session clock, so tens of mission seconds pass in about a second of wall time. Waits poll
+app state with a wall-clock guard; nothing asserts on wall time.
+"""
+
+import asyncio
+import time
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+PROFILES = ROOT / "profiles"
+TUNED = PROFILES / "tuned-smcft-50hz.yaml"
+
+
+@pytest.fixture
+def tuned_profile(tmp_path):
+    """The tuned 50 Hz SMC-FT, 20 s long, logging under tmp_path."""
+    from gcs.profile import load_profile
+
+    return load_profile(TUNED, overrides={"mission.duration_s": 20.0, "logging.dir": str(tmp_path / "runs")})
+
+
+@pytest.fixture
+def make_app():
+    """``make_app(profile) -> GcsApp`` flying a lock-step simulator (``app.simulator``)."""
+    from gcs.runtime.runner import sim_session
+    from gcs.tui.app import GcsApp
+
+    def make(profile):
+        return GcsApp(profile, lambda p: sim_session(p, realtime=False))
+
+    return make
+
+
+async def until(pilot, cond, what: str, wall_s: float = 20.0) -> None:
+    """Let the app (and the lock-step simulator) run until ``cond()``; fail after ``wall_s``."""
+    t0 = time.monotonic()
+    while not cond():
+        if time.monotonic() - t0 > wall_s:
+            pytest.fail(f"timed out after {wall_s:g} s (wall) waiting for {what}")
+        # not pilot.pause(): it waits for an idle screen, and the lock-step simulator keeps
+        # the loop busy, so mission time would run far past the point we wait for
+        await asyncio.sleep(0.002)
+
+
+async def sim_time_passes(pilot, app, dt_s: float) -> None:
+    """Wait until ``dt_s`` seconds of simulated time have passed on the session clock."""
+    t_end = app.session.clock.now() + dt_s
+    await until(pilot, lambda: app.session.clock.now() >= t_end, f"{dt_s:g} s of simulated time")
+
+
+async def connected(pilot, app) -> None:
+    await until(pilot, lambda: app.session.connected, "the vehicle to connect")
+
+
+def _key_event(key: str):
+    from textual import events
+    from textual.keys import _character_to_key
+
+    if len(key) == 1:
+        return events.Key(key if key.isalnum() else _character_to_key(key), key)
+    return events.Key(key, None)
+
+
+async def press(app, *keys: str) -> None:
+    """Keys as the terminal driver would deliver them, without Pilot's wait for an idle CPU.
+
+    ``pilot.press`` waits for the event loop to go idle, which never happens while the
+    lock-step simulator free-runs (our heartbeat sleeps on its clock): each press would
+    cost a second of wall time and minutes of simulated time. Callers then wait for the
+    key's effect with :func:`until`.
+    """
+    for key in keys:
+        app.post_message(_key_event(key))
+        await asyncio.sleep(0.005)
+    await asyncio.sleep(0.02)
+
+
+INPUTS = {"b": "tb", "g": "set", "p": "profile"}
+
+
+async def type_into(app, key: str, text: str) -> None:
+    """Focus an input with its key (b, g, p) and type ``text`` over the selection, no Enter."""
+    inp = app.query_one(f"#{INPUTS[key]}")
+    await press(app, key)
+    await until(None, lambda: app.focused is inp, f"the {INPUTS[key]} input to take focus")
+    await press(app, *list(text))
+    await until(None, lambda: inp.value == text, f"{text!r} typed into {INPUTS[key]}")
+
+
+async def submit(app, key: str, text: str) -> None:
+    """Type ``text`` into an input and press Enter; returns once the keys are back to commands."""
+    await type_into(app, key, text)
+    await press(app, "enter")
+    await until(None, lambda: app.focused is None, "Enter to hand the keys back")
