@@ -273,3 +273,26 @@ def test_wrapper_forwards_the_inner_transports_state():
     assert inner.on_reconnect is f
     inner.connected = True
     assert tr.connected
+
+
+def test_cli_rejects_a_bad_fault_spec_with_one_line(capsys):
+    from gcs.cli import main
+
+    from .conftest import TUNED
+
+    code = main(["dry-run", str(TUNED), "--faults", "loss=2", "--quiet"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1 and "--faults" in err[0] and "0..1" in err[0], err
+
+
+def test_dry_run_through_the_runtime_counts_faults(profile):
+    from gcs.runtime.runner import LinkOptions, dry_run
+
+    res = dry_run(profile(mission__duration_s=6.0),
+                  opts=LinkOptions(faults="duplicate=0.2,reorder=0.05,corrupt=0.01,rx.jitter_ms=5", fault_seed=3))
+    tr = res.mission.session.link.transport
+    c = tr.counters()
+    print(f"\ndry run with duplicate/reorder/corrupt/jitter: {c}; link {res.metrics['link']}; {res.reason}")
+    assert res.reason == "mission complete"
+    assert c["rx"]["duplicated"] > 0 and c["tx"]["corrupted"] >= 0 and c["rx"]["reordered"] > 0
+    assert res.metrics["link"]["bad_bytes"] > 0  # corrupted frames reached the app's codec and were rejected
