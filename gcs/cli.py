@@ -256,6 +256,13 @@ def main(argv: list[str] | None = None) -> int:
     from gcs.runtime.mission import MissionError
     from gcs.vehicle import VehicleError
 
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if argv[:1] == ["sitl"]:
+        # Everything after "sitl" belongs to the simulator's own parser (argparse's
+        # REMAINDER would not take options that start with --).
+        from sitl.__main__ import main as sitl_main
+
+        return int(sitl_main(argv[1:]) or 0)
     parser = _parser()
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.DEBUG if args.debug else logging.WARNING, format="%(levelname)s %(name)s: %(message)s")

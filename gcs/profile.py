@@ -112,7 +112,8 @@ DEPTH_SOURCES: tuple[str, ...] = (
     "vfr_hud",
     "local_position_ned",
 )
-TRAJECTORY_TYPES: tuple[str, ...] = ("constant", "sinusoid", "move", "waypoints")
+TRAJECTORY_TYPES: tuple[str, ...] = ("constant", "sinusoid", "move", "waypoints", "along_path")
+PLANE_TYPES: tuple[str, ...] = ("circle", "lawnmower")
 
 MAX_LOOP_RATE_HZ = 100.0
 """Above this the MAVLink link cannot carry the commands (one MANUAL_CONTROL per tick)."""
@@ -621,12 +622,68 @@ class WaypointsRef:
     points: tuple[tuple[float, float], ...]
 
 
-TrajectoryRef = Union[ConstantRef, SinusoidRef, MoveRef, WaypointsRef]
+@dataclass(frozen=True)
+class AlongPathRef:
+    """``yaw: {type: along_path, offset_deg: 0}`` — heading along the ``plane`` path's tangent
+    (plus ``offset_rad``: pi flies it backwards). Only for yaw, and only with ``plane``."""
+
+    kind: ClassVar[str] = "along_path"
+    offset_rad: float = 0.0
+
+
+TrajectoryRef = Union[ConstantRef, SinusoidRef, MoveRef, WaypointsRef, AlongPathRef]
+
+
+@dataclass(frozen=True)
+class CircleRef:
+    """``plane: {type: circle, center: [x, y], radius, period_s, clockwise, start_deg}`` (m, s, NED).
+
+    Attributes
+    ----------
+    center : (float, float)
+        Centre (m): x north, y east.
+    radius : float
+        m, > 0.
+    period_s : float
+        One lap, s, > 0.
+    clockwise : bool
+        Seen from above.
+    start_rad : float
+        Bearing of the start point from the centre (written ``start_deg``; 0 = north).
+    """
+
+    kind: ClassVar[str] = "circle"
+    center: tuple[float, float]
+    radius: float
+    period_s: float
+    clockwise: bool = True
+    start_rad: float = 0.0
+
+
+@dataclass(frozen=True)
+class LawnmowerRef:
+    """``plane: {type: lawnmower, origin: [x, y], length, spacing, legs, speed_mps, turn_s}``.
+
+    Legs along x of ``length`` m, alternately +x and -x, stepping ``spacing`` m in +y;
+    the vehicle stops and turns at each corner for ``turn_s`` s.
+    """
+
+    kind: ClassVar[str] = "lawnmower"
+    origin: tuple[float, float]
+    length: float
+    spacing: float
+    legs: int
+    speed_mps: float
+    turn_s: float = 5.0
+
+
+PlaneRef = Union[CircleRef, LawnmowerRef]
 _TRAJECTORY_CLASSES: dict[str, type] = {
     "constant": ConstantRef,
     "sinusoid": SinusoidRef,
     "move": MoveRef,
     "waypoints": WaypointsRef,
+    "along_path": AlongPathRef,
 }
 
 
@@ -637,7 +694,10 @@ class TrajectoryConfig:
     Attributes
     ----------
     x, y, z, roll, pitch, yaw : TrajectoryRef or None
-        Every axis in ``controller.axes`` has one; the others have None.
+        Every axis in ``controller.axes`` has one; the others have None. With ``plane``
+        set, x and y are None (the path gives both).
+    plane : PlaneRef or None
+        A horizontal path for x and y together (circle, lawnmower).
     """
 
     x: TrajectoryRef | None = None
@@ -646,6 +706,7 @@ class TrajectoryConfig:
     roll: TrajectoryRef | None = None
     pitch: TrajectoryRef | None = None
     yaw: TrajectoryRef | None = None
+    plane: PlaneRef | None = None
 
     def items(self) -> list[tuple[str, TrajectoryRef]]:
         """(axis name, reference) for the axes that have one, in DOF order."""
@@ -746,6 +807,9 @@ class SimConfig:
     vehicle : FrozenDict
         Free-form overrides for the simulator's own vehicle-parameter validator
         (``vehicle.to_dict()`` gives a plain dict).
+    positioning : bool
+        Whether the simulated vehicle has positioning (a DVL): LOCAL_POSITION_NED is sent
+        only then. A stock BlueROV2 has none; x/y control needs it.
     """
 
     seed: int = 0
@@ -757,6 +821,7 @@ class SimConfig:
     current_sigma_mps: float = 0.0
     depth_noise_m: float = 0.001
     vehicle: FrozenDict = field(default_factory=FrozenDict)
+    positioning: bool = True
 
 
 @dataclass(frozen=True)
@@ -1287,6 +1352,7 @@ _TRAJ_KEYS: dict[str, tuple[tuple[str, bool, bool], ...]] = {
     "sinusoid": (("offset", True, True), ("amplitude", True, True), ("period_s", False, True), ("phase_deg", False, False)),
     "move": (("target", True, True), ("duration_s", False, True)),
     "waypoints": (("points", True, True),),
+    "along_path": (("offset_deg", False, False),),
 }
 
 
@@ -1319,6 +1385,10 @@ def _parse_trajectory_ref(raw: Any, path: tuple, axis: str, duration_s: float) -
         x = _number(s.get(key), s.at(key)) if check is None else check(s.get(key), s.at(key))
         return unit(x) if scaled else x
 
+    if ttype == "along_path":
+        if axis != "yaw":
+            _fail(s.at("type"), "along_path is a heading: only trajectory.yaw can use it")
+        return AlongPathRef(math.radians(_number(s.get("offset_deg", 0.0), s.at("offset_deg"))))
     if ttype == "constant":
         return ConstantRef(val("value", True))
     if ttype == "sinusoid":
@@ -1353,9 +1423,48 @@ def _parse_trajectory_ref(raw: Any, path: tuple, axis: str, duration_s: float) -
     return WaypointsRef(tuple(points))
 
 
+def _pair(value: Any, path: tuple) -> tuple[float, float]:
+    if not isinstance(value, (list, tuple)) or len(value) != 2:
+        _fail(path, f"expected [x_m, y_m], got {_show(value)}")
+    return (_number(value[0], path + (0,)), _number(value[1], path + (1,)))
+
+
+def _parse_plane(raw: Any, path: tuple) -> PlaneRef:
+    if not isinstance(raw, Mapping) or "type" not in raw:
+        _fail(path if not isinstance(raw, Mapping) else path + ("type",),
+              f"expected a mapping with a type ({', '.join(PLANE_TYPES)}), got {_show(raw)}")
+    ptype = _choice(raw["type"], path + ("type",), PLANE_TYPES)
+    if ptype == "circle":
+        s = _Section(raw, path, ("type", "center", "radius", "period_s", "clockwise", "start_deg"))
+        return CircleRef(
+            center=_pair(s.get("center", [0.0, 0.0]), s.at("center")),
+            radius=_positive(s.get("radius"), s.at("radius")),
+            period_s=_positive(s.get("period_s"), s.at("period_s")),
+            clockwise=_boolean(s.get("clockwise", True), s.at("clockwise")),
+            start_rad=math.radians(_number(s.get("start_deg", 0.0), s.at("start_deg"))),
+        )
+    s = _Section(raw, path, ("type", "origin", "length", "spacing", "legs", "speed_mps", "turn_s"))
+    return LawnmowerRef(
+        origin=_pair(s.get("origin", [0.0, 0.0]), s.at("origin")),
+        length=_positive(s.get("length"), s.at("length")),
+        spacing=_positive(s.get("spacing"), s.at("spacing")),
+        legs=_integer(s.get("legs"), s.at("legs"), 1, 1000),
+        speed_mps=_positive(s.get("speed_mps"), s.at("speed_mps")),
+        turn_s=_positive(s.get("turn_s", 5.0), s.at("turn_s")),
+    )
+
+
 def _parse_trajectory(raw: Any, path: tuple, axes: tuple[str, ...], duration_s: float) -> TrajectoryConfig:
-    s = _Section(raw, path, AXES)
+    s = _Section(raw, path, AXES + ("plane",))
     refs: dict[str, TrajectoryRef] = {}
+    plane = None
+    if s.has("plane"):
+        if "x" not in axes or "y" not in axes:
+            _fail(s.at("plane"), f"a plane path drives x and y: put both in controller.axes ({', '.join(axes)})")
+        for a in ("x", "y"):
+            if s.has(a):
+                _fail(s.at(a), "give either trajectory.plane or trajectory.x / trajectory.y, not both")
+        plane = _parse_plane(s.get("plane"), s.at("plane"))
     for a in AXES:
         if s.has(a):
             if a not in axes:
@@ -1364,10 +1473,12 @@ def _parse_trajectory(raw: Any, path: tuple, axes: tuple[str, ...], duration_s: 
                     f"axis {a} is not in controller.axes ({', '.join(axes)}): nothing would follow it",
                 )
             refs[a] = _parse_trajectory_ref(s.get(a), s.at(a), a, duration_s)
+    if isinstance(refs.get("yaw"), AlongPathRef) and plane is None:
+        _fail(s.at("yaw"), "yaw along_path needs a trajectory.plane path to follow")
     for a in axes:
-        if a not in refs:
+        if a not in refs and not (plane is not None and a in ("x", "y")):
             _fail(s.at(a), f"missing: {a} is in controller.axes, so it needs a trajectory")
-    return TrajectoryConfig(**refs)
+    return TrajectoryConfig(**refs, plane=plane)
 
 
 def _parse_mission(raw: Any, path: tuple) -> MissionConfig:
@@ -1425,7 +1536,7 @@ def _parse_sim(raw: Any, path: tuple) -> SimConfig:
         path,
         (
             "seed", "initial_depth_m", "initial_yaw_deg", "battery_v", "floor_depth_m",
-            "current_ned_mps", "current_sigma_mps", "depth_noise_m", "vehicle",
+            "current_ned_mps", "current_sigma_mps", "depth_noise_m", "vehicle", "positioning",
         ),
         hints={"initial_yaw_rad": "write initial_yaw_deg (degrees)"},
     )
@@ -1453,7 +1564,9 @@ def _parse_sim(raw: Any, path: tuple) -> SimConfig:
     if not isinstance(vehicle, Mapping):
         _fail(s.at("vehicle"), f"expected a mapping of simulator vehicle parameters, got {_show(vehicle)}")
     _check_free_form(vehicle, s.at("vehicle"))
-    return SimConfig(seed, depth0, yaw0, battery, floor, current, sigma, noise, FrozenDict(vehicle))  # type: ignore[arg-type]
+    positioning = _boolean(s.get("positioning", True), s.at("positioning"))
+    return SimConfig(seed, depth0, yaw0, battery, floor, current, sigma, noise, FrozenDict(vehicle),  # type: ignore[arg-type]
+                     positioning)
 
 
 def _check_envelope(traj: TrajectoryConfig, safety: SafetyConfig, sim: SimConfig, dry_run: bool) -> None:
@@ -1920,7 +2033,17 @@ def _ref_to_dict(ref: TrajectoryRef, axis: str) -> dict:
         }
     if isinstance(ref, MoveRef):
         return {"type": "move", f"target{suffix}": conv(ref.target), "duration_s": ref.duration_s}
+    if isinstance(ref, AlongPathRef):
+        return {"type": "along_path", "offset_deg": _deg(ref.offset_rad)}
     return {"type": "waypoints", f"points{suffix}": [[t, conv(v)] for t, v in ref.points]}
+
+
+def _plane_to_dict(ref: PlaneRef) -> dict:
+    if isinstance(ref, CircleRef):
+        return {"type": "circle", "center": list(ref.center), "radius": ref.radius, "period_s": ref.period_s,
+                "clockwise": ref.clockwise, "start_deg": _deg(ref.start_rad)}
+    return {"type": "lawnmower", "origin": list(ref.origin), "length": ref.length, "spacing": ref.spacing,
+            "legs": ref.legs, "speed_mps": ref.speed_mps, "turn_s": ref.turn_s}
 
 
 def profile_to_dict(p: Profile) -> dict:
@@ -1980,7 +2103,8 @@ def profile_to_dict(p: Profile) -> dict:
         "loop": {"rate_hz": p.loop.rate_hz},
         "controller": controller,
         "differentiator": differentiator,
-        "trajectory": {a: _ref_to_dict(ref, a) for a, ref in p.trajectory.items()},
+        "trajectory": {**{a: _ref_to_dict(ref, a) for a, ref in p.trajectory.items()},
+                       **({"plane": _plane_to_dict(p.trajectory.plane)} if p.trajectory.plane else {})},
         "mission": {
             "duration_s": p.mission.duration_s,
             "arm": p.mission.arm,
@@ -2006,6 +2130,7 @@ def profile_to_dict(p: Profile) -> dict:
             "current_sigma_mps": sim.current_sigma_mps,
             "depth_noise_m": sim.depth_noise_m,
             "vehicle": sim.vehicle.to_dict(),
+            "positioning": sim.positioning,
         },
         **({"fleet": [_thaw(m) for m in p.fleet]} if p.fleet else {}),
     }

@@ -6,6 +6,7 @@ Pure: it is given ages and values and returns a decision; the control loop appli
   it never resumes by itself; the operator restarts (:meth:`Supervisor.reset`).
 - Depth sample older than ``depth_stale_s`` (or frozen: the same value repeated for
   ``depth_frozen_s``) → heave neutral. Attitude stale → roll, pitch and yaw neutral.
+- Position (x/y control only) older than ``depth_stale_s`` → surge and sway neutral.
 - Depth envelope: a heave demand that pushes further out of ``[min_depth_m, max_depth_m]``
   is cut.
 - Abort → neutral, latched.
@@ -67,7 +68,9 @@ class Supervisor:
         depth_age_s: float,
         attitude_age_s: float,
         depth_m: float | None,
+        position_age_s: float | None = None,
     ) -> Decision:
+        """``position_age_s`` (None when x/y are not flown): stale → x and y neutral."""
         lim = self.limits
         if heartbeat_age_s > lim.heartbeat_timeout_s:
             self.abort(t, f"vehicle heartbeat lost ({heartbeat_age_s:.1f} s)")
@@ -85,6 +88,9 @@ class Supervisor:
             mask[Z] = False
             # An old sample also repeats its value: say "stale", the root cause, first.
             reasons.append("depth stale" if stale else "depth frozen")
+        if position_age_s is not None and position_age_s > lim.depth_stale_s:
+            mask[[X, Y]] = False
+            reasons.append("position stale")
         if attitude_age_s > lim.attitude_stale_s:
             mask[[ROLL, PITCH, YAW]] = False
             reasons.append("attitude stale")

@@ -924,7 +924,13 @@ class ArduSubVehicle:
             self._time_boot_ms(), lat, lon, alt_mm, rel_alt_mm, int(round(vn * 100)),
             int(round(ve * 100)), int(round(vd * 100)), self._heading_cdeg())
 
+    #: Whether the vehicle has positioning (a DVL, or the simulator's truth standing in for
+    #: one). Without it ArduSub has no LOCAL_POSITION_NED to send, as on a stock BlueROV2.
+    positioning = True
+
     def _b_local_position_ned(self):
+        if not self.positioning:
+            return None
         x, y, z = self.sim.eta.tolist()[:3]
         vn, ve, vd = self._world_velocity()
         return mavlink.MAVLink_local_position_ned_message(self._time_boot_ms(), x, y, z, vn, ve, vd)

@@ -325,6 +325,15 @@ def test_base_profile_is_valid():
 _WITH_PID = (("controller.type", "pid"), ("controller.t_b_s", DELETE), ("controller.pid", PID))
 _WITH_MOVE = (("trajectory.z", {"type": "move", "target": 0.5, "duration_s": 10}),)
 _WITH_WAYPOINTS = (("trajectory.z", {"type": "waypoints", "points": [[0, 0.3], [5, 0.5]]}),)
+_WITH_XY = (("controller.axes", ["x", "y", "z", "roll", "yaw"]),
+            ("controller.tau_limit", {"x": 40, "y": 40, "z": 80, "roll": 10, "yaw": 10}),
+            ("controller.smc.kd", {"x": 60, "y": 60, "z": 100, "roll": 0.1, "yaw": 0.1}),
+            ("controller.tbg.alpha_c", {"x": 1, "y": 1, "z": 10, "roll": 10, "yaw": 5}),
+            ("differentiator.lipschitz", {"x": 1, "y": 1, "z": 1, "roll": 5, "yaw": 5}))
+_WITH_CIRCLE = _WITH_XY + (("trajectory.plane", {"type": "circle", "center": [0, 0], "radius": 1.5, "period_s": 60}),
+                           ("trajectory.yaw", {"type": "along_path"}))
+_WITH_LAWNMOWER = _WITH_XY + (("trajectory.plane", {"type": "lawnmower", "origin": [0, 0], "length": 5,
+                                                     "spacing": 2, "legs": 2, "speed_mps": 0.2}),)
 LOCATIONS: dict[type, tuple[tuple, str]] = {
     profile_mod.Profile: ((), ""),
     profile_mod.ConnectionConfig: ((), "connection"),
@@ -340,6 +349,9 @@ LOCATIONS: dict[type, tuple[tuple, str]] = {
     profile_mod.ConstantRef: ((), "trajectory.roll"),
     profile_mod.MoveRef: (_WITH_MOVE, "trajectory.z"),
     profile_mod.WaypointsRef: (_WITH_WAYPOINTS, "trajectory.z"),
+    profile_mod.AlongPathRef: (_WITH_CIRCLE, "trajectory.yaw"),
+    profile_mod.CircleRef: (_WITH_CIRCLE, "trajectory.plane"),
+    profile_mod.LawnmowerRef: (_WITH_LAWNMOWER, "trajectory.plane"),
     profile_mod.MissionConfig: ((), "mission"),
     profile_mod.SafetyConfig: ((), "safety"),
     profile_mod.LoggingConfig: ((), "logging"),

@@ -22,6 +22,7 @@ from gcs.control import (
     Unwrapper,
     Waypoints,
 )
+from gcs.control.plane import Circle, Lawnmower, PathHeading, PlaneAxis
 from gcs.link.codec import mavlink
 from gcs.safety import SafetyLimits
 
@@ -50,6 +51,7 @@ class Plan:
     reference: Reference6
     diff_depth: object
     diff_att: object
+    diff_pos: object
     yaw_unwrapper: Unwrapper
     allocator: Allocator
     curve: T200Curve
@@ -60,6 +62,11 @@ class Plan:
     disarm_at_end: bool
     connect_timeout_s: float
     arm_retry_s: float = 8.0
+
+    @property
+    def uses_xy(self) -> bool:
+        """Whether x or y is flown (then a position source is required)."""
+        return bool(self.axis_mask[0] or self.axis_mask[1])
     default_pilot_gain: float = 0.5
 
 
@@ -97,14 +104,28 @@ def build_differentiator(d, n: int, lipschitz):  # noqa: ANN001, ANN201
     return LevantDifferentiator(n=n, lambda1=d.lambda1, lambda2=d.lambda2, lipschitz=lipschitz, init=d.init)
 
 
+def build_plane(ref):  # noqa: ANN001, ANN201
+    """A profile's ``trajectory.plane`` as a control-core path (None when absent)."""
+    if ref is None:
+        return None
+    if ref.kind == "circle":
+        return Circle(ref.center[0], ref.center[1], ref.radius, ref.period_s, ref.clockwise, ref.start_rad)
+    return Lawnmower(ref.origin[0], ref.origin[1], ref.length, ref.spacing, ref.legs, ref.speed_mps, ref.turn_s)
+
+
 def build_plan(profile, initial_eta=None, tb_s: float | None = None) -> Plan:  # noqa: ANN001
     """``initial_eta`` (6,) is the measured pose at the start (for ``move`` trajectories)."""
     c = profile.controller
     eta0 = np.zeros(6) if initial_eta is None else np.asarray(initial_eta, dtype=float)
     trajectories = {}
+    plane = build_plane(profile.trajectory.plane)
+    if plane is not None:
+        trajectories["x"], trajectories["y"] = PlaneAxis(plane, 0), PlaneAxis(plane, 1)
     for i, axis in enumerate(AXES):
         spec = getattr(profile.trajectory, axis)
-        if spec is not None:
+        if spec is not None and spec.kind == "along_path":
+            trajectories[axis] = PathHeading(plane, spec.offset_rad)
+        elif spec is not None:
             trajectories[axis] = build_trajectory(axis, spec, float(eta0[i]))
     mask = np.zeros(6, dtype=bool)
     for axis in c.axes:
@@ -126,6 +147,7 @@ def build_plan(profile, initial_eta=None, tb_s: float | None = None) -> Plan:  #
         reference=Reference6(trajectories),
         diff_depth=build_differentiator(d, 1, [lip[2]]),
         diff_att=build_differentiator(d, 3, lip[3:6]),
+        diff_pos=build_differentiator(d, 2, lip[0:2]),
         yaw_unwrapper=Unwrapper(),
         allocator=Allocator(curve=curve, max_coef=profile.output.max_thrust_fraction),
         curve=curve,

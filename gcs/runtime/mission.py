@@ -110,6 +110,8 @@ class Mission:
         self._was_armed = False
         #: async callable(mission) -> common t0 (clock s), set by a fleet; None flies at once
         self.start_barrier = None
+        session.note_listeners.append(self._log_event)  # the session's warnings reach events.log
+        self._pos_seen: float | None = None
         self._depth_fed: float | None = None
         self._depth_fed_t = -math.inf
         self._eta_meas = np.full(6, np.nan)
@@ -118,11 +120,13 @@ class Mission:
 
     # -- operator commands -----------------------------------------------------------------
     def note(self, text: str) -> None:
-        t = self.clock.now()
         self.messages.append(text)
         log.info(text)
+        self._log_event(text)
+
+    def _log_event(self, text: str) -> None:
         if self.runlog is not None:
-            self.runlog.event(t, text)
+            self.runlog.event(self.clock.now(), text)
 
     def request_stop(self, reason: str = "stopped by operator") -> None:
         if self._stop_reason is None:
@@ -149,15 +153,28 @@ class Mission:
             await sess.connect(p.connect_timeout_s)
         self.phase = "checking"
         await self.assert_streams()
+        if p.uses_xy:
+            await self._require_position()
         self.phase = "mode"
         await self.vehicle.set_mode("MANUAL")
         if p.arm and not self.vehicle.tm.armed:
             self.phase = "arming"
-            await sess.arm(retry_for_s=p.arm_retry_s)
-            self.note("armed")
+            await sess.arm(retry_for_s=p.arm_retry_s)  # notes "armed"
 
     async def assert_streams(self) -> None:
-        await self.session.assert_streams(self.plan.rate_hz, self.plan.depth_msg_id)
+        await self.session.assert_streams(self.plan.rate_hz, self.plan.depth_msg_id, position=self.plan.uses_xy)
+
+    async def _require_position(self, wait_s: float = 3.0) -> None:
+        """x/y control needs LOCAL_POSITION_NED (a DVL or other positioning): refuse without it."""
+        deadline = self.clock.now() + wait_s
+        while self.vehicle.tm.position_ned is None:
+            if self.clock.now() >= deadline:
+                raise MissionError(
+                    "x/y control needs a position, but the vehicle sends no LOCAL_POSITION_NED "
+                    f"(none in {wait_s:g} s): ArduSub without a DVL or other positioning has none; "
+                    "take x and y out of controller.axes"
+                )
+            await self.clock.sleep(0.05)
 
     async def run(self) -> str:
         """Prepare, fly, and shut down whatever happens. Returns why the mission ended.
@@ -230,8 +247,11 @@ class Mission:
             self.abort("vehicle disarmed (its own failsafe or another station)")
         self._was_armed = self._was_armed or v.tm.armed
 
-    def _measure(self) -> tuple[float, float, float | None]:
-        """Feed new samples to the differentiators; return (depth age, attitude age, depth)."""
+    def _measure(self) -> tuple[float, float, float | None, float | None]:
+        """Feed new samples to the differentiators.
+
+        Returns (depth age, attitude age, depth, position age or None when x/y are not flown).
+        """
         p = self.plan
         now = self.clock.now()
         d = self.vehicle.depth(p.depth_source)
@@ -258,12 +278,21 @@ class Mission:
             self._eta_meas[ROLL], self._eta_meas[PITCH], self._eta_meas[YAW] = roll, pitch, yaw
             _, rates = p.diff_att.update(a.t_vehicle_s, [roll, pitch, yaw_c])
             self._eta_dot[ROLL], self._eta_dot[PITCH], self._eta_dot[YAW] = rates
-        return depth_age, att_age, depth
+        pos_age = None
+        if self.plan.uses_xy:
+            pos = self.vehicle.tm.position_ned
+            pos_age = math.inf if pos is None else now - pos.t_rx
+            if pos is not None and pos.t_rx != self._pos_seen:
+                self._pos_seen = pos.t_rx
+                self._eta_meas[X], self._eta_meas[Y] = pos.value[0], pos.value[1]
+                _, rates = p.diff_pos.update(pos.t_vehicle_s, [pos.value[0], pos.value[1]])
+                self._eta_dot[X], self._eta_dot[Y] = rates
+        return depth_age, att_age, depth, pos_age
 
     def _step(self, t_m: float, now: float, start: bool) -> None:
         p = self.plan
         wall0 = time.perf_counter()
-        depth_age, att_age, depth = self._measure()
+        depth_age, att_age, depth, pos_age = self._measure()
         eta = np.where(np.isfinite(self._eta_meas), self._eta_meas, 0.0)
         eta_d, eta_d_dot, _ = p.reference.sample(t_m)
         e = eta - eta_d
@@ -285,7 +314,8 @@ class Mission:
             self._restart_request = False
             self.note(f"convergence restarted at t = {t_m:.2f} s" + (f" with t_b = {tb:g} s" if tb else ""))
 
-        decision = self.supervisor.check(now, self.vehicle.heartbeat_age(), depth_age, att_age, depth)
+        decision = self.supervisor.check(now, self.vehicle.heartbeat_age(), depth_age, att_age, depth,
+                                         position_age_s=pos_age)
         if decision.state != self.snapshot.safety:
             self.note(f"safety: {decision.state}")
         out = p.controller.update(t_m, e, e_dot, saturated=self._last_sat)
@@ -360,7 +390,11 @@ class Mission:
         """Neutral, release overrides, then disarm if configured — whatever state we are in."""
         prev = self.phase
         self.phase = "stopping"
-        await self.session.safe_stop(self.plan.disarm_at_end)
+        try:
+            await self.session.safe_stop(self.plan.disarm_at_end)
+        finally:
+            if self._log_event in self.session.note_listeners:
+                self.session.note_listeners.remove(self._log_event)
         self.phase = "failed" if prev == "failed" else "done"
 
     # -- results ---------------------------------------------------------------------------

@@ -45,7 +45,7 @@ def make_simulator(profile: Profile, seed: int | None = None, sysid: int = 1):  
 
     s = profile.sim
     sd = seed if seed is not None else s.seed
-    vehicle = VehicleParams.from_dict(dict(s.vehicle), "sim.vehicle")
+    vparams = VehicleParams.from_dict(dict(s.vehicle), "sim.vehicle")
     env = EnvParams(
         floor_depth_m=s.floor_depth_m,
         current_ned_m_s=tuple(s.current_ned_mps),
@@ -54,10 +54,12 @@ def make_simulator(profile: Profile, seed: int | None = None, sysid: int = 1):  
     sensors = SensorParams(depth_noise_sigma_m=s.depth_noise_m)
     thrusters = ThrusterParams(battery_voltage_v=s.battery_v)
     sim = BlueROV2Sim(
-        vehicle, thrusters, env, sensors, seed=sd,
+        vparams, thrusters, env, sensors, seed=sd,
         initial_depth_m=s.initial_depth_m, initial_yaw_rad=s.initial_yaw_rad,
     )
-    return ArduSubVehicle(sim, sysid=sysid, seed=sd, params={"SYSID_MYGCS": profile.connection.gcs_sysid})
+    vehicle = ArduSubVehicle(sim, sysid=sysid, seed=sd, params={"SYSID_MYGCS": profile.connection.gcs_sysid})
+    vehicle.positioning = s.positioning
+    return vehicle
 
 
 def compute_metrics(mission: Mission, wall_s: float) -> dict:

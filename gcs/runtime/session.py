@@ -51,6 +51,8 @@ class Session:
         #: a signing key to install on the vehicle at connect (SETUP_SIGNING), or None
         self.setup_signing_key: bytes | None = None
         self.notes: list[str] = []
+        #: callables(text) told of every note (a running mission writes them to its events.log)
+        self.note_listeners: list = []
         # Another GCS driving the vehicle interleaves its commands with ours: warn once per
         # (sysid, compid) — the Link calls this on the first pilot frame it did not send.
         link.on_other_gcs = lambda sysid, compid: self.note(
@@ -60,9 +62,12 @@ class Session:
         self._opened = False
 
     def note(self, text: str) -> None:
+        """An operator-visible event; also handed to every listener (a mission's events.log)."""
         self.notes.append(text)
         del self.notes[:-200]
         log.info(text)
+        for listener in list(self.note_listeners):
+            listener(text)
 
     async def open(self) -> None:
         if not self._opened:
@@ -99,8 +104,9 @@ class Session:
             self.note("signing set up on the vehicle")
         self.connected = True
 
-    async def assert_streams(self, rate_hz: float, depth_msg_id: int) -> None:
-        """Ask for the message rates a loop at ``rate_hz`` needs (again after any reconnect)."""
+    async def assert_streams(self, rate_hz: float, depth_msg_id: int, position: bool = False) -> None:
+        """Ask for the message rates a loop at ``rate_hz`` needs (again after any reconnect);
+        ``position``: also LOCAL_POSITION_NED (x/y control)."""
         # Faster than the loop: a sample then waits at most a fraction of a period on the
         # vehicle before it is sent (the sensor's own rate is the vehicle's business).
         wanted = {
@@ -109,6 +115,8 @@ class Session:
             mavlink.MAVLINK_MSG_ID_SERVO_OUTPUT_RAW: min(rate_hz, 10.0),
             mavlink.MAVLINK_MSG_ID_SYS_STATUS: 2.0,
         }
+        if position:
+            wanted[mavlink.MAVLINK_MSG_ID_LOCAL_POSITION_NED] = 50.0
         for msg_id, hz in wanted.items():
             res = await self.vehicle.set_message_interval(msg_id, hz)
             if res != mavlink.MAV_RESULT_ACCEPTED:

@@ -88,3 +88,10 @@ def test_gcs_run_against_standalone_sitl_over_tcp(tmp_path):
     finally:
         sim.terminate()
         sim.wait(10)
+
+
+def test_gcs_sitl_passes_its_options_to_the_simulator():
+    r = gcs("sitl", "--help")
+    assert r.returncode == 0 and "--listen" in r.stdout and "--json-physics" in r.stdout
+    r = gcs("sitl", "--listen", "tcp:0.0.0.0:5760")  # every interface needs --bind-any
+    assert r.returncode == 2 and "bind-any" in r.stderr

@@ -80,9 +80,4 @@ def test_undrained_link_is_bounded(vehicle):
     assert len(vehicle.read_outgoing(extra)) < 5 << 20
 
 
-def test_setup_signing_is_not_built_yet(gcs):
-    """Signing is a later issue: SETUP_SIGNING is ignored, unsigned input keeps working."""
-    gcs.send(mavlink.MAVLink_setup_signing_message(1, 1, [1] * 32, 0))
-    assert gcs.vehicle._links[0].signing is None
-    gcs.vehicle.receive(_arm_cmd(gcs.tx))
-    assert gcs.vehicle.armed
+# Signing (SETUP_SIGNING, signed links) is tested in tests/security/.
