@@ -39,6 +39,8 @@ def main(argv: list[str] | None = None) -> int:
     from gcs.report.compare import plan_jobs, run_jobs
 
     jobs_n = args.jobs or os.cpu_count() or 1
+    load0 = os.getloadavg()[0]
+    failures: list[str] = []
     with tempfile.TemporaryDirectory(prefix="compare-speed-") as tmp:
         tmp = Path(tmp)
         cmd = ["compare", *PROFILES, "--tb", ",".join(f"{t:g}" for t in TBS), "--seeds", str(args.seeds),
@@ -58,10 +60,10 @@ def main(argv: list[str] | None = None) -> int:
             t_ser = time.perf_counter() - t0
             failed = [r for r in ser if r.error]
             if failed:
-                print(f"serial: {len(failed)} runs failed: {failed[0].error}", file=sys.stderr)
+                failures.append(f"serial: {len(failed)} runs failed: {failed[0].error}")
         failed = [r for r in par if r.error]
         if failed:
-            print(f"parallel: {len(failed)} runs failed: {failed[0].error}", file=sys.stderr)
+            failures.append(f"parallel: {len(failed)} runs failed: {failed[0].error}")
         per_run = sorted(r.wall_s for r in par)
 
     n = len(jobs)
@@ -75,8 +77,12 @@ def main(argv: list[str] | None = None) -> int:
     if t_ser is not None:
         print(f"{'runs only, serial (1 process):':<{w}} {t_ser:6.1f} s wall  {n / t_ser:5.2f} runs/s")
         print(f"{'serial / parallel:':<{w}} {t_ser / t_par:6.2f} x")
+    print(f"1-min load average before / after: {load0:.2f} / {os.getloadavg()[0]:.2f} "
+          f"(other processes on the machine share the {os.cpu_count()} CPUs)")
+    for f in failures:
+        print(f"FAILED {f}")
     print(f"one run in a worker: median {per_run[len(per_run) // 2]:.2f} s, max {per_run[-1]:.2f} s wall")
-    return 0
+    return 1 if failures else 0
 
 
 if __name__ == "__main__":
