@@ -13,6 +13,7 @@ import os
 import shutil
 import subprocess
 import sys
+import tempfile
 import time
 import uuid
 from pathlib import Path
@@ -24,8 +25,10 @@ def tmux_available() -> bool:
     return shutil.which("tmux") is not None
 
 
-def _tmux(*args: str, check: bool = True) -> subprocess.CompletedProcess:
-    return subprocess.run(["tmux", *args], check=check, capture_output=True, text=True, timeout=30)
+def _tmux(socket: str, *args: str, check: bool = True) -> subprocess.CompletedProcess:
+    # Our own server (-L): a shared one may have clients that shrink every window.
+    return subprocess.run(["tmux", "-L", socket, "-f", "/dev/null", *args], check=check, capture_output=True,
+                          text=True, timeout=30)
 
 
 def capture_tui(
@@ -48,38 +51,40 @@ def capture_tui(
         The screen text, and whether the app ended by itself after ``q``.
     """
     name = f"gcs-tui-{uuid.uuid4().hex[:8]}"
-    cmd = f"{sys.executable} -m gcs tui {' '.join(extra_args)}; sleep 30"
-    _tmux("new-session", "-d", "-s", name, "-x", str(width), "-y", str(height), *(["-c", str(cwd)] if cwd else []), cmd)
+    sock = name
+    # COLUMNS/LINES inherited from a parent (pytest sets them) would override the pane size
+    cmd = f"env -u COLUMNS -u LINES {sys.executable} -m gcs tui {' '.join(extra_args)}; sleep 30"
+    _tmux(sock, "new-session", "-d", "-s", name, "-x", str(width), "-y", str(height), *(["-c", str(cwd)] if cwd else []), cmd)
     try:
-        _tmux("set-option", "-t", name, "escape-time", "50", check=False)
+        _tmux(sock, "set-option", "-t", name, "escape-time", "50", check=False)
         deadline = time.monotonic() + guard_s
         screen = ""
         while time.monotonic() < deadline:
-            screen = _tmux("capture-pane", "-p", "-t", name).stdout
+            screen = _tmux(sock, "capture-pane", "-p", "-t", name).stdout
             if ready_text in screen or "Traceback" in screen:
                 break
             time.sleep(0.2)
         for k in keys:
-            _tmux("send-keys", "-t", name, k)
+            _tmux(sock, "send-keys", "-t", name, k)
             time.sleep(0.5)
         time.sleep(settle_s)
-        screen = _tmux("capture-pane", "-p", "-t", name).stdout
-        _tmux("send-keys", "-t", name, "q")
+        screen = _tmux(sock, "capture-pane", "-p", "-t", name).stdout
+        _tmux(sock, "send-keys", "-t", name, "q")
         time.sleep(1.0)
-        if "Quit anyway" in _tmux("capture-pane", "-p", "-t", name).stdout:
-            _tmux("send-keys", "-t", name, "y")
+        if "Quit anyway" in _tmux(sock, "capture-pane", "-p", "-t", name).stdout:
+            _tmux(sock, "send-keys", "-t", name, "y")
         exited = False
         deadline = time.monotonic() + 15.0
         while time.monotonic() < deadline:
             # the shell's "sleep 30" keeps the pane; the app is gone once its screen is
-            after = _tmux("capture-pane", "-p", "-t", name).stdout
+            after = _tmux(sock, "capture-pane", "-p", "-t", name).stdout
             if "SAFETY" not in after:
                 exited = True
                 break
             time.sleep(0.2)
         return screen, exited
     finally:
-        _tmux("kill-session", "-t", name, check=False)
+        _tmux(sock, "kill-server", check=False)  # the server on our own socket, nothing else
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -87,13 +92,14 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("out", nargs="?", default="docs/tui.txt")
     ap.add_argument("--seconds", type=float, default=3.0, help="wait this long after the keys")
     ap.add_argument("--keys", default="", help="tmux key names to send, space separated (e.g. 'a s')")
-    ap.add_argument("--profile", default=None)
+    ap.add_argument("--profile", default=None, help="default: profiles/paper-smcft-tb5.yaml (as gcs tui)")
     args = ap.parse_args(argv)
     if not tmux_available():
         print("tmux is not installed", file=sys.stderr)
         return 2
-    extra = ("--sitl",) + (("--profile", args.profile) if args.profile else ())
-    screen, exited = capture_tui(extra, keys=tuple(args.keys.split()), settle_s=args.seconds)
+    extra = ("--sitl",) + (("--profile", str(Path(args.profile).resolve())) if args.profile else ())
+    with tempfile.TemporaryDirectory() as tmp:  # the mission's run directory goes there, not here
+        screen, exited = capture_tui(extra, keys=tuple(args.keys.split()), settle_s=args.seconds, cwd=tmp)
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
     Path(args.out).write_text(screen)
     print(f"wrote {args.out} ({len(screen.splitlines())} lines); app exited on q: {exited}")

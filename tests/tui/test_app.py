@@ -227,3 +227,32 @@ async def test_differentiator_toggle_and_command_palette_entries(tuned_profile, 
         await press(app, "q")  # on the help screen q closes it, it does not quit
         await until(pilot, lambda: not isinstance(app.screen, HelpScreen), "the help to close")
         assert app.is_running
+
+
+async def test_new_tb_and_restart_convergence_during_a_mission(tuned_profile, make_app):
+    app = make_app(tuned_profile)
+    async with app.run_test(size=SIZE) as pilot:
+        await connected(pilot, app)
+        await press(app, "s")
+        await until(pilot, lambda: app.mission is not None and app.mission.snapshot.t_s >= 6.0, "t = 6 s")
+        await submit(app, "b", "3")
+        m = app.mission
+        assert app.profile.controller.t_b_s == 3.0
+        assert m.plan.tb_s == 5.0 and m.t0_controller == 0.0  # typing alone changes nothing in flight
+        assert said(app, "r restarts the convergence")
+        await press(app, "r")
+        await until(pilot, lambda: m.t0_controller > 0.0, "the controller to restart")
+        t0 = m.t0_controller
+        assert m.plan.tb_s == 3.0 and t0 >= 6.0
+        await until(pilot, lambda: m.snapshot.t_s >= t0 + 1.0, "t0 + 1 s")
+        app.refresh_panels()
+        ctrl = app.query_one("#controller").plain
+        assert "t_b 3 s" in ctrl
+        assert 0.0 < _xi(ctrl) < 0.95  # the time-base generator runs again from 0
+        await until(pilot, lambda: m.snapshot.t_s >= t0 + 3.5, "t0 + t_b + 0.5 s")
+        app.refresh_panels()
+        assert_allclose(_xi(app.query_one("#controller").plain), 1.0, atol=1e-3)
+        assert abs(_depth_row(app.query_one("#telemetry").plain)[2]) < 0.05
+        await press(app, "e")
+        await until(pilot, lambda: not app.mission_active(), "the mission to end")
+    assert app.simulator.armed is False

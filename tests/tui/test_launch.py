@@ -1,0 +1,55 @@
+"""``gcs tui`` launch paths: bad profiles exit 2 with one line; a real terminal (tmux)."""
+
+import os
+import re
+
+import pytest
+
+from gcs.tui.app import default_profile, run_tui
+from gcs.tui.capture import capture_tui, tmux_available
+
+from .conftest import TUNED
+
+
+def test_bad_profile_prints_one_line_and_returns_2(tmp_path, capsys):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("controller: {type: smcft, t_b_s: -3}\n")
+    assert run_tui(sitl=True, profile_path=str(bad)) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "bad.yaml" in err and "controller" in err
+    assert run_tui(sitl=True, profile_path=str(tmp_path / "missing.yaml")) == 2
+    assert "cannot read the file" in capsys.readouterr().err
+
+
+def test_needs_sitl_or_connect(capsys):
+    assert run_tui() == 2
+    assert "--sitl or --connect" in capsys.readouterr().err
+
+
+def test_default_profile_is_the_papers_smcft_else_built_in(tmp_path, monkeypatch):
+    p = default_profile()
+    assert p.controller.type == "smcft" and p.controller.t_b_s == 5.0
+    assert p.name == "paper-smcft-tb5"
+    import gcs.tui.app as app_mod
+
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(app_mod, "__file__", str(tmp_path / "x" / "y" / "app.py"))
+    b = default_profile()
+    assert b.name == "built-in-smcft" and b.controller.type == "smcft" and b.loop.rate_hz == 50.0
+
+
+@pytest.mark.skipif(not tmux_available(), reason="tmux is not installed")
+def test_gcs_tui_sitl_runs_in_a_100x30_terminal(tmp_path):
+    """The real app, real terminal, real-time simulator: arm, start, look, quit (answering y)."""
+    screen, exited = capture_tui(("--sitl", "--profile", str(TUNED)), keys=("a", "s"), settle_s=3.0, cwd=tmp_path)
+    (tmp_path / "tui.txt").write_text(screen)
+    print(screen)
+    assert "Traceback" not in screen and "Error" not in screen, screen
+    lines = screen.splitlines()
+    assert len(lines) <= 30 and max(len(line) for line in lines) <= 100
+    for text in ("SAFETY ok", "Link & vehicle", "Telemetry vs reference", "Controller", "Loop",
+                 "connected", "ARMED", "phase running", "SMC-FT", "esc ABORT"):
+        assert text in screen, text
+    assert re.search(r"rate \d+\.\d Hz \(target 50\)", screen)
+    assert exited, "the app did not exit on q, y"
+    assert any((tmp_path / "runs").iterdir())  # the run's logs went under the profile's logging.dir
