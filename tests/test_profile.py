@@ -214,6 +214,14 @@ def test_shipped_profiles_build_the_control_core(path):
             refs[axis] = control.Sinusoid(ref.offset, ref.amplitude, ref.period_s, ref.phase_rad)
         elif isinstance(ref, ConstantRef):
             refs[axis] = control.Constant(ref.value)
+    if p.trajectory.plane is not None:  # x and y come from the plane path, yaw may follow it
+        from gcs.control.plane import PathHeading, PlaneAxis
+        from gcs.runtime.build import build_plane
+
+        plane = build_plane(p.trajectory.plane)
+        refs["x"], refs["y"] = PlaneAxis(plane, 0), PlaneAxis(plane, 1)
+        if p.trajectory.yaw is not None and p.trajectory.yaw.kind == "along_path":
+            refs["yaw"] = PathHeading(plane, p.trajectory.yaw.offset_rad)
     reference = control.Reference6(refs)
     assert list(reference.active) == list(c.active)
     # zero error in, zero demand out, on every axis (undriven axes have zero gains)
