@@ -229,11 +229,12 @@ def test_shipped_profiles_build_the_control_core(path):
     out = ctrl.update(1.0 / p.loop.rate_hz, np.zeros(6), np.zeros(6))
     assert_allclose(out.tau_eta, np.zeros(6), atol=1e-12)
     # and a unit error on an undriven axis gives no demand there
+    idle = [i for i in range(6) if not c.active[i]][0]  # pitch at least: the frame cannot drive it
     e = np.zeros(6)
-    e[0] = 1.0
+    e[idle] = 1.0
     ctrl.start(0.0, np.zeros(6), np.zeros(6))
     out = ctrl.update(1.0 / p.loop.rate_hz, e, np.zeros(6))
-    assert out.tau_eta[0] == 0.0
+    assert out.tau_eta[idle] == 0.0
 
 
 # ----------------------------------------------------------------------------- defaults
