@@ -256,3 +256,25 @@ async def test_new_tb_and_restart_convergence_during_a_mission(tuned_profile, ma
         await press(app, "e")
         await until(pilot, lambda: not app.mission_active(), "the mission to end")
     assert app.simulator.armed is False
+
+
+class _Boom(RuntimeError):
+    pass
+
+
+async def test_an_exception_in_the_ui_still_leaves_the_vehicle_disarmed(tuned_profile, make_app):
+    app = make_app(tuned_profile)
+    with pytest.raises(_Boom):
+        async with app.run_test(size=SIZE) as pilot:
+            await connected(pilot, app)
+            await press(app, "s")
+            await until(pilot, lambda: app.mission is not None and app.mission.snapshot.t_s >= 2.0, "t = 2 s")
+            assert app.simulator.armed is True
+
+            def boom():
+                raise _Boom("a bug in a panel")
+
+            app._refresh_panels = boom  # the next 4 Hz refresh crashes the app
+            await until(pilot, lambda: not app.is_running, "the app to die", wall_s=10.0)
+    assert app.simulator.armed is False
+    assert_array_equal(np.asarray(app.simulator.sim.pwm_us), 1500.0)

@@ -1,6 +1,5 @@
 """``gcs tui`` launch paths: bad profiles exit 2 with one line; a real terminal (tmux)."""
 
-import os
 import re
 
 import pytest
