@@ -44,6 +44,7 @@ from gcs.runtime.runner import RunResult, fly, live_session, sim_session
 from gcs.tui.edits import (
     CONTROLLER_LABELS,
     EditRefused,
+    label,
     with_assignments,
     with_controller,
     with_differentiator,
@@ -232,7 +233,7 @@ class GcsApp(App[int]):
         if callable(start):  # the real-time simulator clock runs in this loop
             start()
         self._show_profile(self.profile)
-        self.say(f"profile {self.profile.name}: {CONTROLLER_LABELS[self.profile.controller.type]}; "
+        self.say(f"profile {self.profile.name}: {label(self.profile.controller.type)}; "
                  "a arm, s start, Esc ABORT, ? help")
         self.action_connect()
         self.set_interval(REFRESH_S, self.refresh_panels)
@@ -429,7 +430,7 @@ class GcsApp(App[int]):
         for cid in ("#depth-chart", "#heading-chart"):
             self._w(cid, TraceChart).clear()
         profile = self.profile
-        self.say(f"starting {CONTROLLER_LABELS[profile.controller.type]} mission, {profile.mission.duration_s:g} s")
+        self.say(f"starting {label(profile.controller.type)} mission, {profile.mission.duration_s:g} s")
         self._mission_worker = self.run_worker(self._fly(profile), group="mission", exit_on_error=False)
 
     def _on_mission(self, m: Mission) -> None:
@@ -486,7 +487,7 @@ class GcsApp(App[int]):
         except EditRefused as err:
             self.say(f"{CONTROLLER_LABELS.get(ctype, ctype)} refused: {err.reason}")
             return
-        self.say(f"controller {CONTROLLER_LABELS[ctype]}" +
+        self.say(f"controller {label(ctype)}" +
                  (f", t_b {self.profile.controller.t_b_s:g} s" if self.profile.controller.t_b_s else ""))
 
     def action_toggle_differentiator(self) -> None:
@@ -573,7 +574,7 @@ class GcsApp(App[int]):
         note = ""
         if new.connection != old.connection or new.sim != old.sim:
             note = " (its connection and sim sections apply at the next launch)"
-        self.say(f"loaded {path}: {CONTROLLER_LABELS[new.controller.type]}, {new.mission.duration_s:g} s{note}")
+        self.say(f"loaded {path}: {label(new.controller.type)}, {new.mission.duration_s:g} s{note}")
         return True
 
     def _done_typing(self) -> None:

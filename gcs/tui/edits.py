@@ -22,6 +22,7 @@ from gcs.profile import AXES, Profile, ProfileError, parse_profile, profile_to_d
 __all__ = [
     "CONTROLLER_LABELS",
     "DIFFERENTIATORS",
+    "label",
     "EditRefused",
     "parse_value",
     "parse_assignments",
@@ -35,6 +36,11 @@ __all__ = [
 #: Controller type -> the name shown to the operator.
 CONTROLLER_LABELS = {"pid": "PID", "asmc": "ASMC", "smcft": "SMC-FT"}
 DIFFERENTIATORS = ("levant", "euler")
+
+def label(ctype: str) -> str:
+    """The operator's name for a controller type (the type itself if it is a new one)."""
+    return CONTROLLER_LABELS.get(ctype, ctype)
+
 
 #: Top-level profile sections; an assignment path not starting with one is under ``controller``.
 _SECTIONS = frozenset(
@@ -117,7 +123,7 @@ def with_tb(profile: Profile, text: str) -> Profile:
     if not text.strip():
         raise EditRefused("type t_b in seconds, e.g. 5")
     if profile.controller.type != "smcft":
-        raise EditRefused(f"t_b is only used by SMC-FT; the controller is {CONTROLLER_LABELS[profile.controller.type]}")
+        raise EditRefused(f"t_b is only used by SMC-FT; the controller is {label(profile.controller.type)}")
     value = parse_value(text)
     if isinstance(value, float) and not math.isfinite(value):
         raise EditRefused(f"controller.t_b_s: expected a finite number of seconds, got {text.strip()}")
@@ -153,7 +159,7 @@ def with_controller(profile: Profile, ctype: str, tb_s: float | None = None) -> 
         return with_values(profile, values)
     except EditRefused as err:
         hint = {"pid": "pid.kp=.. pid.ki=.. pid.kd=..", "asmc": "smc.alpha=.. smc.kd=..", "smcft": "smc.kd=.."}[ctype]
-        raise EditRefused(f"{err.reason} — load a {CONTROLLER_LABELS[ctype]} profile or set {hint}") from None
+        raise EditRefused(f"{err.reason} — load a {label(ctype)} profile or set {hint}") from None
 
 
 def with_differentiator(profile: Profile, dtype: str) -> Profile:

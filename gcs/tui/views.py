@@ -13,7 +13,7 @@ from collections import deque
 from dataclasses import dataclass
 
 from gcs.profile import Profile
-from gcs.tui.edits import CONTROLLER_LABELS
+from gcs.tui.edits import CONTROLLER_LABELS, label
 
 X, Y, Z, ROLL, PITCH, YAW = range(6)
 NAN = math.nan
@@ -195,7 +195,7 @@ def controller_view(mission, profile: Profile) -> ControllerView:  # noqa: ANN00
     running = mission is not None and mission.phase in ("running", "stopping") and mission.stats.steps > 0
     if not running:
         c = profile.controller
-        return ControllerView(label=CONTROLLER_LABELS[c.type], tb_s=c.t_b_s, differentiator=profile.differentiator.type)
+        return ControllerView(label=label(c.type), tb_s=c.t_b_s, differentiator=profile.differentiator.type)
     plan = mission.plan
     s = mission.snapshot
     alpha = s.alpha
