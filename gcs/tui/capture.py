@@ -75,7 +75,11 @@ def capture_tui(
             _tmux(sock, "send-keys", "-t", name, "y")
         exited = False
         deadline = time.monotonic() + 15.0
+        retried = False
         while time.monotonic() < deadline:
+            if not retried and time.monotonic() > deadline - 12.0:  # q only closed a help screen
+                retried = True
+                _tmux(sock, "send-keys", "-t", name, "q")
             # the shell's "sleep 30" keeps the pane; the app is gone once its screen is
             after = _tmux(sock, "capture-pane", "-p", "-t", name).stdout
             if "SAFETY" not in after:

@@ -29,7 +29,7 @@ KEYS: tuple[tuple[str, str], ...] = (
     ("c", "connect again (if the vehicle was not found)"),
     ("?", "this help"),
     ("Ctrl+P", "command palette (every command above by name)"),
-    ("q / Ctrl+Q / Ctrl+C", "quit; asks first while armed; always leaves the vehicle neutral + disarmed"),
+    ("q / Ctrl+Q / Ctrl+C", "quit; asks while armed; always leaves the vehicle neutral and disarmed"),
 )
 
 
