@@ -752,6 +752,10 @@ class SafetyConfig:
         A depth reading repeated unchanged this long counts as a stuck sensor (heave
         neutral), s, > 0; ``.inf`` turns the check off. A live Bar30 jitters by a few
         tenths of a millimetre, so 3 s of identical readings means a frozen sensor.
+    max_latency_s : float
+        One-way link latency (half the TIMESYNC round trip) above which every axis is held
+        neutral, s, > 0; a tether is ~1 ms, and a loop closed through 150 ms each way is
+        no longer the loop that was tuned.
     min_depth_m, max_depth_m : float
         The depth envelope, m (positive down), min < max. Depth references must stay
         inside it.
@@ -761,6 +765,7 @@ class SafetyConfig:
     depth_stale_s: float = 0.5
     attitude_stale_s: float = 0.5
     depth_frozen_s: float = 3.0
+    max_latency_s: float = 0.15
     min_depth_m: float = -0.2
     max_depth_m: float = 10.0
 
@@ -1493,12 +1498,12 @@ def _parse_mission(raw: Any, path: tuple) -> MissionConfig:
 
 def _parse_safety(raw: Any, path: tuple) -> SafetyConfig:
     s = _Section(
-        raw, path, ("heartbeat_timeout_s", "depth_stale_s", "attitude_stale_s", "depth_frozen_s", "min_depth_m",
-                    "max_depth_m")
+        raw, path, ("heartbeat_timeout_s", "depth_stale_s", "attitude_stale_s", "depth_frozen_s", "max_latency_s",
+                    "min_depth_m", "max_depth_m")
     )
     out = {k: _positive(s.get(k, _D_SAFETY[k]), s.at(k)) for k in ("heartbeat_timeout_s", "depth_stale_s", "attitude_stale_s")}
-    out["depth_frozen_s"] = _positive(s.get("depth_frozen_s", _D_SAFETY["depth_frozen_s"]), s.at("depth_frozen_s"),
-                                      allow_inf=True)
+    for k in ("depth_frozen_s", "max_latency_s"):
+        out[k] = _positive(s.get(k, _D_SAFETY[k]), s.at(k), allow_inf=True)
     lo = _number(s.get("min_depth_m", _D_SAFETY["min_depth_m"]), s.at("min_depth_m"))
     hi = _number(s.get("max_depth_m", _D_SAFETY["max_depth_m"]), s.at("max_depth_m"))
     if lo >= hi:
@@ -2116,6 +2121,7 @@ def profile_to_dict(p: Profile) -> dict:
             "depth_stale_s": p.safety.depth_stale_s,
             "attitude_stale_s": p.safety.attitude_stale_s,
             "depth_frozen_s": p.safety.depth_frozen_s,
+            "max_latency_s": p.safety.max_latency_s,
             "min_depth_m": p.safety.min_depth_m,
             "max_depth_m": p.safety.max_depth_m,
         },

@@ -2,13 +2,15 @@
 
 Pure: it is given ages and values and returns a decision; the control loop applies it.
 
-- Vehicle heartbeat older than ``heartbeat_timeout_s`` → everything neutral, **latched**:
+- Vehicle heartbeat older than ``heartbeat_timeout_s`` (with no other traffic in the last
+  0.5 s, see :meth:`gcs.vehicle.Vehicle.link_age`) → everything neutral, **latched**:
   it never resumes by itself; the operator restarts (:meth:`Supervisor.reset`).
 - Depth sample older than ``depth_stale_s`` (or frozen: the same value repeated for
   ``depth_frozen_s``) → heave neutral. Attitude stale → roll, pitch and yaw neutral.
 - Position (x/y control only) older than ``depth_stale_s`` → surge and sway neutral.
 - Depth envelope: a heave demand that pushes further out of ``[min_depth_m, max_depth_m]``
-  is cut.
+  (judged on the depth predicted for when the demand acts) is cut.
+- Link latency (TIMESYNC round trip / 2) above ``max_latency_s`` → every axis neutral.
 - Abort → neutral, latched.
 """
 
@@ -28,6 +30,7 @@ class SafetyLimits:
     depth_stale_s: float = 0.5
     attitude_stale_s: float = 0.5
     depth_frozen_s: float = math.inf
+    max_latency_s: float = math.inf
     min_depth_m: float = -0.2
     max_depth_m: float = 10.0
 
@@ -69,8 +72,11 @@ class Supervisor:
         attitude_age_s: float,
         depth_m: float | None,
         position_age_s: float | None = None,
+        latency_s: float = 0.0,
     ) -> Decision:
-        """``position_age_s`` (None when x/y are not flown): stale → x and y neutral."""
+        """``position_age_s`` (None when x/y are not flown): stale → x and y neutral.
+        ``latency_s``: the link's one-way latency; above ``max_latency_s`` every axis is
+        neutral (a loop closed through a slow link limit-cycles), until it comes down."""
         lim = self.limits
         if heartbeat_age_s > lim.heartbeat_timeout_s:
             self.abort(t, f"vehicle heartbeat lost ({heartbeat_age_s:.1f} s)")
@@ -78,6 +84,9 @@ class Supervisor:
             return self._decide(t, np.zeros(6, dtype=bool), self.latched_reason, True)
         mask = np.ones(6, dtype=bool)
         reasons = []
+        if latency_s > lim.max_latency_s:
+            mask[:] = False
+            reasons.append(f"link latency {latency_s * 1e3:.0f} ms")
         frozen = False
         if depth_m is not None and math.isfinite(depth_m):
             if depth_m != self._depth_value:
@@ -102,10 +111,16 @@ class Supervisor:
             self._last_state = state
         return Decision(mask, state, latched)
 
-    def limit_heave(self, depth_m: float | None, tau_z: float) -> float:
-        """Cut a heave force (N, +down) that would push further out of the envelope."""
+    def limit_heave(self, depth_m: float | None, tau_z: float, rate_mps: float = 0.0, lead_s: float = 0.0) -> float:
+        """Cut a heave force (N, +down) that would push further out of the envelope.
+
+        The depth judged is where the vehicle will be by the time the demand acts:
+        ``depth_m + rate_mps * lead_s`` (``lead_s`` = sample age + link latency + a period).
+        """
         if depth_m is None:
             return 0.0
+        if math.isfinite(rate_mps) and lead_s > 0:
+            depth_m = depth_m + rate_mps * lead_s
         if depth_m >= self.limits.max_depth_m and tau_z > 0:
             return 0.0
         if depth_m <= self.limits.min_depth_m and tau_z < 0:

@@ -100,8 +100,12 @@ class Vehicle:
     """
 
     POLL_S = 0.01
-    #: time_boot_ms going back by more than this (s) means a reboot, not reordering
+    #: time_boot_ms going back by more than this (s) means a reboot, not reordering...
     REBOOT_JUMP_S = 1.0
+    #: ...once this many messages in a row say so
+    REBOOT_CONFIRM = 3
+    #: round-trip samples kept for the latency estimate (TIMESYNC, 1 Hz)
+    RTT_WINDOW = 5
 
     def __init__(self, link: Link, clock: Clock, spec_gravity: float = 1.0) -> None:
         self.link = link
@@ -115,19 +119,34 @@ class Vehicle:
         self._param_waiters: set[str] = set()
         self.reboots = 0
         self.reboot_times: list[float] = []
+        self._reboot_run: list[float] = []
+        self._last_rx: float | None = None
+        self._rtt: list[float] = []
         link.subscribe(self._on_message)
 
     # -- telemetry --------------------------------------------------------------------------
     def _on_message(self, msg, t: float) -> None:  # noqa: ANN001, C901 - a dispatch table
         mtype = msg.get_type()
+        self._last_rx = t
         tm = self.tm
         boot_ms = getattr(msg, "time_boot_ms", None)
         tv = boot_ms / 1000.0 if boot_ms is not None else (tm.vehicle_boot_s or 0.0)
         if boot_ms is not None:
             if tm.vehicle_boot_s is not None and tv + self.REBOOT_JUMP_S < tm.vehicle_boot_s:
-                self.reboots += 1  # time since boot jumped back: the vehicle rebooted
-                self.reboot_times.append(t)
-            tm.vehicle_boot_s = tv
+                # Time since boot went back. One frame could be corrupt or forged: a reboot
+                # is declared only when REBOOT_CONFIRM messages in a row agree.
+                run = self._reboot_run
+                if run and tv + self.REBOOT_JUMP_S < run[-1]:
+                    run.clear()  # back again within the run: noise, start over
+                run.append(tv)
+                if len(run) >= self.REBOOT_CONFIRM:
+                    self.reboots += 1
+                    self.reboot_times.append(t)
+                    run.clear()
+                    tm.vehicle_boot_s = tv
+            else:
+                self._reboot_run.clear()
+                tm.vehicle_boot_s = tv if tm.vehicle_boot_s is None else max(tv, tm.vehicle_boot_s)
         if mtype == "HEARTBEAT":
             if msg.type != mavlink.MAV_TYPE_SUBMARINE and msg.type != mavlink.MAV_TYPE_GCS:
                 return
@@ -146,7 +165,8 @@ class Vehicle:
                 key = mtype.lower()
                 p0 = self._surface_pressure(key, p_pa)
                 depth = (p_pa - p0) / (PA_PER_M_FRESH * self.spec_gravity)
-                tm.depth[key] = Sample(depth, tv, t)
+                if math.isfinite(depth):
+                    tm.depth[key] = Sample(depth, tv, t)
         elif mtype == "GLOBAL_POSITION_INT":
             tm.depth["global_position_int"] = Sample(-msg.relative_alt / 1000.0, tv, t)
         elif mtype == "VFR_HUD":
@@ -167,6 +187,12 @@ class Vehicle:
         elif mtype == "STATUSTEXT":
             tm.statustext.append((t, msg.severity, msg.text.rstrip("\x00")))
             del tm.statustext[:-200]
+        elif mtype == "TIMESYNC":
+            if msg.tc1 != 0 and msg.ts1 > 0:  # the vehicle's answer to our request
+                rtt = t - msg.ts1 / 1e9
+                if 0.0 <= rtt < 30.0:
+                    self._rtt.append(rtt)
+                    del self._rtt[:-self.RTT_WINDOW]
         elif mtype == "COMMAND_ACK":
             self._acks[msg.command] = (msg.result, t)
         elif mtype == "PARAM_VALUE":
@@ -182,8 +208,9 @@ class Vehicle:
         if key in self.surface_pa:
             return self.surface_pa[key]
         name = "BARO2_GND_PRESS" if key == "scaled_pressure2" else "BARO1_GND_PRESS"
-        if name in self.tm.params and self.tm.params[name] > 0:
-            return self.tm.params[name]
+        v = self.tm.params.get(name)
+        if v is not None and math.isfinite(v) and v > 0:
+            return v
         return self._first_pa.setdefault(key, sample_pa)
 
     def depth(self, source: str) -> Sample | None:
@@ -193,8 +220,35 @@ class Vehicle:
         """The vehicle's current pilot gain (NAMED_VALUE_FLOAT "PilotGain"), else ``default``."""
         return float(self.tm.pilot_gain.value) if self.tm.pilot_gain else default
 
+    @property
+    def latency_s(self) -> float:
+        """One-way link latency estimate (s): half the median TIMESYNC round trip; 0 if none."""
+        if not self._rtt:
+            return 0.0
+        r = sorted(self._rtt)
+        return r[len(r) // 2] / 2.0
+
+    def send_timesync(self) -> None:
+        """Ask the vehicle for a TIMESYNC answer; its round trip feeds :attr:`latency_s`."""
+        now_ns = max(1, int(self.clock.now() * 1e9))
+        self.link.send(mavlink.MAVLink_timesync_message(0, now_ns))
+
     def heartbeat_age(self) -> float:
         return math.inf if self.tm.heartbeat is None else self.clock.now() - self.tm.heartbeat.t_rx
+
+    #: traffic younger than this (s) keeps the link alive between lost heartbeats
+    TRAFFIC_FRESH_S = 0.5
+
+    def link_age(self) -> float:
+        """How long the vehicle has been silent, as the supervisor judges it (s).
+
+        The heartbeat's age, unless other traffic from the vehicle arrived within
+        TRAFFIC_FRESH_S: at 1 Hz two heartbeats lost in a row (9 % of the time at 30 %
+        loss) must not read as a lost vehicle while its 50 Hz telemetry still flows.
+        """
+        hb = self.heartbeat_age()
+        traffic = self.clock.now() - self._last_rx if self._last_rx is not None else math.inf
+        return hb if traffic > self.TRAFFIC_FRESH_S else min(hb, traffic)
 
     # -- commands ---------------------------------------------------------------------------
     async def wait_heartbeat(self, timeout_s: float) -> None:
@@ -206,8 +260,13 @@ class Vehicle:
                 raise VehicleError(f"no vehicle heartbeat within {timeout_s:g} s on {self.link.transport.description}{hint}")
             await self.clock.sleep(self.POLL_S)
 
-    async def command(self, command: int, *params: float, timeout_s: float = 1.5, retries: int = 2) -> int:
-        """Send COMMAND_LONG and return the ACK's result (a MAV_RESULT), or raise on timeout."""
+    async def command(self, command: int, *params: float, timeout_s: float = 1.0, retries: int = 7) -> int:
+        """Send COMMAND_LONG and return the ACK's result (a MAV_RESULT), or raise on timeout.
+
+        Resent every ``timeout_s`` up to ``retries`` times (the confirmation field counts
+        the tries, as MAVLink asks): on a lossy link a round trip fails often, and a mission
+        must not give up on its first lost ACK.
+        """
         p = list(params) + [0.0] * (7 - len(params))
         name = mavlink.enums["MAV_CMD"][command].name if command in mavlink.enums["MAV_CMD"] else str(command)
         for attempt in range(retries + 1):
@@ -229,7 +288,7 @@ class Vehicle:
                 mavlink.MAV_CMD_COMPONENT_ARM_DISARM, 1, 21196 if force else 0
             )
             if res == mavlink.MAV_RESULT_ACCEPTED:
-                await self._wait_for(lambda: self.tm.armed, 2.0, "armed state in HEARTBEAT")
+                await self._wait_for(lambda: self.tm.armed, 6.0, "armed state in HEARTBEAT")
                 return
             if self.clock.now() >= deadline:
                 why = self._last_statustext()
@@ -246,7 +305,8 @@ class Vehicle:
         res = await self.command(mavlink.MAV_CMD_DO_SET_MODE, mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, number)
         if res != mavlink.MAV_RESULT_ACCEPTED:
             raise VehicleError(f"mode {MODE_NAMES.get(number, number)} refused ({RESULT_NAMES.get(res, res)})")
-        await self._wait_for(lambda: self.tm.mode == number, 3.0, f"mode {MODE_NAMES.get(number, number)} in HEARTBEAT")
+        # HEARTBEAT is 1 Hz: allow for a few lost ones
+        await self._wait_for(lambda: self.tm.mode == number, 6.0, f"mode {MODE_NAMES.get(number, number)} in HEARTBEAT")
 
     async def set_message_interval(self, msg_id: int, rate_hz: float) -> int:
         interval_us = -1 if rate_hz <= 0 else 1e6 / rate_hz
@@ -278,7 +338,7 @@ class Vehicle:
     async def gcs_sysid_param(self) -> tuple[str, float] | None:
         """The vehicle's GCS sysid parameter under its 4.7 name, or its 4.5 name."""
         for name in ("MAV_GCS_SYSID", "SYSID_MYGCS"):
-            v = await self.read_param(name, timeout_s=0.7, retries=1)
+            v = await self.read_param(name, timeout_s=0.7, retries=3)
             if v is not None:
                 return name, v
         return None

@@ -611,6 +611,12 @@ class ArduSubVehicle:
         if msg.get_srcSystem() == self.gcs_sysid:
             self._gcs_seen()
 
+    def _on_timesync(self, msg, link: int) -> None:
+        """TIMESYNC request (tc1 = 0): answer with our time in tc1 and the sender's ts1,
+        as ArduPilot's GCS_MAVLINK::handle_timesync does (the GCS measures the round trip)."""
+        if msg.tc1 == 0:
+            self._send(link, mavlink.MAVLink_timesync_message(int(self.time_s * 1e9), msg.ts1))
+
     def _gcs_seen(self) -> None:
         self._last_gcs_s = self.time_s
         self._fs_gcs = False
@@ -1001,6 +1007,7 @@ _HANDLERS = {
     mavlink.MAVLINK_MSG_ID_SET_POSITION_TARGET_GLOBAL_INT: ArduSubVehicle._on_set_position_target_global_int,
     mavlink.MAVLINK_MSG_ID_SET_ATTITUDE_TARGET: ArduSubVehicle._on_set_attitude_target,
     mavlink.MAVLINK_MSG_ID_SETUP_SIGNING: ArduSubVehicle._on_setup_signing,
+    mavlink.MAVLINK_MSG_ID_TIMESYNC: ArduSubVehicle._on_timesync,
 }
 
 _BUILDERS = {

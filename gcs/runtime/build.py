@@ -156,6 +156,7 @@ def build_plan(profile, initial_eta=None, tb_s: float | None = None) -> Plan:  #
             depth_stale_s=s.depth_stale_s,
             attitude_stale_s=s.attitude_stale_s,
             depth_frozen_s=s.depth_frozen_s,
+            max_latency_s=s.max_latency_s,
             min_depth_m=s.min_depth_m,
             max_depth_m=s.max_depth_m,
         ),

@@ -314,13 +314,15 @@ class Mission:
             self._restart_request = False
             self.note(f"convergence restarted at t = {t_m:.2f} s" + (f" with t_b = {tb:g} s" if tb else ""))
 
-        decision = self.supervisor.check(now, self.vehicle.heartbeat_age(), depth_age, att_age, depth,
-                                         position_age_s=pos_age)
+        # A sample is older than its local receive time by the link's latency.
+        lat = self.vehicle.latency_s
+        decision = self.supervisor.check(now, self.vehicle.link_age(), depth_age + lat, att_age + lat, depth,
+                                         position_age_s=None if pos_age is None else pos_age + lat, latency_s=lat)
         if decision.state != self.snapshot.safety:
             self.note(f"safety: {decision.state}")
         out = p.controller.update(t_m, e, e_dot, saturated=self._last_sat)
         tau = np.where(p.axis_mask & decision.mask, out.tau_eta, 0.0)
-        tau[Z] = self.supervisor.limit_heave(depth, tau[Z])
+        tau[Z] = self.supervisor.limit_heave(depth, tau[Z], self._eta_dot[Z], depth_age + lat + 1.0 / p.rate_hz)
         wrench = body_wrench(eta, tau)
         alloc = p.allocator.allocate(wrench)
         coef = alloc.coefficients

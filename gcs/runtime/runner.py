@@ -257,6 +257,10 @@ def dry_run(profile: Profile, out_dir=None, seed: int | None = None, progress=No
 
 async def run_live_async(profile: Profile, url: str, out_dir=None, progress=None,  # noqa: ANN001
                          opts: LinkOptions | None = None) -> RunResult:
+    if url != profile.connection.url:  # the profile as run names the link actually flown
+        import dataclasses
+
+        profile = dataclasses.replace(profile, connection=dataclasses.replace(profile.connection, url=url))
     session = live_session(profile, url, opts)
     task = asyncio.current_task()
     mission_ref: list[Mission] = []

@@ -118,18 +118,24 @@ class Session:
         if position:
             wanted[mavlink.MAVLINK_MSG_ID_LOCAL_POSITION_NED] = 50.0
         for msg_id, hz in wanted.items():
-            res = await self.vehicle.set_message_interval(msg_id, hz)
+            try:
+                res = await self.vehicle.set_message_interval(msg_id, hz)
+            except VehicleError as exc:  # a lossy link: the default rates may still do
+                self.note(f"warning: stream rate for message {msg_id} not confirmed: {exc}")
+                continue
             if res != mavlink.MAV_RESULT_ACCEPTED:
                 self.note(f"warning: vehicle refused {hz:g} Hz for message {msg_id} (result {res})")
 
     async def _gcs_heartbeat(self) -> None:
-        """Our HEARTBEAT at 1 Hz: ArduSub's GCS failsafe counts on it."""
+        """Our HEARTBEAT at 1 Hz (ArduSub's GCS failsafe counts on it), with a TIMESYNC request
+        whose round trip tells the supervisor how old every sample really is."""
         while True:
             self.link.send(
                 mavlink.MAVLink_heartbeat_message(
                     mavlink.MAV_TYPE_GCS, mavlink.MAV_AUTOPILOT_INVALID, 0, 0, mavlink.MAV_STATE_ACTIVE, 3
                 )
             )
+            self.vehicle.send_timesync()
             await self.clock.sleep(1.0)
 
     async def arm(self, retry_for_s: float = 8.0) -> None:

@@ -55,11 +55,6 @@ def test_loss_and_latency_degrade_tracking_by_a_measured_amount(profile):
     assert fl.transport.rx.delayed >= fl.transport.rx.passed  # every delivered frame was delayed (some still in flight at the end)
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "runaway under latency: with 200 ms each way the tuned 50 Hz SMC-FT limit-cycles (~+-0.4 m) and "
-    "hits the 1.0 m pool floor, past safety.max_depth_m = 0.95 m; nothing in the runtime sees the "
-    "latency (sample ages are taken from the local receive time, so depth_stale_s never trips) and "
-    "Supervisor.limit_heave acts on the delayed depth. Loss alone (30 %) stays in the envelope"))
 def test_no_runaway_true_depth_stays_in_the_envelope(profile):
     prof = profile(mission__duration_s=20.0)
     f = _flight(prof, SPEC)
@@ -68,13 +63,8 @@ def test_no_runaway_true_depth_stays_in_the_envelope(profile):
     assert prof.safety.min_depth_m <= f["dmin"] and f["dmax"] <= prof.safety.max_depth_m
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "runtime: start-up commands give up too early on a lossy link — Vehicle.command retries 2x1.5 s "
-    "(a round trip passes with 0.7*0.7 = 49 %, so each command fails 13 % of the time) and "
-    "Vehicle.arm/_wait_for wait 2-3 s for a 1 Hz HEARTBEAT; Session.assert_streams raises on one "
-    "missing SET_MESSAGE_INTERVAL ACK. 6 of 8 fault seeds fail to start under loss=0.3,latency_ms=200"))
 def test_mission_starts_on_most_seeds_under_30pct_loss(profile):
-    prof = profile(mission__duration_s=3.0)
+    prof = profile(mission__duration_s=6.0)
     started, why = 0, []
     for seed in range(8):
         try:

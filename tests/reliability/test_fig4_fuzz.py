@@ -83,10 +83,6 @@ def test_app_link_survives_random_bytes_and_hostile_frames():
         assert math.isfinite(tm.pilot_gain.value) and tm.pilot_gain.value > 0
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "gcs/vehicle.py Vehicle._surface_pressure accepts a BARO<n>_GND_PRESS of +inf (the check is "
-    "only '> 0'), and _on_message then stores depth = -inf as a Sample; the mission treats it as "
-    "stale (heave neutral), but Telemetry should never hold a non-finite depth"))
 def test_a_hostile_ground_pressure_parameter_cannot_make_depth_non_finite():
     clock = _Clock()
     link = Link(_Null(), clock, vehicle_sysid=1)
