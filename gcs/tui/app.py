@@ -21,6 +21,7 @@ import asyncio
 import contextlib
 import logging
 import math
+import signal
 import sys
 from collections import deque
 from collections.abc import Callable, Iterable, Iterator
@@ -676,11 +677,20 @@ def _logging_into(app: GcsApp) -> Iterator[None]:
         root.handlers = saved
 
 
+def _on_signal(app: GcsApp, name: str) -> None:
+    """SIGHUP/SIGTERM: stop the mission, leave the app, and so the vehicle neutral and disarmed."""
+    app.messages.append(f"{name}: leaving the vehicle neutral and disarmed")
+    if app.mission is not None and app.mission_active():
+        app.mission.abort(name)
+    app.exit(return_code=1)
+
+
 def run_tui(connect: str | None = None, sitl: bool = False, profile_path: str | None = None) -> int:
     """``gcs tui``: the embedded simulator in real time (``sitl``) or a vehicle at ``connect``.
 
     Returns the exit code: 0 after a normal quit, 2 on a bad profile or arguments (one line
-    on stderr), 1 if the app crashed (the vehicle is still sent neutral and disarmed).
+    on stderr), 1 if the app crashed or was ended by SIGHUP/SIGTERM/SIGINT (the vehicle is
+    still sent neutral, released and disarmed before the process ends).
     """
     try:
         profile = default_profile(profile_path)
@@ -699,10 +709,14 @@ def run_tui(connect: str | None = None, sitl: bool = False, profile_path: str | 
     app = GcsApp(profile, factory, profile_path=profile_path)
 
     async def main() -> int | None:
+        loop = asyncio.get_running_loop()
+        for sig in (signal.SIGHUP, signal.SIGTERM):  # the tether's SSH session dropped, or kill
+            with contextlib.suppress(NotImplementedError, RuntimeError, ValueError):
+                loop.add_signal_handler(sig, _on_signal, app, sig.name)
         try:
             return await app.run_async()
         finally:
-            await app.shutdown_vehicle()  # also after an exception or a cancelled run
+            await app.shutdown_vehicle()  # also after an exception or a cancelled run (SIGINT)
 
     with _logging_into(app):
         try:
