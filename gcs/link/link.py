@@ -65,6 +65,7 @@ class LinkStats:
     tx: int = 0  #: frames we sent
     bad_bytes: int = 0  #: garbage discarded by the codec
     foreign: int = 0  #: valid frames from other systems, ignored
+    before_vehicle: int = 0  #: valid frames dropped before the vehicle's first heartbeat
     other_gcs: dict[int, float] = field(default_factory=dict)  #: sysid -> last time it sent pilot input
     signed_ok: int = 0  #: frames whose signature verified with our key (signing on)
     bad_signature: int = 0  #: signed frames dropped: wrong key, altered, replayed or stale
@@ -243,7 +244,9 @@ class Link:
                     self.vehicle_compid = msg.get_srcComponent()
                     log.info("vehicle is sysid %d", src)
                 else:
-                    self.stats.foreign += 1
+                    # Not yet known who the vehicle is: dropped, but not "foreign" (most
+                    # of these are the vehicle's own telemetry before its first heartbeat).
+                    self.stats.before_vehicle += 1
                     continue
             if src != self.vehicle_sysid:
                 self.stats.foreign += 1

@@ -28,7 +28,8 @@ def test_learns_vehicle_from_submarine_heartbeat_and_ignores_others(tmp_path):
     link.feed(qgc.encode(mavlink.MAVLink_manual_control_message(1, 0, 0, 500, 0, 0)))
     link.feed(veh.encode(mavlink.MAVLink_attitude_message(10, 0.1, 0.2, 0.3, 0, 0, 0)))
     assert got == ["HEARTBEAT", "ATTITUDE"]
-    assert link.stats.foreign == 3
+    # the attitude from sysid 7 came before any vehicle was known; the rest are foreign
+    assert link.stats.before_vehicle == 1 and link.stats.foreign == 2
     assert 254 in link.stats.other_gcs
 
 
