@@ -1,14 +1,13 @@
 """The `gcs` command: exit codes, one-line errors, and a mission over the network."""
 
 import json
-import os
-import re
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
+
+from tests.standalone import standalone_sitl
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -65,29 +64,17 @@ def test_dry_run_cli_writes_a_run_dir(tmp_path):
 
 @pytest.mark.slow
 def test_gcs_run_against_standalone_sitl_over_tcp(tmp_path):
-    sim = subprocess.Popen([sys.executable, "-m", "sitl", "--listen", "tcp:127.0.0.1:0"],
-                           stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    try:
-        line = ""
-        deadline = time.monotonic() + 20
-        while time.monotonic() < deadline and "tcp:" not in line:
-            line = sim.stderr.readline()
-        m = re.search(r"tcp:127\.0\.0\.1:(\d+)", line)
-        assert m, f"simulator did not say where it listens: {line!r}"
-        url = f"tcp:127.0.0.1:{m.group(1)}"
+    with standalone_sitl() as url:
         r = gcs("run", "profiles/tuned-smcft-50hz.yaml", "--connect", url, "--out", str(tmp_path),
                 "--quiet", "--set", "mission.duration_s=4", "--set", "controller.t_b_s=2", timeout=60)
-        assert r.returncode == 0, r.stderr + r.stdout
-        (run,) = list(tmp_path.iterdir())
-        m = json.loads((run / "metrics.json").read_text())
-        # real time at 50 Hz: about 200 steps, most of them on time on a shared machine
-        assert 150 <= m["loop"]["steps"] <= 202
-        assert m["link"]["rx"] > 100 and m["link"]["bad_bytes"] == 0
-        print(f"over TCP: {m['loop']['steps']} steps, latency p50 {m['loop']['latency_ms_p50']:.1f} ms, "
-              f"{m['loop']['deadline_misses']} deadline misses")
-    finally:
-        sim.terminate()
-        sim.wait(10)
+    assert r.returncode == 0, r.stderr + r.stdout
+    (run,) = list(tmp_path.iterdir())
+    m = json.loads((run / "metrics.json").read_text())
+    # real time at 50 Hz: about 200 steps, most of them on time on a shared machine
+    assert 150 <= m["loop"]["steps"] <= 202
+    assert m["link"]["rx"] > 100 and m["link"]["bad_bytes"] == 0
+    print(f"over TCP: {m['loop']['steps']} steps, latency p50 {m['loop']['latency_ms_p50']:.1f} ms, "
+          f"{m['loop']['deadline_misses']} deadline misses")
 
 
 def test_gcs_sitl_passes_its_options_to_the_simulator():

@@ -9,13 +9,14 @@ against it, SIGKILL ~6 s into the mission, a second MAVLink client watching the 
 import csv
 import io
 import os
-import re
 import signal
 import subprocess
 import sys
 import time
 
 import pytest
+
+from tests.standalone import start_sitl
 
 import gcs.link.codec  # noqa: F401 - pins MAVLink 2 and the dialect before mavutil
 from pymavlink import mavutil
@@ -47,16 +48,10 @@ def _tlog(path):
 
 @pytest.mark.slow
 def test_kill9_leaves_readable_logs_and_the_vehicle_fails_safe_on_its_own(tmp_path):
-    sim = subprocess.Popen([sys.executable, "-m", "sitl", "--listen", "tcp:127.0.0.1:0"], cwd=ROOT,
-                           stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    sim, port = start_sitl()
     app = watch = None
     try:
-        line, deadline = "", time.monotonic() + 20
-        while time.monotonic() < deadline and "tcp:" not in line:
-            line = sim.stderr.readline()
-        port = re.search(r"tcp:127\.0\.0\.1:(\d+)", line)
-        assert port, f"simulator did not say where it listens: {line!r}"
-        url = f"tcp:127.0.0.1:{port.group(1)}"
+        url = f"tcp:127.0.0.1:{port}"
         app = subprocess.Popen([sys.executable, "-m", "gcs", "run", str(TUNED), "--connect", url, "--out",
                                 str(tmp_path), "--quiet", "--set", "mission.duration_s=30"], cwd=ROOT,
                                stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)

@@ -3,31 +3,23 @@
 from __future__ import annotations
 
 import json
-import re
 import subprocess
 import sys
-import time
 
 import pytest
+
+from tests.standalone import standalone_sitl
 
 from .conftest import KEY, ROOT, independently_verifies, tlog_frames
 
 
 @pytest.mark.slow
 def test_signed_run_over_tcp_with_setup_signing(tmp_path):
-    sim = subprocess.Popen([sys.executable, "-m", "sitl", "--listen", "tcp:127.0.0.1:0"], cwd=ROOT,
-                           stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    try:
-        line = ""
-        deadline = time.monotonic() + 20
-        while time.monotonic() < deadline and "tcp:" not in line:
-            line = sim.stderr.readline()
-        m = re.search(r"tcp:127\.0\.0\.1:(\d+)", line)
-        assert m, f"simulator did not say where it listens: {line!r}"
+    with standalone_sitl() as url:
         kf = tmp_path / "key"
         kf.write_bytes(KEY)
         r = subprocess.run([sys.executable, "-m", "gcs", "run", "profiles/tuned-smcft-50hz.yaml",
-                            "--connect", f"tcp:127.0.0.1:{m.group(1)}", "--out", str(tmp_path / "runs"),
+                            "--connect", url, "--out", str(tmp_path / "runs"),
                             "--quiet", "--set", "mission.duration_s=3", "--set", "controller.t_b_s=2",
                             "--key-file", str(kf), "--setup-signing"],
                            cwd=ROOT, capture_output=True, text=True, timeout=60)
@@ -41,6 +33,3 @@ def test_signed_run_over_tcp_with_setup_signing(tmp_path):
         assert ours and all(independently_verifies(f, KEY) for f in ours)
         assert signed_back > 0.9 * len(theirs)
         assert json.loads((run / "metrics.json").read_text())["link"]["bad_bytes"] == 0
-    finally:
-        sim.terminate()
-        sim.wait(10)

@@ -7,27 +7,17 @@ from __future__ import annotations
 
 import asyncio
 import os
-import re
 import signal
-import subprocess
-import sys
 
 import pytest
 
 from gcs.link.codec import Codec, mavlink  # before mavutil: pins MAVLink 2
 from sitl.server import build_parser, main, parse_endpoint, serve
+from tests.standalone import start_sitl
 
 
 def _start_subprocess(*extra):
-    env = dict(os.environ, PYTHONUNBUFFERED="1")
-    proc = subprocess.Popen([sys.executable, "-m", "sitl", "--listen", "tcp:127.0.0.1:0", *extra],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
-    line = proc.stderr.readline()  # the banner names the port actually bound
-    m = re.search(r"tcp:127\.0\.0\.1:(\d+)", line)
-    if not m:
-        proc.kill()
-        raise AssertionError(f"no banner from the server: {line!r} {proc.stderr.read()!r}")
-    return proc, int(m.group(1))
+    return start_sitl(*extra)
 
 
 def test_pymavlink_client_end_to_end():
