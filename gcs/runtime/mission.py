@@ -110,6 +110,7 @@ class Mission:
         self._was_armed = False
         #: async callable(mission) -> common t0 (clock s), set by a fleet; None flies at once
         self.start_barrier = None
+        self._gc_frozen = False
         session.note_listeners.append(self._log_event)  # the session's warnings reach events.log
         self._pos_seen: float | None = None
         self._depth_fed: float | None = None
@@ -209,6 +210,7 @@ class Mission:
             # collection does not stall every loop of the process for tens of ms.
             gc.collect()
             gc.freeze()
+            self._gc_frozen = True
         if t_start is not None:
             await self.clock.sleep_until(t_start)
         self.phase = "running"
@@ -395,6 +397,9 @@ class Mission:
         try:
             await self.session.safe_stop(self.plan.disarm_at_end)
         finally:
+            if self._gc_frozen:  # let a long-lived process (the TUI) free what this run held
+                gc.unfreeze()
+                self._gc_frozen = False
             if self._log_event in self.session.note_listeners:
                 self.session.note_listeners.remove(self._log_event)
         self.phase = "failed" if prev == "failed" else "done"
