@@ -19,7 +19,6 @@ import argparse
 import logging
 import math
 import sys
-from pathlib import Path
 
 
 class UsageError(Exception):

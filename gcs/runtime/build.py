@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -167,6 +166,3 @@ def build_plan(profile, initial_eta=None, tb_s: float | None = None) -> Plan:  #
         connect_timeout_s=profile.connection.heartbeat_timeout_s,
     )
 
-
-def finite_or(v: float, default: float) -> float:
-    return v if math.isfinite(v) else default

@@ -20,21 +20,16 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from gcs.clock import Clock
 from gcs.control import angle_error, axis_commands, body_wrench
-from gcs.link.codec import mavlink
 from gcs.runlog import RunLog
 from gcs.runtime.build import Plan
 from gcs.runtime.session import Session, SessionError
 from gcs.safety import Supervisor
-from gcs.vehicle import Vehicle, VehicleError
+from gcs.vehicle import VehicleError
 
 log = logging.getLogger(__name__)
 
 X, Y, Z, ROLL, PITCH, YAW = range(6)
-
-#: Message ids whose rates the loop needs (asserted at start and after reconnects).
-_MSG = mavlink
 
 
 class MissionError(Exception):

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from gcs.clock import Clock, WallClock
+from gcs.clock import WallClock
 from gcs.control import metrics
 from gcs.dryrun import RealTimeSimClock, SimClock, SimTransport
 from gcs.link import Link, TlogWriter, parse_url

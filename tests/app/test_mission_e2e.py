@@ -3,14 +3,12 @@
 import asyncio
 import csv
 import json
-import math
 
 import numpy as np
 import pytest
 
 from gcs.dryrun import SimClock, SimTransport
 from gcs.link import Link
-from gcs.link.codec import mavlink
 from gcs.runlog import CSV_COLUMNS
 from gcs.runtime.runner import dry_run, execute, make_simulator, sim_session
 from gcs.runtime.session import Session
@@ -34,8 +32,6 @@ def _run_with_filters(profile, tmp_path, rx_filter=None, holder=None):
 
         tr.write = write
         if rx_filter is not None:
-            orig_deliver = tr.deliver
-
             def deliver():
                 data = vehicle.read_outgoing(tr.link_id)
                 data = rx_filter(clock, data) if data else data

@@ -3,7 +3,6 @@
 runaway: the simulator's TRUE depth stays inside the profile's envelope."""
 
 import numpy as np
-import pytest
 
 from gcs.runtime.mission import MissionError
 

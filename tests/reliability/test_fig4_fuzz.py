@@ -9,7 +9,6 @@ import math
 import random
 
 import numpy as np
-import pytest
 
 from gcs.link import Link
 from gcs.link.codec import Codec, mavlink
