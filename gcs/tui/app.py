@@ -633,8 +633,8 @@ class GcsApp(App[int]):
         yield SystemCommand("Start mission", "Fly the current profile (s)", self.action_start)
         yield SystemCommand("End mission", "Stop the running mission (e)", self.action_stop)
         yield SystemCommand("Restart convergence", "New t0 from the current state with t_b (r)", self.action_restart)
-        for ctype, label in CONTROLLER_LABELS.items():
-            yield SystemCommand(f"Controller {label}", f"Fly {label} next mission", lambda c=ctype: self.action_controller(c))
+        for ctype, name in CONTROLLER_LABELS.items():  # not "label": that is the module's helper
+            yield SystemCommand(f"Controller {name}", f"Fly {name} next mission", lambda c=ctype: self.action_controller(c))
         yield SystemCommand("Differentiator Levant/Euler", "Toggle the differentiator (d)", self.action_toggle_differentiator)
         yield SystemCommand("Set t_b", "Type the SMC-FT convergence time (b)", lambda: self.action_edit("tb"))
         yield SystemCommand("Set gains", "Type key=value settings (g)", lambda: self.action_edit("set"))
