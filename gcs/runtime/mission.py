@@ -149,6 +149,7 @@ class Mission:
             await sess.connect(p.connect_timeout_s)
         self.phase = "checking"
         await self.assert_streams()
+        await self._require_depth()
         if p.uses_xy:
             await self._require_position()
         self.phase = "mode"
@@ -159,6 +160,23 @@ class Mission:
 
     async def assert_streams(self) -> None:
         await self.session.assert_streams(self.plan.rate_hz, self.plan.depth_msg_id, position=self.plan.uses_xy)
+
+    async def _require_depth(self, wait_s: float = 3.0) -> None:
+        """The profile's depth source must deliver; if another does, say which to use.
+
+        A real ArduSub SITL reports its barometer as SCALED_PRESSURE, a BlueROV2's Bar30 is
+        usually SCALED_PRESSURE2: a mission must not fly with heave neutral for want of it.
+        """
+        if not self.plan.axis_mask[Z]:
+            return
+        deadline = self.clock.now() + wait_s
+        while self.vehicle.depth(self.plan.depth_source) is None:
+            if self.clock.now() >= deadline:
+                others = sorted(self.vehicle.tm.depth)
+                hint = (f"; the vehicle does send {', '.join(others)}: set mission.depth_source to one of them"
+                        if others else "")
+                raise MissionError(f"no depth from {self.plan.depth_source} in {wait_s:g} s{hint}")
+            await self.clock.sleep(0.05)
 
     async def _require_position(self, wait_s: float = 3.0) -> None:
         """x/y control needs LOCAL_POSITION_NED (a DVL or other positioning): refuse without it."""

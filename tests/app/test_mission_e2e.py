@@ -205,3 +205,13 @@ def test_vehicle_reboot_mid_mission_stops_safely(paper_profile, tmp_path):
     assert all(neutral(m) for t, m in after if t > t_reboot + 2 * period)
     assert len(after) >= 3 and all(neutral(m) for _, m in after[-3:]), "shutdown did not send neutral"
     print(f"reboot at {t_reboot - holder['m'].t_start:.2f} s; mission ended: {res.reason}")
+
+
+def test_a_depth_source_the_vehicle_does_not_send_is_refused_with_the_alternatives(paper_profile, tmp_path):
+    from gcs.runtime.mission import MissionError
+
+    # the tuned profile takes depth from LOCAL_POSITION_NED, which a vehicle without
+    # positioning does not send
+    prof = paper_profile("tuned-smcft-50hz.yaml", sim={"positioning": False}, mission={"duration_s": 10.0})
+    with pytest.raises(MissionError, match="no depth from local_position_ned.*scaled_pressure2"):
+        dry_run(prof, out_dir=tmp_path)
