@@ -21,8 +21,7 @@ import math
 import sys
 
 
-class UsageError(Exception):
-    """Bad arguments: exit 2 with one line."""
+from gcs.errors import UsageError
 
 
 def _flight_args(p: argparse.ArgumentParser) -> None:

@@ -134,51 +134,8 @@ def _axes_vec(**values: float) -> Vec6:
 # --------------------------------------------------------------------------------------
 
 
-class ProfileError(ValueError):
-    """A profile that cannot be used, with a one-line message for the user.
-
-    Attributes
-    ----------
-    file : str
-        The profile's file name as given (or the ``source`` passed to
-        :func:`parse_profile`).
-    key_path : str or None
-        Dotted key path of the offending value (``"controller.smc.kappa"``,
-        ``"trajectory.z.points[2][0]"``); ``None`` for errors that are not about one key
-        (malformed YAML, unreadable file).
-    problem : str
-        What was expected and what was found.
-    line : int or None
-        1-based line in the file, when known.
-    """
-
-    def __init__(
-        self,
-        file: str,
-        key_path: str | None,
-        problem: str,
-        line: int | None = None,
-        note: str | None = None,
-    ) -> None:
-        self.file = file
-        self.key_path = key_path
-        self.problem = _one_line(problem)
-        self.line = line
-        parts = [file]
-        if key_path:
-            parts.append(key_path)
-        elif line is not None:
-            parts.append(f"line {line}")
-        message = ": ".join(parts) + ": " + self.problem
-        if key_path and line is not None:
-            message += f" (line {line})"
-        if note:
-            message += f" ({note})"
-        self._note = note
-        super().__init__(message)
-
-    def __reduce__(self):
-        return (ProfileError, (self.file, self.key_path, self.problem, self.line, self._note))
+from gcs.errors import ProfileError  # noqa: E402 - re-exported: callers import it from here
+from gcs.link.endpoint import Endpoint, parse_endpoint  # noqa: E402 - re-exported
 
 
 class _Invalid(Exception):
@@ -312,37 +269,6 @@ def _thaw(value: Any) -> Any:
 # --------------------------------------------------------------------------------------
 # Dataclasses (the parsed, validated profile)
 # --------------------------------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class Endpoint:
-    """A parsed ``connection.url`` (derived, never written in YAML itself).
-
-    Attributes
-    ----------
-    kind : str
-        ``"sitl"`` (in-process simulator), ``"udpin"``, ``"udpout"``, ``"tcp"`` or
-        ``"serial"``.
-    host, port : str or None, int or None
-        For the network kinds.
-    device, baud : str or None, int or None
-        For ``serial`` (baud defaults to 115200).
-    """
-
-    kind: str
-    host: str | None = None
-    port: int | None = None
-    device: str | None = None
-    baud: int | None = None
-
-    @property
-    def address(self) -> str:
-        """The address in pymavlink's ``mavlink_connection`` spelling (``sitl`` as is)."""
-        if self.kind in ("udpin", "udpout", "tcp"):
-            return f"{self.kind}:{self.host}:{self.port}"
-        if self.kind == "serial":
-            return str(self.device)
-        return self.kind
 
 
 @dataclass(frozen=True)
@@ -1063,70 +989,12 @@ def _positive_axes(
 # Section parsers
 # --------------------------------------------------------------------------------------
 
-_URL_FORMS = (
-    "expected 'sitl', udpin:HOST:PORT, udpout:HOST:PORT, tcp:HOST:PORT or "
-    "serial:PATH[:BAUD]"
-)
-
-
-def parse_endpoint(url: str) -> Endpoint:
-    """Parse a ``connection.url`` string.
-
-    Parameters
-    ----------
-    url : str
-        ``"sitl"``, ``udpin:HOST:PORT``, ``udpout:HOST:PORT``, ``tcp:HOST:PORT``,
-        ``serial:PATH[:BAUD]``, or a bare serial device ``/dev/...[:BAUD]`` /
-        ``COMn[:BAUD]``.
-
-    Returns
-    -------
-    Endpoint
-
-    Raises
-    ------
-    ValueError
-        With a one-line description of what was expected.
-    """
-    try:
-        return _parse_endpoint(url, ())
-    except _Invalid as err:
-        raise ValueError(err.problem) from None
-
-
 def _parse_endpoint(url: Any, path: tuple) -> Endpoint:
-    if not isinstance(url, str) or not url.strip():
-        _fail(path, f"{_URL_FORMS}, got {_show(url)}")
-    text = url.strip()
-    if text != url or any(c.isspace() for c in text):
-        _fail(path, f"{_URL_FORMS}, got {_show(url)} (no spaces allowed)")
-    if text == "sitl":
-        return Endpoint("sitl")
-    scheme, sep, rest = text.partition(":")
-    if sep and scheme in ("udpin", "udpout", "tcp"):
-        host, sep2, port_text = rest.rpartition(":")
-        if not sep2 or not host:
-            _fail(path, f"{_URL_FORMS}, got {_show(url)} (missing HOST or PORT)")
-        if not port_text.isdigit() or not 1 <= int(port_text) <= 65535:
-            _fail(path, f"port must be an integer in 1..65535, got {_show(port_text)} in {_show(url)}")
-        return Endpoint(scheme, host=host, port=int(port_text))
-    if sep and scheme == "udp":
-        _fail(path, f"{_URL_FORMS}, got {_show(url)} (say udpin: or udpout:)")
-    if sep and scheme == "serial":
-        device_text = rest
-    elif text.startswith("/") or re.fullmatch(r"COM\d+(:\d+)?", text, flags=re.IGNORECASE):
-        device_text = text
-    else:
-        _fail(path, f"{_URL_FORMS}, got {_show(url)}")
-    device, baud = device_text, 115200
-    head, sep3, tail = device_text.rpartition(":")
-    if sep3 and tail.isdigit():
-        device, baud = head, int(tail)
-        if baud <= 0:
-            _fail(path, f"baud rate must be a positive integer, got {tail} in {_show(url)}")
-    if not device:
-        _fail(path, f"{_URL_FORMS}, got {_show(url)} (missing serial device path)")
-    return Endpoint("serial", device=device, baud=baud)
+    try:
+        return parse_endpoint(url)
+    except ValueError as err:
+        _fail(path, str(err))
+        raise  # unreachable: _fail raises
 
 
 def _defaults(cls) -> dict[str, Any]:

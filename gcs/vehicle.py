@@ -42,8 +42,7 @@ RESULT_NAMES = {
 }
 
 
-class VehicleError(Exception):
-    """A command was refused or timed out; the message says which and why."""
+from gcs.errors import VehicleError
 
 
 @dataclass

@@ -358,7 +358,7 @@ LOCATIONS: dict[type, tuple[tuple, str]] = {
     profile_mod.SimConfig: ((), "sim"),
 }
 # Derived from a value, never read from a YAML mapping: nothing to reject.
-NOT_FROM_YAML = {profile_mod.Endpoint}
+NOT_FROM_YAML: set[type] = set()  # Endpoint is gcs.link.endpoint's (derived, never written as such)
 
 
 def _module_dataclasses() -> set[type]:

@@ -24,8 +24,7 @@ log = logging.getLogger(__name__)
 OnData = Callable[[bytes], None]
 
 
-class LinkError(Exception):
-    """A connection string is invalid or a transport cannot be opened."""
+from gcs.errors import LinkError
 
 
 class Transport:

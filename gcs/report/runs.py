@@ -46,8 +46,7 @@ _NUMERIC_CSV = ("t_s", "depth_m", "depth_d_m", "yaw_deg", "yaw_d_deg", "roll_deg
 _RESTART = re.compile(r"convergence restarted at t = ([-+0-9.eE]+) s(?: with t_b = ([-+0-9.eE]+) s)?")
 
 
-class NotARunDir(Exception):
-    """A path that is not a run directory (the message is one line)."""
+from gcs.errors import ReportError as NotARunDir
 
 
 @dataclass

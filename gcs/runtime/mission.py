@@ -32,8 +32,7 @@ log = logging.getLogger(__name__)
 X, Y, Z, ROLL, PITCH, YAW = range(6)
 
 
-class MissionError(Exception):
-    """The mission could not start or had to stop (vehicle refused, link lost)."""
+from gcs.errors import MissionError
 
 
 @dataclass

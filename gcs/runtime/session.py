@@ -21,8 +21,7 @@ from gcs.vehicle import Vehicle, VehicleError
 log = logging.getLogger(__name__)
 
 
-class SessionError(Exception):
-    """The vehicle cannot be flown from this session (it would ignore us, or never answered)."""
+from gcs.errors import SessionError
 
 
 class Session:
