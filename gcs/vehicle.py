@@ -13,6 +13,7 @@ set), LOCAL_POSITION_NED.z (+depth).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from gcs.clock import Clock
@@ -121,6 +122,8 @@ class Vehicle:
         self._reboot_run: list[float] = []
         self._last_rx: float | None = None
         self._rtt: list[float] = []
+        #: called as listener(t_rx, severity, text) for every STATUSTEXT (the list above is trimmed)
+        self.statustext_listeners: list[Callable[[float, int, str], None]] = []
         link.subscribe(self._on_message)
 
     # -- telemetry --------------------------------------------------------------------------
@@ -184,8 +187,11 @@ class Vehicle:
             if msg.name.rstrip("\x00") == "PilotGain" and math.isfinite(msg.value) and msg.value > 0:
                 tm.pilot_gain = Sample(float(msg.value), tv, t)
         elif mtype == "STATUSTEXT":
-            tm.statustext.append((t, msg.severity, msg.text.rstrip("\x00")))
+            text = msg.text.rstrip("\x00")
+            tm.statustext.append((t, msg.severity, text))
             del tm.statustext[:-200]
+            for listener in list(self.statustext_listeners):
+                listener(t, msg.severity, text)
         elif mtype == "TIMESYNC":
             if msg.tc1 != 0 and msg.ts1 > 0:  # the vehicle's answer to our request
                 rtt = t - msg.ts1 / 1e9

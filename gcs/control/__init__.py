@@ -40,7 +40,7 @@ from .allocation import (
     wrench_matrix,
 )
 from .angles import Unwrapper, angle_error, wrap_pi
-from .base import DOF, ControlOutput, Controller
+from .base import DOF, PITCH, ROLL, X, Y, YAW, Z, ControlOutput, Controller
 from .differentiators import EulerDifferentiator, LevantDifferentiator
 from .kinematics import J, J1, J2, body_wrench
 from .metrics import (

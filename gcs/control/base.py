@@ -21,10 +21,12 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-__all__ = ["DOF", "N_DOF", "ControlOutput", "Controller", "axis_array", "axis_index"]
+__all__ = ["DOF", "N_DOF", "X", "Y", "Z", "ROLL", "PITCH", "YAW", "ControlOutput", "Controller", "axis_array", "axis_index"]
 
 DOF: tuple[str, ...] = ("x", "y", "z", "roll", "pitch", "yaw")
 N_DOF = 6
+#: Indices into a (6,) DOF vector: the one axis list of the app (import these, do not redefine).
+X, Y, Z, ROLL, PITCH, YAW = range(N_DOF)
 
 
 def axis_array(value, name: str = "value", *, nonneg: bool = False) -> np.ndarray:

@@ -16,6 +16,7 @@ import gc
 import logging
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -92,6 +93,8 @@ class Mission:
         self.stats = LoopStats(period_s=1.0 / plan.rate_hz)
         self.snapshot = StepSnapshot()
         self.messages: list[str] = []
+        #: called as listener(text) for every note (what the operator should see)
+        self.note_listeners: list[Callable[[str], None]] = []
         self.t_start: float | None = None  # clock time of mission t = 0
         self.t0_controller = 0.0  # mission time of the controller's (re)start
         self._stop_reason: str | None = None
@@ -118,6 +121,8 @@ class Mission:
         self.messages.append(text)
         log.info(text)
         self._log_event(text)
+        for listener in list(self.note_listeners):
+            listener(text)
 
     def _log_event(self, text: str) -> None:
         if self.runlog is not None:
