@@ -16,12 +16,27 @@ os.environ.setdefault("MAVLINK_DIALECT", "ardupilotmega")
 
 from pymavlink.dialects.v20 import ardupilotmega as mavlink  # noqa: E402
 
-__all__ = ["mavlink", "Codec", "GCS_SYSID", "GCS_COMPID", "VEHICLE_SYSID", "VEHICLE_COMPID"]
+__all__ = ["mavlink", "use_mavlink2", "Codec", "GCS_SYSID", "GCS_COMPID", "VEHICLE_SYSID", "VEHICLE_COMPID"]
 
 GCS_SYSID = 255  #: ArduSub's default SYSID_MYGCS / MAV_GCS_SYSID
 GCS_COMPID = 190  #: MAV_COMP_ID_MISSIONPLANNER, what QGroundControl and MAVProxy use
 VEHICLE_SYSID = 1
 VEHICLE_COMPID = 1
+
+
+def use_mavlink2() -> None:
+    """Pin this process to MAVLink 2 and the ardupilotmega dialect, for ``mavutil`` too.
+
+    Process-wide, so called once by each entry point (``gcs``, ``python -m sitl``, the test
+    session) rather than as a side effect of importing a module.
+    """
+    os.environ["MAVLINK20"] = "1"
+    os.environ["MAVLINK_DIALECT"] = "ardupilotmega"
+    import sys
+
+    mavutil = sys.modules.get("pymavlink.mavutil")
+    if mavutil is not None:  # imported before us: make it agree
+        mavutil.set_dialect("ardupilotmega")
 
 
 class Codec:
