@@ -8,6 +8,7 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import logging
 import math
 import random
@@ -63,7 +64,7 @@ def app_link(n_bytes: int, n_frames: int) -> None:
     dt_f = time.perf_counter() - t0
     tm = veh.tm
     finite = all(math.isfinite(s.value) for s in tm.depth.values()) and (
-        tm.attitude is None or all(math.isfinite(v) for v in tm.attitude.value))
+        tm.attitude is None or all(math.isfinite(v) for v in dataclasses.astuple(tm.attitude.value)))
     print(f"app Link: {n_bytes} random bytes in {dt_b:.2f} s ({n_bytes / dt_b / 1e6:.1f} MB/s), {bad} counted bad; "
           f"{n_frames} hostile frames (generated in {dt_gen:.2f} s) fed in {dt_f:.2f} s "
           f"({n_frames / dt_f:.0f} frames/s): rx {link.stats.rx - rx0}, foreign {link.stats.foreign}, "

@@ -15,6 +15,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Generic, TypeVar
 
 from gcs.clock import Clock
 from gcs.link import Link
@@ -46,38 +47,80 @@ RESULT_NAMES = {
 from gcs.errors import VehicleError
 
 
-@dataclass
-class Sample:
+T = TypeVar("T")
+
+
+@dataclass(frozen=True)
+class Sample(Generic[T]):
     """One telemetry value with its vehicle time (s since boot) and receive time (clock s)."""
 
-    value: object
+    value: T
     t_vehicle_s: float
     t_rx: float
+
+
+@dataclass(frozen=True)
+class Heartbeat:
+    """What a HEARTBEAT says of the vehicle's state."""
+
+    armed: bool
+    mode: int  #: ArduSub custom_mode (0 STABILIZE, 19 MANUAL, ...)
+    system_status: int  #: MAV_STATE
+
+
+@dataclass(frozen=True)
+class Attitude:
+    """ATTITUDE: Euler angles (rad, NED/body as in Fossen) and body rates (rad/s)."""
+
+    roll_rad: float
+    pitch_rad: float
+    yaw_rad: float
+    p_rad_s: float
+    q_rad_s: float
+    r_rad_s: float
+
+
+@dataclass(frozen=True)
+class PositionNED:
+    """LOCAL_POSITION_NED position (m) from the vehicle's EKF origin (needs a DVL or similar)."""
+
+    x_m: float
+    y_m: float
+    z_m: float
+
+
+@dataclass(frozen=True)
+class Battery:
+    """SYS_STATUS battery: voltage (V), current (A, -0.01 = unknown), remaining (%, -1 = unknown)."""
+
+    voltage_v: float
+    current_a: float
+    remaining_pct: int
 
 
 @dataclass
 class Telemetry:
     """Newest values from the vehicle. Angles in rad, depth in m (+down), rates in rad/s."""
 
-    heartbeat: Sample | None = None  #: value = (armed, mode, system_status)
+    heartbeat: Sample[Heartbeat] | None = None
     heartbeats: int = 0
-    attitude: Sample | None = None  #: value = (roll, pitch, yaw, p, q, r)
-    depth: dict[str, Sample] = field(default_factory=dict)  #: per source name
-    servo_pwm: Sample | None = None  #: value = tuple of 6 PWMs (us)
-    battery: Sample | None = None  #: value = (voltage_v, current_a, remaining_pct)
-    pilot_gain: Sample | None = None
-    position_ned: Sample | None = None  #: value = (x, y, z) m
-    statustext: list[tuple[float, int, str]] = field(default_factory=list)
+    attitude: Sample[Attitude] | None = None
+    depth: dict[str, Sample[float]] = field(default_factory=dict)  #: depth (m, +down) per source name
+    servo_pwm: Sample[tuple[int, ...]] | None = None  #: 6 PWMs (us)
+    battery: Sample[Battery] | None = None
+    pilot_gain: Sample[float] | None = None
+    position_ned: Sample[PositionNED] | None = None
+    statustext: list[tuple[float, int, str]] = field(default_factory=list)  #: (t_rx, severity, text)
     params: dict[str, float] = field(default_factory=dict)
     vehicle_boot_s: float | None = None  #: newest time_boot_ms seen, s
 
     @property
     def armed(self) -> bool:
-        return bool(self.heartbeat and self.heartbeat.value[0])
+        return bool(self.heartbeat and self.heartbeat.value.armed)
 
     @property
     def mode(self) -> int | None:
-        return self.heartbeat.value[1] if self.heartbeat else None
+        return self.heartbeat.value.mode if self.heartbeat else None
 
     @property
     def mode_name(self) -> str:
@@ -155,12 +198,12 @@ class Vehicle:
             if msg.type == mavlink.MAV_TYPE_GCS:
                 return
             armed = bool(msg.base_mode & mavlink.MAV_MODE_FLAG_SAFETY_ARMED)
-            tm.heartbeat = Sample((armed, msg.custom_mode, msg.system_status), tv, t)
+            tm.heartbeat = Sample(Heartbeat(armed, msg.custom_mode, msg.system_status), tv, t)
             tm.heartbeats += 1
         elif mtype == "ATTITUDE":
             vals = (msg.roll, msg.pitch, msg.yaw, msg.rollspeed, msg.pitchspeed, msg.yawspeed)
             if all(math.isfinite(v) for v in vals):
-                tm.attitude = Sample(vals, tv, t)
+                tm.attitude = Sample(Attitude(*vals), tv, t)
         elif mtype in ("SCALED_PRESSURE", "SCALED_PRESSURE2"):
             p_pa = msg.press_abs * 100.0
             if math.isfinite(p_pa) and p_pa > 0:
@@ -177,12 +220,13 @@ class Vehicle:
         elif mtype == "LOCAL_POSITION_NED":
             if all(math.isfinite(v) for v in (msg.x, msg.y, msg.z)):
                 tm.depth["local_position_ned"] = Sample(msg.z, tv, t)
-                tm.position_ned = Sample((msg.x, msg.y, msg.z), tv, t)
+                tm.position_ned = Sample(PositionNED(msg.x, msg.y, msg.z), tv, t)
         elif mtype == "SERVO_OUTPUT_RAW":
             pwm = (msg.servo1_raw, msg.servo2_raw, msg.servo3_raw, msg.servo4_raw, msg.servo5_raw, msg.servo6_raw)
             tm.servo_pwm = Sample(pwm, msg.time_usec / 1e6, t)
         elif mtype == "SYS_STATUS":
-            tm.battery = Sample((msg.voltage_battery / 1000.0, msg.current_battery / 100.0, msg.battery_remaining), tv, t)
+            tm.battery = Sample(Battery(msg.voltage_battery / 1000.0, msg.current_battery / 100.0, msg.battery_remaining),
+                                tv, t)
         elif mtype == "NAMED_VALUE_FLOAT":
             if msg.name.rstrip("\x00") == "PilotGain" and math.isfinite(msg.value) and msg.value > 0:
                 tm.pilot_gain = Sample(float(msg.value), tv, t)

@@ -292,7 +292,7 @@ class Mission:
                     self._eta_dot[Z] = rate[0]
         if a is not None and a.t_rx != self._att_seen:
             self._att_seen = a.t_rx
-            roll, pitch, yaw = a.value[0], a.value[1], a.value[2]
+            roll, pitch, yaw = a.value.roll_rad, a.value.pitch_rad, a.value.yaw_rad
             yaw_c = p.yaw_unwrapper.update(yaw)
             self._eta_meas[ROLL], self._eta_meas[PITCH], self._eta_meas[YAW] = roll, pitch, yaw
             _, rates = p.diff_att.update(a.t_vehicle_s, [roll, pitch, yaw_c])
@@ -303,8 +303,8 @@ class Mission:
             pos_age = math.inf if pos is None else now - pos.t_rx
             if pos is not None and pos.t_rx != self._pos_seen:
                 self._pos_seen = pos.t_rx
-                self._eta_meas[X], self._eta_meas[Y] = pos.value[0], pos.value[1]
-                _, rates = p.diff_pos.update(pos.t_vehicle_s, [pos.value[0], pos.value[1]])
+                self._eta_meas[X], self._eta_meas[Y] = pos.value.x_m, pos.value.y_m
+                _, rates = p.diff_pos.update(pos.t_vehicle_s, [pos.value.x_m, pos.value.y_m])
                 self._eta_dot[X], self._eta_dot[Y] = rates
         return depth_age, att_age, depth, pos_age
 
@@ -374,7 +374,7 @@ class Mission:
         h["power"].append(power)
         if self.runlog is not None:
             pwm = self.vehicle.tm.servo_pwm.value if self.vehicle.tm.servo_pwm else (None,) * 6
-            bat = self.vehicle.tm.battery.value[0] if self.vehicle.tm.battery else None
+            bat = self.vehicle.tm.battery.value.voltage_v if self.vehicle.tm.battery else None
             row = {
                 "t_s": t_m,
                 "depth_m": depth,

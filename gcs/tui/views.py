@@ -136,7 +136,7 @@ def link_view(session, rx_rate_hz: float, state: str) -> LinkView:  # noqa: ANN0
     v = session.vehicle
     tm = v.tm
     st = session.link.stats
-    bat = tm.battery.value[0] if tm.battery is not None else NAN
+    bat = tm.battery.value.voltage_v if tm.battery is not None else NAN
     return LinkView(
         state=state,
         connected=bool(session.connected),
@@ -183,8 +183,8 @@ def telemetry_view(session, mission, profile: Profile) -> TelemetryView:  # noqa
     a = tm.attitude
     return TelemetryView(
         depth_m=_f(d.value) if d is not None else NAN,
-        heading_deg=heading_deg(_f(a.value[2])) if a is not None else NAN,
-        roll_deg=math.degrees(_f(a.value[0])) if a is not None else NAN,
+        heading_deg=heading_deg(_f(a.value.yaw_rad)) if a is not None else NAN,
+        roll_deg=math.degrees(_f(a.value.roll_rad)) if a is not None else NAN,
         phase=mission.phase if mission is not None else "idle",
         duration_s=profile.mission.duration_s,
     )

@@ -5,6 +5,7 @@ Sizes here: 10^6 random bytes and 10^5 hostile frames into ``gcs.link.Link.feed`
 random bytes and 10^4 hostile frames into ``ArduSubVehicle.receive`` + ``advance``
 (10^5 of them in ``benchmarks/fuzz_link.py``)."""
 
+import dataclasses
 import math
 import random
 
@@ -37,6 +38,8 @@ class _Null(Transport):
 
 
 def _finite(v):
+    if dataclasses.is_dataclass(v):  # a typed sample (Attitude, ...): every field
+        v = dataclasses.astuple(v)
     return all(math.isfinite(x) for x in (v if isinstance(v, tuple) else (v,)))
 
 
