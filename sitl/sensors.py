@@ -12,30 +12,35 @@ yaw in (-pi, pi] (rad); gyro: body rates p, q, r (rad/s).
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
+from collections.abc import Sequence
+from typing import Generic, NamedTuple, TypeVar
 
 import numpy as np
 
+from sitl.angles import wrap_pi
 from sitl.params import GRAVITY_M_S2, EnvParams, SensorParams
-from sitl.rigid_body import wrap_pi
 
-__all__ = ["Sample", "Sensors"]
+__all__ = ["Sample", "Sensors", "Vec3"]
+
+V = TypeVar("V")
+Vec3 = tuple[float, float, float]  #: roll, pitch, yaw (rad) or p, q, r (rad/s)
 
 _BLOCK = 256
 
 
-class Sample(NamedTuple):
+class Sample(NamedTuple, Generic[V]):
     """One sensor reading: simulated time of the sample (s) and its value."""
 
     t_s: float
-    value: object
+    value: V
 
 
 class _Normals:
     """Standard normals from a Generator, drawn in blocks (one numpy call per block)."""
 
-    def __init__(self, rng: np.random.Generator, width: int):
-        self._rng, self._width, self._buf = rng, width, []
+    def __init__(self, rng: np.random.Generator, width: int) -> None:
+        self._rng, self._width = rng, width
+        self._buf: list[list[float]] = []
 
     def next(self) -> list[float]:
         if not self._buf:
@@ -57,7 +62,7 @@ class Sensors:
 
     def __init__(self, params: SensorParams | None = None, env: EnvParams | None = None,
                  rng_depth: np.random.Generator | None = None,
-                 rng_imu: np.random.Generator | None = None):
+                 rng_imu: np.random.Generator | None = None) -> None:
         self.params = params or SensorParams()
         self.env = env or EnvParams()
         self._rho_g = self.env.water_density_kg_m3 * GRAVITY_M_S2
@@ -65,12 +70,33 @@ class Sensors:
         self._n_imu = _Normals(rng_imu if rng_imu is not None else np.random.default_rng(2), 6)
         self._depth_k = 0  # index of the next depth sample, due at k / rate
         self._imu_k = 0
-        self.depth: Sample | None = None
-        self.pressure_pa: Sample | None = None
-        self.attitude: Sample | None = None
-        self.gyro: Sample | None = None
+        self._depth: Sample[float] | None = None
+        self._pressure_pa: Sample[float] | None = None
+        self._attitude: Sample[Vec3] | None = None
+        self._gyro: Sample[Vec3] | None = None
 
-    def update(self, t_s: float, eta, nu) -> None:
+    # The latest samples; reading one before the first ``update`` is a programming error.
+    @property
+    def depth(self) -> Sample[float]:
+        """Latest depth (m, +down, quantised)."""
+        return _taken(self._depth, "depth")
+
+    @property
+    def pressure_pa(self) -> Sample[float]:
+        """Latest absolute pressure (Pa), matching the reported depth."""
+        return _taken(self._pressure_pa, "pressure_pa")
+
+    @property
+    def attitude(self) -> Sample[Vec3]:
+        """Latest roll, pitch, yaw (rad, each in (-pi, pi])."""
+        return _taken(self._attitude, "attitude")
+
+    @property
+    def gyro(self) -> Sample[Vec3]:
+        """Latest body rates p, q, r (rad/s)."""
+        return _taken(self._gyro, "gyro")
+
+    def update(self, t_s: float, eta: Sequence[float], nu: Sequence[float]) -> None:
         """Take any samples due at or before ``t_s`` (called after each physics step).
 
         Parameters
@@ -96,10 +122,10 @@ class Sensors:
         d = max(d, 0.0)  # a pressure sensor in air reads the surface pressure
         if p.depth_resolution_m > 0.0:
             d = round(d / p.depth_resolution_m) * p.depth_resolution_m
-        self.depth = Sample(t_s, d)
-        self.pressure_pa = Sample(t_s, self.env.surface_pressure_pa + self._rho_g * d)
+        self._depth = Sample(t_s, d)
+        self._pressure_pa = Sample(t_s, self.env.surface_pressure_pa + self._rho_g * d)
 
-    def _sample_imu(self, t_s: float, eta, nu) -> None:
+    def _sample_imu(self, t_s: float, eta: Sequence[float], nu: Sequence[float]) -> None:
         p = self.params
         n = self._n_imu.next()
         sa, sg = p.attitude_noise_sigma_rad, p.gyro_noise_sigma_rad_s
@@ -108,5 +134,11 @@ class Sensors:
             wrap_pi(eta[4] + sa * n[1]),
             wrap_pi(eta[5] + sa * n[2]),
         )
-        self.attitude = Sample(t_s, att)
-        self.gyro = Sample(t_s, (nu[3] + sg * n[3], nu[4] + sg * n[4], nu[5] + sg * n[5]))
+        self._attitude = Sample(t_s, att)
+        self._gyro = Sample(t_s, (nu[3] + sg * n[3], nu[4] + sg * n[4], nu[5] + sg * n[5]))
+
+
+def _taken(sample: Sample[V] | None, name: str) -> Sample[V]:
+    if sample is None:
+        raise RuntimeError(f"sensors.{name}: no sample yet (update() has not run)")
+    return sample

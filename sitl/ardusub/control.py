@@ -16,6 +16,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from sitl.angles import wrap_pi
+
 __all__ = ["wrap_pi", "clamp", "YawController", "level_roll", "DepthController",
            "throttle_to_climb_rate"]
 
@@ -35,14 +37,6 @@ _DEPTH_I = 3.0  # output per m s of depth error
 _DEPTH_I_LIMIT = 0.4  # anti-windup bound on the integral term (output units)
 _DEPTH_I_ZONE_M = 0.1  # integrate only this close to the target
 _DEPTH_LEASH_M = 0.5  # the depth target never leads the vehicle by more than this
-
-
-def wrap_pi(a: float) -> float:
-    """Wrap an angle (rad) to (-pi, pi]."""
-    a = math.fmod(a + math.pi, 2.0 * math.pi)
-    if a <= 0.0:
-        a += 2.0 * math.pi
-    return a - math.pi
 
 
 def clamp(x: float, lo: float, hi: float) -> float:
