@@ -66,16 +66,26 @@ import argparse
 import asyncio
 import json
 import math
-import struct
 import sys
+from collections.abc import Callable, Hashable, Sequence
 from dataclasses import dataclass
-from typing import Callable, Hashable
+from typing import Any, TextIO, cast
 
 import numpy as np
+import numpy.typing as npt
 
 from sitl.model import BlueROV2Sim
+from sitl.net import is_loopback, parse_endpoint
 from sitl.params import GRAVITY_M_S2
 from sitl.rigid_body import rotation_matrix
+from sitl.servo_packet import (
+    SERVO_MAGIC_16,
+    SERVO_MAGIC_32,
+    ServoPacket,
+    ServoPacketError,
+    pack_servo_packet,
+    parse_servo_packet,
+)
 from sitl.thrusters import PWM_NEUTRAL_US
 
 __all__ = [
@@ -99,77 +109,12 @@ __all__ = [
     "serve_from_args",
 ]
 
-SERVO_MAGIC_16 = 18458  #: magic of the 16-channel servo packet
-SERVO_MAGIC_32 = 29569  #: magic of the 32-channel servo packet (SERVO_32_ENABLE = 1)
-_PACKET_16 = struct.Struct("<HHI16H")  # 40 bytes
-_PACKET_32 = struct.Struct("<HHI32H")  # 72 bytes
-_LAYOUTS = {_PACKET_16.size: (SERVO_MAGIC_16, _PACKET_16), _PACKET_32.size: (SERVO_MAGIC_32, _PACKET_32)}
-
 DEFAULT_ENDPOINT = ("127.0.0.1", 9002)  #: where ArduPilot SITL sends its servo packets
 REORDER_WINDOW_FRAMES = 64  #: a lower frame_count within this many frames is a late datagram
 NO_PULSE_BELOW_US = 800.0  #: shorter pulses (SITL's 0 on idle outputs) are no signal
 MIN_PHYSICS_RATE_HZ = 200.0  #: BlueROV2Sim's lowest RK4 rate
 _MOTOR_CHANNELS = (1, 2, 3, 4, 5, 6)  # SERVO1..6 = ArduSub motors 1..6
-
-
-# --- the servo packet -------------------------------------------------------------------
-
-class ServoPacketError(ValueError):
-    """A datagram that is not an ArduPilot SITL servo packet (the message says why)."""
-
-
-@dataclass(frozen=True)
-class ServoPacket:
-    """One decoded servo packet.
-
-    Attributes
-    ----------
-    frame_rate_hz : int
-        Physics frames per second the firmware runs at (SIM_RATE_HZ); > 0.
-    frame_count : int
-        The firmware's frame counter (uint32).
-    pwm_us : tuple of int
-        16 or 32 servo outputs (us), SERVO1 first.
-    """
-
-    frame_rate_hz: int
-    frame_count: int
-    pwm_us: tuple[int, ...]
-
-
-def parse_servo_packet(data: bytes) -> ServoPacket:
-    """Decode a servo packet (16 or 32 channels, told apart by size and magic).
-
-    Raises
-    ------
-    ServoPacketError
-        Wrong size, wrong magic for that size, or a frame rate of 0.
-    """
-    layout = _LAYOUTS.get(len(data))
-    if layout is None:
-        raise ServoPacketError(f"{len(data)} bytes: a servo packet is {_PACKET_16.size} or "
-                               f"{_PACKET_32.size} bytes")
-    magic, fmt = layout
-    fields = fmt.unpack(data)
-    if fields[0] != magic:
-        raise ServoPacketError(f"magic {fields[0]}: expected {magic} for a {len(data)}-byte packet")
-    if fields[1] == 0:
-        raise ServoPacketError("frame rate 0 Hz")
-    return ServoPacket(int(fields[1]), int(fields[2]), tuple(int(x) for x in fields[3:]))
-
-
-def pack_servo_packet(frame_rate_hz: int, frame_count: int, pwm_us) -> bytes:
-    """Encode a servo packet as the firmware does (16 or 32 values in ``pwm_us``).
-
-    For replaying recorded frame sequences and for test "firmware"; the inverse of
-    :func:`parse_servo_packet`.
-    """
-    pwm = [int(round(x)) for x in pwm_us]
-    if len(pwm) == 16:
-        return _PACKET_16.pack(SERVO_MAGIC_16, int(frame_rate_hz), int(frame_count), *pwm)
-    if len(pwm) == 32:
-        return _PACKET_32.pack(SERVO_MAGIC_32, int(frame_rate_hz), int(frame_count), *pwm)
-    raise ValueError(f"pwm_us: expected 16 or 32 values, got {len(pwm)}")
+FloatArray = npt.NDArray[np.float64]
 
 
 # --- physics helpers ----------------------------------------------------------------------
@@ -183,8 +128,8 @@ def physics_rate_for(frame_rate_hz: float) -> float:
     return float(frame_rate_hz) * k
 
 
-def specific_force_body(v_ned_before_m_s, v_ned_after_m_s, dt_s: float, euler_rad,
-                        gravity_m_s2: float = GRAVITY_M_S2) -> np.ndarray:
+def specific_force_body(v_ned_before_m_s: npt.ArrayLike, v_ned_after_m_s: npt.ArrayLike, dt_s: float,
+                        euler_rad: Sequence[float], gravity_m_s2: float = GRAVITY_M_S2) -> FloatArray:
     """Accelerometer reading (specific force) over a frame, body axes (m/s^2).
 
     ``f = R^T (a - g)`` with ``a = (v_after - v_before) / dt`` the mean NED acceleration of
@@ -212,7 +157,7 @@ def specific_force_body(v_ned_before_m_s, v_ned_after_m_s, dt_s: float, euler_ra
     return r.T @ a_ned
 
 
-def _velocity_ned(sim: BlueROV2Sim) -> np.ndarray:
+def _velocity_ned(sim: BlueROV2Sim) -> FloatArray:
     eta, nu = sim.eta, sim.nu
     return rotation_matrix(eta[3], eta[4], eta[5]) @ nu[:3]
 
@@ -266,7 +211,7 @@ class JsonPhysics:
 
     def __init__(self, seed: int = 0, initial_depth_m: float = 0.0, *,
                  make_sim: Callable[[float], BlueROV2Sim] | None = None,
-                 log: Callable[[str], None] | None = None):
+                 log: Callable[[str], None] | None = None) -> None:
         if make_sim is None:
             def make_sim(rate_hz: float) -> BlueROV2Sim:
                 return BlueROV2Sim(seed=seed, initial_depth_m=initial_depth_m, physics_rate_hz=rate_hz)
@@ -347,7 +292,7 @@ class JsonPhysics:
         if self.log is not None:
             self.log(text)
 
-    def _start(self, pkt: ServoPacket, peer) -> None:
+    def _start(self, pkt: ServoPacket, peer: Hashable | None) -> None:
         self.sim = self._make_sim(physics_rate_for(pkt.frame_rate_hz))
         self._peer = peer
         self._rate_hz = pkt.frame_rate_hz
@@ -355,7 +300,7 @@ class JsonPhysics:
         self._v_ned = _velocity_ned(self.sim)
         self._pwm = None  # nothing commanded to the new sim yet
 
-    def _restart(self, pkt: ServoPacket, peer) -> None:
+    def _restart(self, pkt: ServoPacket, peer: Hashable | None) -> None:
         self.stats.restarts += 1
         self._start(pkt, peer)
 
@@ -368,6 +313,7 @@ class JsonPhysics:
 
     def _step(self, pkt: ServoPacket) -> bytes:
         sim = self.sim
+        assert sim is not None  # started by handle() before the first step
         dt = 1.0 / pkt.frame_rate_hz
         pwm = self._motor_pwm(pkt.pwm_us)
         if pwm != self._pwm:  # skip the T200 table look-ups (~15% of a frame) when unchanged
@@ -394,7 +340,7 @@ class JsonPhysics:
         return ("\n" + text + "\n").encode("ascii")
 
 
-def _fmt_peer(peer) -> str:
+def _fmt_peer(peer: Hashable | None) -> str:
     if isinstance(peer, tuple) and len(peer) >= 2:
         return f"{peer[0]}:{peer[1]}"
     return "?" if peer is None else str(peer)
@@ -408,21 +354,9 @@ def parse_json_endpoint(text: str) -> tuple[str, int]:
     Raises
     ------
     ValueError
-        With the reason.
+        With the reason (:func:`sitl.net.parse_endpoint`).
     """
-    body = text[4:] if text.startswith("udp:") else text
-    host, sep, port_text = body.rpartition(":")
-    if not sep:
-        host = DEFAULT_ENDPOINT[0]
-    if not host:
-        raise ValueError(f"{text!r}: expected [HOST:]PORT")
-    try:
-        port = int(port_text)
-    except ValueError:
-        raise ValueError(f"{text!r}: port must be a number") from None
-    if not 0 <= port <= 65535:
-        raise ValueError(f"{text!r}: port must be in 0..65535")
-    return host, port
+    return parse_endpoint(text, "udp", default_host=DEFAULT_ENDPOINT[0])
 
 
 def check_args(args: argparse.Namespace) -> tuple[str, int]:
@@ -437,8 +371,6 @@ def check_args(args: argparse.Namespace) -> tuple[str, int]:
     ValueError
         With the reason.
     """
-    from sitl.server import _is_loopback
-
     host, port = parse_json_endpoint(args.json_physics)
     if args.listen is not None or args.udp_out is not None:
         raise ValueError("--json-physics serves physics only: MAVLink comes from the ArduSub "
@@ -449,23 +381,23 @@ def check_args(args: argparse.Namespace) -> tuple[str, int]:
     if args.speedup != 1.0 or args.tick_hz != 100.0:
         raise ValueError("--speedup/--tick-hz do not apply with --json-physics: the firmware "
                          "sets the pace (its own --speedup)")
-    if not args.bind_any and not _is_loopback(host):
+    if not args.bind_any and not is_loopback(host):
         raise ValueError(f"refusing to listen on {host}: not a loopback address; anyone who can "
                          "reach it could reset the simulation. Pass --bind-any to allow it.")
     return host, port
 
 
 class _Protocol(asyncio.DatagramProtocol):
-    def __init__(self, physics: JsonPhysics):
+    def __init__(self, physics: JsonPhysics) -> None:
         self.physics = physics
         self.transport: asyncio.DatagramTransport | None = None
 
-    def connection_made(self, transport) -> None:
-        self.transport = transport
+    def connection_made(self, transport: asyncio.BaseTransport) -> None:
+        self.transport = cast(asyncio.DatagramTransport, transport)  # from create_datagram_endpoint
 
-    def datagram_received(self, data: bytes, addr) -> None:
+    def datagram_received(self, data: bytes, addr: tuple[Any, ...]) -> None:
         reply = self.physics.handle(data, addr)
-        if reply is not None:
+        if reply is not None and self.transport is not None:
             self.transport.sendto(reply, addr)  # SIM_JSON listens where it sent from
 
     def error_received(self, exc: Exception) -> None:  # e.g. ICMP port unreachable: keep going
@@ -474,7 +406,8 @@ class _Protocol(asyncio.DatagramProtocol):
 
 async def serve_json_physics(host: str = DEFAULT_ENDPOINT[0], port: int = DEFAULT_ENDPOINT[1],
                              physics: JsonPhysics | None = None, *,
-                             ready: Callable[[list[str]], None] | None = None, log=None) -> None:
+                             ready: Callable[[list[str]], None] | None = None,
+                             log: TextIO | None = None) -> None:
     """Serve ``physics`` to ArduPilot SITL on UDP ``host:port`` until cancelled.
 
     Parameters
@@ -515,7 +448,8 @@ async def serve_json_physics(host: str = DEFAULT_ENDPOINT[0], port: int = DEFAUL
             f"{s.missed} missed, {s.restarts} restarts, {s.bad} bad datagrams")
 
 
-async def serve_from_args(args: argparse.Namespace, *, ready=None, log=None) -> None:
+async def serve_from_args(args: argparse.Namespace, *, ready: Callable[[list[str]], None] | None = None,
+                          log: TextIO | None = None) -> None:
     """``serve_json_physics`` from the parsed ``python -m sitl`` command line."""
     host, port = check_args(args)
     physics = JsonPhysics(seed=args.seed, initial_depth_m=args.initial_depth)

@@ -22,48 +22,24 @@ from __future__ import annotations
 
 import argparse
 import asyncio
-import ipaddress
 import signal
 import socket
 import sys
 import time
-from typing import Callable
+from collections.abc import Callable
+from typing import Any, TextIO
+
+from gcs.link.codec import use_mavlink2
+from sitl import json_physics
+from sitl.ardusub import ArduSubVehicle
+from sitl.model import BlueROV2Sim
+from sitl.net import is_loopback, parse_endpoint
 
 __all__ = ["build_parser", "serve", "main", "parse_endpoint"]
 
 _DEFAULT_LISTEN = "tcp:127.0.0.1:5760"
 _MAX_CATCHUP_S = 0.25  # real seconds simulated at most per tick after a stall
 _CLIENT_BUFFER_LIMIT = 1 << 20  # bytes queued for a slow TCP client before we drop
-
-
-def parse_endpoint(text: str, scheme: str | None = None) -> tuple[str, int]:
-    """``[scheme:]host:port`` -> (host, port); ``ValueError`` with the reason otherwise."""
-    body = text
-    if scheme is not None:
-        head, sep, rest = text.partition(":")
-        if head in ("tcp", "udp", "udpout", "udpin", "serial"):
-            if head != scheme:
-                raise ValueError(f"{text!r}: expected {scheme}:HOST:PORT")
-            body = rest
-    parts = body.split(":")
-    if len(parts) != 2 or not parts[0]:
-        raise ValueError(f"{text!r}: expected {'%s:' % scheme if scheme else ''}HOST:PORT")
-    try:
-        port = int(parts[1])
-    except ValueError:
-        raise ValueError(f"{text!r}: port must be a number") from None
-    if not 0 <= port <= 65535:
-        raise ValueError(f"{text!r}: port must be in 0..65535")
-    return parts[0], port
-
-
-def _is_loopback(host: str) -> bool:
-    if host == "localhost":
-        return True
-    try:
-        return ipaddress.ip_address(host).is_loopback
-    except ValueError:
-        return False  # a name that could resolve anywhere
 
 
 def _param_pair(text: str) -> tuple[str, float]:
@@ -113,29 +89,24 @@ def build_parser(prog: str = "python -m sitl") -> argparse.ArgumentParser:
 
 def _check_args(args: argparse.Namespace) -> tuple[tuple[str, int] | None, tuple[str, int] | None]:
     if getattr(args, "json_physics", None) is not None:  # its own checks; no TCP/UDP MAVLink
-        from sitl.json_physics import check_args
-        check_args(args)
+        json_physics.check_args(args)
         return None, None
     listen = args.listen
     if listen is None and args.udp_out is None:
         listen = _DEFAULT_LISTEN
     tcp = parse_endpoint(listen, "tcp") if listen is not None else None
     udp = parse_endpoint(args.udp_out, "udp") if args.udp_out is not None else None
-    if tcp is not None and not args.bind_any and not _is_loopback(tcp[0]):
+    if tcp is not None and not args.bind_any and not is_loopback(tcp[0]):
         raise ValueError(f"refusing to listen on {tcp[0]}: not a loopback address; anyone who can "
                          "reach it could drive the vehicle. Pass --bind-any to allow it.")
     return tcp, udp
 
 
 class _UdpLink(asyncio.DatagramProtocol):
-    def __init__(self, vehicle, link: int):
+    def __init__(self, vehicle: ArduSubVehicle, link: int) -> None:
         self.vehicle, self.link = vehicle, link
-        self.transport: asyncio.DatagramTransport | None = None
 
-    def connection_made(self, transport) -> None:
-        self.transport = transport
-
-    def datagram_received(self, data: bytes, addr) -> None:
+    def datagram_received(self, data: bytes, addr: tuple[Any, ...]) -> None:
         self.vehicle.receive(data, self.link)
 
     def error_received(self, exc: Exception) -> None:  # e.g. ICMP port unreachable: keep going
@@ -143,7 +114,7 @@ class _UdpLink(asyncio.DatagramProtocol):
 
 
 async def serve(args: argparse.Namespace, *, ready: Callable[[list[str]], None] | None = None,
-                log=None) -> None:
+                log: TextIO | None = None) -> None:
     """Run the simulator until cancelled.
 
     Parameters
@@ -161,24 +132,19 @@ async def serve(args: argparse.Namespace, *, ready: Callable[[list[str]], None] 
     ValueError
         Bad endpoints, or a non-loopback ``--listen`` without ``--bind-any``.
     """
-    from sitl.ardusub import ArduSubVehicle
-    from sitl.model import BlueROV2Sim
-
     if getattr(args, "json_physics", None) is not None:  # physics for real firmware instead
-        from sitl.json_physics import serve_from_args
-        return await serve_from_args(args, ready=ready, log=log)
+        return await json_physics.serve_from_args(args, ready=ready, log=log)
     log = log or sys.stderr
     tcp, udp = _check_args(args)
     sim = BlueROV2Sim(seed=args.seed, initial_depth_m=args.initial_depth)
     vehicle = ArduSubVehicle(sim, seed=args.seed, params=dict(args.param) or None)
     writers: dict[int, asyncio.StreamWriter] = {}
     endpoints: list[str] = []
-    server = None
-    udp_transport = None
-    udp_link = None
+    server: asyncio.Server | None = None
+    udp_transport: asyncio.DatagramTransport | None = None
+    udp_link = 0  # the vehicle's first link, with ArduSub's default rates, when there is UDP
 
     if udp is not None:
-        udp_link = 0  # the vehicle's first link, with ArduSub's default rates
         loop = asyncio.get_running_loop()
         udp_transport, _proto = await loop.create_datagram_endpoint(
             lambda: _UdpLink(vehicle, udp_link), remote_addr=udp)
@@ -246,7 +212,8 @@ async def _serve_until_signal(args: argparse.Namespace) -> None:
     task = asyncio.current_task()
     loop = asyncio.get_running_loop()
     try:
-        loop.add_signal_handler(signal.SIGTERM, task.cancel)
+        if task is not None:
+            loop.add_signal_handler(signal.SIGTERM, task.cancel)
     except (NotImplementedError, RuntimeError):  # not on this platform / not main thread
         pass
     try:
@@ -257,6 +224,7 @@ async def _serve_until_signal(args: argparse.Namespace) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     """Command-line entry: parse ``argv``, serve until Ctrl-C; the exit status."""
+    use_mavlink2()  # process-wide, so set here by the entry point and not on import
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
