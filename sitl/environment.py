@@ -30,7 +30,7 @@ class Environment:
         Source of the Gauss-Markov noise.
     """
 
-    def __init__(self, params: EnvParams | None = None, rng: np.random.Generator | None = None):
+    def __init__(self, params: EnvParams | None = None, rng: np.random.Generator | None = None) -> None:
         self.params = params or EnvParams()
         self._rng = rng if rng is not None else np.random.default_rng(0)
         self._const = tuple(self.params.current_ned_m_s)
@@ -38,10 +38,10 @@ class Environment:
         self._gm_on = any(s > 0.0 for s in self._sigma)
         # Start the Gauss-Markov part in its stationary distribution (no start-up transient).
         self._gm = [s * float(self._rng.standard_normal()) if s > 0 else 0.0 for s in self._sigma]
-        self._noise: list = []
-        self._h = None
+        self._noise: list[list[float]] = []
+        self._h: float | None = None  # the step the factors below were computed for (s)
         self._a = 1.0
-        self._b = (0.0, 0.0, 0.0)
+        self._b: tuple[float, ...] = (0.0, 0.0, 0.0)
 
     @property
     def water_density_kg_m3(self) -> float:

@@ -7,12 +7,7 @@ the physics program advances its model by one frame and answers, to the address 
 came from, with one line of JSON text describing the vehicle's state. The firmware runs
 its real mixing, failsafes, EKF and MAVLink on that state.
 
-Servo packet (little-endian, packed; ArduPilot ``SIM_JSON``)::
-
-    uint16 magic         18458 (16 channels) or 29569 (32 channels, SERVO_32_ENABLE = 1)
-    uint16 frame_rate    Hz: the frame is 1 / frame_rate seconds of physics (SIM_RATE_HZ)
-    uint32 frame_count   +1 per frame; back to 0 when the firmware restarts
-    uint16 pwm[16|32]    servo outputs (us), SERVO1 first
+The servo packet is decoded by :mod:`sitl.servo_packet` (16 or 32 channels).
 
 Reply: ``"\\n" + {...} + "\\n"`` with, NED world frame and SI units::
 
@@ -88,26 +83,10 @@ from sitl.servo_packet import (
 )
 from sitl.thrusters import PWM_NEUTRAL_US
 
-__all__ = [
-    "SERVO_MAGIC_16",
-    "SERVO_MAGIC_32",
-    "DEFAULT_ENDPOINT",
-    "REORDER_WINDOW_FRAMES",
-    "NO_PULSE_BELOW_US",
-    "MIN_PHYSICS_RATE_HZ",
-    "ServoPacket",
-    "ServoPacketError",
-    "parse_servo_packet",
-    "pack_servo_packet",
-    "physics_rate_for",
-    "specific_force_body",
-    "JsonPhysicsStats",
-    "JsonPhysics",
-    "parse_json_endpoint",
-    "check_args",
-    "serve_json_physics",
-    "serve_from_args",
-]
+__all__ = ["SERVO_MAGIC_16", "SERVO_MAGIC_32", "DEFAULT_ENDPOINT", "REORDER_WINDOW_FRAMES", "NO_PULSE_BELOW_US",
+           "MIN_PHYSICS_RATE_HZ", "ServoPacket", "ServoPacketError", "parse_servo_packet", "pack_servo_packet",
+           "physics_rate_for", "specific_force_body", "JsonPhysicsStats", "JsonPhysics", "parse_json_endpoint",
+           "check_args", "serve_json_physics", "serve_from_args"]
 
 DEFAULT_ENDPOINT = ("127.0.0.1", 9002)  #: where ArduPilot SITL sends its servo packets
 REORDER_WINDOW_FRAMES = 64  #: a lower frame_count within this many frames is a late datagram

@@ -17,6 +17,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import numpy.typing as npt
 
 from sitl.environment import Environment
 from sitl.params import EnvParams, SensorParams, ThrusterParams, VehicleParams
@@ -50,7 +51,7 @@ class BlueROV2Sim:
     def __init__(self, vehicle: VehicleParams | None = None, thrusters: ThrusterParams | None = None,
                  env: EnvParams | None = None, sensors: SensorParams | None = None,
                  seed: int = 0, initial_depth_m: float = 0.0, initial_yaw_rad: float = 0.0,
-                 physics_rate_hz: float = 200.0):
+                 physics_rate_hz: float = 200.0) -> None:
         if not (isinstance(physics_rate_hz, (int, float)) and physics_rate_hz >= 200.0):
             raise ValueError(f"physics_rate_hz: expected a rate >= 200 Hz, got {physics_rate_hz!r}")
         self.vehicle_params = vehicle or VehicleParams()
@@ -81,11 +82,11 @@ class BlueROV2Sim:
         self.sensors.update(0.0, self.body.eta, self.body.nu)
 
     # --- commands ---------------------------------------------------------------------
-    def set_pwm(self, pwm_us) -> None:
+    def set_pwm(self, pwm_us: npt.ArrayLike) -> None:
         """Command the six thrusters (us, motor order M1..M6), clamped to 1100..1900."""
         self.thruster_bank.set_pwm(pwm_us)
 
-    def apply_disturbance(self, wrench_body_n, duration_s: float) -> None:
+    def apply_disturbance(self, wrench_body_n: npt.ArrayLike, duration_s: float) -> None:
         """Add a constant body wrench (X, Y, Z in N; K, M, N in N m) for ``duration_s`` seconds.
 
         It acts on the physics substeps that start before ``time_s + duration_s``.
@@ -123,7 +124,7 @@ class BlueROV2Sim:
         active = [(end, w) for end, w in self._disturbances if t0 < end - 1e-12]
         self._disturbances = active
         for _, w in active:
-            tau = [a + b for a, b in zip(tau, w)]
+            tau = [a + b for a, b in zip(tau, w, strict=True)]
         return tau
 
     # --- state (copies) ---------------------------------------------------------------

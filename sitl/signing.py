@@ -22,6 +22,7 @@ accepts from a ground station.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 from gcs.link.codec import Codec, mavlink
 from gcs.link.signing import TIMESTAMP_UNITS_PER_S, Check, Verifier
@@ -93,7 +94,7 @@ class LinkSigning:
     def __repr__(self) -> str:
         return f"LinkSigning(link_id={self.link_id}, accept_unsigned={self.accept_unsigned})"
 
-    def accept(self, msg) -> bool:  # noqa: ANN001
+    def accept(self, msg: Any) -> bool:
         """Whether the vehicle acts on ``msg`` (a decoded message with its frame bytes)."""
         result = self.vkey.verifier.check(bytes(msg.get_msgbuf()))
         if result is Check.OK or self.accept_unsigned or msg.get_msgId() in ALWAYS_ACCEPTED:
