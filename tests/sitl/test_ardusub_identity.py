@@ -11,7 +11,7 @@ MANUAL, STABILIZE, ALT_HOLD, SURFACE, ACRO = 19, 0, 2, 9, 1
 
 def _last_heartbeat(g, seconds=1.0):
     hbs = g.of_type(g.run(seconds), "HEARTBEAT")
-    assert hbs, "no HEARTBEAT within %s s" % seconds
+    assert hbs, f"no HEARTBEAT within {seconds} s"
     return hbs[-1]
 
 

@@ -4,6 +4,7 @@ REQUEST_DATA_STREAM, per-link rates (simulated time, over bytes)."""
 from __future__ import annotations
 
 from collections import Counter
+from itertools import pairwise
 
 import pytest
 
@@ -146,4 +147,4 @@ def test_time_boot_ms_follows_simulated_time(gcs):
     msgs = gcs.of_type(gcs.run(5.0), "ATTITUDE")
     stamps = [m.time_boot_ms for m in msgs]
     assert 4900 <= stamps[-1] <= 5000
-    assert all(b - a == 100 for a, b in zip(stamps, stamps[1:]))  # 10 Hz in simulated ms
+    assert all(b - a == 100 for a, b in pairwise(stamps))  # 10 Hz in simulated ms

@@ -17,9 +17,17 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from sitl.json_physics import (SERVO_MAGIC_16, SERVO_MAGIC_32, JsonPhysics, ServoPacket,
-                               ServoPacketError, pack_servo_packet, parse_servo_packet,
-                               physics_rate_for, specific_force_body)
+from sitl.json_physics import (
+    SERVO_MAGIC_16,
+    SERVO_MAGIC_32,
+    JsonPhysics,
+    ServoPacket,
+    ServoPacketError,
+    pack_servo_packet,
+    parse_servo_packet,
+    physics_rate_for,
+    specific_force_body,
+)
 from sitl.model import BlueROV2Sim
 from sitl.params import GRAVITY_M_S2, VehicleParams
 

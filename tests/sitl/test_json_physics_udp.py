@@ -183,7 +183,7 @@ async def test_frame_count_reset_restarts_the_simulation(server):
     again = await fw.run(0, 3, (1500, 1500, 1500, 1500, 1900, 1900))  # the firmware rebooted
     assert physics.stats.restarts == 1
     assert_allclose([s["timestamp"] for s in again], [DT, 2 * DT, 3 * DT], rtol=0, atol=1e-15)
-    for a, b in zip(first[:3], again):
+    for a, b in zip(first[:3], again, strict=True):
         assert a == b  # bit-identical: the same seed, from the same initial state
     assert physics.sim.time_s == pytest.approx(3 * DT, abs=1e-12)
 

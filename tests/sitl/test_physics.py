@@ -100,7 +100,7 @@ def _late_mean_depth(sim: BlueROV2Sim, total_s: float, window_s: float) -> tuple
     """Mean and min depth over the last ``window_s`` seconds (the surface bobbing is lightly damped)."""
     zs = []
     n = int(round(total_s / 0.02))
-    for i in range(n):
+    for _ in range(n):
         sim.step(0.02)
         zs.append(sim.depth_m)
     late = np.array(zs[-int(round(window_s / 0.02)):])

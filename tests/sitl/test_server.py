@@ -6,7 +6,7 @@ Assertions count messages by their ``time_boot_ms`` (simulated time), never by w
 from __future__ import annotations
 
 import asyncio
-import os
+import io
 import signal
 
 import pytest
@@ -82,7 +82,7 @@ async def _read_msgs(reader, codec, until, timeout=20.0):
 async def _start_in_process(*argv):
     args = build_parser().parse_args(list(argv))
     got: asyncio.Future = asyncio.get_running_loop().create_future()
-    task = asyncio.create_task(serve(args, ready=got.set_result, log=open(os.devnull, "w")))
+    task = asyncio.create_task(serve(args, ready=got.set_result, log=io.StringIO()))
     endpoints = await asyncio.wait_for(got, 20)
     return task, endpoints
 
