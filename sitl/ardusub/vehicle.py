@@ -315,12 +315,14 @@ class ArduSubVehicle:
 
     def _check_failsafes(self, t: float) -> None:
         fs = self._failsafes
-        self._carry_out(fs.check_pilot(t, self.armed), t)
-        self._carry_out(fs.check_gcs(t, self.armed, self.gcs_sysid), t)  # after the pilot's disarm
+        trigger = fs.check_pilot(t, self.armed)
+        if trigger is not None:
+            self._carry_out(trigger, t)
+        trigger = fs.check_gcs(t, self.armed, self.gcs_sysid)  # armed as the pilot failsafe left it
+        if trigger is not None:
+            self._carry_out(trigger, t)
 
-    def _carry_out(self, trigger: Trigger | None, t: float) -> None:
-        if trigger is None:
-            return
+    def _carry_out(self, trigger: Trigger, t: float) -> None:
         self._statustext(mavlink.MAV_SEVERITY_CRITICAL, trigger.text)
         if trigger.neutral_sticks:
             self._rc.neutral_sticks(t)
