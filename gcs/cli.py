@@ -18,10 +18,44 @@ from __future__ import annotations
 import argparse
 import logging
 import math
+import os
 import sys
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Protocol
+
+from gcs.errors import GcsError, ProfileError, ReportError, UsageError
+
+if TYPE_CHECKING:  # annotations only: importing these at run time would slow `gcs --version`
+    import numpy as np
+    from numpy.typing import NDArray
+
+    from gcs.profile import Profile
+    from gcs.runtime.runner import LinkOptions, RunResult
 
 
-from gcs.errors import UsageError
+class _Snapshot(Protocol):
+    """What the progress line reads of a mission's latest step."""
+
+    @property
+    def t_s(self) -> float: ...  # mission time, s
+    @property
+    def e(self) -> NDArray[np.float64]: ...  # tracking error (6,), m and rad
+    @property
+    def safety(self) -> str: ...
+    @property
+    def saturated(self) -> bool: ...
+
+
+class _Progress(Protocol):
+    """The mission object the runner hands to the progress callback."""
+
+    @property
+    def snapshot(self) -> _Snapshot: ...
+    @property
+    def phase(self) -> str: ...
+
+
+Handler = Callable[[argparse.Namespace], int]
 
 
 def _flight_args(p: argparse.ArgumentParser) -> None:
@@ -67,7 +101,8 @@ def _parser() -> argparse.ArgumentParser:
 
     cp = sub.add_parser("compare", help="dry-run profiles x t_b sweep x seeds in parallel and write a report")
     cp.add_argument("profiles", nargs="+")
-    cp.add_argument("--tb", default=None, help="comma-separated t_b sweep for finite-time controllers, e.g. 2.5,5,10,20")
+    cp.add_argument("--tb", default=None,
+                    help="comma-separated t_b sweep for finite-time controllers, e.g. 2.5,5,10,20")
     cp.add_argument("--seeds", type=int, default=1, help="noise/current seeds per combination")
     cp.add_argument("--rate", type=float, default=None, help="override the loop rate (Hz)")
     cp.add_argument("--duration", type=float, default=None, help="override the mission duration (s)")
@@ -83,7 +118,8 @@ def _parser() -> argparse.ArgumentParser:
     fl = sub.add_parser("fleet", help="fly several vehicles from one process, all started at one t0")
     fl.add_argument("profiles", nargs="+", help="one vehicle per profile (a profile's fleet: section adds more)")
     fl.add_argument("--tb", type=float, default=None, help="the common t_b (s) for every vehicle")
-    fl.add_argument("--out", default=None, help="the fleet directory goes here (default: the first profile's logging.dir)")
+    fl.add_argument("--out", default=None,
+                    help="the fleet directory goes here (default: the first profile's logging.dir)")
     fl.add_argument("--realtime", action="store_true", help="embedded simulator in real time instead of lock step")
     fl.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override in every profile")
 
@@ -94,7 +130,7 @@ def _parser() -> argparse.ArgumentParser:
     return p
 
 
-def _load(path: str, tb: float | None = None, sets: list[str] | None = None):  # noqa: ANN202
+def _load(path: str, tb: float | None = None, sets: list[str] | None = None) -> Profile:
     from gcs.profile import load_profile, parse_overrides
 
     overrides = parse_overrides(sets or [])
@@ -103,9 +139,7 @@ def _load(path: str, tb: float | None = None, sets: list[str] | None = None):  #
     return load_profile(path, overrides=overrides or None)
 
 
-def _link_options(args):  # noqa: ANN001, ANN202
-    import os
-
+def _link_options(args: argparse.Namespace) -> LinkOptions:
     from gcs.runtime.runner import LinkOptions
 
     key = None
@@ -132,7 +166,19 @@ def _link_options(args):  # noqa: ANN001, ANN202
                        setup_signing=args.setup_signing)
 
 
-def _progress_line(m) -> None:  # noqa: ANN001
+def _connect_url(text: str) -> str:
+    """``--connect URL`` checked by the one endpoint parser (the profile's), so a bad URL is a
+    usage error with the same one-line message as in a profile."""
+    from gcs.link.endpoint import parse_endpoint
+
+    try:
+        parse_endpoint(text)
+    except ValueError as exc:
+        raise UsageError(f"--connect: {exc}") from None
+    return text
+
+
+def _progress_line(m: _Progress) -> None:
     s = m.snapshot
     e = s.e
     depth_cm = e[2] * 100 if math.isfinite(e[2]) else math.nan
@@ -143,7 +189,7 @@ def _progress_line(m) -> None:  # noqa: ANN001
     sys.stderr.flush()
 
 
-def _summary(res) -> str:  # noqa: ANN001
+def _summary(res: RunResult) -> str:
     m = res.metrics
     parts = [f"{res.reason}"]
     for name, unit in (("depth", "m"), ("yaw", "deg")):
@@ -162,7 +208,7 @@ def _summary(res) -> str:  # noqa: ANN001
     return "; ".join(parts)
 
 
-def _cmd_dry_run(args) -> int:  # noqa: ANN001
+def _cmd_dry_run(args: argparse.Namespace) -> int:
     from gcs.runtime.runner import dry_run
 
     profile = _load(args.profile, args.tb, args.set)
@@ -175,13 +221,14 @@ def _cmd_dry_run(args) -> int:  # noqa: ANN001
     return 0 if res.reason == "mission complete" else 1
 
 
-def _cmd_run(args) -> int:  # noqa: ANN001
+def _cmd_run(args: argparse.Namespace) -> int:
     from gcs.runtime.runner import run_live
 
     profile = _load(args.profile, args.tb, args.set)
-    url = args.connect or profile.connection.url
+    url = _connect_url(args.connect) if args.connect else profile.connection.url
     if url == "sitl":
-        raise UsageError("connection.url is 'sitl' (the in-process simulator): use 'gcs dry-run', or pass --connect URL")
+        raise UsageError("connection.url is 'sitl' (the in-process simulator): use 'gcs dry-run', "
+                         "or pass --connect URL")
     out = args.out if args.out is not None else profile.logging.dir
     res = run_live(profile, url, out_dir=out, progress=None if args.quiet else _progress_line,
                    opts=_link_options(args))
@@ -191,32 +238,59 @@ def _cmd_run(args) -> int:  # noqa: ANN001
     return 0 if res.reason in ("mission complete", "stopped by operator") else 1
 
 
-def _cmd_check(args) -> int:  # noqa: ANN001
+def _cmd_check(args: argparse.Namespace) -> int:
     for path in args.profile:
         p = _load(path)
         print(f"{path}: ok ({p.controller.type}, {p.loop.rate_hz:g} Hz, {p.mission.duration_s:g} s)")
     return 0
 
 
-def _cmd_sitl(args) -> int:  # noqa: ANN001
+def _cmd_sitl(args: argparse.Namespace) -> int:
     from sitl.__main__ import main as sitl_main
 
     return int(sitl_main(args.rest) or 0)
 
 
-def _cmd_compare(args) -> int:  # noqa: ANN001
-    from gcs.report.compare import cli_compare
+def _cmd_compare(args: argparse.Namespace) -> int:
+    from gcs.report.build import headline_text
+    from gcs.report.compare import CompareOptions, parse_tb_list, run_compare
 
-    return cli_compare(args)
+    for p in args.profiles:
+        if not os.path.isfile(p):
+            raise UsageError(f"{p}: no such profile file")
+    try:
+        tbs = parse_tb_list(args.tb)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    if args.seeds is None or args.seeds < 1:
+        raise UsageError(f"--seeds must be at least 1, got {args.seeds}")
+    if args.jobs is not None and args.jobs < 1:
+        raise UsageError(f"--jobs must be at least 1, got {args.jobs}")
+    for flag, v in (("--rate", args.rate), ("--duration", args.duration)):
+        if v is not None and not (math.isfinite(v) and v > 0):
+            raise UsageError(f"{flag} must be a positive number, got {v:g}")
+    opts = CompareOptions(profiles=tuple(args.profiles), tbs=None if tbs is None else tuple(tbs), seeds=args.seeds,
+                          rate_hz=args.rate, duration_s=args.duration, out_dir=args.out, jobs=args.jobs,
+                          plots=not args.no_plots)
+    res = run_compare(opts)
+    n = len(res.results)
+    print(headline_text(res.groups))
+    print(f"{n} runs in {res.wall_s:.1f} s ({n / res.wall_s:.2f} runs/s); report: {res.report_md}")
+    for f in res.failures:
+        print(f"gcs: {f}", file=sys.stderr)
+    return 1 if res.hard_failures else 0
 
 
-def _cmd_report(args) -> int:  # noqa: ANN001
-    from gcs.report.build import cli_report
+def _cmd_report(args: argparse.Namespace) -> int:
+    from gcs.report.build import headline_text, report_from_dirs
 
-    return cli_report(args)
+    groups, md = report_from_dirs(args.runs, args.out, plots=not args.no_plots)
+    print(headline_text(groups))
+    print(f"report: {md}")
+    return 0
 
 
-def _cmd_fleet(args) -> int:  # noqa: ANN001
+def _cmd_fleet(args: argparse.Namespace) -> int:
     import asyncio
 
     from gcs.profile import fleet_members
@@ -229,7 +303,7 @@ def _cmd_fleet(args) -> int:  # noqa: ANN001
     except ValueError as exc:
         raise UsageError(str(exc)) from None
     s = res.summary
-    def sec(v):  # noqa: ANN001, ANN202
+    def sec(v: float | None) -> str:
         return "never" if v is None else f"{v:.2f} s"
 
     for v in s["vehicles"]:
@@ -240,20 +314,20 @@ def _cmd_fleet(args) -> int:  # noqa: ANN001
     return 0 if all(v["reason"] == "mission complete" for v in s["vehicles"]) else 1
 
 
-def _cmd_tui(args) -> int:  # noqa: ANN001
+def _cmd_tui(args: argparse.Namespace) -> int:
     from gcs.tui.app import run_tui
 
     if not args.sitl and not args.connect:
         raise UsageError("gcs tui needs --sitl or --connect URL")
-    return run_tui(connect=args.connect, sitl=args.sitl, profile_path=args.profile)
+    connect = _connect_url(args.connect) if args.connect else None
+    return run_tui(connect=connect, sitl=args.sitl, profile_path=args.profile)
 
 
 def main(argv: list[str] | None = None) -> int:
-    from gcs.link import LinkError
-    from gcs.profile import ProfileError
-    from gcs.runtime.mission import MissionError
-    from gcs.vehicle import VehicleError
+    """The ``gcs`` command (and ``python -m gcs``): 0 done, 1 the mission failed, 2 bad input."""
+    from gcs.link.codec import use_mavlink2
 
+    use_mavlink2()  # process-wide, so set here by the entry point, once, before any pymavlink use
     argv = list(sys.argv[1:] if argv is None else argv)
     if argv[:1] == ["sitl"]:
         # Everything after "sitl" belongs to the simulator's own parser (argparse's
@@ -263,26 +337,28 @@ def main(argv: list[str] | None = None) -> int:
         return int(sitl_main(argv[1:]) or 0)
     parser = _parser()
     args = parser.parse_args(argv)
-    logging.basicConfig(level=logging.DEBUG if args.debug else logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
+    logging.basicConfig(level=logging.DEBUG if args.debug else logging.WARNING,
+                        format="%(levelname)s %(name)s: %(message)s")
     if args.version:
         from gcs import __version__
 
         print(__version__)
         return 0
-    handlers = {"dry-run": _cmd_dry_run, "run": _cmd_run, "check": _cmd_check, "sitl": _cmd_sitl, "tui": _cmd_tui,
-                "compare": _cmd_compare, "report": _cmd_report, "fleet": _cmd_fleet}
+    handlers: dict[str, Handler] = {"dry-run": _cmd_dry_run, "run": _cmd_run, "check": _cmd_check,
+                                    "sitl": _cmd_sitl, "tui": _cmd_tui, "compare": _cmd_compare,
+                                    "report": _cmd_report, "fleet": _cmd_fleet}
     if args.cmd is None:
         parser.print_help()
         return 2
     try:
         return handlers[args.cmd](args)
-    except (ProfileError, UsageError, FileNotFoundError, IsADirectoryError, PermissionError) as exc:
+    except (ProfileError, UsageError, ReportError, FileNotFoundError, IsADirectoryError, PermissionError) as exc:
         if args.debug:
             raise
         msg = str(exc) if not isinstance(exc, OSError) else f"{exc.filename}: {exc.strerror}"
         print(f"gcs: error: {msg}", file=sys.stderr)
         return 2
-    except (MissionError, VehicleError, LinkError) as exc:
+    except GcsError as exc:  # MissionError, VehicleError, LinkError, SessionError: the flight failed
         if args.debug:
             raise
         print(f"\ngcs: mission failed: {exc}", file=sys.stderr)

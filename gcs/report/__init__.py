@@ -10,11 +10,11 @@ paper
     The paper's published table and gains, and the labels "paper gains, read as SI" /
     "tuned in the simulator".
 build
-    ``report.md``, ``summary.json`` and the figures of a set of runs; ``cli_report``.
+    ``report.md``, ``summary.json`` and the figures of a set of runs; ``report_from_dirs``.
 figures
     The PNG figures (matplotlib, optional extra ``report``).
 compare
-    Dry-run profiles x t_b sweep x seeds in parallel processes; ``cli_compare``.
+    Dry-run profiles x t_b sweep x seeds in parallel processes; ``run_compare``..
 
 Usage::
 

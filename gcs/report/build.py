@@ -13,13 +13,15 @@ import math
 import sys
 from dataclasses import dataclass, field
 from datetime import datetime
+from collections.abc import Sequence
 from pathlib import Path
 
 from gcs.report import paper
 from gcs.report.metrics import DEPTH_BAND_M, YAW_BAND_DEG, mean_std, run_metrics
-from gcs.report.runs import NotARunDir, RunData, find_run_dirs, load_run
+from gcs.report.runs import RunData, find_run_dirs, load_run
 
-__all__ = ["Group", "group_runs", "build_report", "write_report", "headline_text", "cli_report", "render_markdown", "summary_dict"]
+__all__ = ["Group", "group_runs", "build_report", "write_report", "headline_text", "report_from_dirs",
+           "stamp_dir", "render_markdown", "summary_dict"]
 
 _ORDER = {"pid": 0, "asmc": 1, "smcft": 2}
 _NAMES = {"pid": "PID", "asmc": "asymptotic SMC", "smcft": "SMC-FT"}
@@ -371,7 +373,8 @@ def write_report(groups: list[Group], out_dir: str | Path, *, plots: bool = True
     return out / "report.md"
 
 
-def _stamp_dir(base: Path, prefix: str) -> Path:
+def stamp_dir(base: Path, prefix: str) -> Path:
+    """A new directory name ``base/<prefix>-<local time>[-n]`` that does not exist yet."""
     stamp = datetime.now().strftime("%Y%m%d-%H%M%S")
     for n in range(1000):
         d = base / (f"{prefix}-{stamp}" + (f"-{n}" if n else ""))
@@ -389,25 +392,19 @@ def headline_text(groups: list[Group]) -> str:
     return "\n".join(lines)
 
 
-def cli_report(args) -> int:  # noqa: ANN001
-    """``gcs report RUN_DIR... [--out DIR] [--no-plots]``: 0 when written.
+def report_from_dirs(run_paths: Sequence[str | Path], out_dir: str | Path | None = None, *,
+                     plots: bool = True) -> tuple[list[Group], Path]:
+    """``gcs report``: the report of the runs under ``run_paths``, written to ``out_dir``
+    (default ``reports/report-<time>``). Returns the groups and the path of ``report.md``.
 
     Raises
     ------
-    gcs.cli.UsageError
-        A path that is not a run directory (one line; exit 2).
+    gcs.errors.ReportError
+        A path that is not a run directory, or a run that cannot be read (one line).
     """
-    from gcs.cli import UsageError
-
-    try:
-        dirs = find_run_dirs(args.runs)
-        runs = [load_run(d) for d in dirs]
-    except NotARunDir as exc:
-        raise UsageError(str(exc)) from None
-    out = Path(args.out) if args.out else _stamp_dir(Path("reports"), "report")
+    runs = [load_run(d) for d in find_run_dirs(run_paths)]
+    out = Path(out_dir) if out_dir else stamp_dir(Path("reports"), "report")
     groups = group_runs(runs)
-    md = write_report(groups, out, plots=not args.no_plots, title="Report",
-                      command="gcs report " + " ".join(str(r) for r in args.runs))
-    print(headline_text(groups))
-    print(f"report: {md}")
-    return 0
+    md = write_report(groups, out, plots=plots, title="Report",
+                      command="gcs report " + " ".join(str(r) for r in run_paths))
+    return groups, md

@@ -20,8 +20,14 @@ import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
-__all__ = ["Job", "JobResult", "parse_tb_list", "plan_jobs", "run_jobs", "cli_compare"]
+from gcs.errors import ReportError
+from gcs.report.build import Group, group_runs, stamp_dir, write_report
+from gcs.report.runs import load_run
+
+__all__ = ["Job", "JobResult", "CompareOptions", "CompareResult", "parse_tb_list", "plan_jobs", "run_jobs",
+           "run_compare"]
 
 
 @dataclass(frozen=True)
@@ -164,59 +170,86 @@ def run_jobs(jobs: list[Job], runs_dir: str | Path, n_jobs: int | None = None, p
     return [results[i] for i in range(len(jobs))]
 
 
-def _command(args) -> str:  # noqa: ANN001
-    parts = ["gcs compare", *[str(p) for p in args.profiles]]
-    if args.tb:
-        parts.append(f"--tb {args.tb}")
-    if args.seeds != 1:
-        parts.append(f"--seeds {args.seeds}")
-    for flag, v in (("--rate", args.rate), ("--duration", args.duration), ("--jobs", args.jobs)):
-        if v is not None:
-            parts.append(f"{flag} {v:g}" if isinstance(v, float) else f"{flag} {v}")
-    if args.no_plots:
-        parts.append("--no-plots")
-    return " ".join(parts)
+@dataclass(frozen=True)
+class CompareOptions:
+    """What ``gcs compare`` runs: the typed form of its command line.
+
+    Attributes
+    ----------
+    profiles : tuple of str
+        Profile files, each checked to exist by the caller.
+    tbs : tuple of float or None
+        The SMC-FT t_b sweep (s, each > 0); None keeps each profile's own t_b.
+    seeds : int
+        Seeds per combination (``sim.seed`` = 0..seeds-1), >= 1.
+    rate_hz, duration_s : float or None
+        Overrides of ``loop.rate_hz`` (Hz) and ``mission.duration_s`` (s).
+    out_dir : str
+        The ``compare-<time>`` directory goes under here.
+    jobs : int or None
+        Parallel processes (None: the CPU count).
+    plots : bool
+        Draw the PNG figures.
+    """
+
+    profiles: tuple[str, ...]
+    tbs: tuple[float, ...] | None = None
+    seeds: int = 1
+    rate_hz: float | None = None
+    duration_s: float | None = None
+    out_dir: str = "reports"
+    jobs: int | None = None
+    plots: bool = True
+
+    @property
+    def command(self) -> str:
+        """The command line that asks for this comparison (shown in the report)."""
+        parts = ["gcs compare", *[str(p) for p in self.profiles]]
+        if self.tbs:
+            parts.append("--tb " + ",".join(f"{v:g}" for v in self.tbs))
+        if self.seeds != 1:
+            parts.append(f"--seeds {self.seeds}")
+        for flag, v in (("--rate", self.rate_hz), ("--duration", self.duration_s), ("--jobs", self.jobs)):
+            if v is not None:
+                parts.append(f"{flag} {v:g}" if isinstance(v, float) else f"{flag} {v}")
+        if not self.plots:
+            parts.append("--no-plots")
+        return " ".join(parts)
 
 
-def cli_compare(args) -> int:  # noqa: ANN001
-    """``gcs compare PROFILE... [--tb LIST] [--seeds N] [--rate HZ] [--duration S] [--out DIR]
-    [--jobs N] [--no-plots]``.
+@dataclass(frozen=True)
+class CompareResult:
+    """What a comparison produced: its groups, the report, the run results and wall time (s)."""
 
-    Returns 0 when every run completed and the report is written, 1 if some runs failed
-    (the report is still written from the others).
+    groups: list[Group]
+    report_md: Path
+    results: list[JobResult]
+    failures: list[str]
+    wall_s: float
+
+    @property
+    def hard_failures(self) -> int:
+        """Runs that raised (the others, even those that ended early, are in the report)."""
+        return sum(1 for r in self.results if r.error is not None)
+
+
+def run_compare(opts: CompareOptions, progress: bool = True) -> CompareResult:
+    """Dry-run every combination of ``opts`` in parallel and write the report.
 
     Raises
     ------
-    gcs.cli.UsageError
-        Bad arguments (one line; exit 2).
-    gcs.profile.ProfileError
-        A profile or combination that does not load.
+    gcs.errors.ProfileError
+        A profile or combination that does not load (nothing has run yet).
+    gcs.errors.ReportError
+        No run completed (the comparison directory is removed).
     """
-    from gcs.cli import UsageError
-    from gcs.report.build import _stamp_dir, group_runs, headline_text, write_report
-    from gcs.report.runs import NotARunDir, load_run
-
-    for p in args.profiles:
-        if not Path(p).is_file():
-            raise UsageError(f"{p}: no such profile file")
-    try:
-        tbs = parse_tb_list(args.tb)
-    except ValueError as exc:
-        raise UsageError(str(exc)) from None
-    if args.seeds is None or args.seeds < 1:
-        raise UsageError(f"--seeds must be at least 1, got {args.seeds}")
-    if args.jobs is not None and args.jobs < 1:
-        raise UsageError(f"--jobs must be at least 1, got {args.jobs}")
-    for flag, v in (("--rate", args.rate), ("--duration", args.duration)):
-        if v is not None and not (math.isfinite(v) and v > 0):
-            raise UsageError(f"{flag} must be a positive number, got {v:g}")
-    jobs = plan_jobs(list(args.profiles), tbs, args.seeds, args.rate, args.duration)
-    if tbs and not any(j.controller == "smcft" for j in jobs):
+    jobs = plan_jobs(list(opts.profiles), list(opts.tbs) if opts.tbs else None, opts.seeds, opts.rate_hz,
+                     opts.duration_s)
+    if opts.tbs and not any(j.controller == "smcft" for j in jobs):
         print("gcs: note: --tb applies to smcft profiles only, and none was given", file=sys.stderr)
-    out = _stamp_dir(Path(args.out), "compare")
-    runs_dir = out / "runs"
+    out = stamp_dir(Path(opts.out_dir), "compare")
     t0 = time.perf_counter()
-    results = run_jobs(jobs, runs_dir, args.jobs)
+    results = run_jobs(jobs, out / "runs", opts.jobs, progress)
     wall = time.perf_counter() - t0
     failures = []
     runs = []
@@ -228,17 +261,12 @@ def cli_compare(args) -> int:  # noqa: ANN001
             failures.append(f"{r.job.dir_name}: ended with '{r.reason}' (its samples are still reported)")
         try:
             runs.append(load_run(r.run_dir))
-        except NotARunDir as exc:
+        except ReportError as exc:
             failures.append(f"{r.job.dir_name}: {exc}")
     if not runs:
         shutil.rmtree(out, ignore_errors=True)
-        raise UsageError("no run completed: " + "; ".join(failures)[:300])
+        raise ReportError("no run completed: " + "; ".join(failures)[:300])
     groups = group_runs(runs)
-    md = write_report(groups, out, plots=not args.no_plots, title="Comparison report",
-                      command=_command(args), failures=failures)
-    print(headline_text(groups))
-    print(f"{len(results)} runs in {wall:.1f} s ({len(results) / wall:.2f} runs/s); report: {md}")
-    for f in failures:
-        print(f"gcs: {f}", file=sys.stderr)
-    hard = [r for r in results if r.error is not None]
-    return 1 if hard else 0
+    md = write_report(groups, out, plots=opts.plots, title="Comparison report", command=opts.command,
+                      failures=failures)
+    return CompareResult(groups, md, results, failures, wall)

@@ -34,7 +34,9 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["RunData", "NotARunDir", "is_run_dir", "find_run_dirs", "load_run", "read_csv", "read_tlog"]
+from gcs.errors import ReportError
+
+__all__ = ["RunData", "ReportError", "is_run_dir", "find_run_dirs", "load_run", "read_csv", "read_tlog"]
 
 #: ArduSub's pressure-to-depth factor, Pa per metre of fresh water (times BARO_SPEC_GRAV).
 PA_PER_M_FRESH = 9800.0
@@ -44,9 +46,6 @@ _NUMERIC_CSV = ("t_s", "depth_m", "depth_d_m", "yaw_deg", "yaw_d_deg", "roll_deg
                 "s_r_depth", "s_r_yaw", "tau_z_n", "tau_roll_nm", "tau_yaw_nm", "power_w", "battery_v")
 
 _RESTART = re.compile(r"convergence restarted at t = ([-+0-9.eE]+) s(?: with t_b = ([-+0-9.eE]+) s)?")
-
-
-from gcs.errors import ReportError as NotARunDir
 
 
 @dataclass
@@ -111,16 +110,16 @@ def find_run_dirs(paths) -> list[Path]:  # noqa: ANN001
 
     Raises
     ------
-    NotARunDir
+    ReportError
         For a path that is neither.
     """
     out: list[Path] = []
     for raw in paths:
         p = Path(raw)
         if not p.exists():
-            raise NotARunDir(f"{raw}: no such directory")
+            raise ReportError(f"{raw}: no such directory")
         if not p.is_dir():
-            raise NotARunDir(f"{raw}: not a run directory (a run directory holds profile.yaml and "
+            raise ReportError(f"{raw}: not a run directory (a run directory holds profile.yaml and "
                              "telemetry.csv or mission.tlog)")
         if is_run_dir(p):
             out.append(p)
@@ -128,7 +127,7 @@ def find_run_dirs(paths) -> list[Path]:  # noqa: ANN001
         inner = [d for base in (p, p / "runs") if base.is_dir() for d in sorted(base.iterdir())
                  if d.is_dir() and is_run_dir(d)]
         if not inner:
-            raise NotARunDir(f"{raw}: not a run directory (no profile.yaml with telemetry.csv or "
+            raise ReportError(f"{raw}: not a run directory (no profile.yaml with telemetry.csv or "
                              "mission.tlog, here or in its subdirectories)")
         out.extend(inner)
     seen: set[Path] = set()
@@ -170,12 +169,12 @@ def read_csv(path: str | Path) -> tuple[dict[str, np.ndarray], np.ndarray]:
     with open(path, newline="", encoding="utf-8") as fh:
         rows = list(csv.reader(fh))
     if not rows:
-        raise NotARunDir(f"{path}: empty file")
+        raise ReportError(f"{path}: empty file")
     header = rows[0]
     need = ["t_s", "depth_m", "depth_d_m", "yaw_deg", "yaw_d_deg"] + [f"u{i}" for i in range(1, 7)]
     missing = [c for c in need if c not in header]
     if missing:
-        raise NotARunDir(f"{path}: not a telemetry.csv (missing columns {', '.join(missing)})")
+        raise ReportError(f"{path}: not a telemetry.csv (missing columns {', '.join(missing)})")
     body = [r for r in rows[1:] if len(r) == len(header)]  # a run killed mid-row: drop the torn row
     col = {name: i for i, name in enumerate(header)}
     series: dict[str, np.ndarray] = {}
@@ -196,7 +195,7 @@ def _load_profile(run_dir: Path):  # noqa: ANN202
     try:
         return load_profile(run_dir / "profile.yaml")
     except ProfileError as exc:
-        raise NotARunDir(f"{run_dir}: its profile.yaml does not load: {exc}") from None
+        raise ReportError(f"{run_dir}: its profile.yaml does not load: {exc}") from None
 
 
 def load_run(run_dir: str | Path, prefer: str = "csv") -> RunData:
@@ -205,12 +204,12 @@ def load_run(run_dir: str | Path, prefer: str = "csv") -> RunData:
 
     Raises
     ------
-    NotARunDir
+    ReportError
         Missing ``profile.yaml`` or both data files, or unreadable data.
     """
     d = Path(run_dir)
     if not is_run_dir(d):
-        raise NotARunDir(f"{d}: not a run directory (needs profile.yaml and telemetry.csv or mission.tlog)")
+        raise ReportError(f"{d}: not a run directory (needs profile.yaml and telemetry.csv or mission.tlog)")
     profile = _load_profile(d)
     tb = profile.controller.t_b_s if profile.controller.type == "smcft" else None
     t0, tb = _restart_from_events(d, tb)
@@ -219,7 +218,7 @@ def load_run(run_dir: str | Path, prefer: str = "csv") -> RunData:
     if use_csv:
         series, u = read_csv(csv_path)
         if series["t_s"].size == 0:
-            raise NotARunDir(f"{csv_path}: no samples")
+            raise ReportError(f"{csv_path}: no samples")
         power = series.get("power_w", np.full(series["t_s"].shape, np.nan))
         return RunData(d, "telemetry.csv", profile, series, u, series["t_s"].copy(), power, t0, tb)
     series, u, u_t, notes = read_tlog(tlog_path, profile)
@@ -304,7 +303,7 @@ def read_tlog(path: str | Path, profile) -> tuple[dict[str, np.ndarray], np.ndar
     if arm_t is None:
         notes.append("no accepted arm command in the tlog: mission time 0 is the first MANUAL_CONTROL")
     if not steps:
-        raise NotARunDir(f"{path}: no MANUAL_CONTROL from system {gcs_sysid} (the GCS of the profile)")
+        raise ReportError(f"{path}: no MANUAL_CONTROL from system {gcs_sysid} (the GCS of the profile)")
     t_start = steps[0][0]
     rows = [s for s in steps if s[0] - t_start <= duration + half_period]
     # the shutdown sends neutral commands in a burst: keep one step per time stamp

@@ -13,7 +13,8 @@ from gcs.profile import load_profile
 from gcs.report import paper
 from gcs.report.compare import parse_tb_list, plan_jobs
 from gcs.report.metrics import axis_metrics, euler_rate, mean_std, wrap_deg
-from gcs.report.runs import NotARunDir, find_run_dirs
+from gcs.errors import ReportError
+from gcs.report.runs import find_run_dirs
 
 PROFILES = Path(__file__).resolve().parents[2] / "profiles"
 PAPER = [str(PROFILES / n) for n in ("paper-pid.yaml", "paper-asmc.yaml", "paper-smcft-tb5.yaml")]
@@ -111,9 +112,9 @@ def test_find_run_dirs(tmp_path):
     assert find_run_dirs([run]) == [run]
     assert find_run_dirs([tmp_path]) == [run]  # a report directory: its runs/
     assert find_run_dirs([tmp_path / "runs", run]) == [run]  # no duplicates
-    with pytest.raises(NotARunDir, match="not a run directory"):
+    with pytest.raises(ReportError, match="not a run directory"):
         find_run_dirs([run / "profile.yaml"])
-    with pytest.raises(NotARunDir, match="no such directory"):
+    with pytest.raises(ReportError, match="no such directory"):
         find_run_dirs([tmp_path / "nope"])
 
 
