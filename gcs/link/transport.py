@@ -6,8 +6,13 @@
 ``udpout:HOST:PORT``   send to HOST:PORT; replies arrive on the same socket
 ``tcp:HOST:PORT``      connect (ArduSub SITL's first serial port is tcp:127.0.0.1:5760);
                        redialled with back-off when it drops
-``PATH[:BAUD]``        a serial device (needs the ``serial`` extra: pyserial)
+``serial:PATH[:BAUD]`` a serial device (needs the ``serial`` extra: pyserial); a bare
+                       ``/dev/...[:BAUD]`` or ``COMn[:BAUD]`` too
 =====================  ======================================================================
+
+The strings are parsed by :func:`gcs.link.endpoint.parse_endpoint` (also the profile's
+``connection.url`` and ``--connect``), so every place accepts and refuses the same ones;
+mavutil's ``udp:`` is refused with a hint to say ``udpin:`` or ``udpout:``.
 
 A transport moves bytes only; framing, identity and counters live in :class:`gcs.link.Link`.
 """
@@ -19,12 +24,12 @@ import contextlib
 import logging
 from collections.abc import Callable
 
+from gcs.errors import LinkError
+from gcs.link.endpoint import Endpoint, parse_endpoint
+
 log = logging.getLogger(__name__)
 
 OnData = Callable[[bytes], None]
-
-
-from gcs.errors import LinkError
 
 
 class Transport:
@@ -51,19 +56,6 @@ class Transport:
 
     async def close(self) -> None:
         self.connected = False
-
-
-def _split_host_port(rest: str, url: str) -> tuple[str, int]:
-    host, sep, port = rest.rpartition(":")
-    if not sep or not host:
-        raise LinkError(f"{url!r}: expected HOST:PORT")
-    try:
-        port_n = int(port)
-    except ValueError:
-        raise LinkError(f"{url!r}: port {port!r} is not a number") from None
-    if not 0 < port_n < 65536:
-        raise LinkError(f"{url!r}: port {port_n} is outside 1..65535")
-    return host, port_n
 
 
 class _Datagram(asyncio.DatagramProtocol):
@@ -245,21 +237,28 @@ class SerialTransport(Transport):
         await super().close()
 
 
+def transport_for(endpoint: Endpoint) -> Transport:
+    """The transport of a parsed connection string (``sitl`` has none: it is in-process)."""
+    if endpoint.kind in ("udpin", "udpout") and endpoint.host is not None and endpoint.port is not None:
+        return UdpTransport(endpoint.host, endpoint.port, listen=endpoint.kind == "udpin")
+    if endpoint.kind == "tcp" and endpoint.host is not None and endpoint.port is not None:
+        return TcpTransport(endpoint.host, endpoint.port)
+    if endpoint.kind == "serial" and endpoint.device is not None:
+        return SerialTransport(endpoint.device, endpoint.baud or 115200)
+    raise LinkError(f"{endpoint.address!r}: no transport for the in-process simulator (use gcs dry-run)")
+
+
 def parse_url(url: str) -> Transport:
-    """Build the transport for a mavutil-style connection string (see module docstring)."""
-    scheme, sep, rest = url.partition(":")
-    if sep and scheme in ("udpin", "udp"):
-        return UdpTransport(*_split_host_port(rest, url), listen=True)
-    if sep and scheme == "udpout":
-        return UdpTransport(*_split_host_port(rest, url), listen=False)
-    if sep and scheme == "tcp":
-        return TcpTransport(*_split_host_port(rest, url))
-    if url.startswith("/") or url.upper().startswith("COM"):
-        path, _, baud = url.partition(":")
-        try:
-            return SerialTransport(path, int(baud) if baud else 115200)
-        except ValueError:
-            raise LinkError(f"{url!r}: baud rate {baud!r} is not a number") from None
-    raise LinkError(
-        f"{url!r}: expected udpin:HOST:PORT, udpout:HOST:PORT, tcp:HOST:PORT or a serial PATH[:BAUD]"
-    )
+    """Build the transport for a connection string, parsed by the one parser of the app
+    (:func:`gcs.link.endpoint.parse_endpoint`, the profile's and ``--connect``'s).
+
+    Raises
+    ------
+    gcs.errors.LinkError
+        A string that parser refuses (the same one-line message), or ``sitl``.
+    """
+    try:
+        endpoint = parse_endpoint(url)
+    except ValueError as exc:
+        raise LinkError(str(exc)) from None
+    return transport_for(endpoint)

@@ -82,3 +82,16 @@ def test_gcs_sitl_passes_its_options_to_the_simulator():
     assert r.returncode == 0 and "--listen" in r.stdout and "--json-physics" in r.stdout
     r = gcs("sitl", "--listen", "tcp:0.0.0.0:5760")  # every interface needs --bind-any
     assert r.returncode == 2 and "bind-any" in r.stderr
+
+
+def test_bad_connect_url_exits_2_with_the_profiles_message(tmp_path):
+    from gcs.link.endpoint import parse_endpoint
+
+    with pytest.raises(ValueError) as want:
+        parse_endpoint("udp:127.0.0.1:14550")
+    for cmd in (["run", "profiles/paper-pid.yaml", "--out", str(tmp_path)], ["tui"]):
+        r = gcs(*cmd, "--connect", "udp:127.0.0.1:14550")
+        assert r.returncode == 2, r.stderr
+        (line,) = r.stderr.strip().splitlines()
+        assert line == f"gcs: error: --connect: {want.value}"
+    assert not list(tmp_path.iterdir())  # refused before anything started

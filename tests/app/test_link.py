@@ -68,3 +68,22 @@ def test_parse_url():
     for bad in ["tcp:5760", "udp:host:notaport", "bogus", "tcp:h:70000"]:
         with pytest.raises(LinkError):
             parse_url(bad)
+
+
+def test_parse_url_uses_the_endpoint_parser_and_its_messages():
+    from gcs.link.endpoint import parse_endpoint
+    from gcs.link.transport import SerialTransport
+
+    s = parse_url("serial:/dev/ttyACM0:57600")
+    assert isinstance(s, SerialTransport) and (s.path, s.baud) == ("/dev/ttyACM0", 57600)
+    assert parse_url("/dev/ttyUSB0").baud == 115200
+    for bad in ["udp:0.0.0.0:14550", "tcp:h:0", "udpin:h:x", " tcp:h:1", "serial:"]:
+        with pytest.raises(ValueError) as want:
+            parse_endpoint(bad)
+        with pytest.raises(LinkError) as got:
+            parse_url(bad)
+        assert str(got.value) == str(want.value)
+    with pytest.raises(LinkError, match="say udpin: or udpout:"):
+        parse_url("udp:0.0.0.0:14550")  # mavutil's udp: is ambiguous; the profile refuses it too
+    with pytest.raises(LinkError, match="in-process simulator"):
+        parse_url("sitl")
