@@ -2,7 +2,8 @@
 
 Frames: NED body frame (x forward, y starboard, z down). Motor order M1..M6 as ArduSub's
 vectored frame. Written here independently of ``gcs`` (the app and the simulator share
-only the MAVLink codec, so each checks the other).
+only the MAVLink codec and the measured T200 tables in ``gcs/data``, so each model checks
+the other).
 
 ArduSub's vectored-frame mixing (AP_Motors6DOF) gives each motor a factor for
 (roll, pitch, yaw, throttle, forward, lateral)::
@@ -94,9 +95,9 @@ def pwm_to_outputs(pwm_us) -> np.ndarray:
 class T200Table:
     """Blue Robotics T200 static thrust and electrical power versus PWM at one voltage.
 
-    Built from the public 12 V and 16 V tables (``sitl/data/t200-*.csv``, 4 us rows from
-    1100 to 1900 us, dead band included) by linear interpolation in voltage, then looked
-    up by linear interpolation in PWM.
+    Built from the public 12 V and 16 V tables (``gcs/data/t200-*.csv``, shared with the
+    app; 4 us rows from 1100 to 1900 us, dead band included) by linear interpolation in
+    voltage, then looked up by linear interpolation in PWM.
 
     Parameters
     ----------
@@ -121,7 +122,9 @@ class T200Table:
 
 
 def _read_csv(name: str) -> dict[str, np.ndarray]:
-    text = resources.files("sitl").joinpath("data", name).read_text(encoding="utf-8")
+    # The measured tables are the app's package data (one copy); only the data is shared,
+    # this model of them stays independent of gcs.control.t200 so each checks the other.
+    text = resources.files("gcs.data").joinpath(name).read_text(encoding="utf-8")
     rows = list(csv.DictReader(io.StringIO(text)))
     return {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
 

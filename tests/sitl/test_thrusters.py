@@ -21,7 +21,7 @@ from sitl.thrusters import (
     pwm_to_outputs,
 )
 
-DATA = Path(__file__).resolve().parents[2] / "sitl" / "data"
+DATA = Path(__file__).resolve().parents[2] / "gcs" / "data"  # the one copy, shared with the app
 DEMANDS = ["roll", "pitch", "yaw", "throttle", "forward", "lateral"]
 
 
