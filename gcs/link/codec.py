@@ -2,19 +2,19 @@
 
 pymavlink chooses the wire version per process (``MAVLINK20``) and per dialect module; its
 ``mavutil`` even flips a process to MAVLink 2 when it first sees a v2 frame. We never rely
-on that: this module pins the ardupilotmega dialect and MAVLink 2 once, explicitly, before
-anything imports ``mavutil``, and every encoder/decoder in the project is built here.
+on that: every encoder/decoder in the project is built here on the ardupilotmega MAVLink 2
+dialect module, imported explicitly (that needs no environment variable), and the
+process-wide setting that ``mavutil`` reads is made by :func:`use_mavlink2`, called once by
+each entry point (``gcs``, ``python -m sitl``, the test session) and by a library function
+that opens ``mavutil`` itself. Importing this module changes nothing process-wide.
 """
 
 from __future__ import annotations
 
 import os
+import sys
 
-# Set once, before any pymavlink import elsewhere, so mavutil (used to read tlogs) agrees.
-os.environ["MAVLINK20"] = "1"
-os.environ.setdefault("MAVLINK_DIALECT", "ardupilotmega")
-
-from pymavlink.dialects.v20 import ardupilotmega as mavlink  # noqa: E402
+from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
 __all__ = ["mavlink", "use_mavlink2", "Codec", "GCS_SYSID", "GCS_COMPID", "VEHICLE_SYSID", "VEHICLE_COMPID"]
 
@@ -32,8 +32,6 @@ def use_mavlink2() -> None:
     """
     os.environ["MAVLINK20"] = "1"
     os.environ["MAVLINK_DIALECT"] = "ardupilotmega"
-    import sys
-
     mavutil = sys.modules.get("pymavlink.mavutil")
     if mavutil is not None:  # imported before us: make it agree
         mavutil.set_dialect("ardupilotmega")

@@ -245,7 +245,11 @@ def read_tlog(path: str | Path, profile) -> tuple[dict[str, np.ndarray], np.ndar
     notes : list of str
         What the reconstruction assumed.
     """
-    import gcs.link.codec  # noqa: F401  (pins MAVLink 2 and the dialect before mavutil loads)
+    from gcs.link.codec import use_mavlink2
+
+    # A library function may run without our entry points (a notebook, a script): mavutil
+    # must parse our MAVLink 2 ardupilotmega frames, so this reader pins that itself, first.
+    use_mavlink2()
     from pymavlink import mavutil
 
     from gcs.runtime.build import build_plan

@@ -1,6 +1,7 @@
 """The Link: identity learning, foreign traffic, garbage, tlog readable by mavutil."""
 
 import random
+from pathlib import Path
 
 from gcs.clock import WallClock
 from gcs.link import Link, TlogWriter, parse_url
@@ -87,3 +88,34 @@ def test_parse_url_uses_the_endpoint_parser_and_its_messages():
         parse_url("udp:0.0.0.0:14550")  # mavutil's udp: is ambiguous; the profile refuses it too
     with pytest.raises(LinkError, match="in-process simulator"):
         parse_url("sitl")
+
+
+def _clean_env():
+    import os
+
+    env = {k: v for k, v in os.environ.items() if k not in ("MAVLINK20", "MAVLINK_DIALECT")}
+    env["PYTHONPATH"] = str(Path(__file__).resolve().parents[2])
+    return env
+
+
+def test_importing_the_link_layer_changes_nothing_process_wide():
+    import subprocess
+    import sys
+
+    code = ("import os; import gcs.link, gcs.link.codec, gcs.link.faults, gcs.link.signing; "
+            "print(os.environ.get('MAVLINK20'), os.environ.get('MAVLINK_DIALECT'))")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=_clean_env(), timeout=60)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.split() == ["None", "None"]
+
+
+def test_the_gcs_entry_point_pins_mavlink2_once():
+    import subprocess
+    import sys
+
+    code = ("import os, sys; from pymavlink import mavutil; from gcs.cli import main; rc = main(['--version']); "
+            "print(os.environ.get('MAVLINK20'), os.environ.get('MAVLINK_DIALECT'), mavutil.mavlink20(), "
+            "mavutil.mavlink.WIRE_PROTOCOL_VERSION)")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=_clean_env(), timeout=60)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.split()[-4:] == ["1", "ardupilotmega", "True", "2.0"]

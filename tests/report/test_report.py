@@ -211,6 +211,28 @@ def test_tlog_samples_match_the_csv_step_by_step(compare_dir):
     assert np.max(np.abs(dyaw)) < 1e-3
 
 
+def test_tlog_reads_the_same_as_a_library_without_an_entry_point(compare_dir):
+    """read_tlog in a fresh process that never ran `gcs` (nothing pinned MAVLink 2) gives
+    the samples it gives here."""
+    import os
+    import subprocess
+    import sys
+
+    from gcs.report.runs import load_run
+
+    d = compare_dir / "runs" / "paper-smcft-tb5_tb5_seed0"
+    env = {k: v for k, v in os.environ.items() if k not in ("MAVLINK20", "MAVLINK_DIALECT")}
+    env["PYTHONPATH"] = str(ROOT)
+    code = ("import sys, json; from gcs.report.runs import load_run; r = load_run(sys.argv[1], prefer='tlog'); "
+            "print(json.dumps([r.source, r.series['depth_m'].tolist(), r.u.shape[0]]))")
+    r = subprocess.run([sys.executable, "-c", code, str(d)], capture_output=True, text=True, env=env, timeout=60)
+    assert r.returncode == 0, r.stderr
+    source, depth, n_u = json.loads(r.stdout)
+    here = load_run(d, prefer="tlog")
+    assert source == "mission.tlog" and n_u == here.u.shape[0] > 0
+    assert_allclose(depth, here.series["depth_m"], atol=0)
+
+
 def _png_size(path: Path) -> tuple[int, int]:
     data = path.read_bytes()
     assert data[:8] == b"\x89PNG\r\n\x1a\n", f"{path.name}: not a PNG signature"
