@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from .angles import wrap_pi
 from .trajectory import min_jerk
 
 __all__ = ["Circle", "Lawnmower", "PlaneAxis", "PathHeading"]
@@ -109,7 +110,7 @@ class Lawnmower:
             hdg = math.atan2(y1 - y0, x1 - x0)
             if self._segs:
                 prev = self._segs[-1][4]
-                hdg = prev + (hdg - prev + math.pi) % (2 * math.pi) - math.pi  # shortest turn, unwrapped
+                hdg = prev + wrap_pi(hdg - prev)  # shortest turn, unwrapped
                 t += turn_s  # turn in place at the corner
             self._segs.append((t, t + d / speed_mps, (x0, y0), (x1, y1), hdg))
             t += d / speed_mps

@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from gcs.report import paper
-from gcs.report.metrics import euler_rate, wrap_deg
+from gcs.report.metrics import euler_rate, heading_error_deg
 
 __all__ = ["available", "draw_all"]
 
@@ -103,7 +103,7 @@ def fig_errors(groups, path: Path) -> str | None:  # noqa: ANN001
         t = s["t_s"]
         lab = _title(g)
         a.plot(t, (s["depth_m"] - s["depth_d_m"]) * 100.0, f"C{k}", lw=1, label=lab)
-        b.plot(t, wrap_deg(s["yaw_deg"] - s["yaw_d_deg"]), f"C{k}", lw=1, label=lab)
+        b.plot(t, heading_error_deg(s["yaw_deg"], s["yaw_d_deg"]), f"C{k}", lw=1, label=lab)
         if g.t_b_s is not None:
             for ax in (a, b):
                 ax.axvline(g.runs[0].t0_controller_s + g.t_b_s, color=f"C{k}", lw=0.8, ls=":")

@@ -5,7 +5,7 @@ Pure functions: arrays in, numbers out; no I/O, no clock.
 Definitions (NOTES 7-8, paper section 4 and eq. 40), as in :mod:`gcs.control.metrics`:
 
 * tracking errors: depth ``e_z = z - z_d`` (m); heading ``e_psi = wrap(psi - psi_d)`` into
-  [-180, 180) deg (the CSV's headings are 0-360);
+  (-180, 180] deg (the CSV's headings are 0-360);
 * RMSE window: for SMC-FT from ``t0 + t_b``; for PID and the asymptotic SMC from the first
   sample where the error changes sign (the first crossing of the desired trajectory);
   ``None`` when it never crosses;
@@ -20,19 +20,22 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from gcs.control import metrics as cm
+from gcs.control.angles import wrap_pi
 
-__all__ = ["DEPTH_BAND_M", "YAW_BAND_DEG", "wrap_deg", "euler_rate", "axis_metrics", "run_metrics",
+__all__ = ["DEPTH_BAND_M", "YAW_BAND_DEG", "heading_error_deg", "euler_rate", "axis_metrics", "run_metrics",
            "mean_std"]
 
 DEPTH_BAND_M = cm.DEPTH_BAND_M
 YAW_BAND_DEG = math.degrees(cm.ANGLE_BAND_RAD)
 
 
-def wrap_deg(angle_deg):  # noqa: ANN001, ANN201
-    """Angle(s) wrapped into [-180, 180) deg."""
-    return (np.asarray(angle_deg, dtype=float) + 180.0) % 360.0 - 180.0
+def heading_error_deg(yaw_deg: ArrayLike, yaw_d_deg: ArrayLike) -> NDArray[np.float64]:
+    """Heading error ``psi - psi_d`` wrapped into (-180, 180] deg (by :func:`gcs.control.wrap_pi`)."""
+    e_rad = np.radians(np.subtract(yaw_deg, yaw_d_deg, dtype=float))
+    return np.degrees(np.asarray(wrap_pi(e_rad), dtype=float))
 
 
 def euler_rate(t_s, x):  # noqa: ANN001, ANN201
@@ -116,7 +119,7 @@ def run_metrics(run) -> dict:  # noqa: ANN001
     ctype = run.controller
     tb = run.t_b_s if ctype == "smcft" else None
     depth = axis_metrics(t, s["depth_m"] - s["depth_d_m"], ctype, run.t0_controller_s, tb, DEPTH_BAND_M)
-    yaw = axis_metrics(t, wrap_deg(s["yaw_deg"] - s["yaw_d_deg"]), ctype, run.t0_controller_s, tb, YAW_BAND_DEG)
+    yaw = axis_metrics(t, heading_error_deg(s["yaw_deg"], s["yaw_d_deg"]), ctype, run.t0_controller_s, tb, YAW_BAND_DEG)
     u = np.asarray(run.u, dtype=float)
     u = u[np.all(np.isfinite(u), axis=1)] if u.size else u.reshape(0, 6)
     u_rms = cm.u_rms(u) if u.shape[0] else None

@@ -9,11 +9,11 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
+from gcs.errors import ReportError
 from gcs.profile import load_profile
 from gcs.report import paper
 from gcs.report.compare import parse_tb_list, plan_jobs
-from gcs.report.metrics import axis_metrics, euler_rate, mean_std, wrap_deg
-from gcs.errors import ReportError
+from gcs.report.metrics import axis_metrics, euler_rate, heading_error_deg, mean_std
 from gcs.report.runs import find_run_dirs
 
 PROFILES = Path(__file__).resolve().parents[2] / "profiles"
@@ -77,8 +77,10 @@ def test_mean_std_is_the_sample_std():
     assert mean_std([None])["mean"] is None
 
 
-def test_wrap_deg():
-    assert_allclose(wrap_deg([359.0 - 1.0, 1.0 - 359.0, 180.0, -180.0, 540.0]), [-2.0, 2.0, -180.0, -180.0, -180.0])
+def test_heading_error_deg():
+    # the one wrap (gcs.control.wrap_pi): into (-180, 180], so a half turn is +180
+    err = heading_error_deg([358.0, 1.0, 180.0, 0.0, 540.0, 10.0], [0.0, 359.0, 0.0, 180.0, 0.0, 350.0])
+    assert_allclose(err, [-2.0, 2.0, 180.0, 180.0, 180.0, 20.0], atol=1e-12)
 
 
 def test_euler_rate_of_a_ramp_and_of_a_slow_sensor():
