@@ -40,9 +40,9 @@ from .allocation import (
     wrench_matrix,
 )
 from .angles import Unwrapper, angle_error, wrap_pi
-from .base import DOF, PITCH, ROLL, X, Y, YAW, Z, ControlOutput, Controller
+from .base import DOF, PITCH, ROLL, YAW, Controller, ControlOutput, FloatArray, X, Y, Z
 from .differentiators import EulerDifferentiator, LevantDifferentiator
-from .kinematics import J, J1, J2, body_wrench
+from .kinematics import J1, J2, J, body_wrench
 from .metrics import (
     ANGLE_BAND_RAD,
     DEPTH_BAND_M,
@@ -57,10 +57,10 @@ from .pid import PAPER_PID_GAINS, PID
 from .smc import PAPER_SMC_GAINS, SlidingModeController
 from .t200 import T200Curve
 from .tbg import TBGGain, TimeBaseGenerator, predicted_error_ratio
-from .trajectory import Constant, Reference6, SmoothMove, Sinusoid, Trajectory, Waypoints
+from .trajectory import Constant, Reference6, Sinusoid, SmoothMove, Trajectory, Waypoints
 
 __all__ = [
-    "DOF", "ControlOutput", "Controller",
+    "DOF", "X", "Y", "Z", "ROLL", "PITCH", "YAW", "FloatArray", "ControlOutput", "Controller",
     "TimeBaseGenerator", "TBGGain", "predicted_error_ratio",
     "PID", "PAPER_PID_GAINS", "SlidingModeController", "PAPER_SMC_GAINS",
     "EulerDifferentiator", "LevantDifferentiator",

@@ -33,7 +33,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
+from .base import FloatArray
 from .t200 import T200Curve
 
 __all__ = [
@@ -88,7 +90,7 @@ ARDUSUB_FACTORS = np.array([
 ])
 
 
-def wrench_matrix(directions, positions_m) -> np.ndarray:
+def wrench_matrix(directions: ArrayLike, positions_m: ArrayLike) -> FloatArray:
     """6 x n matrix whose column i is the body wrench (F; r x F) of 1 N along direction i
     applied at position i (m)."""
     d = np.asarray(directions, dtype=float)
@@ -119,14 +121,14 @@ for _a in (THRUSTER_DIRECTIONS, THRUSTER_POSITIONS_M, ARDUSUB_FACTORS, B_ARDUSUB
 _FACTORS_PINV = np.linalg.pinv(ARDUSUB_FACTORS)
 
 
-def ardusub_mix(a) -> np.ndarray:
+def ardusub_mix(a: ArrayLike) -> FloatArray:
     """ArduSub's mixing: motor coefficients ``clip(F @ a, -1, 1)`` for inputs ``a`` (6,)
     in the order of :data:`ARDUSUB_INPUTS` (a simplified AP_Motors6DOF without its
     output scaling)."""
     return np.clip(ARDUSUB_FACTORS @ np.asarray(a, dtype=float), -1.0, 1.0)
 
 
-def axis_commands(coefficients) -> np.ndarray:
+def axis_commands(coefficients: ArrayLike) -> FloatArray:
     """ArduSub inputs (roll, pitch, yaw, throttle, forward, lateral) in [-1, 1] whose mixing
     reproduces ``coefficients`` (6,) in the least-squares sense.
 
@@ -157,11 +159,11 @@ class Allocation:
         ``B @ forces_n`` (N, N·m), the body wrench actually commanded.
     """
 
-    forces_n: np.ndarray
-    coefficients: np.ndarray
+    forces_n: FloatArray
+    coefficients: FloatArray
     saturated: bool
     scale: float
-    achieved_wrench: np.ndarray
+    achieved_wrench: FloatArray
 
 
 class Allocator:
@@ -185,21 +187,22 @@ class Allocator:
     demanded direction.
     """
 
-    def __init__(self, B=B_ARDUSUB, curve: T200Curve | None = None, max_coef: float = 1.0) -> None:
-        B = np.array(B, dtype=float)
-        if B.shape[0] != 6 or B.ndim != 2:
-            raise ValueError(f"B must have shape (6, n), got {B.shape}")
+    def __init__(self, B: ArrayLike = B_ARDUSUB, curve: T200Curve | None = None,
+                 max_coef: float = 1.0) -> None:
+        b = np.array(B, dtype=float)
+        if b.shape[0] != 6 or b.ndim != 2:
+            raise ValueError(f"B must have shape (6, n), got {b.shape}")
         if not 0.0 < max_coef <= 1.0:
             raise ValueError(f"max_coef must be in (0, 1], got {max_coef}")
-        self.B = B
+        self.B = b
         self.B.flags.writeable = False
         self.curve = T200Curve.at_voltage(14.8) if curve is None else curve
         self.max_coef = float(max_coef)
-        self._pinv = np.linalg.pinv(B)
+        self._pinv = np.linalg.pinv(b)
         self.max_forward_n = float(self.curve.thrust_n(self.max_coef))
         self.max_reverse_n = float(-self.curve.thrust_n(-self.max_coef))
 
-    def allocate(self, tau_body) -> Allocation:
+    def allocate(self, tau_body: ArrayLike) -> Allocation:
         """Allocate a body wrench ``tau_body`` (6,) (N, N·m) to the thrusters."""
         tau = np.asarray(tau_body, dtype=float)
         if tau.shape != (6,):

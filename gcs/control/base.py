@@ -16,12 +16,23 @@ body frame.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Protocol, runtime_checkable
+from typing import Protocol, TypeVar, runtime_checkable
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["DOF", "N_DOF", "X", "Y", "Z", "ROLL", "PITCH", "YAW", "ControlOutput", "Controller", "axis_array", "axis_index"]
+__all__ = ["DOF", "N_DOF", "X", "Y", "Z", "ROLL", "PITCH", "YAW", "FloatArray", "BoolArray", "VectorLike",
+           "ControlOutput", "Controller", "axis_array", "axis_index"]
+
+#: A float array (a (6,) DOF vector unless said otherwise); the control core's one array type.
+FloatArray = NDArray[np.float64]
+#: A bool array, e.g. the per-axis ``saturated`` / ``clamped`` flags.
+BoolArray = NDArray[np.bool_]
+#: A (6,) DOF vector given as an array or a plain sequence (indexed, not broadcast).
+VectorLike = FloatArray | Sequence[float]
+_A = TypeVar("_A", FloatArray, BoolArray)
 
 DOF: tuple[str, ...] = ("x", "y", "z", "roll", "pitch", "yaw")
 N_DOF = 6
@@ -29,7 +40,7 @@ N_DOF = 6
 X, Y, Z, ROLL, PITCH, YAW = range(N_DOF)
 
 
-def axis_array(value, name: str = "value", *, nonneg: bool = False) -> np.ndarray:
+def axis_array(value: ArrayLike, name: str = "value", *, nonneg: bool = False) -> FloatArray:
     """Broadcast a scalar or length-6 sequence to a read-only float array of shape (6,).
 
     Parameters
@@ -74,13 +85,13 @@ def axis_index(axis: int | str) -> int:
     return idx
 
 
-def _frozen(a: np.ndarray) -> np.ndarray:
+def _frozen(a: _A) -> _A:
     a.flags.writeable = False
     return a
 
 
 _NAN6 = _frozen(np.full(N_DOF, np.nan))
-_FALSE6 = _frozen(np.zeros(N_DOF, dtype=bool))
+_FALSE6 = _frozen(np.zeros(N_DOF, dtype=np.bool_))
 
 
 @dataclass(frozen=True, slots=True)
@@ -103,13 +114,13 @@ class ControlOutput:
         Axes whose output hit ``tau_limit`` at this step.
     """
 
-    tau_eta: np.ndarray
-    alpha: np.ndarray = field(default_factory=lambda: _NAN6)
+    tau_eta: FloatArray
+    alpha: FloatArray = field(default_factory=lambda: _NAN6)
     xi: float = float("nan")
-    s: np.ndarray = field(default_factory=lambda: _NAN6)
-    s_eta: np.ndarray = field(default_factory=lambda: _NAN6)
-    s_r: np.ndarray = field(default_factory=lambda: _NAN6)
-    clamped: np.ndarray = field(default_factory=lambda: _FALSE6)
+    s: FloatArray = field(default_factory=lambda: _NAN6)
+    s_eta: FloatArray = field(default_factory=lambda: _NAN6)
+    s_r: FloatArray = field(default_factory=lambda: _NAN6)
+    clamped: BoolArray = field(default_factory=lambda: _FALSE6)
 
 
 @runtime_checkable
@@ -119,11 +130,11 @@ class Controller(Protocol):
     def start(
         self,
         t0: float,
-        e: np.ndarray,
-        e_dot: np.ndarray,
+        e: FloatArray,
+        e_dot: FloatArray,
         tb_s: float | None = None,
         *,
-        tau0: np.ndarray | None = None,
+        tau0: FloatArray | None = None,
     ) -> None:
         """(Re)start at time ``t0`` (s) from error ``e`` and rate ``e_dot``.
 
@@ -136,16 +147,16 @@ class Controller(Protocol):
     def update(
         self,
         t: float,
-        e: np.ndarray,
-        e_dot: np.ndarray,
-        saturated: np.ndarray | bool | None = None,
+        e: FloatArray,
+        e_dot: FloatArray,
+        saturated: BoolArray | bool | None = None,
     ) -> ControlOutput:
         """One control step at time ``t`` (s). ``saturated`` flags axes the allocator
         could not realise at the previous step (anti-windup)."""
         ...
 
 
-def saturation_mask(saturated, n: int = N_DOF) -> np.ndarray:
+def saturation_mask(saturated: ArrayLike | None, n: int = N_DOF) -> BoolArray:
     """Normalise the ``saturated`` argument (None, bool or bool array (6,)) to a bool array."""
     if saturated is None:
         return np.zeros(n, dtype=bool)
@@ -157,7 +168,7 @@ def saturation_mask(saturated, n: int = N_DOF) -> np.ndarray:
     return arr
 
 
-def check_vec(v, name: str) -> np.ndarray:
+def check_vec(v: ArrayLike, name: str) -> FloatArray:
     """Float array of shape (6,) (no copy if already one); raise ValueError otherwise."""
     arr = np.asarray(v, dtype=float)
     if arr.shape != (N_DOF,):

@@ -11,11 +11,14 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numpy.typing import ArrayLike
+
+from .base import FloatArray
 
 __all__ = ["EulerDifferentiator", "LevantDifferentiator"]
 
 
-def _vec(f, n: int) -> np.ndarray:
+def _vec(f: ArrayLike, n: int) -> FloatArray:
     arr = np.array(f, dtype=float)  # copy: the caller may reuse its buffer
     if arr.shape != (n,):
         if arr.ndim == 0 and n == 1:
@@ -41,11 +44,11 @@ class EulerDifferentiator:
     returns a zero derivative.
     """
 
-    def __init__(self, n: int = 6, tau_lp_s=0.0) -> None:
+    def __init__(self, n: int = 6, tau_lp_s: ArrayLike = 0.0) -> None:
         self.n = int(n)
         tau = np.broadcast_to(np.asarray(tau_lp_s, dtype=float), (self.n,)).copy()
         if (tau < 0).any() or np.isnan(tau).any():
-            raise ValueError(f"tau_lp_s must be >= 0, got {tau_lp_s}")
+            raise ValueError(f"tau_lp_s must be >= 0, got {np.asarray(tau_lp_s).tolist()}")
         self.tau_lp_s = tau
         self.reset()
 
@@ -55,19 +58,19 @@ class EulerDifferentiator:
         self._f = np.zeros(self.n)
         self._d = np.zeros(self.n)
 
-    def update(self, t: float, f) -> tuple[np.ndarray, np.ndarray]:
+    def update(self, t: float, f: ArrayLike) -> tuple[FloatArray, FloatArray]:
         """Feed sample ``f`` (shape (n,)) taken at time ``t`` (s); return (value, derivative)."""
-        f = _vec(f, self.n)
+        v = _vec(f, self.n)
         if self._t is None:
-            self._t, self._f, self._d = float(t), f, np.zeros(self.n)
-            return f.copy(), self._d.copy()
+            self._t, self._f, self._d = float(t), v, np.zeros(self.n)
+            return v.copy(), self._d.copy()
         dt = float(t) - self._t
         if dt <= 0.0:
             return self._f.copy(), self._d.copy()
-        raw = (f - self._f) / dt
+        raw = (v - self._f) / dt
         self._d = self._d + (dt / (self.tau_lp_s + dt)) * (raw - self._d)
-        self._t, self._f = float(t), f
-        return f.copy(), self._d.copy()
+        self._t, self._f = float(t), v
+        return v.copy(), self._d.copy()
 
 
 class LevantDifferentiator:
@@ -109,7 +112,7 @@ class LevantDifferentiator:
     """
 
     def __init__(self, n: int = 6, lambda1: float = 1.5, lambda2: float = 1.1,
-                 lipschitz=1.0, init: str = "first_sample") -> None:
+                 lipschitz: ArrayLike = 1.0, init: str = "first_sample") -> None:
         if init not in ("first_sample", "zero"):
             raise ValueError(f"init must be 'first_sample' or 'zero', got {init!r}")
         if not (lambda1 > 0 and lambda2 > 0):
@@ -117,32 +120,32 @@ class LevantDifferentiator:
         self.n = int(n)
         L = np.broadcast_to(np.asarray(lipschitz, dtype=float), (self.n,)).copy()
         if not (L > 0).all():
-            raise ValueError(f"lipschitz must be > 0, got {lipschitz}")
+            raise ValueError(f"lipschitz must be > 0, got {np.asarray(lipschitz).tolist()}")
         self.lipschitz = L
         self.lambda1 = float(lambda1)
         self.lambda2 = float(lambda2)
         self.init = init
-        self._l1l = (self.lambda1 * np.sqrt(L)).tolist()
-        self._l2l = (self.lambda2 * L).tolist()
+        self._l1l: list[float] = (self.lambda1 * np.sqrt(L)).tolist()
+        self._l2l: list[float] = (self.lambda2 * L).tolist()
         self.reset()
 
     def reset(self) -> None:
         """Forget the state; the next call initialises."""
         self._t: float | None = None
-        self._j0l = [0.0] * self.n
-        self._j1l = [0.0] * self.n
+        self._j0l: list[float] = [0.0] * self.n
+        self._j1l: list[float] = [0.0] * self.n
 
     @property
-    def state(self) -> tuple[np.ndarray, np.ndarray]:
+    def state(self) -> tuple[FloatArray, FloatArray]:
         """Copies of (j0, j1)."""
         return np.array(self._j0l), np.array(self._j1l)
 
-    def update(self, t: float, f) -> tuple[np.ndarray, np.ndarray]:
+    def update(self, t: float, f: ArrayLike) -> tuple[FloatArray, FloatArray]:
         """Feed sample ``f`` (shape (n,)) at time ``t`` (s); return (j0, j1) ~ (f, f_dot)."""
-        f = _vec(f, self.n)
+        v = _vec(f, self.n)
         if self._t is None:
             self._t = float(t)
-            self._j0l = f.tolist() if self.init == "first_sample" else [0.0] * self.n
+            self._j0l = v.tolist() if self.init == "first_sample" else [0.0] * self.n
             self._j1l = [0.0] * self.n
             return self.state
         dt = float(t) - self._t
@@ -150,10 +153,11 @@ class LevantDifferentiator:
             return self.state
         self._t = float(t)
         # Plain Python floats per channel: cheaper than numpy's per-call overhead at n = 6.
-        fl = f.tolist()
+        fl: list[float] = v.tolist()
         j0l, j1l = self._j0l, self._j1l
         l1, l2 = self._l1l, self._l2l
-        j0n, j1n = [], []
+        j0n: list[float] = []
+        j1n: list[float] = []
         sqrt = math.sqrt
         for i in range(self.n):
             e = j0l[i] + dt * j1l[i] - fl[i]

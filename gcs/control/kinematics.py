@@ -12,10 +12,12 @@ import math
 
 import numpy as np
 
+from .base import FloatArray, VectorLike
+
 __all__ = ["J1", "J2", "J", "body_wrench"]
 
 
-def J1(eta) -> np.ndarray:
+def J1(eta: VectorLike) -> FloatArray:
     """Rotation body -> NED, R_zyx(phi, theta, psi), shape (3, 3) (eq. 9)."""
     phi, theta, psi = float(eta[3]), float(eta[4]), float(eta[5])
     cf, sf = math.cos(phi), math.sin(phi)
@@ -28,7 +30,7 @@ def J1(eta) -> np.ndarray:
     ])
 
 
-def J2(eta) -> np.ndarray:
+def J2(eta: VectorLike) -> FloatArray:
     """Body angular velocity -> Euler-angle rates, T(phi, theta), shape (3, 3) (eq. 10)."""
     phi, theta = float(eta[3]), float(eta[4])
     cf, sf = math.cos(phi), math.sin(phi)
@@ -40,7 +42,7 @@ def J2(eta) -> np.ndarray:
     ])
 
 
-def J(eta) -> np.ndarray:
+def J(eta: VectorLike) -> FloatArray:
     """Block-diagonal 6x6 ``diag(J1, J2)`` (eq. 8): eta_dot = J(eta) nu."""
     out = np.zeros((6, 6))
     out[:3, :3] = J1(eta)
@@ -48,7 +50,7 @@ def J(eta) -> np.ndarray:
     return out
 
 
-def body_wrench(eta, tau_eta) -> np.ndarray:
+def body_wrench(eta: VectorLike, tau_eta: VectorLike) -> FloatArray:
     """Body-frame wrench tau = J(eta)^T tau_eta (inverse of eq. 17, tau_eta = J^-T tau).
 
     Parameters

@@ -11,8 +11,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numpy.typing import ArrayLike
 
-from .base import ControlOutput, axis_array, check_vec, saturation_mask
+from .base import ControlOutput, FloatArray, axis_array, check_vec, saturation_mask
 
 __all__ = ["PID", "PAPER_PID_GAINS"]
 
@@ -48,7 +49,8 @@ class PID:
     transfer offset decaying as exp(-(t - t0)/restart_decay_s) is used instead.
     """
 
-    def __init__(self, kp, ki, kd, tau_limit=np.inf, *, restart_decay_s: float = 1.0) -> None:
+    def __init__(self, kp: ArrayLike, ki: ArrayLike, kd: ArrayLike, tau_limit: ArrayLike = np.inf, *,
+                 restart_decay_s: float = 1.0) -> None:
         self.kp = axis_array(kp, "kp", nonneg=True)
         self.ki = axis_array(ki, "ki", nonneg=True)
         self.kd = axis_array(kd, "kd", nonneg=True)
@@ -60,7 +62,7 @@ class PID:
         self.restart_decay_s = float(restart_decay_s)
         self._has_i = self.ki != 0.0
         self._started = False
-        self._last_tau: np.ndarray | None = None
+        self._last_tau: FloatArray | None = None
         self._Il = [0.0] * 6
         self._offl = [0.0] * 6
         self._offset_active = False
@@ -74,25 +76,26 @@ class PID:
         return self._started
 
     @property
-    def integral(self) -> np.ndarray:
+    def integral(self) -> FloatArray:
         """Copy of ∫ e dt (m s or rad s)."""
         return np.array(self._Il)
 
-    def start(self, t0: float, e, e_dot, tb_s: float | None = None, *, tau0=None) -> None:
+    def start(self, t0: float, e: ArrayLike, e_dot: ArrayLike, tb_s: float | None = None, *,
+              tau0: ArrayLike | None = None) -> None:
         """(Re)start at ``t0`` (s). ``tb_s`` is accepted for interface symmetry and ignored.
 
         The integral is seeded so the first output equals ``tau0`` if given, else the
         last output of this controller, else the plain PD output (integral zero).
         """
-        e = check_vec(e, "e")
-        e_dot = check_vec(e_dot, "e_dot")
+        ev = check_vec(e, "e")
+        edv = check_vec(e_dot, "e_dot")
         target = self._last_tau if tau0 is None else check_vec(tau0, "tau0")
         integral = np.zeros(6)
         offset = np.zeros(6)
         if target is not None:
             target = np.clip(target, -self.tau_limit, self.tau_limit)
             # what the output would miss without seeding: target - (-kp e - kd e_dot)
-            missing = target + self.kp * e + self.kd * e_dot
+            missing = target + self.kp * ev + self.kd * edv
             hi = self._has_i
             integral[hi] = -missing[hi] / self.ki[hi]
             offset[~hi] = missing[~hi]
@@ -102,12 +105,12 @@ class PID:
         self._t0 = self._t_last = float(t0)
         self._started = True
 
-    def update(self, t: float, e, e_dot, saturated=None) -> ControlOutput:
+    def update(self, t: float, e: ArrayLike, e_dot: ArrayLike, saturated: ArrayLike | None = None) -> ControlOutput:
         """PID output at ``t`` (s) for error ``e`` and error rate ``e_dot`` (shape (6,))."""
         if not self._started:
             raise RuntimeError("PID.update() called before start()")
-        e = check_vec(e, "e")
-        e_dot = check_vec(e_dot, "e_dot")
+        ev = check_vec(e, "e")
+        edv = check_vec(e_dot, "e_dot")
         t = float(t)
         dt = t - self._t_last
         if dt < 0.0:
@@ -118,28 +121,31 @@ class PID:
         # (6,) arrays, see benchmarks/control_step.py).
         decay = (math.exp(-(t - self._t0) / self.restart_decay_s)
                  if self._offset_active else 0.0)
-        el, edl = e.tolist(), e_dot.tolist()
+        el: list[float] = ev.tolist()
+        edl: list[float] = edv.tolist()
         kp, ki, kd, lims = self._kp, self._ki, self._kd, self._lim
         Il, offl = self._Il, self._offl
-        tau_l, I_new, cl = [], [], []
+        tau_l: list[float] = []
+        integ_new: list[float] = []
+        cl: list[bool] = []
         for i in range(6):
             base = -kp[i] * el[i] - kd[i] * edl[i] + offl[i] * decay
             inc = el[i] * dt  # rectangle rule with the actual step
-            I = Il[i] + inc
-            tau = base - ki[i] * I
+            integ = Il[i] + inc
+            tau = base - ki[i] * integ
             lim = lims[i]
             over = abs(tau) > lim
             if over or (sat is not None and sat[i]):
                 # anti-windup: do not integrate in the direction that deepens saturation
                 if -ki[i] * inc * tau > 0.0:
-                    I = Il[i]
-                    tau = base - ki[i] * I
+                    integ = Il[i]
+                    tau = base - ki[i] * integ
                     over = abs(tau) > lim
                 tau = lim if tau > lim else (-lim if tau < -lim else tau)
             tau_l.append(tau)
-            I_new.append(I)
+            integ_new.append(integ)
             cl.append(over)
-        self._Il = I_new
+        self._Il = integ_new
         self._t_last = t
         self._last_tau = np.array(tau_l)
         tau = np.array(tau_l)

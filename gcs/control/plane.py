@@ -103,9 +103,9 @@ class Lawnmower:
                 y = y + spacing_m
                 pts.append((x, y))
         # segments: (t0, t1, p0, p1, heading); turns: heading transitions at each corner
-        self._segs = []
+        self._segs: list[tuple[float, float, tuple[float, float], tuple[float, float], float]] = []
         t = t_start
-        for (x0, y0), (x1, y1) in zip(pts, pts[1:]):
+        for (x0, y0), (x1, y1) in zip(pts, pts[1:], strict=False):
             d = math.hypot(x1 - x0, y1 - y0)
             hdg = math.atan2(y1 - y0, x1 - x0)
             if self._segs:
@@ -152,7 +152,7 @@ PlanePath = Circle | Lawnmower
 class PlaneAxis:
     """The x (``index`` 0) or y (1) component of a plane path, as a per-axis trajectory."""
 
-    path: object
+    path: PlanePath
     index: int
 
     def sample(self, t: float) -> Sample:
@@ -163,7 +163,7 @@ class PlaneAxis:
 class PathHeading:
     """Heading along a plane path's tangent, plus a fixed ``offset_rad`` (e.g. pi: backwards)."""
 
-    path: object
+    path: PlanePath
     offset_rad: float = 0.0
 
     def sample(self, t: float) -> Sample:

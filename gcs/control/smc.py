@@ -17,10 +17,12 @@ any time.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
-from .base import ControlOutput, axis_array, check_vec, saturation_mask
+from .base import ControlOutput, FloatArray, axis_array, check_vec, saturation_mask
 from .tbg import TBGGain, TimeBaseGenerator
 
 __all__ = ["SlidingModeController", "PAPER_SMC_GAINS"]
@@ -34,6 +36,21 @@ PAPER_SMC_GAINS = {
     "k_d": (0.0, 0.0, 100.0, 0.1, 0.0, 0.1),
     "alpha_c": (10.0, 10.0, 10.0, 10.0, 10.0, 5.0),
 }
+
+
+@dataclass(frozen=True, slots=True)
+class _Gains:
+    """The gains as Python floats per axis for the hot path of ``update`` (empty: unused)."""
+
+    alpha: list[float]
+    alpha0: list[float]
+    delta: list[float]
+    alpha_c: list[float]
+    kappa: list[float]
+    k_i: list[float]
+    k_d: list[float]
+    tau_limit: list[float]
+    phi: list[float]
 
 
 class SlidingModeController:
@@ -75,22 +92,24 @@ class SlidingModeController:
     value instead and decays like S_d. Axes with K_d == 0 always output 0.
     """
 
-    def __init__(self, alpha=None, *, tbg_gain: TBGGain | None = None, tb_s: float | None = None,
-                 kappa=5.0, k_i=0.0, k_d=0.0, tau_limit=np.inf, switching: str = "sign",
-                 phi=None) -> None:
+    def __init__(self, alpha: ArrayLike | None = None, *, tbg_gain: TBGGain | None = None,
+                 tb_s: float | None = None, kappa: ArrayLike = 5.0, k_i: ArrayLike = 0.0, k_d: ArrayLike = 0.0,
+                 tau_limit: ArrayLike = np.inf, switching: str = "sign", phi: ArrayLike | None = None) -> None:
+        self.alpha: FloatArray | None
+        self.phi: FloatArray | None
         if (alpha is None) == (tbg_gain is None):
             raise ValueError("give exactly one of alpha (asymptotic SMC) or tbg_gain (SMC-FT)")
-        if tbg_gain is not None:
+        if alpha is not None:  # asymptotic SMC
+            if tb_s is not None:
+                raise ValueError("tb_s only applies with tbg_gain (SMC-FT)")
+            self.alpha = axis_array(alpha, "alpha", nonneg=True)
+        else:  # SMC-FT
             if not isinstance(tbg_gain, TBGGain):
                 raise TypeError(f"tbg_gain must be a TBGGain, got {type(tbg_gain).__name__}")
             if tb_s is None:
                 raise ValueError("SMC-FT needs tb_s (convergence time after t0, s)")
             self._check_tb(tb_s)
             self.alpha = None
-        else:
-            if tb_s is not None:
-                raise ValueError("tb_s only applies with tbg_gain (SMC-FT)")
-            self.alpha = axis_array(alpha, "alpha", nonneg=True)
         self.tbg_gain = tbg_gain
         self.tb_s = None if tb_s is None else float(tb_s)
         self.kappa = axis_array(kappa, "kappa", nonneg=True)
@@ -119,29 +138,29 @@ class SlidingModeController:
         self._has_i = self.k_i != 0.0
         self._kd_nz = self.k_d != 0.0
         self._started = False
-        self._last_tau: np.ndarray | None = None
+        self._last_tau: FloatArray | None = None
         self._tbg: TimeBaseGenerator | None = None
         self._Il = [0.0] * 6
         self._s0 = np.zeros(6)
         self._s0l = [0.0] * 6
         self._offl = [0.0] * 6
         # gains as Python floats for the hot path of update()
-        self._g = {
-            "alpha": None if self.alpha is None else self.alpha.tolist(),
-            "alpha0": None if tbg_gain is None else tbg_gain.alpha0.tolist(),
-            "delta": None if tbg_gain is None else tbg_gain.delta.tolist(),
-            "alpha_c": None if tbg_gain is None else tbg_gain.alpha_c.tolist(),
-            "kappa": self.kappa.tolist(),
-            "k_i": self.k_i.tolist(),
-            "k_d": self.k_d.tolist(),
-            "tau_limit": self.tau_limit.tolist(),
-            "phi": None if self.phi is None else self.phi.tolist(),
-        }
+        self._g = _Gains(
+            alpha=[] if self.alpha is None else self.alpha.tolist(),
+            alpha0=[] if tbg_gain is None else tbg_gain.alpha0.tolist(),
+            delta=[] if tbg_gain is None else tbg_gain.delta.tolist(),
+            alpha_c=[] if tbg_gain is None else tbg_gain.alpha_c.tolist(),
+            kappa=self.kappa.tolist(),
+            k_i=self.k_i.tolist(),
+            k_d=self.k_d.tolist(),
+            tau_limit=self.tau_limit.tolist(),
+            phi=[] if self.phi is None else self.phi.tolist(),
+        )
         self._t0 = 0.0
         self._t_last = 0.0
 
     @staticmethod
-    def _check_tb(tb_s) -> None:
+    def _check_tb(tb_s: float | None) -> None:
         if not (tb_s is not None and math.isfinite(tb_s) and tb_s > 0):
             raise ValueError(f"tb_s must be a finite duration > 0 (s after t0), got {tb_s}")
 
@@ -160,16 +179,19 @@ class SlidingModeController:
         return self._tbg
 
     @property
-    def integral(self) -> np.ndarray:
+    def integral(self) -> FloatArray:
         """Copy of I = ∫ sign(S_eta) dσ (s)."""
         return np.array(self._Il)
 
-    def _alpha(self, t: float) -> np.ndarray:
-        if self.tbg_gain is None:
-            return self.alpha
-        return self.tbg_gain.alpha(self._tbg, t)
+    def _alpha(self, t: float) -> FloatArray:
+        if self.tbg_gain is not None and self._tbg is not None:
+            return self.tbg_gain.alpha(self._tbg, t)
+        if self.alpha is None:
+            raise RuntimeError("SMC-FT gain asked for before start()")
+        return self.alpha
 
-    def start(self, t0: float, e, e_dot, tb_s: float | None = None, *, tau0=None) -> None:
+    def start(self, t0: float, e: ArrayLike, e_dot: ArrayLike, tb_s: float | None = None, *,
+              tau0: ArrayLike | None = None) -> None:
         """(Re)start at ``t0`` (s) from ``e``, ``e_dot``; bumpless (see class notes).
 
         Parameters
@@ -185,39 +207,39 @@ class SlidingModeController:
             Output to continue from (e.g. when switching from another controller);
             default: this controller's last output, or zero on a first start.
         """
-        e = check_vec(e, "e")
-        e_dot = check_vec(e_dot, "e_dot")
+        ev = check_vec(e, "e")
+        edv = check_vec(e_dot, "e_dot")
         t0 = float(t0)
         if tb_s is not None:
             if not self.finite_time:
                 raise ValueError("tb_s only applies to SMC-FT")
             self._check_tb(tb_s)
             self.tb_s = float(tb_s)
-        if self.finite_time:
+        if self.tb_s is not None:  # SMC-FT (tb_s is set exactly then)
             self._tbg = TimeBaseGenerator(t0, t0 + self.tb_s)
         self._t0 = self._t_last = t0
-        self._s0 = e_dot + self._alpha(t0) * e  # S(t0): S_eta(t0) = 0
+        self._s0 = edv + self._alpha(t0) * ev  # S(t0): S_eta(t0) = 0
         target = self._last_tau if tau0 is None else check_vec(tau0, "tau0")
-        I = np.zeros(6)
+        integ = np.zeros(6)
         off = np.zeros(6)
         if target is not None:
             target = np.clip(target, -self.tau_limit, self.tau_limit)
             s_r = np.zeros(6)
             np.divide(-target, self.k_d, out=s_r, where=self._kd_nz)  # wanted S_r(t0)
             hi = self._has_i
-            I[hi] = s_r[hi] / self.k_i[hi]
+            integ[hi] = s_r[hi] / self.k_i[hi]
             off[~hi] = s_r[~hi]
-        self._Il = I.tolist()
+        self._Il = integ.tolist()
         self._offl = off.tolist()
         self._s0l = self._s0.tolist()
         self._started = True
 
-    def update(self, t: float, e, e_dot, saturated=None) -> ControlOutput:
+    def update(self, t: float, e: ArrayLike, e_dot: ArrayLike, saturated: ArrayLike | None = None) -> ControlOutput:
         """Control output at ``t`` (s) for ``e`` and ``e_dot`` (shape (6,))."""
         if not self._started:
             raise RuntimeError("SlidingModeController.update() called before start()")
-        e = check_vec(e, "e").tolist()
-        e_dot = check_vec(e_dot, "e_dot").tolist()
+        el_: list[float] = check_vec(e, "e").tolist()
+        edl: list[float] = check_vec(e_dot, "e_dot").tolist()
         t = float(t)
         dt = t - self._t_last
         if dt < 0.0:
@@ -227,26 +249,32 @@ class SlidingModeController:
         # Plain Python floats over the six axes: on (6,) arrays numpy's per-call overhead
         # (~0.5 us per operation) costs more than the arithmetic (benchmarks/control_step.py).
         g = self._g
+        alpha: list[float]
         if self._tbg is None:
-            alpha = g["alpha"]
+            alpha = g.alpha
             xi = float("nan")
         else:
             tbg = self._tbg
             xi = tbg.xi(t)
             if t > tbg.tb:
-                alpha = g["alpha_c"]
+                alpha = g.alpha_c
             else:
                 xd = tbg.xi_dot(t)
                 one_m = 1.0 - xi
-                alpha = [a0 * xd / (one_m + d) for a0, d in zip(g["alpha0"], g["delta"])]
+                alpha = [a0 * xd / (one_m + d) for a0, d in zip(g.alpha0, g.delta, strict=True)]
         el = t - self._t0
-        decay = [math.exp(-k * el) for k in g["kappa"]] if not self._kappa_uniform else \
+        decay = [math.exp(-k * el) for k in g.kappa] if not self._kappa_uniform else \
             [math.exp(-self._kappa0 * el)] * 6
         use_sign = self.switching == "sign"
-        phi = g["phi"]
-        s_l, se_l, sr_l, tau_l, I_l, cl_l = [], [], [], [], [], []
+        phi = g.phi
+        s_l: list[float] = []
+        se_l: list[float] = []
+        sr_l: list[float] = []
+        tau_l: list[float] = []
+        integ_l: list[float] = []
+        cl_l: list[bool] = []
         for i in range(6):
-            s = e_dot[i] + alpha[i] * e[i]
+            s = edl[i] + alpha[i] * el_[i]
             se = s - self._s0l[i] * decay[i]
             if use_sign:
                 sw = 1.0 if se > 0.0 else (-1.0 if se < 0.0 else 0.0)
@@ -254,18 +282,18 @@ class SlidingModeController:
                 sw = se / phi[i]
                 sw = 1.0 if sw > 1.0 else (-1.0 if sw < -1.0 else sw)
             inc = sw * dt  # rectangle rule with the actual step
-            I_old = self._Il[i]
-            I = I_old + inc
+            integ_old = self._Il[i]
+            integ = integ_old + inc
             base = se + self._offl[i] * decay[i]
-            ki, kd, lim = g["k_i"][i], g["k_d"][i], g["tau_limit"][i]
-            sr = base + ki * I
+            ki, kd, lim = g.k_i[i], g.k_d[i], g.tau_limit[i]
+            sr = base + ki * integ
             tau = -kd * sr
             over = abs(tau) > lim
             if over or (sat is not None and sat[i]):
                 # anti-windup: do not integrate in the direction that deepens saturation
                 if -kd * ki * inc * tau > 0.0:
-                    I = I_old
-                    sr = base + ki * I
+                    integ = integ_old
+                    sr = base + ki * integ
                     tau = -kd * sr
                     over = abs(tau) > lim
                 tau = lim if tau > lim else (-lim if tau < -lim else tau)
@@ -273,9 +301,9 @@ class SlidingModeController:
             se_l.append(se)
             sr_l.append(sr)
             tau_l.append(tau)
-            I_l.append(I)
+            integ_l.append(integ)
             cl_l.append(over)
-        self._Il = I_l
+        self._Il = integ_l
         self._t_last = t
         self._last_tau = np.array(tau_l)
         return ControlOutput(tau_eta=np.array(tau_l), alpha=np.array(alpha, dtype=float),

@@ -16,10 +16,14 @@ from __future__ import annotations
 
 import csv
 import io
-from functools import lru_cache
+from functools import cache
 from importlib import resources
+from typing import overload
 
 import numpy as np
+from numpy.typing import ArrayLike
+
+from .base import FloatArray
 
 __all__ = ["T200Curve", "G_M_S2", "PWM_NEUTRAL_US", "PWM_SPAN_US"]
 
@@ -29,8 +33,8 @@ PWM_SPAN_US = 400.0  # coef 1 <-> 1900 us, coef -1 <-> 1100 us
 V_MIN, V_MAX = 12.0, 16.0
 
 
-@lru_cache(maxsize=None)
-def _table(volts: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+@cache
+def _table(volts: int) -> tuple[FloatArray, FloatArray, FloatArray]:
     """(pwm_us, force_n, power_w) of one packaged table (read once)."""
     text = resources.files("gcs.data").joinpath(f"t200-{volts}v.csv").read_text()
     rows = list(csv.DictReader(io.StringIO(text)))
@@ -48,7 +52,7 @@ class T200Curve:
     thrusters): ``pwm_us`` increasing, ``force_n`` (N), ``power_w`` (W), same length.
     """
 
-    def __init__(self, pwm_us, force_n, power_w, volts: float | None = None) -> None:
+    def __init__(self, pwm_us: ArrayLike, force_n: ArrayLike, power_w: ArrayLike, volts: float | None = None) -> None:
         pwm = np.asarray(pwm_us, dtype=float)
         f = np.asarray(force_n, dtype=float).copy()
         p = np.asarray(power_w, dtype=float)
@@ -66,7 +70,7 @@ class T200Curve:
         self._power = p
         self._inv_f, self._inv_c = self._inverse_table()
 
-    def _inverse_table(self) -> tuple[np.ndarray, np.ndarray]:
+    def _inverse_table(self) -> tuple[FloatArray, FloatArray]:
         """One strictly increasing (force, coef) table for np.interp realising the inverse.
 
         On each side, a run of equal forces (the dead band, a flat top) is represented by
@@ -74,10 +78,12 @@ class T200Curve:
         (last zero) and the start of a flat top (first maximum). The jump from 0 to the
         dead-band edge is represented by points at +-1e-9 N around (0, 0).
         """
-        def side(c, f):  # c >= 0 increasing, f >= 0 non-decreasing, f[0] = 0
-            keep_c, keep_f = [], []
+        def side(c: FloatArray, f: FloatArray) -> tuple[FloatArray, FloatArray]:
+            # c >= 0 increasing, f >= 0 non-decreasing, f[0] = 0
+            keep_c: list[float] = []
+            keep_f: list[float] = []
             top = f[-1]
-            for ci, fi in zip(c, f):
+            for ci, fi in zip(c.tolist(), f.tolist(), strict=True):
                 if keep_f and fi == keep_f[-1]:
                     if fi != top:
                         keep_c[-1] = ci  # plateau below the top: keep its last point
@@ -100,7 +106,7 @@ class T200Curve:
         return xs, ys
 
     @classmethod
-    def at_voltage(cls, volts: float) -> "T200Curve":
+    def at_voltage(cls, volts: float) -> T200Curve:
         """Curve at battery voltage ``volts`` (V), linear between the 12 V and 16 V tables,
         clamped to them outside [12, 16] V."""
         v = float(np.clip(volts, V_MIN, V_MAX))
@@ -121,21 +127,42 @@ class T200Curve:
         """Magnitude of the thrust at coef = -1 (N, > 0; the thrust itself is negative)."""
         return float(-np.interp(-1.0, self._coef, self._force))
 
-    def thrust_n(self, coef):
+    @overload
+    def thrust_n(self, coef: float) -> float: ...
+    @overload
+    def thrust_n(self, coef: FloatArray) -> FloatArray: ...
+    @overload
+    def thrust_n(self, coef: ArrayLike) -> float | FloatArray: ...
+
+    def thrust_n(self, coef: ArrayLike) -> float | FloatArray:
         """Thrust (N) for coefficient(s) ``coef`` (clipped to [-1, 1]); dead band included."""
         c = np.clip(coef, -1.0, 1.0)
         out = np.interp(c, self._coef, self._force)
         return float(out) if np.ndim(out) == 0 else out
 
-    def power_w(self, coef):
+    @overload
+    def power_w(self, coef: float) -> float: ...
+    @overload
+    def power_w(self, coef: FloatArray) -> FloatArray: ...
+    @overload
+    def power_w(self, coef: ArrayLike) -> float | FloatArray: ...
+
+    def power_w(self, coef: ArrayLike) -> float | FloatArray:
         """Electrical power (W) for coefficient(s) ``coef`` (clipped to [-1, 1])."""
         out = np.interp(np.clip(coef, -1.0, 1.0), self._coef, self._power)
         return float(out) if np.ndim(out) == 0 else out
 
-    def coef_for_thrust(self, force_n):
+    @overload
+    def coef_for_thrust(self, force_n: float) -> float: ...
+    @overload
+    def coef_for_thrust(self, force_n: FloatArray) -> FloatArray: ...
+    @overload
+    def coef_for_thrust(self, force_n: ArrayLike) -> float | FloatArray: ...
+
+    def coef_for_thrust(self, force_n: ArrayLike) -> float | FloatArray:
         """Coefficient(s) in [-1, 1] giving thrust ``force_n`` (N): the inverse of
         :meth:`thrust_n`, monotone, the smallest |coef| reaching that thrust (so a tiny
         thrust maps to the dead-band edge, zero to 0); saturates at +-1 beyond the limits
         (or at the start of a flat top)."""
-        out = np.interp(force_n, self._inv_f, self._inv_c)
+        out = np.interp(np.asarray(force_n, dtype=float), self._inv_f, self._inv_c)
         return float(out) if np.ndim(out) == 0 else out

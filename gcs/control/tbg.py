@@ -13,11 +13,12 @@ On the sliding surface ``e_dot = -alpha(t) e`` this has the exact solution
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
-from .base import axis_array
+from .base import FloatArray, axis_array
 
 __all__ = ["TimeBaseGenerator", "TBGGain", "predicted_error_ratio"]
 
@@ -81,18 +82,17 @@ class TimeBaseGenerator:
         return 60.0 * s * (1.0 - s) * (1.0 - 2.0 * s) / (T * T)
 
 
-def predicted_error_ratio(alpha0, delta):
+def predicted_error_ratio(alpha0: ArrayLike, delta: ArrayLike) -> float | FloatArray:
     """Closed-form e(tb)/e(t0) on the sliding surface: (delta / (1 + delta)) ** alpha0.
 
     About 1.0e-3 for the paper's alpha0 = 1.005, delta = 0.001 (NOTES 1).
     """
-    alpha0 = np.asarray(alpha0, dtype=float)
-    delta = np.asarray(delta, dtype=float)
-    out = (delta / (1.0 + delta)) ** alpha0
+    a0 = np.asarray(alpha0, dtype=float)
+    d = np.asarray(delta, dtype=float)
+    out = (d / (1.0 + d)) ** a0
     return float(out) if out.ndim == 0 else out
 
 
-@dataclass(frozen=True, slots=True)
 class TBGGain:
     """Predefined-time sliding gain alpha(t) (paper eq. 29, NOTES 1), per axis.
 
@@ -104,23 +104,36 @@ class TBGGain:
         0 < delta << 1 (dimensionless); sets the residual ratio at tb. Paper: 0.001.
     alpha_c : float or array_like (6,)
         Constant gain after tb (1/s). Paper: 10 (depth), 5 (heading).
+
+    The three are stored as read-only (6,) arrays (attributes of the same names).
     """
 
-    alpha0: np.ndarray = field(default=1.005)
-    delta: np.ndarray = field(default=0.001)
-    alpha_c: np.ndarray = field(default=10.0)
+    __slots__ = ("_alpha0", "_delta", "_alpha_c")
 
-    def __post_init__(self) -> None:
-        a0 = axis_array(self.alpha0, "alpha0", nonneg=True)
-        d = axis_array(self.delta, "delta")
-        ac = axis_array(self.alpha_c, "alpha_c", nonneg=True)
-        if (d <= 0).any():
-            raise ValueError(f"delta must be > 0, got {d}")
-        object.__setattr__(self, "alpha0", a0)
-        object.__setattr__(self, "delta", d)
-        object.__setattr__(self, "alpha_c", ac)
+    def __init__(self, alpha0: ArrayLike = 1.005, delta: ArrayLike = 0.001, alpha_c: ArrayLike = 10.0) -> None:
+        self._alpha0 = axis_array(alpha0, "alpha0", nonneg=True)
+        self._delta = axis_array(delta, "delta")
+        self._alpha_c = axis_array(alpha_c, "alpha_c", nonneg=True)
+        if (self._delta <= 0).any():
+            raise ValueError(f"delta must be > 0, got {self._delta}")
 
-    def alpha(self, tbg: TimeBaseGenerator, t: float) -> np.ndarray:
+    @property
+    def alpha0(self) -> FloatArray:
+        return self._alpha0
+
+    @property
+    def delta(self) -> FloatArray:
+        return self._delta
+
+    @property
+    def alpha_c(self) -> FloatArray:
+        return self._alpha_c
+
+    def __repr__(self) -> str:
+        return (f"TBGGain(alpha0={self._alpha0.tolist()}, delta={self._delta.tolist()}, "
+                f"alpha_c={self._alpha_c.tolist()})")
+
+    def alpha(self, tbg: TimeBaseGenerator, t: float) -> FloatArray:
         """alpha(t) (1/s), shape (6,): alpha0 xi_dot / ((1 - xi) + delta) on [t0, tb],
         alpha_c after tb, 0 before t0 (xi_dot = 0 there)."""
         if t > tbg.tb:

@@ -151,7 +151,7 @@ class Waypoints:
         if not pts:
             raise ValueError("Waypoints needs at least one (t, value) point")
         ts = [p[0] for p in pts]
-        if any(b <= a for a, b in zip(ts, ts[1:])):
+        if any(b <= a for a, b in zip(ts, ts[1:], strict=False)):
             raise ValueError(f"waypoint times must be strictly increasing, got {ts}")
         self._t = tuple(ts)
         self._v = tuple(p[1] for p in pts)
@@ -159,7 +159,7 @@ class Waypoints:
     @property
     def points(self) -> tuple[tuple[float, float], ...]:
         """The waypoints as ((t_s, value), ...)."""
-        return tuple(zip(self._t, self._v))
+        return tuple(zip(self._t, self._v, strict=True))
 
     def sample(self, t: float) -> tuple[float, float, float]:
         ts, vs = self._t, self._v
