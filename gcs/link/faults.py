@@ -53,7 +53,9 @@ import math
 import random
 from collections.abc import Callable
 from dataclasses import dataclass, field, fields, replace
+from typing import Any
 
+from gcs.clock import Clock
 from gcs.link.codec import Codec, mavlink
 from gcs.link.transport import OnData, Transport
 
@@ -147,7 +149,8 @@ def parse_spec(spec: str) -> FaultSpec:
     if not isinstance(spec, str) or not spec.strip():
         raise ValueError("empty fault spec (expected e.g. loss=0.3,latency_ms=200)")
     # per direction: key -> (value, prefixed?)
-    vals: dict[str, dict[str, object]] = {"rx": {}, "tx": {}}
+    nums: dict[str, dict[str, float]] = {"rx": {}, "tx": {}}  # DirectionFaults field -> value
+    drops: dict[str, list[tuple[float, float]]] = {"rx": [], "tx": []}
     prefixed: dict[str, set[str]] = {"rx": set(), "tx": set()}
     seen: set[str] = set()
     for raw in spec.split(","):
@@ -159,6 +162,7 @@ def parse_spec(spec: str) -> FaultSpec:
         if not eq or not value:
             raise ValueError(f"{item!r}: expected KEY=VALUE")
         direction, dot, key = name.partition(".")
+        dirs: tuple[str, ...]
         if dot:
             if direction not in DIRECTIONS:
                 raise ValueError(f"{item!r}: direction prefix must be rx. or tx., not {direction!r}")
@@ -171,32 +175,32 @@ def parse_spec(spec: str) -> FaultSpec:
             if name in seen:
                 raise ValueError(f"{item!r}: {name} given twice")
             seen.add(name)
+        if key == "drop":
+            window = _parse_drop(key, value)
+            for d in dirs:
+                drops[d].append(window)
+            continue
+        v = _number(key, value)
         if key in _PROB_KEYS:
-            v: object = _number(key, value)
-            if not 0.0 <= v <= 1.0:  # type: ignore[operator]
+            if not 0.0 <= v <= 1.0:
                 raise ValueError(f"{item!r}: {key} is a probability, expected 0..1")
-        elif key in _TIME_KEYS:
-            v = _number(key, value)
-            if v < 0:  # type: ignore[operator]
+        else:  # _TIME_KEYS, given in ms
+            if v < 0:
                 raise ValueError(f"{item!r}: {key} must be >= 0 ms")
-            v = v / 1000.0  # type: ignore[operator]
-        else:
-            v = _parse_drop(key, value)
+            v = v / 1000.0
+        attr = {"latency_ms": "latency_s", "jitter_ms": "jitter_s"}.get(key, key)
         for d in dirs:
-            if key == "drop":
-                vals[d].setdefault("drops", []).append(v)  # type: ignore[union-attr]
-                continue
-            attr = {"latency_ms": "latency_s", "jitter_ms": "jitter_s"}.get(key, key)
             if dot or attr not in prefixed[d]:
-                vals[d][attr] = v
+                nums[d][attr] = v
             if dot:
                 prefixed[d].add(attr)
     out = {}
     for d in DIRECTIONS:
-        kw = dict(vals[d])
-        if "drops" in kw:
-            kw["drops"] = tuple(sorted(kw["drops"]))  # type: ignore[arg-type]
-        out[d] = DirectionFaults(**kw)  # type: ignore[arg-type]
+        n = nums[d]
+        out[d] = DirectionFaults(loss=n.get("loss", 0.0), latency_s=n.get("latency_s", 0.0),
+                                 jitter_s=n.get("jitter_s", 0.0), duplicate=n.get("duplicate", 0.0),
+                                 reorder=n.get("reorder", 0.0), corrupt=n.get("corrupt", 0.0),
+                                 drops=tuple(sorted(drops[d])))
     return FaultSpec(rx=out["rx"], tx=out["tx"], text=spec.strip())
 
 
@@ -222,7 +226,7 @@ class FaultCounters:
 class _Direction:
     """Splitting, fault decisions and the delay queue of one direction."""
 
-    def __init__(self, name: str, faults: DirectionFaults, rng: random.Random, owner: "FaultyTransport") -> None:
+    def __init__(self, name: str, faults: DirectionFaults, rng: random.Random, owner: FaultyTransport) -> None:
         self.name = name
         self.f = faults
         self.rng = rng
@@ -357,7 +361,7 @@ class FaultyTransport(Transport):
         Clock time of the first byte through the wrapper (the ``drop`` time base).
     """
 
-    def __init__(self, inner: Transport, spec: FaultSpec, clock, seed: int = 0) -> None:  # noqa: ANN001
+    def __init__(self, inner: Transport, spec: FaultSpec, clock: Clock, seed: int = 0) -> None:
         # no super().__init__(): connected / on_reconnect / ... live on the inner transport
         self.inner = inner
         self.spec = spec
@@ -373,7 +377,7 @@ class FaultyTransport(Transport):
         self.description = f"{inner.description} with faults ({spec.text})"
 
     # -- the inner transport's state --------------------------------------------------------
-    def __getattr__(self, name: str):  # noqa: ANN204 - link_id, vehicle, reconnects, ...
+    def __getattr__(self, name: str) -> Any:  # link_id, vehicle, reconnects, ... of the inner transport
         if name == "inner":  # not yet set (during unpickling or a failed __init__)
             raise AttributeError(name)
         return getattr(self.inner, name)
@@ -451,7 +455,7 @@ class FaultyTransport(Transport):
         return sum(d.pending for d in self._dirs.values())
 
 
-def wrap(transport: Transport, spec: str | FaultSpec, clock, seed: int = 0) -> FaultyTransport:  # noqa: ANN001
+def wrap(transport: Transport, spec: str | FaultSpec, clock: Clock, seed: int = 0) -> FaultyTransport:
     """Wrap ``transport`` with the faults of ``spec`` (a string is parsed with :func:`parse_spec`)."""
     if isinstance(spec, str):
         spec = parse_spec(spec)
@@ -462,4 +466,4 @@ def with_direction(spec: FaultSpec, direction: str, faults: DirectionFaults) -> 
     """A copy of ``spec`` with one direction replaced (for tests building specs in code)."""
     if direction not in DIRECTIONS:
         raise ValueError(f"direction must be rx or tx, not {direction!r}")
-    return replace(spec, **{direction: faults})
+    return replace(spec, rx=faults) if direction == "rx" else replace(spec, tx=faults)

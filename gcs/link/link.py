@@ -168,9 +168,9 @@ class Link:
     def _now_signing_timestamp(self) -> int:
         return signing_timestamp(self.clock.wall_epoch_s() + self.clock.now())
 
-    def _signature_ok(self, msg, frame: bytes, src: int) -> bool:  # noqa: ANN001
+    def _signature_ok(self, verifier: Verifier, frame: bytes, src: int) -> bool:
         """Signing policy for one received frame (see the module docstring)."""
-        result = self._verifier.check(frame)
+        result = verifier.check(frame)
         if result is Check.OK:
             self.stats.signed_ok += 1
             if src == self.vehicle_sysid:
@@ -185,7 +185,7 @@ class Link:
         return True
 
     # -- another ground station ------------------------------------------------------------
-    def _pilot_input_seen(self, msg, frame: bytes, t: float) -> None:  # noqa: ANN001
+    def _pilot_input_seen(self, msg: mavlink.MAVLink_message, frame: bytes, t: float) -> None:
         """Pilot input not from the vehicle: ours echoed back, or another GCS driving it."""
         if frame in self._sent_pilot_set:
             return  # our own frame, back from a router or a broadcast bus
@@ -236,7 +236,7 @@ class Link:
                 # before the signature check: a second GCS is worth reporting even if the
                 # vehicle (signing on) will ignore it
                 self._pilot_input_seen(msg, frame, t)
-            if self._verifier is not None and not self._signature_ok(msg, frame, src):
+            if self._verifier is not None and not self._signature_ok(self._verifier, frame, src):
                 continue
             if self.vehicle_sysid is None:
                 if mtype == "HEARTBEAT" and msg.type == mavlink.MAV_TYPE_SUBMARINE:
@@ -257,7 +257,7 @@ class Link:
             for handler in list(self._handlers):
                 handler(msg, t)
 
-    def send(self, msg) -> bytes:  # noqa: ANN001
+    def send(self, msg: mavlink.MAVLink_message) -> bytes:
         """Encode and send one message; returns the frame (as written to the tlog).
 
         Signed frames are stamped with at least the current time (pymavlink alone would only

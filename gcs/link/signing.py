@@ -78,12 +78,12 @@ def load_key(file: str | Path | None = None, passphrase: str | bytes | None = No
     OSError
         The file cannot be read.
     """
-    if (file is None) == (passphrase is None):
-        raise ValueError("give either a key file or a passphrase (exactly one)")
-    if passphrase is not None:
+    if passphrase is not None and file is None:
         if len(passphrase) == 0:
             raise ValueError("the passphrase is empty")
         return passphrase_to_key(passphrase)
+    if file is None or passphrase is not None:
+        raise ValueError("give either a key file or a passphrase (exactly one)")
     data = Path(file).read_bytes()
     if len(data) == KEY_LEN:
         # Exactly 32 bytes is a raw key, even if those bytes happen to be hex digits.
@@ -165,7 +165,7 @@ class Verifier:
     key: bytes
     timestamp: int = 0
     streams: dict[tuple[int, int, int], int] = field(default_factory=dict)
-    counts: dict[Check, int] = field(default_factory=lambda: {c: 0 for c in Check})
+    counts: dict[Check, int] = field(default_factory=lambda: dict.fromkeys(Check, 0))
 
     def __post_init__(self) -> None:
         self.key = bytes(self.key)

@@ -23,6 +23,7 @@ import asyncio
 import contextlib
 import logging
 from collections.abc import Callable
+from typing import Any
 
 from gcs.errors import LinkError
 from gcs.link.endpoint import Endpoint, parse_endpoint
@@ -59,10 +60,10 @@ class Transport:
 
 
 class _Datagram(asyncio.DatagramProtocol):
-    def __init__(self, owner: "UdpTransport") -> None:
+    def __init__(self, owner: UdpTransport) -> None:
         self.owner = owner
 
-    def datagram_received(self, data: bytes, addr) -> None:  # noqa: ANN001
+    def datagram_received(self, data: bytes, addr: tuple[str, int]) -> None:
         self.owner._received(data, addr)
 
     def error_received(self, exc: Exception) -> None:
@@ -97,7 +98,7 @@ class UdpTransport(Transport):
             raise LinkError(f"{self.description}: {exc.strerror or exc}") from None
         self.connected = not self.listen
 
-    def _received(self, data: bytes, addr) -> None:  # noqa: ANN001
+    def _received(self, data: bytes, addr: tuple[str, int]) -> None:
         if self.listen and self.peer != addr:
             self.peer = addr
             self.connected = True
@@ -195,26 +196,27 @@ class SerialTransport(Transport):
         super().__init__()
         self.path, self.baud = path, baud
         self.description = f"{path}:{baud}"
-        self._port = None
-        self._task: asyncio.Task | None = None
+        self._port: Any = None  # a serial.Serial (pyserial ships no types)
+        self._task: asyncio.Task[None] | None = None
 
     async def open(self, on_data: OnData) -> None:
         try:
-            import serial  # type: ignore[import-not-found]
+            import serial
         except ImportError:
             raise LinkError(
                 f"{self.description}: serial links need pyserial (pip install 'bluerov-gcs[serial]')"
             ) from None
         try:
-            self._port = serial.Serial(self.path, self.baud, timeout=0.05)
+            port = serial.Serial(self.path, self.baud, timeout=0.05)
         except (OSError, ValueError) as exc:
             raise LinkError(f"{self.description}: {exc}") from None
+        self._port = port
         self.connected = True
         loop = asyncio.get_running_loop()
 
         async def pump() -> None:
             while self.connected:
-                data = await loop.run_in_executor(None, self._port.read, 4096)
+                data = await loop.run_in_executor(None, port.read, 4096)
                 if data:
                     on_data(data)
 
