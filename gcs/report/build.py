@@ -11,13 +11,14 @@ from __future__ import annotations
 import json
 import math
 import sys
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 from datetime import datetime
-from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 from gcs.report import paper
-from gcs.report.metrics import DEPTH_BAND_M, YAW_BAND_DEG, mean_std, run_metrics
+from gcs.report.metrics import DEPTH_BAND_M, YAW_BAND_DEG, MeanStd, mean_std, run_metrics
 from gcs.report.runs import RunData, find_run_dirs, load_run
 
 __all__ = ["Group", "group_runs", "build_report", "write_report", "headline_text", "report_from_dirs",
@@ -36,7 +37,7 @@ class Group:
     t_b_s: float | None
     rate_hz: float
     runs: list[RunData] = field(default_factory=list)
-    metrics: list[dict] = field(default_factory=list)
+    metrics: list[dict[str, Any]] = field(default_factory=list)  #: run_metrics of each run
 
     @property
     def key(self) -> str:
@@ -56,7 +57,7 @@ class Group:
         """The run with the lowest seed (drawn in the per-controller figures)."""
         return min(self.runs, key=lambda r: (r.seed, str(r.run_dir)))
 
-    def stat(self, name: str, axis: str | None = None) -> dict:
+    def stat(self, name: str, axis: str | None = None) -> MeanStd:
         if axis is None:
             return mean_std([m[name] for m in self.metrics])
         return mean_std([m[axis][name] for m in self.metrics])
@@ -65,7 +66,7 @@ class Group:
 def group_runs(runs: list[RunData]) -> list[Group]:
     """Groups of runs sharing profile name, controller, t_b and rate, in table order
     (PID, asymptotic SMC, SMC-FT; then profile name; then t_b)."""
-    groups: dict[tuple, Group] = {}
+    groups: dict[tuple[str, str, float | None, float], Group] = {}
     for r in runs:
         tb = r.t_b_s if r.controller == "smcft" else None
         k = (r.profile.name, r.controller, None if tb is None else round(tb, 9), round(r.rate_hz, 9))
@@ -79,7 +80,7 @@ def group_runs(runs: list[RunData]) -> list[Group]:
 
 # -- formatting -----------------------------------------------------------------------------
 
-def _ms(st: dict, digits: int, scale: float = 1.0) -> str:
+def _ms(st: MeanStd, digits: int, scale: float = 1.0) -> str:
     """``mean ± std`` (std omitted for one value); a trailing note for missing values."""
     if st["mean"] is None:
         text = "—"
@@ -92,11 +93,11 @@ def _ms(st: dict, digits: int, scale: float = 1.0) -> str:
     return text
 
 
-def _paper_cell(row: dict | None, key: str, digits: int) -> str:
+def _paper_cell(row: dict[str, float] | None, key: str, digits: int) -> str:
     return "—" if row is None else f"{row[key]:.{digits}f}"
 
 
-def _conv_cell(st: dict) -> str:
+def _conv_cell(st: MeanStd) -> str:
     total = st["n"] + st["missing"]
     if st["n"] == 0:
         return f"never (0 of {total} runs)"
@@ -106,14 +107,14 @@ def _conv_cell(st: dict) -> str:
     return text
 
 
-def _fmt_vec(v) -> str:  # noqa: ANN001
+def _fmt_vec(v: Iterable[float]) -> str:
     return "[" + ", ".join(f"{float(x):g}" for x in v) + "]"
 
 
 def _conditions(groups: list[Group]) -> list[str]:
     """The conditions lines: rate, duration, depth source and noise, currents, seeds, gains."""
-    def uniq(fn):  # noqa: ANN001, ANN202
-        vals = []
+    def uniq(fn: Callable[[RunData], str]) -> list[str]:
+        vals: list[str] = []
         for g in groups:
             for r in g.runs:
                 v = fn(r)
@@ -121,7 +122,7 @@ def _conditions(groups: list[Group]) -> list[str]:
                     vals.append(v)
         return vals
 
-    def one(vals, unit="") -> str:  # noqa: ANN001
+    def one(vals: list[str], unit: str = "") -> str:
         return ", ".join(f"{v}{unit}" for v in vals)
 
     rates = uniq(lambda r: f"{r.rate_hz:g}")
@@ -249,7 +250,7 @@ def render_markdown(groups: list[Group], figures: list[tuple[str, str]], figure_
         e = g.stat("energy_j")
         durs = [m["duration_s"] for m in g.metrics]
         powers = mean_std([m["energy_j"] / d if m["energy_j"] is not None and d > 0 else None
-                           for m, d in zip(g.metrics, durs)])
+                           for m, d in zip(g.metrics, durs, strict=True)])
         per = []
         for i in range(6):
             st = mean_std([m["u_rms_per_thruster"][i] for m in g.metrics])
@@ -270,11 +271,11 @@ def render_markdown(groups: list[Group], figures: list[tuple[str, str]], figure_
           "| energy (J) |",
           "|---|---|---|---|---|---|---|---|---|---|"]
 
-    def f(v, d):  # noqa: ANN001, ANN202
+    def f(v: float | None, d: int) -> str:
         return "—" if v is None else f"{v:.{d}f}"
 
     for g in groups:
-        for r, m in zip(g.runs, g.metrics):
+        for r, m in zip(g.runs, g.metrics, strict=True):
             name = r.run_dir.name
             if base is not None:
                 try:
@@ -293,7 +294,8 @@ def render_markdown(groups: list[Group], figures: list[tuple[str, str]], figure_
     return "\n".join(L) + "\n"
 
 
-def summary_dict(groups: list[Group], failures: list[str] | None = None, figures=None) -> dict:  # noqa: ANN001
+def summary_dict(groups: list[Group], failures: list[str] | None = None,
+                 figures: list[tuple[str, str]] | None = None) -> dict[str, Any]:
     """The numbers of the tables as a JSON-able dict (``summary.json``)."""
     out_groups = []
     for g in groups:
@@ -320,13 +322,13 @@ def summary_dict(groups: list[Group], failures: list[str] | None = None, figures
         })
     runs = []
     for g in groups:
-        for r, m in zip(g.runs, g.metrics):
+        for r, m in zip(g.runs, g.metrics, strict=True):
             runs.append({"run_dir": str(r.run_dir), "profile": g.profile_name, "seed": r.seed, **m})
     return {"groups": out_groups, "runs": runs, "failures": list(failures or []),
             "figures": [p for p, _ in (figures or [])]}
 
 
-def _json_safe(o):  # noqa: ANN001, ANN202
+def _json_safe(o: Any) -> Any:
     if isinstance(o, float) and not math.isfinite(o):
         return None
     if isinstance(o, dict):

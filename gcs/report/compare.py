@@ -35,7 +35,7 @@ class Job:
     """One dry run: a profile file and the overrides (dotted keys) to load it with."""
 
     profile_path: str
-    overrides: dict = field(default_factory=dict, hash=False)
+    overrides: dict[str, Any] = field(default_factory=dict, hash=False)  #: dotted key -> value
     name: str = ""
     controller: str = ""
     t_b_s: float | None = None
@@ -93,7 +93,7 @@ def plan_jobs(profiles: list[str], tbs: list[float] | None = None, seeds: int = 
     """
     from gcs.profile import load_profile
 
-    base: dict = {}
+    base: dict[str, Any] = {}
     if rate_hz is not None:
         base["loop.rate_hz"] = rate_hz
     if duration_s is not None:
@@ -130,7 +130,7 @@ def _run_job(job: Job, runs_dir: str) -> JobResult:
             run_dir = target
         return JobResult(job, None if run_dir is None else str(run_dir), res.reason, None,
                          time.perf_counter() - t0)
-    except Exception as exc:  # noqa: BLE001 - a failed run is reported, the others go on
+    except Exception as exc:  # any failure of one run is reported, the others go on
         msg = " ".join(f"{type(exc).__name__}: {exc}".split())
         return JobResult(job, None, None, msg, time.perf_counter() - t0)
 
@@ -140,11 +140,12 @@ def _bar(done: int, total: int, t0: float, width: int = 30) -> str:
     return f"\r[{'#' * filled}{'.' * (width - filled)}] {done}/{total} runs  {time.perf_counter() - t0:6.1f} s"
 
 
-def run_jobs(jobs: list[Job], runs_dir: str | Path, n_jobs: int | None = None, progress: bool = True) -> list[JobResult]:
+def run_jobs(jobs: list[Job], runs_dir: str | Path, n_jobs: int | None = None,
+             progress: bool = True) -> list[JobResult]:
     """Run ``jobs`` in ``n_jobs`` processes (default: the CPU count; 1 = serially in this
     process), with a text progress bar on stderr. Results in the order of ``jobs``."""
-    runs_dir = Path(runs_dir)
-    runs_dir.mkdir(parents=True, exist_ok=True)
+    runs_path = Path(runs_dir)
+    runs_path.mkdir(parents=True, exist_ok=True)
     n = max(1, min(n_jobs or os.cpu_count() or 1, len(jobs) or 1))
     t0 = time.perf_counter()
     results: dict[int, JobResult] = {}

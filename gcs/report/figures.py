@@ -8,12 +8,20 @@ for it (e.g. xi(t) from a tlog-only run).
 
 from __future__ import annotations
 
+import importlib
 from pathlib import Path
+from types import ModuleType
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from gcs.report import paper
 from gcs.report.metrics import euler_rate, heading_error_deg
+
+if TYPE_CHECKING:  # annotations only: build imports this module when it draws
+    from matplotlib.figure import Figure
+
+    from gcs.report.build import Group
 
 __all__ = ["available", "draw_all"]
 
@@ -24,13 +32,13 @@ _DPI = 110
 def available() -> bool:
     """True if matplotlib can be imported."""
     try:
-        import matplotlib  # noqa: F401
+        importlib.import_module("matplotlib")
     except ImportError:
         return False
     return True
 
 
-def _plt():  # noqa: ANN202
+def _plt() -> ModuleType:
     import matplotlib
 
     matplotlib.use("Agg", force=True)
@@ -39,14 +47,14 @@ def _plt():  # noqa: ANN202
     return plt
 
 
-def _title(g) -> str:  # noqa: ANN001
+def _title(g: Group) -> str:
     tb = "" if g.t_b_s is None else f", t_b = {g.t_b_s:g} s"
     return f"{_NAMES.get(g.controller, g.controller)} ({g.profile_name}{tb}, seed {g.representative.seed})"
 
 
-def _per_profile(groups) -> list:  # noqa: ANN001
+def _per_profile(groups: list[Group]) -> list[Group]:
     """One group per profile: for SMC-FT the paper's t_b = 5 s if swept, else its first t_b."""
-    by: dict[str, list] = {}
+    by: dict[str, list[Group]] = {}
     for g in groups:
         by.setdefault(g.profile_name, []).append(g)
     out = []
@@ -56,20 +64,20 @@ def _per_profile(groups) -> list:  # noqa: ANN001
     return out
 
 
-def _save(fig, path: Path) -> None:  # noqa: ANN001
+def _save(fig: Figure, path: Path) -> None:
     fig.tight_layout()
     fig.savefig(path, dpi=_DPI)
     _plt().close(fig)
 
 
-def fig_tracking(groups, path: Path) -> str | None:  # noqa: ANN001
+def fig_tracking(groups: list[Group], path: Path) -> str | None:
     """Desired vs measured depth and heading per controller (paper fig. 8, 10, 11)."""
     sel = _per_profile(groups)
     if not sel:
         return None
     plt = _plt()
     fig, axes = plt.subplots(len(sel), 2, figsize=(11, 2.8 * len(sel)), squeeze=False)
-    for row, g in zip(axes, sel):
+    for row, g in zip(axes, sel, strict=True):
         s = g.representative.series
         t = s["t_s"]
         row[0].plot(t, s["depth_d_m"], "k--", lw=1, label="desired")
@@ -91,7 +99,7 @@ def fig_tracking(groups, path: Path) -> str | None:  # noqa: ANN001
     return "Desired vs measured depth and heading per controller (paper fig. 8, 10, 11)"
 
 
-def fig_errors(groups, path: Path) -> str | None:  # noqa: ANN001
+def fig_errors(groups: list[Group], path: Path) -> str | None:
     """Depth and heading tracking errors (paper fig. 12)."""
     sel = _per_profile(groups)
     if not sel:
@@ -118,7 +126,7 @@ def fig_errors(groups, path: Path) -> str | None:  # noqa: ANN001
     return "Tracking errors for depth and heading (paper fig. 12); dotted: t_b"
 
 
-def fig_tbg(groups, path: Path) -> str | None:  # noqa: ANN001
+def fig_tbg(groups: list[Group], path: Path) -> str | None:
     """xi(t) and alpha(t) of the SMC-FT runs (paper fig. 13-14)."""
     sel = [g for g in _per_profile(groups) if g.controller == "smcft"
            and np.isfinite(g.representative.series.get("xi", np.array([np.nan]))).any()]
@@ -142,7 +150,7 @@ def fig_tbg(groups, path: Path) -> str | None:  # noqa: ANN001
     return "Time-base generator xi(t) and time-varying gain alpha(t) (paper fig. 13-14)"
 
 
-def fig_tb_sweep(groups, path: Path) -> str | None:  # noqa: ANN001
+def fig_tb_sweep(groups: list[Group], path: Path) -> str | None:
     """Depth and heading of the SMC-FT runs for every t_b (paper fig. 15)."""
     ft = [g for g in groups if g.controller == "smcft"]
     if not ft:
@@ -157,8 +165,9 @@ def fig_tb_sweep(groups, path: Path) -> str | None:  # noqa: ANN001
         lab = f"t_b = {g.t_b_s:g} s ({g.profile_name})"
         a.plot(s["t_s"], s["depth_m"], f"C{k}", lw=1, label=lab)
         b.plot(s["t_s"], s["yaw_deg"], f"C{k}", lw=1, label=lab)
-        for ax in (a, b):
-            ax.axvline(g.runs[0].t0_controller_s + g.t_b_s, color=f"C{k}", lw=0.8, ls=":")
+        if g.t_b_s is not None:  # always, for SMC-FT groups
+            for ax in (a, b):
+                ax.axvline(g.runs[0].t0_controller_s + g.t_b_s, color=f"C{k}", lw=0.8, ls=":")
     a.invert_yaxis()
     a.set_ylabel("depth z (m, down)")
     b.set_ylabel("heading psi (deg)")
@@ -170,7 +179,7 @@ def fig_tb_sweep(groups, path: Path) -> str | None:  # noqa: ANN001
     return "SMC-FT trajectories for each t_b (paper fig. 15); dotted: each t_b"
 
 
-def fig_velocity(groups, path: Path) -> str | None:  # noqa: ANN001
+def fig_velocity(groups: list[Group], path: Path) -> str | None:
     """Euler (from the logged depth and heading samples) vs the logged differentiator rates (fig. 16)."""
     cands = [g for g in _per_profile(groups)
              if np.isfinite(g.representative.series.get("depth_rate_mps", np.array([np.nan]))).any()]
@@ -199,7 +208,7 @@ def fig_velocity(groups, path: Path) -> str | None:  # noqa: ANN001
     return f"Velocity estimates: Euler vs {kind} differentiator (paper fig. 16)"
 
 
-def fig_rmse_bars(groups, path: Path) -> str | None:  # noqa: ANN001
+def fig_rmse_bars(groups: list[Group], path: Path) -> str | None:
     """RMSE bars, ours (mean ± std) beside the paper's (fig. 17)."""
     if not groups:
         return None
@@ -226,14 +235,14 @@ def fig_rmse_bars(groups, path: Path) -> str | None:  # noqa: ANN001
     return "RMSE comparison, depth and heading (paper fig. 17)"
 
 
-def fig_thrusters(groups, path: Path) -> str | None:  # noqa: ANN001
+def fig_thrusters(groups: list[Group], path: Path) -> str | None:
     """Thruster coefficients u1..u6 per controller (fig. 18)."""
     sel = [g for g in _per_profile(groups) if g.representative.u.shape[0]]
     if not sel:
         return None
     plt = _plt()
     fig, axes = plt.subplots(len(sel), 1, figsize=(10, 2.6 * len(sel)), squeeze=False, sharex=True)
-    for ax, g in zip(axes[:, 0], sel):
+    for ax, g in zip(axes[:, 0], sel, strict=True):
         r = g.representative
         for i in range(6):
             ax.plot(r.u_t_s, r.u[:, i], f"C{i}", lw=0.8, label=f"u{i + 1}")
@@ -258,7 +267,7 @@ _FIGURES = (
 )
 
 
-def draw_all(groups, fig_dir: str | Path) -> list[tuple[str, str]]:  # noqa: ANN001
+def draw_all(groups: list[Group], fig_dir: str | Path) -> list[tuple[str, str]]:
     """Every figure the runs have data for, as ``[(path, caption)]`` in paper order."""
     d = Path(fig_dir)
     d.mkdir(parents=True, exist_ok=True)

@@ -18,15 +18,30 @@ Definitions (NOTES 7-8, paper section 4 and eq. 40), as in :mod:`gcs.control.met
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
+from typing import Any, TypedDict
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from gcs.control import metrics as cm
 from gcs.control.angles import wrap_pi
+from gcs.report.runs import RunData
 
 __all__ = ["DEPTH_BAND_M", "YAW_BAND_DEG", "heading_error_deg", "euler_rate", "axis_metrics", "run_metrics",
-           "mean_std"]
+           "mean_std", "MeanStd"]
+
+
+
+class MeanStd(TypedDict):
+    """:func:`mean_std` of one number over a group's runs (units of the number)."""
+
+    mean: float | None
+    std: float | None  #: sample standard deviation (ddof = 1); None for fewer than two values
+    n: int  #: values that count
+    missing: int  #: None or non-finite values (a window that never opened, a run that never converged)
+    values: list[float]
+
 
 DEPTH_BAND_M = cm.DEPTH_BAND_M
 YAW_BAND_DEG = math.degrees(cm.ANGLE_BAND_RAD)
@@ -38,7 +53,7 @@ def heading_error_deg(yaw_deg: ArrayLike, yaw_d_deg: ArrayLike) -> NDArray[np.fl
     return np.degrees(np.asarray(wrap_pi(e_rad), dtype=float))
 
 
-def euler_rate(t_s, x):  # noqa: ANN001, ANN201
+def euler_rate(t_s: ArrayLike, x: ArrayLike) -> NDArray[np.float64]:
     """Backward-difference (Euler) derivative of samples ``x`` at times ``t_s``.
 
     Only new samples count: where ``x`` repeats its previous value (a sensor slower than
@@ -48,16 +63,17 @@ def euler_rate(t_s, x):  # noqa: ANN001, ANN201
     t = np.asarray(t_s, dtype=float)
     v = np.asarray(x, dtype=float)
     out = np.zeros_like(v)
-    last_t, last_v, rate = (t[0], v[0], 0.0) if v.size else (0.0, 0.0, 0.0)
+    last_t, last_v, rate = (float(t[0]), float(v[0]), 0.0) if v.size else (0.0, 0.0, 0.0)
     for k in range(1, v.size):
         if np.isfinite(v[k]) and v[k] != last_v and t[k] > last_t:
             rate = (v[k] - last_v) / (t[k] - last_t) if np.isfinite(last_v) else 0.0
-            last_t, last_v = t[k], v[k]
+            last_t, last_v = float(t[k]), float(v[k])
         out[k] = rate
     return out
 
 
-def axis_metrics(t_s, err, controller: str, t0_s: float, t_b_s: float | None, band: float) -> dict:
+def axis_metrics(t_s: ArrayLike, err: ArrayLike, controller: str, t0_s: float, t_b_s: float | None,
+                 band: float) -> dict[str, Any]:
     """RMSE, its window start, max |error| after it, and convergence time of one axis.
 
     Parameters
@@ -86,7 +102,7 @@ def axis_metrics(t_s, err, controller: str, t0_s: float, t_b_s: float | None, ba
     e = np.asarray(err, dtype=float)
     ok = np.isfinite(t) & np.isfinite(e)
     t, e = t[ok], e[ok]
-    out: dict = {"rmse": None, "rmse_from_s": None, "max_abs_error_after": None, "convergence_time_s": None,
+    out: dict[str, Any] = {"rmse": None, "rmse_from_s": None, "max_abs_error_after": None, "convergence_time_s": None,
                  "n": int(t.size)}
     if t.size < 2:
         return out
@@ -104,7 +120,7 @@ def axis_metrics(t_s, err, controller: str, t0_s: float, t_b_s: float | None, ba
     return out
 
 
-def run_metrics(run) -> dict:  # noqa: ANN001
+def run_metrics(run: RunData) -> dict[str, Any]:
     """The report's numbers for one :class:`~gcs.report.runs.RunData`.
 
     Returns
@@ -152,7 +168,7 @@ def run_metrics(run) -> dict:  # noqa: ANN001
     }
 
 
-def mean_std(values) -> dict:  # noqa: ANN001
+def mean_std(values: Sequence[float | None]) -> MeanStd:
     """``{"mean", "std", "n", "values", "missing"}`` over the non-None values.
 
     ``std`` is the sample standard deviation (ddof = 1), None for fewer than two values;

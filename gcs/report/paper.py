@@ -11,6 +11,13 @@ eq. (40) over all six thrusters (NOTES 8). The gains are eq. (34) (PID) and eq. 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
+from gcs.control import ROLL, YAW, Z
+
+if TYPE_CHECKING:  # annotations only: the report reads parsed profiles, it does not load them here
+    from gcs.profile import ControllerConfig
 
 __all__ = ["PAPER_TABLE", "PAPER_TB_S", "PAPER_RATE_HZ", "LABEL_PAPER", "LABEL_TUNED", "paper_row",
            "uses_paper_gains", "gain_label", "gains_text"]
@@ -29,8 +36,8 @@ PAPER_RATE_HZ = 10.0
 LABEL_PAPER = "paper gains, read as SI"
 LABEL_TUNED = "tuned in the simulator"
 
-# Driven axes z, roll, yaw (indices 2, 3, 5 of the DOF order x, y, z, roll, pitch, yaw).
-_DRIVEN = (2, 3, 5)
+# Driven axes z, roll, yaw (of the DOF order x, y, z, roll, pitch, yaw).
+_DRIVEN = (Z, ROLL, YAW)
 # eq. (34): kp = diag[0,0,100,100,0,100], ki = diag[0,0,1,1,0,1], kd = diag[0,0,80,10,0,80]
 _PID = {"kp": (100.0, 100.0, 100.0), "ki": (1.0, 1.0, 1.0), "kd": (80.0, 10.0, 80.0)}
 # eq. (37): K_i = diag[0,0,0.05,0.005,0,0.001], K_d = diag[0,0,100,0.1,0,0.1], alpha = 10, kappa = 5
@@ -38,20 +45,20 @@ _SMC = {"ki": (0.05, 0.005, 0.001), "kd": (100.0, 0.1, 0.1)}
 _ASMC_ALPHA = 10.0
 _KAPPA = 5.0
 # section 4: alpha_c = 10 (depth), 5 (heading), alpha0 = 1.005, delta = 0.001
-_TBG_ALPHA_C = {2: 10.0, 5: 5.0}
+_TBG_ALPHA_C = {Z: 10.0, YAW: 5.0}
 _TBG_ALPHA0 = 1.005
 _TBG_DELTA = 0.001
 
 
-def _same(a, b) -> bool:  # noqa: ANN001
+def _same(a: float, b: float) -> bool:
     return math.isclose(float(a), float(b), rel_tol=1e-9, abs_tol=1e-12)
 
 
-def _driven(vec) -> tuple[float, ...]:  # noqa: ANN001
+def _driven(vec: Sequence[float]) -> tuple[float, ...]:
     return tuple(float(vec[i]) for i in _DRIVEN)
 
 
-def uses_paper_gains(controller) -> bool:  # noqa: ANN001
+def uses_paper_gains(controller: ControllerConfig) -> bool:
     """True if a profile's ``controller`` section holds the paper's gains on z, roll, yaw.
 
     Parameters
@@ -62,13 +69,13 @@ def uses_paper_gains(controller) -> bool:  # noqa: ANN001
     """
     ctype = controller.type
     if ctype == "pid":
-        g = controller.pid
-        return g is not None and all(
-            all(_same(x, y) for x, y in zip(_driven(getattr(g, k)), v)) for k, v in _PID.items())
+        pid = controller.pid
+        return pid is not None and all(
+            all(_same(x, y) for x, y in zip(_driven(getattr(pid, k)), v, strict=True)) for k, v in _PID.items())
     g = controller.smc
     if g is None:
         return False
-    ok = all(all(_same(x, y) for x, y in zip(_driven(getattr(g, k)), v)) for k, v in _SMC.items())
+    ok = all(all(_same(x, y) for x, y in zip(_driven(getattr(g, k)), v, strict=True)) for k, v in _SMC.items())
     ok = ok and all(_same(k, _KAPPA) for k in _driven(g.kappa))
     if ctype == "asmc":
         return ok and g.alpha is not None and all(_same(a, _ASMC_ALPHA) for a in _driven(g.alpha))
@@ -79,7 +86,7 @@ def uses_paper_gains(controller) -> bool:  # noqa: ANN001
     return False
 
 
-def gain_label(controller) -> str:  # noqa: ANN001
+def gain_label(controller: ControllerConfig) -> str:
     """``"paper gains, read as SI"`` for the paper's gains, else ``"tuned in the simulator"``."""
     return LABEL_PAPER if uses_paper_gains(controller) else LABEL_TUNED
 
@@ -96,17 +103,17 @@ def paper_row(controller_type: str, t_b_s: float | None, paper_gains: bool) -> d
     return dict(PAPER_TABLE[controller_type])
 
 
-def _fmt_axes(vec) -> str:  # noqa: ANN001
+def _fmt_axes(vec: Sequence[float]) -> str:
     names = ("z", "roll", "yaw")
-    return "{" + ", ".join(f"{n}: {float(vec[i]):g}" for n, i in zip(names, _DRIVEN)) + "}"
+    return "{" + ", ".join(f"{n}: {float(vec[i]):g}" for n, i in zip(names, _DRIVEN, strict=True)) + "}"
 
 
-def gains_text(controller) -> str:  # noqa: ANN001
+def gains_text(controller: ControllerConfig) -> str:
     """One line with a controller's gains on z, roll, yaw as read from its profile (SI)."""
     c = controller
     if c.type == "pid" and c.pid is not None:
-        g = c.pid
-        return f"kp {_fmt_axes(g.kp)}, ki {_fmt_axes(g.ki)}, kd {_fmt_axes(g.kd)}"
+        pid = c.pid
+        return f"kp {_fmt_axes(pid.kp)}, ki {_fmt_axes(pid.ki)}, kd {_fmt_axes(pid.kd)}"
     g = c.smc
     if g is None:
         return "(no gains)"

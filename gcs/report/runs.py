@@ -29,14 +29,22 @@ from __future__ import annotations
 import csv
 import math
 import re
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from gcs.errors import ReportError
 
-__all__ = ["RunData", "ReportError", "is_run_dir", "find_run_dirs", "load_run", "read_csv", "read_tlog"]
+if TYPE_CHECKING:  # annotations only: the profile module is loaded when a run is read
+    from gcs.profile import Profile
+
+__all__ = ["RunData", "is_run_dir", "find_run_dirs", "load_run", "read_csv", "read_tlog"]
+
+Array = NDArray[Any]  # float columns, and the object columns safety / phase
 
 #: ArduSub's pressure-to-depth factor, Pa per metre of fresh water (times BARO_SPEC_GRAV).
 PA_PER_M_FRESH = 9800.0
@@ -76,7 +84,7 @@ class RunData:
 
     run_dir: Path
     source: str
-    profile: object
+    profile: Profile
     series: dict[str, np.ndarray]
     u: np.ndarray
     u_t_s: np.ndarray
@@ -104,7 +112,7 @@ def is_run_dir(path: str | Path) -> bool:
     return (p / "profile.yaml").is_file() and ((p / "telemetry.csv").is_file() or (p / "mission.tlog").is_file())
 
 
-def find_run_dirs(paths) -> list[Path]:  # noqa: ANN001
+def find_run_dirs(paths: Iterable[str | Path]) -> list[Path]:
     """Run directories named by ``paths``: each a run directory, or a directory holding run
     directories (one level down, or under its ``runs/``, as ``gcs compare`` writes them).
 
@@ -189,7 +197,7 @@ def read_csv(path: str | Path) -> tuple[dict[str, np.ndarray], np.ndarray]:
     return series, u
 
 
-def _load_profile(run_dir: Path):  # noqa: ANN202
+def _load_profile(run_dir: Path) -> Profile:
     from gcs.profile import ProfileError, load_profile
 
     try:
@@ -229,7 +237,7 @@ def load_run(run_dir: str | Path, prefer: str = "csv") -> RunData:
     return RunData(d, "mission.tlog", profile, series, u, u_t, power, t0, tb, notes)
 
 
-def read_tlog(path: str | Path, profile) -> tuple[dict[str, np.ndarray], np.ndarray, np.ndarray, list[str]]:  # noqa: ANN001
+def read_tlog(path: str | Path, profile: Profile) -> tuple[dict[str, Array], Array, Array, list[str]]:
     """Rebuild the per-step samples of a run from its tlog (see the module docstring).
 
     Returns
@@ -311,7 +319,7 @@ def read_tlog(path: str | Path, profile) -> tuple[dict[str, np.ndarray], np.ndar
     t_start = steps[0][0]
     rows = [s for s in steps if s[0] - t_start <= duration + half_period]
     # the shutdown sends neutral commands in a burst: keep one step per time stamp
-    dedup = [rows[0]] + [b for a, b in zip(rows, rows[1:]) if b[0] - a[0] > 1e-4]
+    dedup = [rows[0]] + [b for a, b in zip(rows, rows[1:], strict=False) if b[0] - a[0] > 1e-4]
     t_s = np.array([s[0] - t_start for s in dedup])
     yaw = np.array([math.nan if s[1] is None else math.degrees(s[1][1]) % 360.0 for s in dedup])
     roll = np.array([math.nan if s[1] is None else math.degrees(s[1][0]) for s in dedup])
@@ -344,7 +352,7 @@ def read_tlog(path: str | Path, profile) -> tuple[dict[str, np.ndarray], np.ndar
     return series, u, u_t, notes
 
 
-def _depth_of(msg, mtype: str, source: str, params: dict, first_pa: dict) -> float | None:  # noqa: ANN001
+def _depth_of(msg: Any, mtype: str, source: str, params: dict[str, float], first_pa: dict[str, float]) -> float | None:
     """Depth (m, positive down) carried by ``msg`` if it is the profile's depth source."""
     if mtype.lower() != source:
         return None
