@@ -26,6 +26,7 @@ import math
 from importlib import resources
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from sitl.params import GRAVITY_M_S2, ThrusterParams
 
@@ -63,7 +64,7 @@ MIX_FACTORS = np.array(
 
 
 def ardusub_mix(roll: float, pitch: float, yaw: float, throttle: float, forward: float,
-                lateral: float) -> np.ndarray:
+                lateral: float) -> NDArray[np.float64]:
     """Mix normalised pilot/controller demands into six motor outputs as ArduSub does.
 
     Parameters
@@ -81,13 +82,13 @@ def ardusub_mix(roll: float, pitch: float, yaw: float, throttle: float, forward:
     return np.clip(MIX_FACTORS @ demand, -1.0, 1.0)
 
 
-def outputs_to_pwm(outputs) -> np.ndarray:
+def outputs_to_pwm(outputs: ArrayLike) -> NDArray[np.float64]:
     """Motor outputs in [-1, 1] to PWM (us): 1500 + 400 * output, clamped to 1100..1900."""
     out = np.clip(np.asarray(outputs, dtype=float), -1.0, 1.0)
     return PWM_NEUTRAL_US + _PWM_SPAN_US * out
 
 
-def pwm_to_outputs(pwm_us) -> np.ndarray:
+def pwm_to_outputs(pwm_us: ArrayLike) -> NDArray[np.float64]:
     """Inverse of :func:`outputs_to_pwm`: (PWM - 1500) / 400, clamped to [-1, 1]."""
     return np.clip((np.asarray(pwm_us, dtype=float) - PWM_NEUTRAL_US) / _PWM_SPAN_US, -1.0, 1.0)
 
@@ -105,23 +106,23 @@ class T200Table:
         The table: PWM (us), thrust (N, negative = reverse), electrical power (W).
     """
 
-    def __init__(self, pwm_us, thrust_n, power_w):
+    def __init__(self, pwm_us: ArrayLike, thrust_n: ArrayLike, power_w: ArrayLike) -> None:
         self.pwm_us = np.asarray(pwm_us, dtype=float)
         self.thrust_n = np.asarray(thrust_n, dtype=float)
         self.power_w = np.asarray(power_w, dtype=float)
         if np.any(np.diff(self.pwm_us) <= 0):
             raise ValueError("T200 table: PWM must be strictly increasing")
 
-    def thrust(self, pwm_us) -> np.ndarray:
+    def thrust(self, pwm_us: ArrayLike) -> NDArray[np.float64]:
         """Static thrust (N) at ``pwm_us`` (clamped to the table's range)."""
-        return np.interp(pwm_us, self.pwm_us, self.thrust_n)
+        return np.interp(np.asarray(pwm_us, dtype=float), self.pwm_us, self.thrust_n)
 
-    def power(self, pwm_us) -> np.ndarray:
+    def power(self, pwm_us: ArrayLike) -> NDArray[np.float64]:
         """Electrical power (W) drawn at ``pwm_us``."""
-        return np.interp(pwm_us, self.pwm_us, self.power_w)
+        return np.interp(np.asarray(pwm_us, dtype=float), self.pwm_us, self.power_w)
 
 
-def _read_csv(name: str) -> dict[str, np.ndarray]:
+def _read_csv(name: str) -> dict[str, NDArray[np.float64]]:
     # The measured tables are the app's package data (one copy); only the data is shared,
     # this model of them stays independent of gcs.control.t200 so each checks the other.
     text = resources.files("gcs.data").joinpath(name).read_text(encoding="utf-8")
@@ -153,7 +154,7 @@ def load_t200_table(voltage_v: float = 14.8) -> T200Table:
     return T200Table(lo["pwm_us"], force_kgf * GRAVITY_M_S2, power_w)
 
 
-def allocation_matrix(params: ThrusterParams) -> np.ndarray:
+def allocation_matrix(params: ThrusterParams) -> NDArray[np.float64]:
     """Map from the six thrusts (N, positive along each motor's direction) to the body wrench.
 
     Parameters
@@ -167,8 +168,8 @@ def allocation_matrix(params: ThrusterParams) -> np.ndarray:
         Rows X, Y, Z (N), K, M, N (N m); column i is [d_i; r_i x d_i] (paper eq. 5, B_t).
     """
     b = np.zeros((6, 6))
-    for i, (r, d) in enumerate(zip(params.positions_m, params.directions)):
-        d = np.asarray(d, dtype=float)
+    for i, (r, d_raw) in enumerate(zip(params.positions_m, params.directions, strict=True)):
+        d = np.asarray(d_raw, dtype=float)
         d = d / np.linalg.norm(d)
         b[:3, i] = d
         b[3:, i] = np.cross(np.asarray(r, dtype=float), d)
@@ -188,7 +189,7 @@ class ThrusterBank:
     params : ThrusterParams
     """
 
-    def __init__(self, params: ThrusterParams | None = None):
+    def __init__(self, params: ThrusterParams | None = None) -> None:
         self.params = params or ThrusterParams()
         self.table = load_t200_table(self.params.battery_voltage_v)
         self.allocation = allocation_matrix(self.params)
@@ -198,11 +199,11 @@ class ThrusterBank:
         self._cmd_power = [0.0] * 6
         self._thrust = [0.0] * 6
         self._mean = [0.0] * 6  # mean thrust over the last advance() interval
-        self._lag_h = None
+        self._lag_h: float | None = None
         self._lag_k = 1.0
         self._mean_k = 1.0
 
-    def set_pwm(self, pwm_us) -> None:
+    def set_pwm(self, pwm_us: ArrayLike) -> None:
         """Command six PWMs (us, motor order M1..M6), clamped to 1100..1900."""
         pwm = np.clip(np.asarray(pwm_us, dtype=float).reshape(6), PWM_MIN_US, PWM_MAX_US)
         if np.any(np.isnan(pwm)):
@@ -244,12 +245,12 @@ class ThrusterBank:
                 for r in self._alloc_rows]
 
     @property
-    def thrust_n(self) -> np.ndarray:
+    def thrust_n(self) -> NDArray[np.float64]:
         """Actual (lagged) thrust of each motor (N, positive along its direction)."""
         return np.array(self._thrust)
 
     @property
-    def power_w(self) -> np.ndarray:
+    def power_w(self) -> NDArray[np.float64]:
         """Electrical power of each motor (W), from the table at the commanded PWM.
 
         Taken at the commanded PWM (the ESC draws current as soon as it drives the motor),
