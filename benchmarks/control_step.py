@@ -84,7 +84,7 @@ def run(ctrl, n_steps: int) -> tuple[list[float], dict[str, list[float]]]:
         sat = a.saturated
         totals.append((c7 - c0) / 1e3)
         marks = (c0, c1, c2, c3, c4, c5, c6, c7)
-        for name, x, y in zip(STAGES, marks, marks[1:]):
+        for name, x, y in zip(STAGES, marks, marks[1:], strict=False):
             stages[name].append((y - x) / 1e3)
     assert cmds.shape == (6,)
     return totals, stages

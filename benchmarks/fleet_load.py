@@ -35,11 +35,11 @@ def main() -> None:
     sim_s = [0.0]
     orig = fleet_mod.make_simulator
 
-    def timed_sim(profile, seed=None, sysid=1):  # noqa: ANN001, ANN202
+    def timed_sim(profile, seed=None, sysid=1):
         v = orig(profile, seed, sysid)
         adv = v.advance
 
-        def advance(dt):  # noqa: ANN001, ANN202
+        def advance(dt):
             t = time.process_time()
             adv(dt)
             sim_s[0] += time.process_time() - t
@@ -55,8 +55,10 @@ def main() -> None:
     misses = [r.metrics["loop"]["deadline_misses"] for r in res.runs]
     steps = [r.metrics["loop"]["steps"] for r in res.runs]
     lat = [r.metrics["loop"]["latency_ms_p99"] for r in res.runs]
-    print(f"fleet of {n} at {base.loop.rate_hz:g} Hz, {duration:g} s missions (real time, one process), wall {wall:.1f} s")
-    print(f"  CPU: {cpu / wall:.2f} of one core in all = simulator {sim_s[0] / wall:.2f} + app {(cpu - sim_s[0]) / wall:.2f}")
+    print(f"fleet of {n} at {base.loop.rate_hz:g} Hz, {duration:g} s missions (real time, one process), "
+          f"wall {wall:.1f} s")
+    print(f"  CPU: {cpu / wall:.2f} of one core in all = simulator {sim_s[0] / wall:.2f} "
+          f"+ app {(cpu - sim_s[0]) / wall:.2f}")
     print(f"  steps per vehicle: {min(steps)}..{max(steps)} (expected {int(duration * base.loop.rate_hz) + 1}); "
           f"deadline misses per vehicle: {misses}; latency p99 {max(lat):.1f} ms (worst vehicle)")
     when = sorted(t for r in res.runs for t in r.mission.stats.miss_times_s)

@@ -19,11 +19,11 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from gcs.link import Link  # noqa: E402
-from gcs.link.codec import Codec, mavlink  # noqa: E402
-from gcs.link.transport import Transport  # noqa: E402
-from gcs.vehicle import Vehicle  # noqa: E402
-from tests.reliability.fuzzing import COMMANDS, FrameFuzzer, random_bytes  # noqa: E402
+from gcs.link import Link
+from gcs.link.codec import Codec, mavlink
+from gcs.link.transport import Transport
+from gcs.vehicle import Vehicle
+from tests.reliability.fuzzing import COMMANDS, FrameFuzzer, random_bytes
 
 
 class _Clock:

@@ -3,12 +3,12 @@
 import random
 from pathlib import Path
 
+import pytest
+
 from gcs.clock import WallClock
 from gcs.link import Link, TlogWriter, parse_url
 from gcs.link.codec import Codec, mavlink
 from gcs.link.transport import LinkError, TcpTransport, UdpTransport
-
-import pytest
 
 from .conftest import Sink
 

@@ -57,7 +57,7 @@ def test_unwrapper_gives_no_rate_spike():
         d = LevantDifferentiator(n=1, lipschitz=1.0)
         rates = []
         first = None
-        for tk, a in zip(t, true):
+        for tk, a in zip(t, true, strict=True):
             cont = u.update(wrap(a))
             first = cont if first is None else first
             _, r = d.update(tk, [cont])

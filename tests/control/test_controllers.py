@@ -14,20 +14,20 @@ Z = np.zeros(6)
 def vec(**kw):
     v = np.zeros(6)
     for k, x in kw.items():
-        v["x y z roll pitch yaw".split().index(k)] = x
+        v[["x", "y", "z", "roll", "pitch", "yaw"].index(k)] = x
     return v
 
 
 def make_smc_ft(**kw):
-    args = dict(tbg_gain=TBGGain(alpha_c=[10, 10, 10, 10, 10, 5]), tb_s=5.0, kappa=5.0,
-                k_i=[0, 0, 0.05, 0.005, 0, 0.001], k_d=[0, 0, 100, 0.1, 0, 0.1])
+    args = {"tbg_gain": TBGGain(alpha_c=[10, 10, 10, 10, 10, 5]), "tb_s": 5.0, "kappa": 5.0,
+            "k_i": [0, 0, 0.05, 0.005, 0, 0.001], "k_d": [0, 0, 100, 0.1, 0, 0.1]}
     args.update(kw)
     return SlidingModeController(**args)
 
 
 def make_asmc(**kw):
-    args = dict(alpha=10.0, kappa=5.0, k_i=[0, 0, 0.05, 0.005, 0, 0.001],
-                k_d=[0, 0, 100, 0.1, 0, 0.1])
+    args = {"alpha": 10.0, "kappa": 5.0, "k_i": [0, 0, 0.05, 0.005, 0, 0.001],
+            "k_d": [0, 0, 100, 0.1, 0, 0.1]}
     args.update(kw)
     return SlidingModeController(**args)
 
@@ -89,11 +89,11 @@ def test_asmc_step_by_hand():
     out = c.update(0.2, e1, ed1)
     s = ed1 + 2.0 * e1
     s_eta = s - s0 * math.exp(-1.5 * 0.2)
-    I = np.sign(s_eta) * 0.2
+    integ = np.sign(s_eta) * 0.2  # I of eq. 25
     assert_allclose(out.s, s)
     assert_allclose(out.s_eta, s_eta, rtol=1e-12)
-    assert_allclose(out.s_r, s_eta + 0.2 * I, rtol=1e-12)
-    assert_allclose(out.tau_eta, -3.0 * (s_eta + 0.2 * I), rtol=1e-12)
+    assert_allclose(out.s_r, s_eta + 0.2 * integ, rtol=1e-12)
+    assert_allclose(out.tau_eta, -3.0 * (s_eta + 0.2 * integ), rtol=1e-12)
     assert_allclose(out.alpha, 2.0)
     assert math.isnan(out.xi)
 

@@ -11,7 +11,7 @@ W = 2 * np.pi / 20.0  # paper profile: 20 s period
 
 def _run(diff, t, f):
     vals, ders = [], []
-    for tk, fk in zip(t, f):
+    for tk, fk in zip(t, f, strict=True):
         v, d = diff.update(tk, np.atleast_1d(fk))
         vals.append(v[0])
         ders.append(d[0])

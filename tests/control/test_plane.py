@@ -52,4 +52,4 @@ def test_lawnmower_visits_its_corners_and_heading_is_continuous():
     for t in (25.0, 60.0, 120.0):
         for i in (0, 1):
             axis = PlaneAxis(lm, i)
-            assert axis.sample(t)[1] == pytest.approx(_numdiff(lambda s: axis.sample(s)[0], t), abs=1e-6)
+            assert axis.sample(t)[1] == pytest.approx(_numdiff(lambda s, a=axis: a.sample(s)[0], t), abs=1e-6)

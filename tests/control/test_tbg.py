@@ -87,8 +87,10 @@ def test_error_ratio_rk4_and_exact_trajectory():
     f = lambda t, e: -k.alpha(g, t)[0] * e  # noqa: E731
     for i in range(5000):
         t = i * h
-        k1 = f(t, e); k2 = f(t + h / 2, e + h / 2 * k1)
-        k3 = f(t + h / 2, e + h / 2 * k2); k4 = f(t + h, e + h * k3)
+        k1 = f(t, e)
+        k2 = f(t + h / 2, e + h / 2 * k1)
+        k3 = f(t + h / 2, e + h / 2 * k2)
+        k4 = f(t + h, e + h * k3)
         e += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
         if i % 500 == 499:
             exact = ((1 - g.xi(t + h) + 0.01) / 1.01) ** 1.2

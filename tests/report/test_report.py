@@ -51,7 +51,7 @@ def _read_csv(path: Path) -> dict[str, np.ndarray]:
     return {c: np.array([float(r[c]) if r[c] != "" else np.nan for r in rows]) for c in cols}
 
 
-def _window_start(t, err, controller, tb):  # noqa: ANN001, ANN202
+def _window_start(t, err, controller, tb):
     if controller == "smcft":
         return tb
     sign0 = np.sign(err[0])
@@ -59,7 +59,7 @@ def _window_start(t, err, controller, tb):  # noqa: ANN001, ANN202
     return None if idx.size == 0 else t[idx[0]]
 
 
-def _rmse_after(t, err, t_from):  # noqa: ANN001, ANN202
+def _rmse_after(t, err, t_from):
     if t_from is None:
         return None
     w = err[t >= t_from - 1e-6]
@@ -115,9 +115,10 @@ def test_every_file_is_written(compare_dir, summary):
     # the paper's own PID and SMC-FT (t_b = 5 s) figures stand beside ours; the 2.5 s row has none
     pid_row = next(line for line in md.splitlines() if line.startswith("| PID | paper-pid"))
     assert "| 4.07 |" in pid_row and "| 6.29 |" in pid_row and "| 0.155 |" in pid_row
-    ft5 = next(line for line in md.splitlines() if line.startswith("| SMC-FT | paper-smcft-tb5 | paper gains, read as SI | 5 |"))
+    ft_row = "| SMC-FT | paper-smcft-tb5 | paper gains, read as SI |"
+    ft5 = next(line for line in md.splitlines() if line.startswith(f"{ft_row} 5 |"))
     assert "| 1.03 |" in ft5 and "| 2.72 |" in ft5 and "| 0.101 |" in ft5
-    ft25 = next(line for line in md.splitlines() if line.startswith("| SMC-FT | paper-smcft-tb5 | paper gains, read as SI | 2.5 |"))
+    ft25 = next(line for line in md.splitlines() if line.startswith(f"{ft_row} 2.5 |"))
     assert "1.03" not in ft25
 
 

@@ -6,8 +6,7 @@ import hashlib
 
 import pytest
 
-from gcs.link.signing import (EPOCH_2015_UNIX_S, is_disable_key, load_key, passphrase_to_key,
-                              signing_timestamp)
+from gcs.link.signing import EPOCH_2015_UNIX_S, is_disable_key, load_key, passphrase_to_key, signing_timestamp
 
 from .conftest import KEY
 

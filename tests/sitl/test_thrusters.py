@@ -35,7 +35,7 @@ def _csv(name):
 
 def _wrench_for(demand: str, value: float = 1.0) -> np.ndarray:
     bank = ThrusterBank(ThrusterParams(time_constant_s=0.0))
-    kw = {d: 0.0 for d in DEMANDS}
+    kw = dict.fromkeys(DEMANDS, 0.0)
     kw[demand] = value
     bank.set_pwm(outputs_to_pwm(ardusub_mix(**kw)))
     bank.advance(0.0025)
@@ -52,7 +52,7 @@ def test_mix_columns_are_ardusub_factors():
         "lateral": [1, -1, 1, -1, 0, 0],
     }
     for d, col in expected.items():
-        kw = {k: 0.0 for k in DEMANDS}
+        kw = dict.fromkeys(DEMANDS, 0.0)
         kw[d] = 0.5
         assert_allclose(ardusub_mix(**kw), 0.5 * np.array(col), atol=0.0, err_msg=d)
     assert MIX_FACTORS.shape == (6, 6)
