@@ -41,8 +41,8 @@ def main(argv: list[str] | None = None) -> int:
     jobs_n = args.jobs or os.cpu_count() or 1
     load0 = os.getloadavg()[0]
     failures: list[str] = []
-    with tempfile.TemporaryDirectory(prefix="compare-speed-") as tmp:
-        tmp = Path(tmp)
+    with tempfile.TemporaryDirectory(prefix="compare-speed-") as tmp_name:
+        tmp = Path(tmp_name)
         cmd = ["compare", *PROFILES, "--tb", ",".join(f"{t:g}" for t in TBS), "--seeds", str(args.seeds),
                "--jobs", str(jobs_n), "--out", str(tmp / "cmd")]
         t0 = time.perf_counter()

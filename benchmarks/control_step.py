@@ -22,6 +22,7 @@ from gcs.control import (
     PID,
     Allocator,
     Constant,
+    Controller,
     LevantDifferentiator,
     Reference6,
     Sinusoid,
@@ -33,7 +34,7 @@ from gcs.control import (
 )
 
 
-def make_controllers():
+def make_controllers() -> dict[str, Controller]:
     g = PAPER_SMC_GAINS
     smc_ft = SlidingModeController(tbg_gain=TBGGain(alpha_c=g["alpha_c"]), tb_s=5.0,
                                    kappa=g["kappa"], k_i=g["k_i"], k_d=g["k_d"],
@@ -46,7 +47,7 @@ STAGES = ("reference", "error", "levant", "controller", "body_wrench", "allocate
           "axis_commands")
 
 
-def run(ctrl, n_steps: int) -> tuple[list[float], dict[str, list[float]]]:
+def run(ctrl: Controller, n_steps: int) -> tuple[list[float], dict[str, list[float]]]:
     """Closed over a fixed noisy pose; returns per-step totals and per-stage costs (us)."""
     ref = Reference6({"z": Sinusoid(0.5, 0.25, 20.0), "roll": Constant(0.0),
                       "yaw": Sinusoid(math.radians(270), math.radians(30), 20.0)})

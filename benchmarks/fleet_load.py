@@ -15,8 +15,9 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+from typing import Any
 
-from gcs.profile import load_profile
+from gcs.profile import Profile, load_profile
 from gcs.runtime import fleet as fleet_mod
 from gcs.runtime.fleet import run_fleet
 
@@ -35,11 +36,11 @@ def main() -> None:
     sim_s = [0.0]
     orig = fleet_mod.make_simulator
 
-    def timed_sim(profile, seed=None, sysid=1):
+    def timed_sim(profile: Profile, seed: int | None = None, sysid: int = 1) -> Any:
         v = orig(profile, seed, sysid)
         adv = v.advance
 
-        def advance(dt):
+        def advance(dt: float) -> None:
             t = time.process_time()
             adv(dt)
             sim_s[0] += time.process_time() - t

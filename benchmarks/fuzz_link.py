@@ -35,6 +35,12 @@ class _Clock:
     def wall_epoch_s(self) -> float:
         return 0.0
 
+    async def sleep_until(self, t: float) -> None:  # the gcs.clock.Clock protocol; never awaited here
+        self.t = max(self.t, t)
+
+    async def sleep(self, dt: float) -> None:
+        self.t += dt
+
 
 class _Null(Transport):
     def write(self, data: bytes) -> None:

@@ -9,6 +9,7 @@ controller never differences ``e`` itself.
 from __future__ import annotations
 
 import math
+from typing import TypedDict
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -17,8 +18,16 @@ from .base import ControlOutput, FloatArray, axis_array, check_vec, saturation_m
 
 __all__ = ["PID", "PAPER_PID_GAINS"]
 
+class PIDGainTable(TypedDict):
+    """Per-axis PID gains in the DOF order, as keyword arguments of :class:`PID`."""
+
+    kp: tuple[float, ...]
+    ki: tuple[float, ...]
+    kd: tuple[float, ...]
+
+
 #: Paper eq. 34 gains, read as SI (NOTES 5): kp (N/m, N·m/rad), ki (N/(m s)), kd (N s/m).
-PAPER_PID_GAINS = {
+PAPER_PID_GAINS: PIDGainTable = {
     "kp": (0.0, 0.0, 100.0, 100.0, 0.0, 100.0),
     "ki": (0.0, 0.0, 1.0, 1.0, 0.0, 1.0),
     "kd": (0.0, 0.0, 80.0, 10.0, 0.0, 80.0),

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TypedDict
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -29,7 +30,18 @@ __all__ = ["SlidingModeController", "PAPER_SMC_GAINS"]
 
 #: Paper eq. 37 gains, read as SI (NOTES 5). SMC-FT: alpha_c = 10 (depth), 5 (heading),
 #: alpha0 = 1.005, delta = 0.001 (section 3.4.3).
-PAPER_SMC_GAINS = {
+class SMCGainTable(TypedDict):
+    """The paper's SMC gains: alpha (1/s) and kappa (1/s) for all axes; K_i, K_d and the
+    SMC-FT alpha_c (1/s) per axis in the DOF order."""
+
+    alpha: float
+    kappa: float
+    k_i: tuple[float, ...]
+    k_d: tuple[float, ...]
+    alpha_c: tuple[float, ...]
+
+
+PAPER_SMC_GAINS: SMCGainTable = {
     "alpha": 10.0,
     "kappa": 5.0,
     "k_i": (0.0, 0.0, 0.05, 0.005, 0.0, 0.001),
