@@ -179,10 +179,12 @@ def _connect_url(text: str) -> str:
 
 
 def _progress_line(m: _Progress) -> None:
+    from gcs.control import YAW, Z  # loaded by the mission already: a dict lookup per line
+
     s = m.snapshot
     e = s.e
-    depth_cm = e[2] * 100 if math.isfinite(e[2]) else math.nan
-    yaw_deg = math.degrees(e[5]) if math.isfinite(e[5]) else math.nan
+    depth_cm = e[Z] * 100 if math.isfinite(e[Z]) else math.nan
+    yaw_deg = math.degrees(e[YAW]) if math.isfinite(e[YAW]) else math.nan
     line = (f"\r t={s.t_s:6.1f}s  {m.phase:<9} depth err {depth_cm:+7.1f} cm  yaw err {yaw_deg:+6.1f} deg"
             f"  safety: {s.safety:<14}{' SATURATED' if s.saturated else '          '}")
     sys.stderr.write(line)

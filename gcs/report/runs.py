@@ -37,6 +37,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
+from gcs.control.base import ROLL, YAW, Z
 from gcs.errors import ReportError
 
 if TYPE_CHECKING:  # annotations only: the profile module is loaded when a run is read
@@ -330,9 +331,9 @@ def read_tlog(path: str | Path, profile: Profile) -> tuple[dict[str, Array], Arr
     nan = np.full(t_s.shape, np.nan)
     series: dict[str, np.ndarray] = {name: nan.copy() for name in _NUMERIC_CSV}
     series.update({
-        "t_s": t_s, "depth_m": dep, "depth_d_m": eta_d[:, 2],
-        "yaw_deg": yaw, "yaw_d_deg": np.degrees(eta_d[:, 5]) % 360.0,
-        "roll_deg": roll, "roll_d_deg": np.degrees(eta_d[:, 3]),
+        "t_s": t_s, "depth_m": dep, "depth_d_m": eta_d[:, Z],
+        "yaw_deg": yaw, "yaw_d_deg": np.degrees(eta_d[:, YAW]) % 360.0,
+        "roll_deg": roll, "roll_d_deg": np.degrees(eta_d[:, ROLL]),
         "cmd_x": cmd[:, 0] / 1000.0, "cmd_y": cmd[:, 1] / 1000.0,
         "cmd_z": (cmd[:, 2] - 500.0) / 500.0, "cmd_r": cmd[:, 3] / 1000.0,
     })
