@@ -20,11 +20,11 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from gcs.link import Link  # noqa: E402
-from gcs.link.codec import Codec, mavlink  # noqa: E402
-from gcs.link.transport import Transport  # noqa: E402
-from gcs.vehicle import Vehicle  # noqa: E402
-from tests.reliability.fuzzing import COMMANDS, FrameFuzzer, random_bytes  # noqa: E402
+from gcs.link import Link
+from gcs.link.codec import Codec, mavlink
+from gcs.link.transport import Transport
+from gcs.vehicle import Vehicle
+from tests.reliability.fuzzing import COMMANDS, FrameFuzzer, random_bytes
 
 
 class _Clock:
@@ -35,6 +35,12 @@ class _Clock:
 
     def wall_epoch_s(self) -> float:
         return 0.0
+
+    async def sleep_until(self, t: float) -> None:  # the gcs.clock.Clock protocol; never awaited here
+        self.t = max(self.t, t)
+
+    async def sleep(self, dt: float) -> None:
+        self.t += dt
 
 
 class _Null(Transport):

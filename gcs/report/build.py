@@ -11,15 +11,18 @@ from __future__ import annotations
 import json
 import math
 import sys
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 from datetime import datetime
 from pathlib import Path
+from typing import Any
 
 from gcs.report import paper
-from gcs.report.metrics import DEPTH_BAND_M, YAW_BAND_DEG, mean_std, run_metrics
-from gcs.report.runs import NotARunDir, RunData, find_run_dirs, load_run
+from gcs.report.metrics import DEPTH_BAND_M, YAW_BAND_DEG, MeanStd, mean_std, run_metrics
+from gcs.report.runs import RunData, find_run_dirs, load_run
 
-__all__ = ["Group", "group_runs", "build_report", "write_report", "headline_text", "cli_report", "render_markdown", "summary_dict"]
+__all__ = ["Group", "group_runs", "build_report", "write_report", "headline_text", "report_from_dirs",
+           "stamp_dir", "render_markdown", "summary_dict"]
 
 _ORDER = {"pid": 0, "asmc": 1, "smcft": 2}
 _NAMES = {"pid": "PID", "asmc": "asymptotic SMC", "smcft": "SMC-FT"}
@@ -34,7 +37,7 @@ class Group:
     t_b_s: float | None
     rate_hz: float
     runs: list[RunData] = field(default_factory=list)
-    metrics: list[dict] = field(default_factory=list)
+    metrics: list[dict[str, Any]] = field(default_factory=list)  #: run_metrics of each run
 
     @property
     def key(self) -> str:
@@ -54,7 +57,7 @@ class Group:
         """The run with the lowest seed (drawn in the per-controller figures)."""
         return min(self.runs, key=lambda r: (r.seed, str(r.run_dir)))
 
-    def stat(self, name: str, axis: str | None = None) -> dict:
+    def stat(self, name: str, axis: str | None = None) -> MeanStd:
         if axis is None:
             return mean_std([m[name] for m in self.metrics])
         return mean_std([m[axis][name] for m in self.metrics])
@@ -63,7 +66,7 @@ class Group:
 def group_runs(runs: list[RunData]) -> list[Group]:
     """Groups of runs sharing profile name, controller, t_b and rate, in table order
     (PID, asymptotic SMC, SMC-FT; then profile name; then t_b)."""
-    groups: dict[tuple, Group] = {}
+    groups: dict[tuple[str, str, float | None, float], Group] = {}
     for r in runs:
         tb = r.t_b_s if r.controller == "smcft" else None
         k = (r.profile.name, r.controller, None if tb is None else round(tb, 9), round(r.rate_hz, 9))
@@ -77,7 +80,7 @@ def group_runs(runs: list[RunData]) -> list[Group]:
 
 # -- formatting -----------------------------------------------------------------------------
 
-def _ms(st: dict, digits: int, scale: float = 1.0) -> str:
+def _ms(st: MeanStd, digits: int, scale: float = 1.0) -> str:
     """``mean ± std`` (std omitted for one value); a trailing note for missing values."""
     if st["mean"] is None:
         text = "—"
@@ -90,11 +93,11 @@ def _ms(st: dict, digits: int, scale: float = 1.0) -> str:
     return text
 
 
-def _paper_cell(row: dict | None, key: str, digits: int) -> str:
+def _paper_cell(row: dict[str, float] | None, key: str, digits: int) -> str:
     return "—" if row is None else f"{row[key]:.{digits}f}"
 
 
-def _conv_cell(st: dict) -> str:
+def _conv_cell(st: MeanStd) -> str:
     total = st["n"] + st["missing"]
     if st["n"] == 0:
         return f"never (0 of {total} runs)"
@@ -104,14 +107,14 @@ def _conv_cell(st: dict) -> str:
     return text
 
 
-def _fmt_vec(v) -> str:  # noqa: ANN001
+def _fmt_vec(v: Iterable[float]) -> str:
     return "[" + ", ".join(f"{float(x):g}" for x in v) + "]"
 
 
 def _conditions(groups: list[Group]) -> list[str]:
     """The conditions lines: rate, duration, depth source and noise, currents, seeds, gains."""
-    def uniq(fn):  # noqa: ANN001, ANN202
-        vals = []
+    def uniq(fn: Callable[[RunData], str]) -> list[str]:
+        vals: list[str] = []
         for g in groups:
             for r in g.runs:
                 v = fn(r)
@@ -119,7 +122,7 @@ def _conditions(groups: list[Group]) -> list[str]:
                     vals.append(v)
         return vals
 
-    def one(vals, unit="") -> str:  # noqa: ANN001
+    def one(vals: list[str], unit: str = "") -> str:
         return ", ".join(f"{v}{unit}" for v in vals)
 
     rates = uniq(lambda r: f"{r.rate_hz:g}")
@@ -247,7 +250,7 @@ def render_markdown(groups: list[Group], figures: list[tuple[str, str]], figure_
         e = g.stat("energy_j")
         durs = [m["duration_s"] for m in g.metrics]
         powers = mean_std([m["energy_j"] / d if m["energy_j"] is not None and d > 0 else None
-                           for m, d in zip(g.metrics, durs)])
+                           for m, d in zip(g.metrics, durs, strict=True)])
         per = []
         for i in range(6):
             st = mean_std([m["u_rms_per_thruster"][i] for m in g.metrics])
@@ -268,11 +271,11 @@ def render_markdown(groups: list[Group], figures: list[tuple[str, str]], figure_
           "| energy (J) |",
           "|---|---|---|---|---|---|---|---|---|---|"]
 
-    def f(v, d):  # noqa: ANN001, ANN202
+    def f(v: float | None, d: int) -> str:
         return "—" if v is None else f"{v:.{d}f}"
 
     for g in groups:
-        for r, m in zip(g.runs, g.metrics):
+        for r, m in zip(g.runs, g.metrics, strict=True):
             name = r.run_dir.name
             if base is not None:
                 try:
@@ -291,7 +294,8 @@ def render_markdown(groups: list[Group], figures: list[tuple[str, str]], figure_
     return "\n".join(L) + "\n"
 
 
-def summary_dict(groups: list[Group], failures: list[str] | None = None, figures=None) -> dict:  # noqa: ANN001
+def summary_dict(groups: list[Group], failures: list[str] | None = None,
+                 figures: list[tuple[str, str]] | None = None) -> dict[str, Any]:
     """The numbers of the tables as a JSON-able dict (``summary.json``)."""
     out_groups = []
     for g in groups:
@@ -318,13 +322,13 @@ def summary_dict(groups: list[Group], failures: list[str] | None = None, figures
         })
     runs = []
     for g in groups:
-        for r, m in zip(g.runs, g.metrics):
+        for r, m in zip(g.runs, g.metrics, strict=True):
             runs.append({"run_dir": str(r.run_dir), "profile": g.profile_name, "seed": r.seed, **m})
     return {"groups": out_groups, "runs": runs, "failures": list(failures or []),
             "figures": [p for p, _ in (figures or [])]}
 
 
-def _json_safe(o):  # noqa: ANN001, ANN202
+def _json_safe(o: Any) -> Any:
     if isinstance(o, float) and not math.isfinite(o):
         return None
     if isinstance(o, dict):
@@ -371,7 +375,8 @@ def write_report(groups: list[Group], out_dir: str | Path, *, plots: bool = True
     return out / "report.md"
 
 
-def _stamp_dir(base: Path, prefix: str) -> Path:
+def stamp_dir(base: Path, prefix: str) -> Path:
+    """A new directory name ``base/<prefix>-<local time>[-n]`` that does not exist yet."""
     stamp = datetime.now().strftime("%Y%m%d-%H%M%S")
     for n in range(1000):
         d = base / (f"{prefix}-{stamp}" + (f"-{n}" if n else ""))
@@ -389,25 +394,19 @@ def headline_text(groups: list[Group]) -> str:
     return "\n".join(lines)
 
 
-def cli_report(args) -> int:  # noqa: ANN001
-    """``gcs report RUN_DIR... [--out DIR] [--no-plots]``: 0 when written.
+def report_from_dirs(run_paths: Sequence[str | Path], out_dir: str | Path | None = None, *,
+                     plots: bool = True) -> tuple[list[Group], Path]:
+    """``gcs report``: the report of the runs under ``run_paths``, written to ``out_dir``
+    (default ``reports/report-<time>``). Returns the groups and the path of ``report.md``.
 
     Raises
     ------
-    gcs.cli.UsageError
-        A path that is not a run directory (one line; exit 2).
+    gcs.errors.ReportError
+        A path that is not a run directory, or a run that cannot be read (one line).
     """
-    from gcs.cli import UsageError
-
-    try:
-        dirs = find_run_dirs(args.runs)
-        runs = [load_run(d) for d in dirs]
-    except NotARunDir as exc:
-        raise UsageError(str(exc)) from None
-    out = Path(args.out) if args.out else _stamp_dir(Path("reports"), "report")
+    runs = [load_run(d) for d in find_run_dirs(run_paths)]
+    out = Path(out_dir) if out_dir else stamp_dir(Path("reports"), "report")
     groups = group_runs(runs)
-    md = write_report(groups, out, plots=not args.no_plots, title="Report",
-                      command="gcs report " + " ".join(str(r) for r in args.runs))
-    print(headline_text(groups))
-    print(f"report: {md}")
-    return 0
+    md = write_report(groups, out, plots=plots, title="Report",
+                      command="gcs report " + " ".join(str(r) for r in run_paths))
+    return groups, md

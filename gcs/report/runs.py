@@ -29,12 +29,23 @@ from __future__ import annotations
 import csv
 import math
 import re
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import NDArray
 
-__all__ = ["RunData", "NotARunDir", "is_run_dir", "find_run_dirs", "load_run", "read_csv", "read_tlog"]
+from gcs.control.base import ROLL, YAW, Z
+from gcs.errors import ReportError
+
+if TYPE_CHECKING:  # annotations only: the profile module is loaded when a run is read
+    from gcs.profile import Profile
+
+__all__ = ["RunData", "is_run_dir", "find_run_dirs", "load_run", "read_csv", "read_tlog"]
+
+Array = NDArray[Any]  # float columns, and the object columns safety / phase
 
 #: ArduSub's pressure-to-depth factor, Pa per metre of fresh water (times BARO_SPEC_GRAV).
 PA_PER_M_FRESH = 9800.0
@@ -44,9 +55,6 @@ _NUMERIC_CSV = ("t_s", "depth_m", "depth_d_m", "yaw_deg", "yaw_d_deg", "roll_deg
                 "s_r_depth", "s_r_yaw", "tau_z_n", "tau_roll_nm", "tau_yaw_nm", "power_w", "battery_v")
 
 _RESTART = re.compile(r"convergence restarted at t = ([-+0-9.eE]+) s(?: with t_b = ([-+0-9.eE]+) s)?")
-
-
-from gcs.errors import ReportError as NotARunDir
 
 
 @dataclass
@@ -77,7 +85,7 @@ class RunData:
 
     run_dir: Path
     source: str
-    profile: object
+    profile: Profile
     series: dict[str, np.ndarray]
     u: np.ndarray
     u_t_s: np.ndarray
@@ -105,22 +113,22 @@ def is_run_dir(path: str | Path) -> bool:
     return (p / "profile.yaml").is_file() and ((p / "telemetry.csv").is_file() or (p / "mission.tlog").is_file())
 
 
-def find_run_dirs(paths) -> list[Path]:  # noqa: ANN001
+def find_run_dirs(paths: Iterable[str | Path]) -> list[Path]:
     """Run directories named by ``paths``: each a run directory, or a directory holding run
     directories (one level down, or under its ``runs/``, as ``gcs compare`` writes them).
 
     Raises
     ------
-    NotARunDir
+    ReportError
         For a path that is neither.
     """
     out: list[Path] = []
     for raw in paths:
         p = Path(raw)
         if not p.exists():
-            raise NotARunDir(f"{raw}: no such directory")
+            raise ReportError(f"{raw}: no such directory")
         if not p.is_dir():
-            raise NotARunDir(f"{raw}: not a run directory (a run directory holds profile.yaml and "
+            raise ReportError(f"{raw}: not a run directory (a run directory holds profile.yaml and "
                              "telemetry.csv or mission.tlog)")
         if is_run_dir(p):
             out.append(p)
@@ -128,7 +136,7 @@ def find_run_dirs(paths) -> list[Path]:  # noqa: ANN001
         inner = [d for base in (p, p / "runs") if base.is_dir() for d in sorted(base.iterdir())
                  if d.is_dir() and is_run_dir(d)]
         if not inner:
-            raise NotARunDir(f"{raw}: not a run directory (no profile.yaml with telemetry.csv or "
+            raise ReportError(f"{raw}: not a run directory (no profile.yaml with telemetry.csv or "
                              "mission.tlog, here or in its subdirectories)")
         out.extend(inner)
     seen: set[Path] = set()
@@ -170,12 +178,12 @@ def read_csv(path: str | Path) -> tuple[dict[str, np.ndarray], np.ndarray]:
     with open(path, newline="", encoding="utf-8") as fh:
         rows = list(csv.reader(fh))
     if not rows:
-        raise NotARunDir(f"{path}: empty file")
+        raise ReportError(f"{path}: empty file")
     header = rows[0]
     need = ["t_s", "depth_m", "depth_d_m", "yaw_deg", "yaw_d_deg"] + [f"u{i}" for i in range(1, 7)]
     missing = [c for c in need if c not in header]
     if missing:
-        raise NotARunDir(f"{path}: not a telemetry.csv (missing columns {', '.join(missing)})")
+        raise ReportError(f"{path}: not a telemetry.csv (missing columns {', '.join(missing)})")
     body = [r for r in rows[1:] if len(r) == len(header)]  # a run killed mid-row: drop the torn row
     col = {name: i for i, name in enumerate(header)}
     series: dict[str, np.ndarray] = {}
@@ -190,13 +198,13 @@ def read_csv(path: str | Path) -> tuple[dict[str, np.ndarray], np.ndarray]:
     return series, u
 
 
-def _load_profile(run_dir: Path):  # noqa: ANN202
+def _load_profile(run_dir: Path) -> Profile:
     from gcs.profile import ProfileError, load_profile
 
     try:
         return load_profile(run_dir / "profile.yaml")
     except ProfileError as exc:
-        raise NotARunDir(f"{run_dir}: its profile.yaml does not load: {exc}") from None
+        raise ReportError(f"{run_dir}: its profile.yaml does not load: {exc}") from None
 
 
 def load_run(run_dir: str | Path, prefer: str = "csv") -> RunData:
@@ -205,12 +213,12 @@ def load_run(run_dir: str | Path, prefer: str = "csv") -> RunData:
 
     Raises
     ------
-    NotARunDir
+    ReportError
         Missing ``profile.yaml`` or both data files, or unreadable data.
     """
     d = Path(run_dir)
     if not is_run_dir(d):
-        raise NotARunDir(f"{d}: not a run directory (needs profile.yaml and telemetry.csv or mission.tlog)")
+        raise ReportError(f"{d}: not a run directory (needs profile.yaml and telemetry.csv or mission.tlog)")
     profile = _load_profile(d)
     tb = profile.controller.t_b_s if profile.controller.type == "smcft" else None
     t0, tb = _restart_from_events(d, tb)
@@ -219,7 +227,7 @@ def load_run(run_dir: str | Path, prefer: str = "csv") -> RunData:
     if use_csv:
         series, u = read_csv(csv_path)
         if series["t_s"].size == 0:
-            raise NotARunDir(f"{csv_path}: no samples")
+            raise ReportError(f"{csv_path}: no samples")
         power = series.get("power_w", np.full(series["t_s"].shape, np.nan))
         return RunData(d, "telemetry.csv", profile, series, u, series["t_s"].copy(), power, t0, tb)
     series, u, u_t, notes = read_tlog(tlog_path, profile)
@@ -230,7 +238,7 @@ def load_run(run_dir: str | Path, prefer: str = "csv") -> RunData:
     return RunData(d, "mission.tlog", profile, series, u, u_t, power, t0, tb, notes)
 
 
-def read_tlog(path: str | Path, profile) -> tuple[dict[str, np.ndarray], np.ndarray, np.ndarray, list[str]]:  # noqa: ANN001
+def read_tlog(path: str | Path, profile: Profile) -> tuple[dict[str, Array], Array, Array, list[str]]:
     """Rebuild the per-step samples of a run from its tlog (see the module docstring).
 
     Returns
@@ -246,7 +254,11 @@ def read_tlog(path: str | Path, profile) -> tuple[dict[str, np.ndarray], np.ndar
     notes : list of str
         What the reconstruction assumed.
     """
-    import gcs.link.codec  # noqa: F401  (pins MAVLink 2 and the dialect before mavutil loads)
+    from gcs.link.codec import use_mavlink2
+
+    # A library function may run without our entry points (a notebook, a script): mavutil
+    # must parse our MAVLink 2 ardupilotmega frames, so this reader pins that itself, first.
+    use_mavlink2()
     from pymavlink import mavutil
 
     from gcs.runtime.build import build_plan
@@ -304,11 +316,11 @@ def read_tlog(path: str | Path, profile) -> tuple[dict[str, np.ndarray], np.ndar
     if arm_t is None:
         notes.append("no accepted arm command in the tlog: mission time 0 is the first MANUAL_CONTROL")
     if not steps:
-        raise NotARunDir(f"{path}: no MANUAL_CONTROL from system {gcs_sysid} (the GCS of the profile)")
+        raise ReportError(f"{path}: no MANUAL_CONTROL from system {gcs_sysid} (the GCS of the profile)")
     t_start = steps[0][0]
     rows = [s for s in steps if s[0] - t_start <= duration + half_period]
     # the shutdown sends neutral commands in a burst: keep one step per time stamp
-    dedup = [rows[0]] + [b for a, b in zip(rows, rows[1:]) if b[0] - a[0] > 1e-4]
+    dedup = [rows[0]] + [b for a, b in zip(rows, rows[1:], strict=False) if b[0] - a[0] > 1e-4]
     t_s = np.array([s[0] - t_start for s in dedup])
     yaw = np.array([math.nan if s[1] is None else math.degrees(s[1][1]) % 360.0 for s in dedup])
     roll = np.array([math.nan if s[1] is None else math.degrees(s[1][0]) for s in dedup])
@@ -319,9 +331,9 @@ def read_tlog(path: str | Path, profile) -> tuple[dict[str, np.ndarray], np.ndar
     nan = np.full(t_s.shape, np.nan)
     series: dict[str, np.ndarray] = {name: nan.copy() for name in _NUMERIC_CSV}
     series.update({
-        "t_s": t_s, "depth_m": dep, "depth_d_m": eta_d[:, 2],
-        "yaw_deg": yaw, "yaw_d_deg": np.degrees(eta_d[:, 5]) % 360.0,
-        "roll_deg": roll, "roll_d_deg": np.degrees(eta_d[:, 3]),
+        "t_s": t_s, "depth_m": dep, "depth_d_m": eta_d[:, Z],
+        "yaw_deg": yaw, "yaw_d_deg": np.degrees(eta_d[:, YAW]) % 360.0,
+        "roll_deg": roll, "roll_d_deg": np.degrees(eta_d[:, ROLL]),
         "cmd_x": cmd[:, 0] / 1000.0, "cmd_y": cmd[:, 1] / 1000.0,
         "cmd_z": (cmd[:, 2] - 500.0) / 500.0, "cmd_r": cmd[:, 3] / 1000.0,
     })
@@ -341,7 +353,7 @@ def read_tlog(path: str | Path, profile) -> tuple[dict[str, np.ndarray], np.ndar
     return series, u, u_t, notes
 
 
-def _depth_of(msg, mtype: str, source: str, params: dict, first_pa: dict) -> float | None:  # noqa: ANN001
+def _depth_of(msg: Any, mtype: str, source: str, params: dict[str, float], first_pa: dict[str, float]) -> float | None:
     """Depth (m, positive down) carried by ``msg`` if it is the profile's depth source."""
     if mtype.lower() != source:
         return None

@@ -51,7 +51,7 @@ def _read_csv(path: Path) -> dict[str, np.ndarray]:
     return {c: np.array([float(r[c]) if r[c] != "" else np.nan for r in rows]) for c in cols}
 
 
-def _window_start(t, err, controller, tb):  # noqa: ANN001, ANN202
+def _window_start(t, err, controller, tb):
     if controller == "smcft":
         return tb
     sign0 = np.sign(err[0])
@@ -59,7 +59,7 @@ def _window_start(t, err, controller, tb):  # noqa: ANN001, ANN202
     return None if idx.size == 0 else t[idx[0]]
 
 
-def _rmse_after(t, err, t_from):  # noqa: ANN001, ANN202
+def _rmse_after(t, err, t_from):
     if t_from is None:
         return None
     w = err[t >= t_from - 1e-6]
@@ -115,9 +115,10 @@ def test_every_file_is_written(compare_dir, summary):
     # the paper's own PID and SMC-FT (t_b = 5 s) figures stand beside ours; the 2.5 s row has none
     pid_row = next(line for line in md.splitlines() if line.startswith("| PID | paper-pid"))
     assert "| 4.07 |" in pid_row and "| 6.29 |" in pid_row and "| 0.155 |" in pid_row
-    ft5 = next(line for line in md.splitlines() if line.startswith("| SMC-FT | paper-smcft-tb5 | paper gains, read as SI | 5 |"))
+    ft_row = "| SMC-FT | paper-smcft-tb5 | paper gains, read as SI |"
+    ft5 = next(line for line in md.splitlines() if line.startswith(f"{ft_row} 5 |"))
     assert "| 1.03 |" in ft5 and "| 2.72 |" in ft5 and "| 0.101 |" in ft5
-    ft25 = next(line for line in md.splitlines() if line.startswith("| SMC-FT | paper-smcft-tb5 | paper gains, read as SI | 2.5 |"))
+    ft25 = next(line for line in md.splitlines() if line.startswith(f"{ft_row} 2.5 |"))
     assert "1.03" not in ft25
 
 
@@ -209,6 +210,28 @@ def test_tlog_samples_match_the_csv_step_by_step(compare_dir):
     assert_allclose(b.series["depth_d_m"], a.series["depth_d_m"], atol=1e-5)
     dyaw = (b.series["yaw_deg"] - a.series["yaw_deg"] + 180) % 360 - 180
     assert np.max(np.abs(dyaw)) < 1e-3
+
+
+def test_tlog_reads_the_same_as_a_library_without_an_entry_point(compare_dir):
+    """read_tlog in a fresh process that never ran `gcs` (nothing pinned MAVLink 2) gives
+    the samples it gives here."""
+    import os
+    import subprocess
+    import sys
+
+    from gcs.report.runs import load_run
+
+    d = compare_dir / "runs" / "paper-smcft-tb5_tb5_seed0"
+    env = {k: v for k, v in os.environ.items() if k not in ("MAVLINK20", "MAVLINK_DIALECT")}
+    env["PYTHONPATH"] = str(ROOT)
+    code = ("import sys, json; from gcs.report.runs import load_run; r = load_run(sys.argv[1], prefer='tlog'); "
+            "print(json.dumps([r.source, r.series['depth_m'].tolist(), r.u.shape[0]]))")
+    r = subprocess.run([sys.executable, "-c", code, str(d)], capture_output=True, text=True, env=env, timeout=60)
+    assert r.returncode == 0, r.stderr
+    source, depth, n_u = json.loads(r.stdout)
+    here = load_run(d, prefer="tlog")
+    assert source == "mission.tlog" and n_u == here.u.shape[0] > 0
+    assert_allclose(depth, here.series["depth_m"], atol=0)
 
 
 def _png_size(path: Path) -> tuple[int, int]:
