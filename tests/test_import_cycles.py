@@ -139,13 +139,14 @@ def _cycles_touching(pkg: str) -> list[str]:
     return [" -> ".join(c) for c in found if any(m == pkg or m.startswith(pkg + ".") for m in c)]
 
 
-@pytest.mark.parametrize("pkg", [
-    "gcs",
-    # sitl/server.py <-> sitl/json_physics.py: helper "sitl" removes it; drop this xfail once merged.
-    pytest.param("sitl", marks=pytest.mark.xfail(strict=True, reason="known cycle sitl.server <-> sitl.json_physics")),
-])
+@pytest.mark.parametrize("pkg", PACKAGES)
 def test_no_import_cycle(pkg):
     assert _cycles_touching(pkg) == []
+
+
+def test_the_json_physics_server_stands_alone():
+    # It serves real firmware on its own; the MAVLink server's CLI dispatches to it, not back.
+    assert "sitl.server" not in import_graph(module_files())["sitl.json_physics"]
 
 
 def test_the_graph_sees_lazy_imports_and_reports_a_cycle(tmp_path):
