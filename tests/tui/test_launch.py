@@ -1,6 +1,7 @@
 """``gcs tui`` launch paths: bad profiles exit 2 with one line; a real terminal (tmux)."""
 
 import re
+from pathlib import Path
 
 import pytest
 
@@ -25,16 +26,16 @@ def test_needs_sitl_or_connect(capsys):
     assert "--sitl or --connect" in capsys.readouterr().err
 
 
-def test_default_profile_is_the_papers_smcft_else_built_in(tmp_path, monkeypatch):
-    p = default_profile()
-    assert p.controller.type == "smcft" and p.controller.t_b_s == 5.0
-    assert p.name == "paper-smcft-tb5"
-    import gcs.tui.app as app_mod
+def test_default_profile_is_the_shipped_tuned_yaml_wherever_we_run(tmp_path, monkeypatch):
+    from gcs.profile import load_profile, profile_to_dict
 
-    monkeypatch.chdir(tmp_path)
-    monkeypatch.setattr(app_mod, "__file__", str(tmp_path / "x" / "y" / "app.py"))
-    b = default_profile()
-    assert b.name == "built-in-smcft" and b.controller.type == "smcft" and b.loop.rate_hz == 50.0
+    shipped = load_profile(TUNED)
+    monkeypatch.chdir(tmp_path)  # package data: not found relative to the working directory
+    p = default_profile()
+    assert p.name == "tuned-smcft-50hz" and profile_to_dict(p) == profile_to_dict(shipped)
+    assert p.controller.type == "smcft" and p.controller.t_b_s == 5.0 and p.loop.rate_hz == 50.0
+    assert TUNED.is_symlink() and TUNED.resolve() == Path(p.source).resolve()  # one copy of the content
+    assert default_profile(TUNED.parent / "paper-pid.yaml").name == "paper-pid"  # a given path still wins
 
 
 @pytest.mark.skipif(not tmux_available(), reason="tmux is not installed")
