@@ -11,17 +11,18 @@ from __future__ import annotations
 import asyncio
 import contextlib
 import logging
+from collections.abc import Callable
 
 from gcs.clock import Clock
+from gcs.errors import SessionError
 from gcs.link import Link
 from gcs.link.codec import mavlink
 from gcs.output import ManualControlOutput, RcOverrideOutput
 from gcs.vehicle import Vehicle, VehicleError
 
+__all__ = ["Session", "SessionError"]
+
 log = logging.getLogger(__name__)
-
-
-from gcs.errors import SessionError
 
 
 class Session:
@@ -42,6 +43,7 @@ class Session:
         self.clock = clock
         self.vehicle = Vehicle(link, clock)
         self.default_pilot_gain = default_pilot_gain
+        self.output: ManualControlOutput | RcOverrideOutput
         if output_mode == "rc_override":
             self.output = RcOverrideOutput(link)
         else:
@@ -49,15 +51,16 @@ class Session:
         self.connected = False
         #: a signing key to install on the vehicle at connect (SETUP_SIGNING), or None
         self.setup_signing_key: bytes | None = None
+        #: the last 200 notes (trimmed: observers subscribe to ``note_listeners`` instead)
         self.notes: list[str] = []
-        #: callables(text) told of every note (a running mission writes them to its events.log)
-        self.note_listeners: list = []
+        #: callables(text) told of every note (a mission's events.log, the operator's message line)
+        self.note_listeners: list[Callable[[str], None]] = []
         # Another GCS driving the vehicle interleaves its commands with ours: warn once per
         # (sysid, compid) — the Link calls this on the first pilot frame it did not send.
         link.on_other_gcs = lambda sysid, compid: self.note(
             f"warning: another ground station (sysid {sysid}, compid {compid}) is sending pilot input "
             "on this link; its commands interleave with ours")
-        self._hb_task: asyncio.Task | None = None
+        self._hb_task: asyncio.Task[None] | None = None
         self._opened = False
 
     def note(self, text: str) -> None:

@@ -54,7 +54,8 @@ def capture_tui(
     sock = name
     # COLUMNS/LINES inherited from a parent (pytest sets them) would override the pane size
     cmd = f"env -u COLUMNS -u LINES {sys.executable} -m gcs tui {' '.join(extra_args)}; sleep 30"
-    _tmux(sock, "new-session", "-d", "-s", name, "-x", str(width), "-y", str(height), *(["-c", str(cwd)] if cwd else []), cmd)
+    where = ["-c", str(cwd)] if cwd else []
+    _tmux(sock, "new-session", "-d", "-s", name, "-x", str(width), "-y", str(height), *where, cmd)
     try:
         _tmux(sock, "set-option", "-t", name, "escape-time", "50", check=False)
         deadline = time.monotonic() + guard_s

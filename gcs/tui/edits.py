@@ -84,7 +84,7 @@ def _put(data: dict, path: tuple[str, ...], value: Any) -> None:
         if isinstance(child, (int, float)) and not isinstance(child, bool) and nxt in AXES:
             # A per-axis value written as one number for all six axes: spell it out so one
             # axis can change (the parser reads both forms the same).
-            child = {a: child for a in AXES}
+            child = dict.fromkeys(AXES, child)
             node[part] = child
         elif child is None:
             child = node[part] = {}
@@ -154,7 +154,7 @@ def with_controller(profile: Profile, ctype: str, tb_s: float | None = None) -> 
     else:
         values[("controller", "t_b_s")] = None
     if ctype == "asmc" and c.smc is not None and c.smc.alpha is None:
-        values[("controller", "smc", "alpha")] = {a: v for a, v in zip(AXES, c.tbg.alpha_c) if v != 0.0}
+        values[("controller", "smc", "alpha")] = {a: v for a, v in zip(AXES, c.tbg.alpha_c, strict=True) if v != 0.0}
     try:
         return with_values(profile, values)
     except EditRefused as err:

@@ -10,9 +10,13 @@ from __future__ import annotations
 
 import math
 from collections import deque
+from collections.abc import Iterable
 from dataclasses import dataclass
+from typing import SupportsFloat
 
 from gcs.profile import Profile
+from gcs.runtime.mission import Mission
+from gcs.runtime.session import Session
 from gcs.tui.edits import CONTROLLER_LABELS, label
 
 X, Y, Z, ROLL, PITCH, YAW = range(6)
@@ -131,7 +135,7 @@ class SafetyView:
     text: str = "SAFETY ok"
 
 
-def link_view(session, rx_rate_hz: float, state: str) -> LinkView:  # noqa: ANN001
+def link_view(session: Session, rx_rate_hz: float, state: str) -> LinkView:
     """The link & vehicle panel from a :class:`gcs.runtime.session.Session`."""
     v = session.vehicle
     tm = v.tm
@@ -153,15 +157,17 @@ def link_view(session, rx_rate_hz: float, state: str) -> LinkView:  # noqa: ANN0
     )
 
 
-def _f(x) -> float:  # noqa: ANN001
-    try:
-        x = float(x)
-    except (TypeError, ValueError):
+def _f(x: object) -> float:
+    """``x`` as a float, NaN if it is not a number (a missing sample)."""
+    if not isinstance(x, SupportsFloat | str):
         return NAN
-    return x
+    try:
+        return float(x)
+    except ValueError:
+        return NAN
 
 
-def telemetry_view(session, mission, profile: Profile) -> TelemetryView:  # noqa: ANN001
+def telemetry_view(session: Session, mission: Mission | None, profile: Profile) -> TelemetryView:
     """Measured, desired and error for depth (m), heading and roll (deg).
 
     During a mission these are the control step's own numbers (what the controller saw);
@@ -190,20 +196,20 @@ def telemetry_view(session, mission, profile: Profile) -> TelemetryView:  # noqa
     )
 
 
-def controller_view(mission, profile: Profile) -> ControllerView:  # noqa: ANN001
+def controller_view(mission: Mission | None, profile: Profile) -> ControllerView:
     """The running mission's controller, or the profile's choice when none runs."""
-    running = mission is not None and mission.phase in ("running", "stopping") and mission.stats.steps > 0
-    if not running:
+    if mission is None or mission.phase not in ("running", "stopping") or mission.stats.steps == 0:
         c = profile.controller
         return ControllerView(label=label(c.type), tb_s=c.t_b_s, differentiator=profile.differentiator.type)
     plan = mission.plan
+    flown = mission.profile if isinstance(mission.profile, Profile) else profile
     s = mission.snapshot
     alpha = s.alpha
     s_r = s.s_r
     return ControllerView(
         label=CONTROLLER_LABELS.get(plan.controller_type, plan.controller_type),
         tb_s=plan.tb_s,
-        differentiator=mission.profile.differentiator.type,
+        differentiator=flown.differentiator.type,
         t_since_t0_s=_f(s.t_s) - _f(mission.t0_controller),
         xi=_f(s.xi),
         alpha_z=_f(alpha[Z]), alpha_yaw=_f(alpha[YAW]),
@@ -214,7 +220,7 @@ def controller_view(mission, profile: Profile) -> ControllerView:  # noqa: ANN00
     )
 
 
-def _median(values) -> float:  # noqa: ANN001
+def _median(values: Iterable[float]) -> float:
     vals = sorted(v for v in values if math.isfinite(v))
     if not vals:
         return NAN
@@ -222,7 +228,7 @@ def _median(values) -> float:  # noqa: ANN001
     return vals[n // 2] if n % 2 else 0.5 * (vals[n // 2 - 1] + vals[n // 2])
 
 
-def loop_view(mission, profile: Profile, rate_hz: float, last_n: int = 250) -> LoopView:  # noqa: ANN001
+def loop_view(mission: Mission | None, profile: Profile, rate_hz: float, last_n: int = 250) -> LoopView:
     """Loop rate achieved (Hz), median latency over the last ``last_n`` steps (ms), misses."""
     if mission is None:
         return LoopView(target_hz=profile.loop.rate_hz)
@@ -237,7 +243,8 @@ def loop_view(mission, profile: Profile, rate_hz: float, last_n: int = 250) -> L
     )
 
 
-def safety_view(session, mission, heartbeat_timeout_s: float, abort_reason: str | None) -> SafetyView:  # noqa: ANN001
+def safety_view(session: Session, mission: Mission | None, heartbeat_timeout_s: float,
+                abort_reason: str | None) -> SafetyView:
     """Red when the supervisor is not "ok" or latched, the heartbeat is lost, or we aborted."""
     if mission is not None:
         latched = mission.supervisor.latched_reason

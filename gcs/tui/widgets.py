@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 from collections import deque
+from typing import Any
 
 from rich.text import Text
 from textual.reactive import reactive
@@ -173,7 +174,7 @@ class TraceChart(Widget):
 
     version: reactive[int] = reactive(0)
 
-    def __init__(self, title: str, unit: str, window_s: float = 30.0, **kwargs) -> None:  # noqa: ANN003
+    def __init__(self, title: str, unit: str, window_s: float = 30.0, **kwargs: Any) -> None:
         super().__init__(**kwargs)
         self.title = title
         self.unit = unit
@@ -219,7 +220,7 @@ class TraceChart(Widget):
         meas = [[0] * w for _ in range(h)]
         ref = [[0] * w for _ in range(h)]
 
-        def dot(grid, x: int, y: int) -> None:  # noqa: ANN001
+        def dot(grid: list[list[int]], x: int, y: int) -> None:
             grid[y // 4][x // 2] |= _DOTS[x % 2][y % 4]
 
         for k, grid in ((1, meas), (2, ref)):
