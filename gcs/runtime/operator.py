@@ -29,6 +29,7 @@ from __future__ import annotations
 import asyncio
 import contextlib
 import enum
+import logging
 from collections.abc import Callable, Coroutine
 from pathlib import Path
 from typing import Any
@@ -40,6 +41,8 @@ from gcs.runtime.runner import RunResult, fly
 from gcs.runtime.session import Session
 
 __all__ = ["Operator", "OperatorState", "CommandRefused", "KEEPALIVE_S", "run_summary"]
+
+log = logging.getLogger(__name__)
 
 #: Seconds between neutral keep-alives while held armed with no mission (ArduSub: 3 s timeout).
 KEEPALIVE_S = 0.5
@@ -121,8 +124,12 @@ class Operator:
 
     # -- messages ----------------------------------------------------------------------------
     def say(self, text: str) -> None:
+        """Hand ``text`` to every listener; a failing listener never stops a command or a shutdown."""
         for listener in list(self.message_listeners):
-            listener(text)
+            try:
+                listener(text)
+            except Exception:
+                log.exception("message listener %r failed on %r", listener, text)
 
     def _on_session_note(self, text: str) -> None:
         self.say(f"session: {text}")

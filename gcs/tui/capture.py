@@ -97,12 +97,13 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("out", nargs="?", default="docs/tui.txt")
     ap.add_argument("--seconds", type=float, default=3.0, help="wait this long after the keys")
     ap.add_argument("--keys", default="", help="tmux key names to send, space separated (e.g. 'a s')")
-    ap.add_argument("--profile", default=None, help="default: profiles/paper-smcft-tb5.yaml (as gcs tui)")
+    ap.add_argument("--profile", default=None, help="default: the shipped tuned-smcft-50hz.yaml (as gcs tui)")
     args = ap.parse_args(argv)
     if not tmux_available():
         print("tmux is not installed", file=sys.stderr)
         return 2
-    extra = ("--sitl",) + (("--profile", str(Path(args.profile).resolve())) if args.profile else ())
+    # absolute (the app runs elsewhere) but not resolved: the path shown is the one given
+    extra = ("--sitl",) + (("--profile", str(Path(args.profile).absolute())) if args.profile else ())
     with tempfile.TemporaryDirectory() as tmp:  # the mission's run directory goes there, not here
         screen, exited = capture_tui(extra, keys=tuple(args.keys.split()), settle_s=args.seconds, cwd=tmp)
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)

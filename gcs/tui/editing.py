@@ -14,7 +14,7 @@ from collections.abc import Callable
 from typing import Any, TypeVar
 
 from textual import on
-from textual.app import App
+from textual.app import App, ScreenStackError
 from textual.css.query import NoMatches
 from textual.screen import Screen
 from textual.validation import ValidationResult, Validator
@@ -87,7 +87,7 @@ class EditingApp(App[int]):
     def say(self, text: str) -> None:
         """One line for the operator on the status line (also kept in ``messages``)."""
         self.messages.append(text)
-        with contextlib.suppress(NoMatches):  # before mount there is no status line yet
+        with contextlib.suppress(NoMatches, ScreenStackError):  # before mount / after unmount: no status line
             self._w("#status", Static).update(text)
 
     @property

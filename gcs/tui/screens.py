@@ -21,6 +21,7 @@ KEYS: tuple[tuple[str, str], ...] = (
     ("s", "start a mission with the current profile (t0 = its first step)"),
     ("e", "end the mission (neutral, release, disarm as the profile says)"),
     ("r", "restart the convergence now from the current state with the t_b shown"),
+    ("x", "dismiss the orange line saying why the last mission ended"),
     ("1 / 2 / 3", "controller PID / ASMC / SMC-FT (between missions)"),
     ("d", "differentiator: Levant <-> Euler (between missions)"),
     ("b", "type t_b (s), Enter applies; refused values keep the old one"),

@@ -244,3 +244,18 @@ async def test_a_mission_that_leaves_it_armed_is_kept_alive_after_it_ends(tuned)
     finally:
         await op.shutdown()
     neutral_and_disarmed(sim)
+
+
+async def test_a_failing_listener_stops_neither_the_abort_nor_the_other_listeners(rig):
+    op, sim, lines, _ = rig
+    await connect(op)
+    await arm(op, sim)
+
+    def broken_display(text):
+        raise RuntimeError("a broken display")
+
+    op.message_listeners.insert(0, broken_display)
+    op.abort()
+    await until(lambda: "session: disarmed" in lines, "the disarm note past the broken listener")
+    await sim_time_passes(op, 0.5)
+    neutral_and_disarmed(sim)
