@@ -250,7 +250,7 @@ class GcsApp(EditingApp):
         if reason is None:
             ended.display = False
             return
-        ended.update(f"MISSION ENDED: {reason}   (x dismisses)")
+        ended.update(f"MISSION ENDED — {reason}   (x dismisses)")
         ended.display = True
 
     def _feed_charts(self, m: Mission) -> None:
