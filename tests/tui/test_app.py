@@ -97,7 +97,7 @@ async def test_bad_tb_is_refused_with_the_reason_and_the_old_value_kept(tuned_pr
                          ("99", "longer than mission.duration_s (20 s)"), ("0.01", "shorter than two loop periods")):
             await type_into(app, "b", bad)
             fb = app.query_one("#feedback")
-            await until(pilot, lambda: why in str(fb.render()), f"the reason for {bad!r} as typed")
+            await until(pilot, lambda fb=fb, why=why: why in str(fb.render()), f"the reason for {bad!r} as typed")
             assert str(fb.render()).startswith("refused") and fb.has_class("-bad")
             assert app.query_one("#tb").is_valid is False
             await press(app, "enter")

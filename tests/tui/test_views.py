@@ -41,7 +41,7 @@ def test_fmt_hides_non_numbers():
 
 def test_chart_keeps_the_window_and_restarts_with_a_new_mission():
     c = TraceChart("depth", "m", window_s=30.0)
-    for k in range(0, 401):
+    for k in range(401):
         c.add(0.1 * k, 0.5, 0.4)
     assert c.points[0][0] >= 40.0 - 30.0 - 1e-9 and c.points[-1][0] == pytest.approx(40.0)
     lo, hi = c.y_range()
