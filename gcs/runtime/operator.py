@@ -178,7 +178,7 @@ class Operator:
         if self.session.connected:
             return "connected"
         if self._connect_failed and self.state is OperatorState.DISCONNECTED:
-            return "no link (c retries)"
+            return "no link"
         return "connecting"
 
     def armed_or_flying(self) -> bool:

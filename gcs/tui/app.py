@@ -229,7 +229,8 @@ class GcsApp(EditingApp):
         step_rate = self._step_meter.update(now, m.stats.steps) if m is not None and op.flying() else math.nan
         self._w("#banner", SafetyBanner).view = safety_view(s, m, p.safety.heartbeat_timeout_s, op.abort_reason)
         self._show_end_reason()
-        self._w("#link", LinkPanel).view = link_view(s, rx_rate, op.link_state)
+        link = "no link (c retries)" if op.link_state == "no link" else op.link_state
+        self._w("#link", LinkPanel).view = link_view(s, rx_rate, link)
         self._w("#telemetry", TelemetryPanel).view = telemetry_view(s, m, p)
         self._w("#controller", ControllerPanel).view = controller_view(m if op.flying() else None, p)
         self._w("#loop", LoopPanel).view = loop_view(m, p, step_rate)

@@ -25,7 +25,7 @@ def tmux_available() -> bool:
     return shutil.which("tmux") is not None
 
 
-def _tmux(socket: str, *args: str, check: bool = True) -> subprocess.CompletedProcess:
+def _tmux(socket: str, *args: str, check: bool = False) -> subprocess.CompletedProcess:
     # Our own server (-L): a shared one may have clients that shrink every window.
     return subprocess.run(["tmux", "-L", socket, "-f", "/dev/null", *args], check=check, capture_output=True,
                           text=True, timeout=30)
@@ -55,12 +55,13 @@ def capture_tui(
     # COLUMNS/LINES inherited from a parent (pytest sets them) would override the pane size
     cmd = f"env -u COLUMNS -u LINES {sys.executable} -m gcs tui {' '.join(extra_args)}; sleep 30"
     where = ["-c", str(cwd)] if cwd else []
-    _tmux(sock, "new-session", "-d", "-s", name, "-x", str(width), "-y", str(height), *where, cmd)
+    _tmux(sock, "new-session", "-d", "-s", name, "-x", str(width), "-y", str(height), *where, cmd, check=True)
     try:
-        _tmux(sock, "set-option", "-t", name, "escape-time", "50", check=False)
+        _tmux(sock, "set-option", "-t", name, "escape-time", "50")
         deadline = time.monotonic() + guard_s
         screen = ""
         while time.monotonic() < deadline:
+            # not checked (nor below): a pane whose app died early is gone after its "sleep 30"
             screen = _tmux(sock, "capture-pane", "-p", "-t", name).stdout
             if ready_text in screen or "Traceback" in screen:
                 break
@@ -89,7 +90,7 @@ def capture_tui(
             time.sleep(0.2)
         return screen, exited
     finally:
-        _tmux(sock, "kill-server", check=False)  # the server on our own socket, nothing else
+        _tmux(sock, "kill-server")  # the server on our own socket, nothing else
 
 
 def main(argv: list[str] | None = None) -> int:
