@@ -158,6 +158,7 @@ class Operator:
 
     @property
     def state(self) -> OperatorState:
+        """Derived from the facts (tasks, link, the vehicle's armed flag), so it never goes stale."""
         if self.closed:
             return OperatorState.CLOSED
         if self.mission_active():
