@@ -25,7 +25,7 @@ def tmux_available() -> bool:
     return shutil.which("tmux") is not None
 
 
-def _tmux(socket: str, *args: str, check: bool = True) -> subprocess.CompletedProcess:
+def _tmux(socket: str, *args: str, check: bool = False) -> subprocess.CompletedProcess:
     # Our own server (-L): a shared one may have clients that shrink every window.
     return subprocess.run(["tmux", "-L", socket, "-f", "/dev/null", *args], check=check, capture_output=True,
                           text=True, timeout=30)
@@ -54,12 +54,14 @@ def capture_tui(
     sock = name
     # COLUMNS/LINES inherited from a parent (pytest sets them) would override the pane size
     cmd = f"env -u COLUMNS -u LINES {sys.executable} -m gcs tui {' '.join(extra_args)}; sleep 30"
-    _tmux(sock, "new-session", "-d", "-s", name, "-x", str(width), "-y", str(height), *(["-c", str(cwd)] if cwd else []), cmd)
+    where = ["-c", str(cwd)] if cwd else []
+    _tmux(sock, "new-session", "-d", "-s", name, "-x", str(width), "-y", str(height), *where, cmd, check=True)
     try:
-        _tmux(sock, "set-option", "-t", name, "escape-time", "50", check=False)
+        _tmux(sock, "set-option", "-t", name, "escape-time", "50")
         deadline = time.monotonic() + guard_s
         screen = ""
         while time.monotonic() < deadline:
+            # not checked (nor below): a pane whose app died early is gone after its "sleep 30"
             screen = _tmux(sock, "capture-pane", "-p", "-t", name).stdout
             if ready_text in screen or "Traceback" in screen:
                 break
@@ -88,7 +90,7 @@ def capture_tui(
             time.sleep(0.2)
         return screen, exited
     finally:
-        _tmux(sock, "kill-server", check=False)  # the server on our own socket, nothing else
+        _tmux(sock, "kill-server")  # the server on our own socket, nothing else
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -96,12 +98,13 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("out", nargs="?", default="docs/tui.txt")
     ap.add_argument("--seconds", type=float, default=3.0, help="wait this long after the keys")
     ap.add_argument("--keys", default="", help="tmux key names to send, space separated (e.g. 'a s')")
-    ap.add_argument("--profile", default=None, help="default: profiles/paper-smcft-tb5.yaml (as gcs tui)")
+    ap.add_argument("--profile", default=None, help="default: the shipped tuned-smcft-50hz.yaml (as gcs tui)")
     args = ap.parse_args(argv)
     if not tmux_available():
         print("tmux is not installed", file=sys.stderr)
         return 2
-    extra = ("--sitl",) + (("--profile", str(Path(args.profile).resolve())) if args.profile else ())
+    # absolute (the app runs elsewhere) but not resolved: the path shown is the one given
+    extra = ("--sitl",) + (("--profile", str(Path(args.profile).absolute())) if args.profile else ())
     with tempfile.TemporaryDirectory() as tmp:  # the mission's run directory goes there, not here
         screen, exited = capture_tui(extra, keys=tuple(args.keys.split()), settle_s=args.seconds, cwd=tmp)
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
