@@ -339,8 +339,9 @@ def main(argv: list[str] | None = None) -> int:
         return int(sitl_main(argv[1:]) or 0)
     parser = _parser()
     args = parser.parse_args(argv)
-    logging.basicConfig(level=logging.DEBUG if args.debug else logging.WARNING,
-                        format="%(levelname)s %(name)s: %(message)s")
+    if args.cmd != "tui":  # the TUI shows log records in its own pane: stderr would write over the screen
+        logging.basicConfig(level=logging.DEBUG if args.debug else logging.WARNING,
+                            format="%(levelname)s %(name)s: %(message)s")
     if args.version:
         from gcs import __version__
 
