@@ -3,122 +3,144 @@
 All values are SI (m, kg, s, N, N·m, Pa, rad). Frames: NED world frame; body frame x forward,
 y starboard, z down (Fossen 2011), origin at the centre of buoyancy (CO = CB).
 
-Every dataclass is frozen and has ``from_dict(d, path="")`` which validates a mapping (for
-example a section of a YAML profile): unknown keys and bad values raise ``ValueError`` naming
-the key path and what was expected, e.g. ``"sim.vehicle.mass: expected a positive number,
-got -3"``. Keys that are absent keep their defaults.
+Every class is a frozen pydantic dataclass, so construction validates: unknown keys and bad
+values raise naming the key and what was expected. The profile's ``sim`` section is checked
+by these same types (``gcs.profile``). :meth:`_Params.from_dict` turns the first error into
+``ValueError("sim.vehicle.mass: expected a positive number, got -3")``.
 """
 
 from __future__ import annotations
 
-import dataclasses
+import difflib
 import math
-from dataclasses import dataclass, field
-from typing import Any, Callable
+from collections.abc import Callable
+from typing import Annotated, Any, Self
 
-__all__ = ["VehicleParams", "ThrusterParams", "EnvParams", "SensorParams", "GRAVITY_M_S2"]
+from pydantic import BeforeValidator, ConfigDict, ValidationError, model_validator
+from pydantic.dataclasses import dataclass
+from pydantic_core import ArgsKwargs, ErrorDetails, PydanticCustomError
+
+__all__ = [
+    "VehicleParams", "ThrusterParams", "EnvParams", "SensorParams", "GRAVITY_M_S2",
+    "Positive", "NonNegative", "Vec3", "BatteryVoltage", "PositiveOrNone", "error_location", "expected",
+]
 
 #: Standard gravity (m/s^2), used for pressure and to turn W, B into masses where needed.
 GRAVITY_M_S2 = 9.81
 
-
-# --- validation helpers -----------------------------------------------------------------
-
-def _is_number(x: Any) -> bool:
-    return isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
+_CONFIG = ConfigDict(extra="forbid")
 
 
-def _scalar(pred: Callable[[float], bool], what: str):
-    def check(key: str, value: Any) -> float:
-        if not _is_number(value) or not pred(float(value)):
-            raise ValueError(f"{key}: expected {what}, got {value!r}")
+# --- value types: each check raises one "expected ..., got ..." error -----------------------
+
+def expected(what: str, value: object, at: tuple[str | int, ...] = ()) -> PydanticCustomError:
+    """The one error of these types: ``ctx`` keeps ``what`` (for other renderings of the
+    value) and ``at`` (key path below the validated value, e.g. an index)."""
+    return PydanticCustomError("expected", "expected {what}, got {got}", {"what": what, "got": repr(value), "at": at})
+
+
+def _real(value: object) -> float | None:
+    """``value`` as a float if it is a finite int or float (not a bool), else None."""
+    if isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value):
         return float(value)
-
-    check.what = what  # type: ignore[attr-defined]
-    return check
+    return None
 
 
-def _vector(n: int, pred: Callable[[float], bool], what: str):
-    def check(key: str, value: Any) -> tuple[float, ...]:
-        ok = (
-            isinstance(value, (list, tuple))
-            and len(value) == n
-            and all(_is_number(v) and pred(float(v)) for v in value)
-        )
-        if not ok:
-            raise ValueError(f"{key}: expected a sequence of {n} {what}, got {value!r}")
-        return tuple(float(v) for v in value)
+def _number(pred: Callable[[float], bool], what: str) -> BeforeValidator:
+    def check(value: object) -> float:
+        x = _real(value)
+        if x is None or not pred(x):
+            raise expected(what, value)
+        return x
 
-    return check
+    return BeforeValidator(check)
 
 
-def _optional(inner):
-    def check(key: str, value: Any):
-        if value is None:
-            return None
-        try:
-            return inner(key, value)
-        except ValueError as exc:
-            raise ValueError(f"{exc} (or null)") from None
+def _sequence(n: int, what: str) -> BeforeValidator:
+    """A list or tuple of exactly ``n`` items (the items are checked by their own type)."""
 
-    return check
+    def check(value: object) -> tuple[object, ...]:
+        if not isinstance(value, (list, tuple)) or len(value) != n:
+            raise expected(what, value)
+        return tuple(value)
 
-
-_positive = _scalar(lambda v: v > 0, "a positive number")
-_nonneg = _scalar(lambda v: v >= 0, "a non-negative number")
-_any_number = _scalar(lambda v: True, "a number")
-_vec3 = _vector(3, lambda v: True, "numbers")
-_vec3_nonneg = _vector(3, lambda v: v >= 0, "non-negative numbers")
-_vec3_pos = _vector(3, lambda v: v > 0, "positive numbers")
-_vec6_nonpos = _vector(6, lambda v: v <= 0, "non-positive numbers (Fossen's hydrodynamic derivatives)")
+    return BeforeValidator(check)
 
 
-def _checked(checker, **kw):
-    """A dataclass field carrying its validator in the metadata."""
-    return field(metadata={"check": checker}, **kw)
+def _positive_or_none(value: object) -> float | None:
+    if value is None:
+        return None
+    x = _real(value)
+    if x is None or not x > 0:
+        raise expected("a positive number or null", value)
+    return x
 
 
-class _FromDict:
-    """Mixin giving frozen dataclasses a validating ``from_dict``."""
+Number = Annotated[float, _number(lambda v: True, "a number")]
+Positive = Annotated[float, _number(lambda v: v > 0, "a positive number")]
+NonNegative = Annotated[float, _number(lambda v: v >= 0, "a non-negative number")]
+PositiveOrNone = Annotated[float | None, BeforeValidator(_positive_or_none)]
+_NonPositive = Annotated[float, _number(lambda v: v <= 0, "a non-positive number (Fossen's hydrodynamic derivatives)")]
+Vec3 = Annotated[tuple[Number, Number, Number], _sequence(3, "a sequence of 3 numbers")]
+_Vec3NonNeg = Annotated[tuple[NonNegative, NonNegative, NonNegative], _sequence(3, "a sequence of 3 numbers")]
+_Vec3Pos = Annotated[tuple[Positive, Positive, Positive], _sequence(3, "a sequence of 3 numbers")]
+_Vec6NonPos = Annotated[
+    tuple[_NonPositive, _NonPositive, _NonPositive, _NonPositive, _NonPositive, _NonPositive],
+    _sequence(6, "a sequence of 6 numbers"),
+]
+_Six3 = tuple[Vec3, Vec3, Vec3, Vec3, Vec3, Vec3]
+_Geometry = Annotated[_Six3, _sequence(6, "6 positions (one per thruster M1..M6)")]
+_Directions = Annotated[_Six3, _sequence(6, "6 directions (one per thruster M1..M6)")]
+BatteryVoltage = Annotated[
+    float, _number(lambda v: 12.0 <= v <= 16.0, "a voltage in [12, 16] V (the T200 tables' range)")
+]
+_Fraction = Annotated[float, _number(lambda v: 0.0 <= v <= 1.0, "a number in [0, 1]")]
+
+
+def error_location(err: ErrorDetails) -> tuple[str | int, ...]:
+    """Key path of a validation error: pydantic's ``loc`` plus the ``at`` of our errors."""
+    return tuple(err["loc"]) + tuple(err.get("ctx", {}).get("at", ()))
+
+
+class _Params:
+    """Base: rejects unknown keys with the list of known ones, and a ``from_dict`` entry."""
+
+    @model_validator(mode="before")
+    @classmethod
+    def _known_keys(cls, data: Any) -> Any:
+        keys = data.kwargs or {} if isinstance(data, ArgsKwargs) else data
+        if isinstance(keys, dict):
+            known = list(getattr(cls, "__dataclass_fields__", {}))  # the subclasses are dataclasses
+            for key in keys:
+                if key not in known:
+                    close = difflib.get_close_matches(str(key), known, n=1, cutoff=0.6)
+                    hint = f"; did you mean {close[0]!r}?" if close else ""
+                    raise PydanticCustomError(
+                        "profile", "{problem}",
+                        {"problem": f"unknown key (expected one of: {', '.join(sorted(known))}){hint}", "at": (key,)},
+                    )
+        return data
 
     @classmethod
-    def from_dict(cls, d: dict, path: str = ""):
-        """Build from a mapping, validating every key.
-
-        Parameters
-        ----------
-        d : dict
-            Keys are field names; absent keys keep their defaults.
-        path : str
-            Dotted prefix used in error messages (e.g. ``"sim.vehicle"``).
-
-        Raises
-        ------
-        ValueError
-            On an unknown key or a bad value, naming ``path.key`` and what was expected.
-        """
-        prefix = f"{path}." if path else ""
+    def from_dict(cls, d: object, path: str = "") -> Self:
+        """Build from a mapping (absent keys keep their defaults); ``ValueError`` naming
+        ``path.key`` and what was expected on the first bad key or value."""
         if not isinstance(d, dict):
             raise ValueError(f"{path or '<root>'}: expected a mapping, got {d!r}")
-        fields = {f.name: f for f in dataclasses.fields(cls)}
-        values = {}
-        for key, value in d.items():
-            if key not in fields:
-                known = ", ".join(sorted(fields))
-                raise ValueError(f"{prefix}{key}: unknown key (expected one of: {known})")
-            values[key] = fields[key].metadata["check"](f"{prefix}{key}", value)
-        obj = cls(**values)
-        obj._check_consistency(path)  # type: ignore[attr-defined]
-        return obj
-
-    def _check_consistency(self, path: str) -> None:  # overridden where fields interact
-        return None
+        try:
+            return cls(**d)
+        except ValidationError as exc:
+            err = exc.errors()[0]
+            where = path
+            for part in error_location(err):
+                where += f"[{part}]" if isinstance(part, int) else ("." if where else "") + str(part)
+            raise ValueError(f"{where}: {err['msg']}") from None
 
 
 # --- vehicle ------------------------------------------------------------------------------
 
-@dataclass(frozen=True)
-class VehicleParams(_FromDict):
+@dataclass(frozen=True, config=_CONFIG)
+class VehicleParams(_Params):
     """Rigid-body and hydrodynamic parameters of a standard (6-thruster) BlueROV2.
 
     Defaults are the widely used set of Wu (2018), "6-DoF Modelling and Control of a
@@ -158,22 +180,18 @@ class VehicleParams(_FromDict):
         vehicle emerges over this height (so at rest it floats at z = -h (1 - W/B) ~ -4 mm).
     """
 
-    mass: float = _checked(_positive, default=11.5)
-    weight_n: float = _checked(_positive, default=112.8)
-    buoyancy_n: float = _checked(_nonneg, default=114.8)
-    buoyancy_ref_density_kg_m3: float = _checked(_positive, default=1000.0)
-    r_g_m: tuple = _checked(_vec3, default=(0.0, 0.0, 0.02))
-    r_b_m: tuple = _checked(_vec3, default=(0.0, 0.0, 0.0))
-    inertia_kg_m2: tuple = _checked(_vec3_pos, default=(0.16, 0.16, 0.16))
-    added_mass: tuple = _checked(_vec6_nonpos, default=(-5.5, -12.7, -14.57, -0.12, -0.12, -0.12))
-    linear_damping: tuple = _checked(_vec6_nonpos, default=(-4.03, -6.22, -5.18, -0.07, -0.07, -0.07))
-    quadratic_damping: tuple = _checked(
-        _vec6_nonpos, default=(-18.18, -21.66, -36.99, -1.55, -1.55, -1.55)
-    )
-    added_mass_coriolis_scale: float = _checked(
-        _scalar(lambda v: 0.0 <= v <= 1.0, "a number in [0, 1]"), default=1.0
-    )
-    height_m: float = _checked(_positive, default=0.25)
+    mass: Positive = 11.5
+    weight_n: NonNegative = 112.8
+    buoyancy_n: NonNegative = 114.8
+    buoyancy_ref_density_kg_m3: Positive = 1000.0
+    r_g_m: Vec3 = (0.0, 0.0, 0.02)
+    r_b_m: Vec3 = (0.0, 0.0, 0.0)
+    inertia_kg_m2: _Vec3Pos = (0.16, 0.16, 0.16)
+    added_mass: _Vec6NonPos = (-5.5, -12.7, -14.57, -0.12, -0.12, -0.12)
+    linear_damping: _Vec6NonPos = (-4.03, -6.22, -5.18, -0.07, -0.07, -0.07)
+    quadratic_damping: _Vec6NonPos = (-18.18, -21.66, -36.99, -1.55, -1.55, -1.55)
+    added_mass_coriolis_scale: _Fraction = 1.0
+    height_m: Positive = 0.25
 
 
 # --- thrusters ----------------------------------------------------------------------------
@@ -203,19 +221,8 @@ _DEFAULT_DIRECTIONS = (
 )
 
 
-def _geometry(n_what: str):
-    inner = _vec3
-
-    def check(key: str, value: Any) -> tuple:
-        if not isinstance(value, (list, tuple)) or len(value) != 6:
-            raise ValueError(f"{key}: expected 6 {n_what} (one per thruster M1..M6), got {value!r}")
-        return tuple(inner(f"{key}[{i}]", v) for i, v in enumerate(value))
-
-    return check
-
-
-@dataclass(frozen=True)
-class ThrusterParams(_FromDict):
+@dataclass(frozen=True, config=_CONFIG)
+class ThrusterParams(_Params):
     """Six Blue Robotics T200 thrusters on the standard (vectored) BlueROV2 frame.
 
     Attributes
@@ -234,25 +241,23 @@ class ThrusterParams(_FromDict):
         Unit force directions for positive output, NED body axes (normalised on use).
     """
 
-    battery_voltage_v: float = _checked(
-        _scalar(lambda v: 12.0 <= v <= 16.0, "a voltage in [12, 16] V (the T200 tables' range)"),
-        default=14.8,
-    )
-    time_constant_s: float = _checked(_nonneg, default=0.05)
-    positions_m: tuple = _checked(_geometry("positions"), default=_DEFAULT_POSITIONS)
-    directions: tuple = _checked(_geometry("directions"), default=_DEFAULT_DIRECTIONS)
+    battery_voltage_v: BatteryVoltage = 14.8
+    time_constant_s: NonNegative = 0.05
+    positions_m: _Geometry = _DEFAULT_POSITIONS
+    directions: _Directions = _DEFAULT_DIRECTIONS
 
-    def _check_consistency(self, path: str) -> None:
-        prefix = f"{path}." if path else ""
+    @model_validator(mode="after")
+    def _directions_nonzero(self) -> Self:
         for i, d in enumerate(self.directions):
             if math.sqrt(sum(c * c for c in d)) < 1e-6:
-                raise ValueError(f"{prefix}directions[{i}]: expected a non-zero vector, got {d!r}")
+                raise expected("a non-zero vector", d, ("directions", i))
+        return self
 
 
 # --- environment --------------------------------------------------------------------------
 
-@dataclass(frozen=True)
-class EnvParams(_FromDict):
+@dataclass(frozen=True, config=_CONFIG)
+class EnvParams(_Params):
     """Water, surface and current.
 
     Attributes
@@ -271,18 +276,18 @@ class EnvParams(_FromDict):
         Correlation time of the Gauss-Markov part (s).
     """
 
-    water_density_kg_m3: float = _checked(_positive, default=1000.0)
-    surface_pressure_pa: float = _checked(_positive, default=101325.0)
-    floor_depth_m: float | None = _checked(_optional(_positive), default=None)
-    current_ned_m_s: tuple = _checked(_vec3, default=(0.0, 0.0, 0.0))
-    current_gm_sigma_m_s: tuple = _checked(_vec3_nonneg, default=(0.0, 0.0, 0.0))
-    current_gm_time_constant_s: float = _checked(_positive, default=30.0)
+    water_density_kg_m3: Positive = 1000.0
+    surface_pressure_pa: Positive = 101325.0
+    floor_depth_m: PositiveOrNone = None
+    current_ned_m_s: Vec3 = (0.0, 0.0, 0.0)
+    current_gm_sigma_m_s: _Vec3NonNeg = (0.0, 0.0, 0.0)
+    current_gm_time_constant_s: Positive = 30.0
 
 
 # --- sensors ------------------------------------------------------------------------------
 
-@dataclass(frozen=True)
-class SensorParams(_FromDict):
+@dataclass(frozen=True, config=_CONFIG)
+class SensorParams(_Params):
     """Bar30 pressure/depth sensor and BNO055-like IMU, as on the paper's vehicle.
 
     Attributes
@@ -301,9 +306,9 @@ class SensorParams(_FromDict):
         White noise on p, q, r (rad/s).
     """
 
-    depth_rate_hz: float = _checked(_positive, default=10.0)
-    depth_noise_sigma_m: float = _checked(_nonneg, default=0.002)
-    depth_resolution_m: float = _checked(_nonneg, default=0.002)
-    imu_rate_hz: float = _checked(_positive, default=100.0)
-    attitude_noise_sigma_rad: float = _checked(_nonneg, default=math.radians(0.1))
-    gyro_noise_sigma_rad_s: float = _checked(_nonneg, default=math.radians(0.05))
+    depth_rate_hz: Positive = 10.0
+    depth_noise_sigma_m: NonNegative = 0.002
+    depth_resolution_m: NonNegative = 0.002
+    imu_rate_hz: Positive = 100.0
+    attitude_noise_sigma_rad: NonNegative = math.radians(0.1)
+    gyro_noise_sigma_rad_s: NonNegative = math.radians(0.05)
