@@ -17,6 +17,7 @@ import pytest
 import yaml
 from numpy.testing import assert_allclose
 
+from sitl.params import VehicleParams
 from gcs.profile import (
     AXES,
     ConstantRef,
@@ -273,7 +274,7 @@ def test_defaults_are_the_documented_ones(tmp_path):
     assert_allclose(sim.initial_yaw_rad, 240 * DEG, rtol=1e-15)
     assert sim.current_ned_mps == (0.0, 0.0, 0.0)
     assert (sim.current_sigma_mps, sim.depth_noise_m) == (0.0, 0.001)
-    assert sim.vehicle == {} and isinstance(sim.vehicle, FrozenDict)
+    assert sim.vehicle == VehicleParams()  # the simulator's own defaults
 
 
 def test_dataclass_defaults_match_parsed_defaults():
@@ -396,7 +397,7 @@ def test_round_trip_of_every_optional_branch():
     data["trajectory"]["z"] = {"type": "waypoints", "points": [[0, 0.3], [10, 0.6], [20.5, 0.45]]}
     data["trajectory"]["yaw"] = {"type": "move", "target_deg": 123.4, "duration_s": 30}
     data["sim"] = {"floor_depth_m": 3.0, "current_ned_mps": [0.1, -0.05, 0], "current_sigma_mps": 0.02,
-                   "vehicle": {"mass": 11.5, "inertia": [0.16, 0.16, 0.16], "nested": {"a": [1, {"b": None}]}}}
+                   "vehicle": {"mass": 11.5, "inertia_kg_m2": [0.16, 0.17, 0.18]}}
     p = parse_profile(data)
     assert parse_profile(profile_to_dict(p)) == p
     assert parse_profile(yaml.safe_load(dump_profile(p))) == p
@@ -505,14 +506,13 @@ def test_profiles_are_frozen_hashable_and_picklable():
     assert copy.deepcopy(p) == p
 
 
-def test_sim_vehicle_is_frozen_but_hands_out_plain_dicts():
-    data = minimal(sim={"vehicle": {"mass": 12.0, "damping": {"linear": [1, 2, 3]}}})
+def test_sim_vehicle_is_validated_by_the_simulators_own_parameters():
+    data = minimal(sim={"vehicle": {"mass": 12.0, "r_g_m": [0, 0, 0.03]}})
     v = parse_profile(data).sim.vehicle
-    assert isinstance(v["damping"], FrozenDict) and v["damping"]["linear"] == (1, 2, 3)
-    plain = v.to_dict()
-    assert plain == {"mass": 12.0, "damping": {"linear": [1, 2, 3]}}
-    plain["mass"] = 0  # a copy
-    assert v["mass"] == 12.0
+    assert isinstance(v, VehicleParams)
+    assert (v.mass, v.r_g_m, v.weight_n) == (12.0, (0.0, 0.0, 0.03), VehicleParams().weight_n)
+    with pytest.raises(ProfileError, match=r"^<profile>: sim\.vehicle\.damping: unknown key"):
+        parse_profile(minimal(sim={"vehicle": {"damping": {"linear": [1, 2, 3]}}}))
 
 
 def test_anchors_and_merge_keys(tmp_path):

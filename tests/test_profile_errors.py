@@ -200,7 +200,7 @@ CASES = [
     case("safety.depth_stale_s", ("safety.depth_stale_s", 0)),
     case("safety.max_depth_m", ("safety.max_depth_m", math.inf)),
     case("logging.dir", ("logging.dir", ""), match="non-empty"),
-    case("sim.battery_v", ("sim.battery_v", 11), match=r"\[12, 16.8\]"),
+    case("sim.battery_v", ("sim.battery_v", 11), match=r"\[12, 16\] V"),  # the T200 tables' range
     case("sim.battery_v", ("sim.battery_v", 17)),
     case("sim.floor_depth_m", ("sim.floor_depth_m", 0), match="positive number or null"),
     case("sim.seed", ("sim.seed", -1)),
@@ -364,7 +364,7 @@ NOT_FROM_YAML: set[type] = set()  # Endpoint is gcs.link.endpoint's (derived, ne
 def _module_dataclasses() -> set[type]:
     return {
         obj for _, obj in inspect.getmembers(profile_mod, inspect.isclass)
-        if dataclasses.is_dataclass(obj) and obj.__module__ == profile_mod.__name__
+        if dataclasses.is_dataclass(obj) and obj.__module__.startswith(profile_mod.__name__ + ".")
     }
 
 
@@ -403,8 +403,7 @@ def test_yaml_keys_follow_the_dataclass_fields():
         node = d
         for part in filter(None, where.split(".")):
             node = node[part]
-        is_ref = hasattr(cls, "kind")  # trajectory refs: "type" selects the class
-        yaml_keys = {k for k in node if not (is_ref and k == "type")}
+        yaml_keys = set(node)  # (trajectory refs: "type" is the union's tag, a field too)
         names = {f.name for f in dataclasses.fields(cls)} - {"source"}
         mapped = set()
         for k in yaml_keys:

@@ -107,7 +107,25 @@ CASES = [
     ("start below the floor", _set("sim.initial_depth_m", 5.0), "depth"),
     ("t_b longer than the mission", _set("mission.duration_s", 2.0), "t_b_s"),
     ("missing controller type", _set("controller.type", ...), "type"),
+    # the simulator's own parameters, validated by sitl.params through the profile
+    ("negative vehicle mass", _set("sim.vehicle", {"mass": -3}), "sim.vehicle.mass"),
+    ("vehicle mass as string", _set("sim.vehicle", {"mass": "heavy"}), "sim.vehicle.mass"),
+    ("unknown vehicle key", _set("sim.vehicle", {"mas": 11.5}), "sim.vehicle.mas"),
+    ("bad vehicle vector item", _set("sim.vehicle", {"inertia_kg_m2": [0.16, -1, 0.16]}),
+     "sim.vehicle.inertia_kg_m2[1]"),
+    ("short vehicle vector", _set("sim.vehicle", {"r_g_m": [0, 0]}), "sim.vehicle.r_g_m"),
+    ("battery above the T200 tables", _set("sim.battery_v", 16.5), "battery_v"),
 ]
+
+# The sim section reaches the simulator only on a dry run: each of these used to pass
+# ``gcs check`` and end ``gcs dry-run`` in a traceback.
+SIM_CASES = {
+    "negative vehicle mass": "sim.vehicle.mass: expected a positive number, got -3 (line ",
+    "vehicle mass as string": "sim.vehicle.mass: expected a positive number, got 'heavy' (line ",
+    "unknown vehicle key": "sim.vehicle.mas: unknown key (expected one of: ",
+    "bad vehicle vector item": "sim.vehicle.inertia_kg_m2[1]: expected a positive number, got -1 (line ",
+    "battery above the T200 tables": "sim.battery_v: expected a voltage in [12, 16] V",
+}
 
 
 def _expect_one_line(code, err, word, path):
@@ -159,3 +177,16 @@ def test_real_cli_subprocess_exit_2_with_one_line(tmp_path, label, content, word
                        timeout=60, cwd=ROOT)
     print(f"FIG 5 subprocess gcs {cmd} [{label}] -> exit {r.returncode}: {r.stderr.strip()}")
     _expect_one_line(r.returncode, r.stderr, word, f)
+
+
+@pytest.mark.parametrize("label", list(SIM_CASES))
+@pytest.mark.parametrize("cmd", ["check", "dry-run"])
+def test_sim_parameters_are_refused_by_check_and_dry_run_alike(tmp_path, label, cmd):
+    content = next(c for c in CASES if c[0] == label)[1]
+    f = _write(tmp_path, content)
+    r = subprocess.run([sys.executable, "-m", "gcs", cmd, str(f), *(["--quiet", "--out", str(tmp_path / "runs")]
+                                                                     if cmd == "dry-run" else [])],
+                       capture_output=True, text=True, timeout=60, cwd=ROOT)
+    _expect_one_line(r.returncode, r.stderr, SIM_CASES[label], f)
+    assert f"{f}: {SIM_CASES[label]}" in r.stderr
+    assert not (tmp_path / "runs").exists()
