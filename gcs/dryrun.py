@@ -4,27 +4,59 @@ The app and the simulated vehicle exchange real MAVLink 2 bytes: :class:`SimTran
 hands our frames to :meth:`sitl.ardusub.ArduSubVehicle.receive`, and :class:`SimClock`
 advances the vehicle in small steps of simulated time, delivering what it sends as it is
 produced. Simulated time moves only when the app sleeps, so a mission runs as fast as the
-CPU allows, deterministically for a given seed.
+CPU allows, deterministically for a given seed. :func:`sim_params` is how a profile's
+``sim`` section becomes the simulator's parameters.
 """
 
 from __future__ import annotations
 
 import asyncio
+import contextlib
 import heapq
 import time
+from collections.abc import Callable, Sequence
+from typing import Protocol
 
 from gcs.link.transport import OnData, Transport
+from gcs.profile import SimConfig
+from sitl.params import EnvParams, SensorParams, ThrusterParams, VehicleParams
+
+
+def sim_params(sim: SimConfig) -> tuple[VehicleParams, ThrusterParams, EnvParams, SensorParams]:
+    """The simulator's parameters for a profile's ``sim`` section.
+
+    ``sim.vehicle`` already is the simulator's :class:`~sitl.params.VehicleParams` (the profile
+    is validated by the simulator's own types), so nothing here can fail on profile content.
+    """
+    env = EnvParams(floor_depth_m=sim.floor_depth_m, current_ned_m_s=sim.current_ned_mps,
+                    current_gm_sigma_m_s=(sim.current_sigma_mps,) * 3)
+    return (sim.vehicle, ThrusterParams(battery_voltage_v=sim.battery_v), env,
+            SensorParams(depth_noise_sigma_m=sim.depth_noise_m))
+
+
+class SimulatedVehicle(Protocol):
+    """What the clock and the transport need of :class:`sitl.ardusub.ArduSubVehicle`."""
+
+    def add_link(self) -> int: ...
+
+    def receive(self, data: bytes, link: int = 0) -> None: ...
+
+    def read_outgoing(self, link: int = 0) -> bytes: ...
+
+    def advance(self, dt: float) -> None: ...
 
 
 class SimTransport(Transport):
-    def __init__(self, vehicle, link_id: int | None = None) -> None:  # noqa: ANN001
+    """The app's side of an in-process link to a simulated vehicle (real MAVLink bytes)."""
+
+    def __init__(self, vehicle: SimulatedVehicle, link_id: int | None = None) -> None:
         super().__init__()
         self.vehicle = vehicle
         self.link_id = vehicle.add_link() if link_id is None else link_id
         self.description = f"in-process simulator (link {self.link_id})"
         self.on_data: OnData | None = None
         #: optional hook to alter outgoing bytes (fault injection): f(bytes) -> bytes
-        self.tx_filter = None
+        self.tx_filter: Callable[[bytes], bytes] | None = None
 
     async def open(self, on_data: OnData) -> None:
         self.on_data = on_data
@@ -47,15 +79,15 @@ class SimTransport(Transport):
 class _Vehicles:
     """One or several simulated vehicles advanced together (a fleet shares one clock)."""
 
-    vehicles: list
+    vehicles: list[SimulatedVehicle]
 
     @property
-    def vehicle(self):  # noqa: ANN201
+    def vehicle(self) -> SimulatedVehicle:
         """The first (or only) vehicle."""
         return self.vehicles[0]
 
     @vehicle.setter
-    def vehicle(self, v) -> None:  # noqa: ANN001
+    def vehicle(self, v: SimulatedVehicle) -> None:
         self.vehicles[0] = v
 
     def _advance(self, dt: float) -> None:
@@ -83,8 +115,8 @@ class SimClock(_Vehicles):
     #: time moves only when someone sleeps (no real-time deadlines)
     lock_step = True
 
-    def __init__(self, vehicle, step_s: float = 0.005) -> None:  # noqa: ANN001
-        self.vehicles = list(vehicle) if isinstance(vehicle, (list, tuple)) else [vehicle]
+    def __init__(self, vehicle: SimulatedVehicle | Sequence[SimulatedVehicle], step_s: float = 0.005) -> None:
+        self.vehicles = list(vehicle) if isinstance(vehicle, Sequence) else [vehicle]
         self.step_s = step_s
         self.transports: list[SimTransport] = []
         self._t = 0.0
@@ -152,10 +184,11 @@ class RealTimeSimClock(_Vehicles):
     from inside the running loop and :meth:`stop` when done.
     """
 
-    def __init__(self, vehicle, speedup: float = 1.0, step_s: float = 0.01) -> None:  # noqa: ANN001
+    def __init__(self, vehicle: SimulatedVehicle | Sequence[SimulatedVehicle], speedup: float = 1.0,
+                 step_s: float = 0.01) -> None:
         if not speedup > 0:
             raise ValueError(f"speedup must be > 0, got {speedup}")
-        self.vehicles = list(vehicle) if isinstance(vehicle, (list, tuple)) else [vehicle]
+        self.vehicles = list(vehicle) if isinstance(vehicle, Sequence) else [vehicle]
         self.speedup = float(speedup)
         self.step_s = step_s
         self.transports: list[SimTransport] = []
@@ -187,10 +220,8 @@ class RealTimeSimClock(_Vehicles):
     async def stop(self) -> None:
         if self._task is not None:
             self._task.cancel()
-            try:
+            with contextlib.suppress(asyncio.CancelledError):
                 await self._task
-            except asyncio.CancelledError:
-                pass
             self._task = None
 
     async def _run(self) -> None:

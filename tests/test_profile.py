@@ -590,3 +590,15 @@ def test_sim_start_outside_the_envelope_matters_only_for_dry_runs():
     real["connection"]["url"] = "sitl"
     with pytest.raises(ProfileError, match=r"sim\.initial_depth_m: .*dry run"):
         parse_profile(real)
+
+
+def test_sim_section_reaches_the_simulator_parameters():
+    from gcs.dryrun import sim_params
+
+    p = parse_profile(minimal(sim={"vehicle": {"mass": 13.0}, "battery_v": 12.5, "floor_depth_m": 2.0,
+                                   "current_ned_mps": [0.1, 0, 0], "current_sigma_mps": 0.03, "depth_noise_m": 0.004}))
+    vehicle, thrusters, env, sensors = sim_params(p.sim)
+    assert vehicle.mass == 13.0 and vehicle.weight_n == VehicleParams().weight_n
+    assert thrusters.battery_voltage_v == 12.5
+    assert (env.floor_depth_m, env.current_ned_m_s, env.current_gm_sigma_m_s) == (2.0, (0.1, 0.0, 0.0), (0.03,) * 3)
+    assert sensors.depth_noise_sigma_m == 0.004

@@ -421,3 +421,35 @@ def test_yaml_keys_follow_the_dataclass_fields():
                 obj = getattr(obj, part)
             assert getattr(obj, name) is None, (cls.__name__, name)
         assert mapped <= names, (cls.__name__, mapped - names)
+
+
+def _paths(node, prefix=()):
+    if isinstance(node, dict):
+        for k, v in node.items():
+            yield (*prefix, k)
+            yield from _paths(v, (*prefix, k))
+
+
+def test_no_profile_content_gives_anything_but_a_one_line_profile_error():
+    """Any value at any key (sim.vehicle's included) is either valid or one ProfileError line."""
+    import random
+
+    rng = random.Random(11)
+    base = patched(("sim.vehicle", {"mass": 11.5, "r_g_m": [0, 0, 0.02]}))
+    values = [None, True, -3, 0, 1e9, math.nan, math.inf, -math.inf, "x", "", [], [1, 2], [[0, "a"]], {}, {"z": -1},
+              {"bogus": 1}, {"type": "constant"}, 12.5]
+    paths = list(_paths(base))
+    refused = 0
+    for _ in range(600):
+        data = copy.deepcopy(base)
+        *head, last = rng.choice(paths)
+        node = data
+        for part in head:
+            node = node[part]
+        node[last] = copy.deepcopy(rng.choice(values))
+        try:
+            parse_profile(data, source="fuzz.yaml")
+        except ProfileError as err:
+            refused += 1
+            assert "\n" not in str(err) and str(err).startswith("fuzz.yaml: "), str(err)
+    assert refused > 300  # most of these are bad values

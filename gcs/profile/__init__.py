@@ -1,48 +1,29 @@
-"""Mission profiles: YAML files parsed once into validated, frozen (pydantic) dataclasses.
+"""Mission profiles: YAML files parsed once into validated, frozen pydantic dataclasses.
 
-An engineer scripts a mission as a YAML profile (see ``profiles/*.yaml``, which are
-commented and double as documentation). :func:`load_profile` reads one, checks every key
-and value, and returns a :class:`Profile`; anything wrong raises :class:`ProfileError`
-whose message is one line naming the file, the key path and what was expected::
+A mission is scripted as a YAML profile (``profiles/*.yaml`` are commented and double as the
+documentation). :func:`load_profile` checks every key and value and returns a
+:class:`Profile`; anything wrong raises :class:`ProfileError`, one line naming the file, the
+key path, what was expected and the line::
 
     profiles/x.yaml: controller.smc.kappa: expected a positive number, got -1 (line 23)
 
-Units
------
-Everything stored is SI: metres, radians, seconds, newtons, newton-metres. In YAML, a key
-that ends in ``_deg`` is in degrees and is stored converted to radians under the same name
-ending in ``_rad`` (``sim.initial_yaw_deg`` -> ``SimConfig.initial_yaw_rad``). Trajectory
-keys on angle axes (roll, pitch, yaw) are written with ``_deg`` (``offset_deg``) and stored
-in radians under the plain name (``SinusoidRef.offset``); on length axes (x, y, z) they are
-plain metres.
+Everything stored is SI (m, rad, s, N, N·m). A YAML key ending in ``_deg`` is degrees, stored
+in radians as ``*_rad`` (``sim.initial_yaw_deg`` -> ``SimConfig.initial_yaw_rad``); trajectory
+values on angle axes are written ``offset_deg`` etc. and stored in radians under the plain
+name. Gains are SI; the paper (González-García et al., "Experimental Validation of a
+Model-Free High-Order Sliding Mode Controller with Finite-Time Convergence for Trajectory
+Tracking of AUVs", eq. 34 and 37) gives them without units, and the ``paper-*`` profiles keep
+those numbers read as SI (NOTES 5).
 
-Controller gains are SI (N per m, N·m per rad, ...). The paper (CITATION, eq. 34 and 37) gives its gains without
-units; the shipped ``paper-*`` profiles keep those numbers "read as SI" (NOTES 5), and what
-they do is reported as it comes out rather than tuned away.
+Per-axis values are a number (all six axes) or {axis: number}, stored as a 6-tuple in DOF
+order :data:`AXES`. Gains (``pid.*``, ``smc.alpha/ki/kd``, ``tbg.alpha_c``): >= 0, missing
+axes 0, > 0 on the driven axes where a zero disables the law, stored as 0 on the undriven
+axes. Strictly positive quantities (``tau_limit``, ``smc.kappa``, ``smc.boundary``,
+``differentiator.lipschitz``): > 0, every driven axis given, the others filled with a valid
+neutral value (inf, 5, 1, 1).
 
-Per-axis values
----------------
-Written either as a number (all six axes) or as a mapping axis name -> number; stored as
-a 6-tuple of floats in DOF order :data:`AXES` (x, y, z, roll, pitch, yaw). Two kinds:
-
-* gains (``pid.kp/ki/kd``, ``smc.alpha/ki/kd``, ``tbg.alpha_c``): >= 0, missing axes = 0,
-  required > 0 on the driven axes where a zero would disable the law; stored as 0 on the
-  axes not in ``controller.axes``, so those axes get zero demand by construction;
-* strictly positive quantities (``tau_limit``, ``smc.kappa``, ``smc.boundary``,
-  ``differentiator.lipschitz``): every value given must be > 0 and every driven axis must
-  be given; the undriven axes not named are filled with a valid neutral value (inf for
-  ``tau_limit``, 5 for ``kappa``, 1 for ``boundary`` and ``lipschitz``), so the tuples can
-  be handed to :mod:`gcs.control` as they are.
-
-Overrides
----------
-``load_profile(path, overrides)`` merges ``overrides`` into the file's data before
-validation. Keys may be nested mappings or dotted paths (``{"controller.t_b_s": 3}``);
-:func:`parse_overrides` turns ``KEY=VALUE`` strings (values read as YAML scalars) into
-such a dict for a command line.
-
-This module does no I/O except :func:`load_profile` reading the one file, and reads no
-clock.
+``load_profile(path, overrides)`` merges nested or dotted overrides (``{"controller.t_b_s":
+3}``) before validation; :func:`parse_overrides` reads ``KEY=VALUE`` strings into one.
 """
 
 from gcs.errors import ProfileError

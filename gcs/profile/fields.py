@@ -21,7 +21,7 @@ from pydantic_core import ArgsKwargs, PydanticCustomError
 from gcs.control import DOF as AXES
 
 Vec6 = tuple[float, float, float, float, float, float]
-Path = tuple[str | int, ...]
+KeyPath = tuple[str | int, ...]
 CONFIG = ConfigDict(extra="forbid")
 DEFAULT_NOTE = " (the default covers z, roll and yaw only)"
 
@@ -82,7 +82,7 @@ def _range_text(low: float | None, high: float | None, low_open: bool, high_open
 
 
 def real(value: Any, low: float | None = None, high: float | None = None, *, low_open: bool = False,
-         high_open: bool = False, allow_inf: bool = False, expected: str | None = None, at: Path = ()) -> float:
+         high_open: bool = False, allow_inf: bool = False, expected: str | None = None, at: KeyPath = ()) -> float:
     """A real number (not bool, not NaN; inf only if allowed), optionally range-checked."""
     what = expected or _range_text(low, high, low_open, high_open)
     ok = isinstance(value, (int, float)) and not isinstance(value, bool)
@@ -191,7 +191,7 @@ def per_axis(positive: bool, fill: float = 0.0, allow_inf: bool = False, why: st
     what = f"{'a positive number' if positive else 'a number >= 0'} or a mapping of axis name to number " \
            f"({', '.join(AXES)})"
 
-    def one(v: Any, at: Path) -> float:
+    def one(v: Any, at: KeyPath) -> float:
         return real(v, 0.0, low_open=positive, allow_inf=allow_inf, at=at)
 
     def check(value: Any, info: ValidationInfo) -> Vec6:
@@ -259,9 +259,8 @@ class Section:
             if not isinstance(key, str):
                 fail(f"keys must be strings, got {show(key)}", str(key))
             if key not in keys:
-                hint = cls.yaml_hints.get(key)
-                fail(f"unknown key (expected one of: {', '.join(keys)}){'; ' + hint if hint else did_you_mean(key, keys)}",
-                     key)
+                hint = f"; {cls.yaml_hints[key]}" if key in cls.yaml_hints else did_you_mean(key, keys)
+                fail(f"unknown key (expected one of: {', '.join(keys)}){hint}", key)
             if key.endswith("_deg") and key not in getattr(cls, "__dataclass_fields__", {}):
                 ok = isinstance(value, (int, float)) and not isinstance(value, bool)
                 out[key[:-4] + "_rad"] = math.radians(value) if ok else value
@@ -273,13 +272,14 @@ class Section:
 
 
 class FrozenDict(Mapping[str, Any]):
-    """An immutable, hashable, picklable mapping (nested values frozen too): a fleet
-    member's free-form overrides. :meth:`to_dict` gives back plain dicts and lists."""
+    """An immutable, hashable, picklable mapping (nested values frozen too): a fleet member's
+    free-form overrides. :meth:`to_dict` gives back plain dicts and lists."""
 
     __slots__ = ("_data",)
+    _data: dict[str, Any]
 
-    def __init__(self, data: Mapping[str, Any] | Iterable[tuple[str, Any]] = ()) -> None:
-        object.__setattr__(self, "_data", {k: freeze(v) for k, v in dict(data).items()})
+    def __init__(self, data: Mapping[str, Any] | None = None) -> None:
+        object.__setattr__(self, "_data", {k: freeze(v) for k, v in (data or {}).items()})
 
     def __getitem__(self, key: str) -> Any:
         return self._data[key]
@@ -292,15 +292,6 @@ class FrozenDict(Mapping[str, Any]):
 
     def __hash__(self) -> int:
         return hash(frozenset(self._data.items()))
-
-    def __eq__(self, other: object) -> bool:
-        return dict(self.items()) == dict(other.items()) if isinstance(other, Mapping) else NotImplemented
-
-    def __setattr__(self, name: str, value: Any) -> None:
-        raise AttributeError("FrozenDict is immutable")
-
-    def __reduce__(self) -> tuple[type[FrozenDict], tuple[dict[str, Any]]]:
-        return (FrozenDict, (self.to_dict(),))
 
     def __repr__(self) -> str:
         return f"FrozenDict({self._data!r})"

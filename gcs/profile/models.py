@@ -50,13 +50,13 @@ LENGTH_AXES, ANGLE_AXES = AXES[:3], AXES[3:]
 MAX_LOOP_RATE_HZ = 100.0
 """Above this the MAVLink link cannot carry the commands (one MANUAL_CONTROL per tick)."""
 
-NEVER, ALWAYS = (lambda c: False), (lambda c: True)
-Gain = Annotated[Vec6, per_axis(False, needs=NEVER), AXIS_YAML]
+def _never(context: dict[str, Any]) -> bool:
+    return False
+
+
+
+Gain = Annotated[Vec6, per_axis(False, needs=_never), AXIS_YAML]
 DrivenGain = Annotated[Vec6, per_axis(False), AXIS_YAML]
-
-
-def _choice(*options: str) -> Any:
-    return choice(options)
 
 
 @dataclass(frozen=True, config=CONFIG)
@@ -99,7 +99,7 @@ class OutputConfig(Section):
     """``output:`` — ``mode`` (MANUAL_CONTROL or RC_CHANNELS_OVERRIDE messages) and
     ``max_thrust_fraction``, a scale in (0, 1] on the axis commands."""
 
-    mode: Annotated[Literal["manual_control", "rc_override"], _choice("manual_control", "rc_override")] = \
+    mode: Annotated[Literal["manual_control", "rc_override"], choice(("manual_control", "rc_override"))] = \
         "manual_control"
     max_thrust_fraction: Annotated[float, number(0.0, 1.0, low_open=True)] = 1.0
 
@@ -171,7 +171,7 @@ class SMCGains(Section):
     kd: Annotated[Vec6, per_axis(False, why="; K_d = 0 gives no output"), AXIS_YAML]
     alpha: DrivenGain | None = None
     kappa: Annotated[Vec6, per_axis(True, fill=5.0), AXIS_YAML] = (5.0,) * 6
-    switching: Annotated[Literal["sign", "sat"], _choice("sign", "sat")] = "sign"
+    switching: Annotated[Literal["sign", "sat"], choice(("sign", "sat"))] = "sign"
     boundary: Annotated[Vec6, per_axis(True, fill=1.0), AXIS_YAML] | None = None
 
     @model_validator(mode="after")
@@ -285,13 +285,13 @@ class DifferentiatorConfig(Section):
     first-order low-pass ``lowpass_tau_s`` (s). ``init``: first_sample or zero (the paper)."""
 
     yaml_defaults: ClassVar[dict[str, Default]] = {"lipschitz": _LIPSCHITZ}
-    type: Annotated[Literal["levant", "euler"], _choice("levant", "euler"), Field(validate_default=True)] = "levant"
+    type: Annotated[Literal["levant", "euler"], choice(("levant", "euler")), Field(validate_default=True)] = "levant"
     lambda1: Positive = 1.5
     lambda2: Annotated[float, number(1.0, low_open=True, expected="a number > 1 (j1 must outrun a signal whose "
                                      "derivative is L-Lipschitz)")] = 1.1
     lipschitz: Annotated[Vec6, per_axis(True, fill=1.0, needs=lambda c: c.get("dtype") == "levant"), AXIS_YAML] = \
         vec(_LIPSCHITZ, 1.0)
-    init: Annotated[Literal["first_sample", "zero"], _choice("first_sample", "zero")] = "first_sample"
+    init: Annotated[Literal["first_sample", "zero"], choice(("first_sample", "zero"))] = "first_sample"
     lowpass_tau_s: NonNeg = 0.0
 
     @field_validator("type")

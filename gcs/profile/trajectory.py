@@ -7,7 +7,9 @@ converted, so an error shows the number the user wrote.
 
 from __future__ import annotations
 
+import dataclasses
 import math
+from collections.abc import Callable
 from typing import Annotated, Any, Literal, Self
 
 from pydantic import BeforeValidator, Field, ValidationInfo, field_validator, model_validator
@@ -35,26 +37,30 @@ TRAJECTORY_TYPES = ("constant", "sinusoid", "move", "waypoints", "along_path")
 PLANE_TYPES = ("circle", "lawnmower")
 ANGLE_AXES = AXES[3:]
 #: per type, the keys in the axis's unit (``_deg`` on angle axes) and the other keys
-_UNIT_KEYS = {"constant": ("value",), "sinusoid": ("offset", "amplitude"), "move": ("target",),
+UNIT_KEYS = {"constant": ("value",), "sinusoid": ("offset", "amplitude"), "move": ("target",),
               "waypoints": ("points",), "along_path": ()}
 _OTHER_KEYS = {"constant": (), "sinusoid": ("period_s", "phase_deg"), "move": ("duration_s",),
                "waypoints": (), "along_path": ("offset_deg",)}
 
 
+class _Tagged(Section):
+    type: str
+
+    @property
+    def kind(self) -> str:
+        """The ``type`` tag (``"constant"``, ...), the name the control code uses."""
+        return self.type
+
+
 @dataclass(frozen=True, config=CONFIG)
-class ConstantRef(Section):
+class ConstantRef(_Tagged):
     """``{type: constant, value | value_deg}``."""
 
     value: Real
     type: Literal["constant"] = "constant"
 
-    @property
-    def kind(self) -> str:
-        return self.type
-
-
 @dataclass(frozen=True, config=CONFIG)
-class SinusoidRef(Section):
+class SinusoidRef(_Tagged):
     """``{type: sinusoid, ...}`` — eq. 31: offset + amplitude sin(2 pi t / period_s + phase_rad);
     amplitude >= 0, period T > 0 s (NOTES 4: omega = 2 pi / T), phase written ``phase_deg``."""
 
@@ -64,13 +70,8 @@ class SinusoidRef(Section):
     phase_rad: Real = 0.0
     type: Literal["sinusoid"] = "sinusoid"
 
-    @property
-    def kind(self) -> str:
-        return self.type
-
-
 @dataclass(frozen=True, config=CONFIG)
-class MoveRef(Section):
+class MoveRef(_Tagged):
     """``{type: move, target | target_deg, duration_s}`` — a smooth move from the pose measured
     when the controller starts to ``target``, over ``duration_s`` (<= mission.duration_s)."""
 
@@ -85,11 +86,6 @@ class MoveRef(Section):
         if value > total:
             fail(f"{fmt(value)} s is longer than mission.duration_s ({fmt(total)} s)")
         return value
-
-    @property
-    def kind(self) -> str:
-        return self.type
-
 
 def _points(value: Any) -> tuple[tuple[float, float], ...]:
     if not isinstance(value, (list, tuple)):
@@ -108,33 +104,23 @@ def _points(value: Any) -> tuple[tuple[float, float], ...]:
 
 
 @dataclass(frozen=True, config=CONFIG)
-class WaypointsRef(Section):
+class WaypointsRef(_Tagged):
     """``{type: waypoints, points | points_deg: [[t_s, value], ...]}`` — at least two points,
     times >= 0 s after the controller starts, strictly increasing."""
 
     points: Annotated[tuple[tuple[float, float], ...], BeforeValidator(_points)]
     type: Literal["waypoints"] = "waypoints"
 
-    @property
-    def kind(self) -> str:
-        return self.type
-
-
 @dataclass(frozen=True, config=CONFIG)
-class AlongPathRef(Section):
+class AlongPathRef(_Tagged):
     """``yaw: {type: along_path, offset_deg}`` — heading along the ``plane`` path's tangent
     plus ``offset_rad`` (pi flies it backwards); yaw only, with a plane."""
 
     offset_rad: Real = 0.0
     type: Literal["along_path"] = "along_path"
 
-    @property
-    def kind(self) -> str:
-        return self.type
-
-
 @dataclass(frozen=True, config=CONFIG)
-class CircleRef(Section):
+class CircleRef(_Tagged):
     """``plane: {type: circle, center: [x, y], radius, period_s, clockwise, start_deg}``: NED
     centre (m), radius (m) and one lap (s) > 0, clockwise seen from above, start bearing from
     the centre (0 = north)."""
@@ -146,13 +132,8 @@ class CircleRef(Section):
     start_rad: Real = 0.0
     type: Literal["circle"] = "circle"
 
-    @property
-    def kind(self) -> str:
-        return self.type
-
-
 @dataclass(frozen=True, config=CONFIG)
-class LawnmowerRef(Section):
+class LawnmowerRef(_Tagged):
     """``plane: {type: lawnmower, origin, length, spacing, legs, speed_mps, turn_s}`` — legs
     along x of ``length`` m, alternately +x and -x, ``spacing`` m apart in +y, at ``speed_mps``;
     the vehicle stops and turns at each corner for ``turn_s`` s."""
@@ -165,12 +146,9 @@ class LawnmowerRef(Section):
     turn_s: Positive = 5.0
     type: Literal["lawnmower"] = "lawnmower"
 
-    @property
-    def kind(self) -> str:
-        return self.type
 
-
-TrajectoryRef = Annotated[ConstantRef | SinusoidRef | MoveRef | WaypointsRef | AlongPathRef, Field(discriminator="type")]
+Reference = ConstantRef | SinusoidRef | MoveRef | WaypointsRef | AlongPathRef
+TrajectoryRef = Annotated[Reference, Field(discriminator="type")]
 PlaneRef = Annotated[CircleRef | LawnmowerRef, Field(discriminator="type")]
 
 
@@ -182,13 +160,13 @@ def _yaml_ref(raw: Any, axis: str) -> dict[str, Any]:
         fail(f"required key is missing (one of {', '.join(TRAJECTORY_TYPES)})", axis, "type")
     kind = pick(raw["type"], TRAJECTORY_TYPES, axis, "type")
     angle = axis in ANGLE_AXES
-    unit = [k + "_deg" if angle else k for k in _UNIT_KEYS[kind]]
+    unit = [k + "_deg" if angle else k for k in UNIT_KEYS[kind]]
     allowed = ["type", *unit, *_OTHER_KEYS[kind]]
     out: dict[str, Any] = {}
     for key, value in raw.items():
         if key not in allowed:
             base = key[:-4] if key.endswith("_deg") else key
-            if base in _UNIT_KEYS[kind]:
+            if base in UNIT_KEYS[kind]:
                 hint = (f"; {axis} is an angle axis: write {base}_deg (degrees)" if angle
                         else f"; {axis} is a length axis: write {base} (metres)")
             else:
@@ -252,37 +230,28 @@ class TrajectoryConfig(Section):
                     object.__setattr__(self, a, _to_radians(ref))
         return self
 
-    def items(self) -> list[tuple[str, ConstantRef | SinusoidRef | MoveRef | WaypointsRef | AlongPathRef]]:
+    def items(self) -> list[tuple[str, Reference]]:
         """(axis name, reference) for the axes that have one, in DOF order."""
         return [(a, getattr(self, a)) for a in AXES if getattr(self, a) is not None]
 
-    def by_index(self) -> dict[int, ConstantRef | SinusoidRef | MoveRef | WaypointsRef | AlongPathRef]:
+    def by_index(self) -> dict[int, Reference]:
         """{DOF index 0..5: reference} for the axes that have one."""
         return {AXES.index(a): ref for a, ref in self.items()}
 
 
 def _to_radians(ref: Any) -> Any:
-    import dataclasses
-
+    """A reference checked in degrees, its values (``UNIT_KEYS``) converted to radians."""
     r = math.radians
-    if isinstance(ref, ConstantRef):
-        return dataclasses.replace(ref, value=r(ref.value))
-    if isinstance(ref, SinusoidRef):
-        return dataclasses.replace(ref, offset=r(ref.offset), amplitude=r(ref.amplitude))
-    if isinstance(ref, MoveRef):
-        return MoveRef(target=r(ref.target), duration_s=ref.duration_s)
-    if isinstance(ref, WaypointsRef):
-        return WaypointsRef(points=tuple((t, r(v)) for t, v in ref.points))
-    return ref
+    values = {k: tuple((t, r(v)) for t, v in ref.points) if k == "points" else r(getattr(ref, k))
+              for k in UNIT_KEYS[ref.type]}
+    return dataclasses.replace(ref, **values) if values else ref
 
 
-def to_degrees(ref: dict[str, Any]) -> dict[str, Any]:
-    """A dumped angle-axis reference with its values back in degrees on ``_deg`` keys."""
-    from gcs.profile.yaml_io import shortest_degrees as deg
-
+def to_degrees(ref: dict[str, Any], deg: Callable[[float], float]) -> dict[str, Any]:
+    """A dumped angle-axis reference with its values back in degrees (``deg``) on ``_deg`` keys."""
     out: dict[str, Any] = {}
     for key, value in ref.items():
-        if key in _UNIT_KEYS[ref["type"]]:
+        if key in UNIT_KEYS[ref["type"]]:
             out[key + "_deg"] = [[t, deg(v)] for t, v in value] if key == "points" else deg(value)
         else:
             out[key] = value

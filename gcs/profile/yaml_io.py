@@ -1,7 +1,7 @@
-"""Profiles from and to YAML: reading (line numbers, duplicate keys, size limits), overrides,
-validation with one-line errors, and the "profile as run" written back.
+"""Profiles from and to YAML: reading (line per key, duplicate keys, size and alias limits),
+overrides, validation with one-line errors, and the "profile as run" written back.
 
-This module does no I/O except :func:`load_profile` reading the one file, and reads no clock.
+No I/O except :func:`load_profile` reading the one file; no clock.
 """
 
 from __future__ import annotations
@@ -18,22 +18,22 @@ from pydantic_core import ErrorDetails
 
 from gcs.errors import ProfileError, one_line
 from gcs.profile.document import Profile
-from gcs.profile.fields import show, thaw
+from gcs.profile.fields import KeyPath, show, thaw
 from gcs.profile.models import CONTROLLER_TYPES
-from gcs.profile.trajectory import _UNIT_KEYS as UNIT_KEYS
-from gcs.profile.trajectory import ANGLE_AXES, PLANE_TYPES, TRAJECTORY_TYPES, to_degrees
+from gcs.profile.trajectory import ANGLE_AXES, PLANE_TYPES, TRAJECTORY_TYPES, UNIT_KEYS, to_degrees
 from sitl.params import error_location
 
-KeyPath = tuple[str | int, ...]
 _ADAPTER = TypeAdapter(Profile)
+_MAX_FILE_BYTES, _MAX_NODES = 1_000_000, 100_000
+_MERGE_TAG = "tag:yaml.org,2002:merge"
 
 
 class _Invalid(Exception):
-    """Internal: a validation failure at a key path, before the file name is attached."""
+    """A problem at a key path, before the file name (and line) is attached."""
 
-    def __init__(self, path: KeyPath, problem: str) -> None:
+    def __init__(self, path: KeyPath, problem: str, line: int | None = None) -> None:
         super().__init__(problem)
-        self.path, self.problem = path, problem
+        self.path, self.problem, self.line = path, problem, line
 
 
 def _format_path(path: Iterable[str | int]) -> str:
@@ -43,38 +43,38 @@ def _format_path(path: Iterable[str | int]) -> str:
     return out
 
 
+# --- validation ---------------------------------------------------------------------------
+
+
 def _yaml_path(err: ErrorDetails) -> KeyPath:
-    """pydantic's error location as the YAML key path: without the union tags, with the
-    ``_deg`` names the user wrote."""
+    """pydantic's error location as the YAML key path: without the union's tag, and with
+    the ``_deg`` names the user wrote for fields stored in radians."""
     path: list[str | int] = []
-    tag = None
-    loc = tuple(err["loc"])
+    tag, loc = None, tuple(err["loc"])
     for n, part in enumerate(error_location(err)):
         if len(path) == 2 and path[0] == "trajectory" and part in TRAJECTORY_TYPES + PLANE_TYPES:
-            tag = part  # the discriminated union's tag: an error inside a reference
+            tag = part
             continue
-        if n < len(loc) and isinstance(part, str):  # a field's name, not the key as written
+        if n < len(loc) and isinstance(part, str):  # a field's name, not a key as written
             if part.endswith("_rad"):
                 part = part[:-4] + "_deg"
-            elif len(path) == 2 and path[1] in ANGLE_AXES and tag is not None and part in UNIT_KEYS.get(tag, ()):
+            elif len(path) == 2 and path[1] in ANGLE_AXES and part in UNIT_KEYS.get(str(tag), ()):
                 part = f"{part}_deg"
         path.append(part)
     return tuple(path)
 
 
 def _problem(err: ErrorDetails) -> str:
+    """Our wording for an error (ours and the simulator's are already worded)."""
     kind, c = err["type"], err.get("ctx", {})
     if kind == "profile" or (kind == "expected" and c.get("at")):
         return err["msg"]
-    if kind == "expected":
+    if kind == "expected":  # the simulator's types: the value shown the YAML way
         return f"expected {c['what']}, got {show(err['input'])}"
     if kind == "missing":
         last = err["loc"][-1] if err["loc"] else ""
         return "required key is missing" + (f" (one of {', '.join(CONTROLLER_TYPES)})" if last == "type" else "")
-    if kind in ("unexpected_keyword_argument", "extra_forbidden"):
-        return "unknown key"
-    msg = err["msg"]
-    return f"{msg[:1].lower()}{msg[1:]}, got {show(err['input'])}"
+    return f"{err['msg'][:1].lower()}{err['msg'][1:]}, got {show(err['input'])}"
 
 
 def _validate(data: Any, source: str) -> Profile:
@@ -85,9 +85,9 @@ def _validate(data: Any, source: str) -> Profile:
     except ValidationError as exc:
         err = exc.errors()[0]
         raise _Invalid(_yaml_path(err), _problem(err)) from None
-    object.__setattr__(profile, "source", source)  # not part of equality: no re-validation
+    object.__setattr__(profile, "source", source)  # not part of equality: no need to re-validate
     base = {k: v for k, v in data.items() if k != "fleet"}
-    for i, member in enumerate(profile.fleet or ()):
+    for i, member in enumerate(profile.fleet or ()):  # each member must make a valid profile
         try:
             _validate(_deep_merge(base, member.to_dict()), source)
         except _Invalid as err:
@@ -105,43 +105,25 @@ def _deep_merge(base: Mapping[str, Any], over: Mapping[str, Any]) -> dict[str, A
 
 
 def parse_profile(data: Mapping[str, Any], source: str = "<profile>") -> Profile:
-    """Validate profile data (as loaded from YAML: mappings, lists, numbers, strings,
-    booleans, None) into a :class:`Profile`; ``source`` names it in errors and gives the
-    default ``name`` (its stem).
-
-    Raises
-    ------
-    ProfileError
-        On any unknown key, bad value or contradiction; one-line message
-        ``"<source>: <key.path>: <what was expected>, got <value>"``.
-    """
+    """Validate profile data (as YAML gives it) into a :class:`Profile`; ``source`` names it
+    in errors and gives the default ``name`` (its stem). Raises :class:`ProfileError`,
+    ``"<source>: <key.path>: <what was expected>, got <value>"``."""
     try:
         return _validate(data, source)
     except _Invalid as err:
         raise ProfileError(source, _format_path(err.path) or None, err.problem) from None
 
 
-_MAX_FILE_BYTES = 1_000_000
-_MAX_NODES = 100_000
+# --- reading YAML -------------------------------------------------------------------------
 
 
 class _Loader(yaml.SafeLoader):
     """SafeLoader that also reads YAML 1.2 floats such as ``1e-3`` (PyYAML reads a string)."""
 
 
-_Loader.add_implicit_resolver(
-    "tag:yaml.org,2002:float",
-    re.compile(r"^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?|\.[0-9_]+)[eE][-+]?[0-9]+$"),
-    list("-+0123456789."),
-)
-
-_MERGE_TAG = "tag:yaml.org,2002:merge"
-
-
-class _YAMLProblem(Exception):
-    def __init__(self, problem: str, line: int | None, path: tuple | None = None) -> None:
-        super().__init__(problem)
-        self.problem, self.line, self.path = problem, line, path
+_Loader.add_implicit_resolver("tag:yaml.org,2002:float",
+                              re.compile(r"^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?|\.[0-9_]+)[eE][-+]?[0-9]+$"),
+                              list("-+0123456789."))
 
 
 def _line(node_or_mark: Any) -> int | None:
@@ -149,111 +131,96 @@ def _line(node_or_mark: Any) -> int | None:
     return None if mark is None else mark.line + 1
 
 
+def _yaml_problem_text(err: yaml.YAMLError) -> str:
+    problem = getattr(err, "problem", None) or str(err)
+    context = getattr(err, "context", None)
+    return f"invalid YAML: {one_line(f'{context}, {problem}' if context else problem)}"
+
+
 class _Builder:
-    """Builds plain data from a composed YAML node tree, recording each key's line."""
+    """Plain data from a composed node tree, recording each key's line; refuses recursive
+    aliases and more than ``_MAX_NODES`` nodes (an alias bomb)."""
 
     def __init__(self) -> None:
-        self.lines: dict[tuple, int] = {}
-        self.constructor = _Loader("")
-        self.count = 0
-        self.stack: set[int] = set()
+        self.lines: dict[KeyPath, int] = {}
+        self.constructor, self.count, self.stack = _Loader(""), 0, set[int]()
 
-    def build(self, node: yaml.Node, path: tuple) -> Any:
+    def build(self, node: yaml.Node, path: KeyPath) -> Any:
         self.count += 1
         if self.count > _MAX_NODES:
-            raise _YAMLProblem(f"too many YAML nodes (more than {_MAX_NODES}; alias bomb?)", _line(node))
+            raise _Invalid((), f"too many YAML nodes (more than {_MAX_NODES}; alias bomb?)", _line(node))
         if id(node) in self.stack:
-            raise _YAMLProblem("recursive YAML alias", _line(node), path)
+            raise _Invalid(path, "recursive YAML alias", _line(node))
         if isinstance(node, yaml.ScalarNode):
             try:
                 return self.constructor.construct_object(node, deep=True)
             except yaml.YAMLError as err:
-                raise _YAMLProblem(_yaml_problem_text(err), _line(node), path) from None
+                raise _Invalid(path, _yaml_problem_text(err), _line(node)) from None
         if node.tag not in ("tag:yaml.org,2002:map", "tag:yaml.org,2002:seq"):
-            raise _YAMLProblem(f"invalid YAML: unsupported tag {node.tag}", _line(node), path)
+            raise _Invalid(path, f"invalid YAML: unsupported tag {node.tag}", _line(node))
         self.stack.add(id(node))
         try:
-            if isinstance(node, yaml.SequenceNode):
-                return [self.build(item, path + (i,)) for i, item in enumerate(node.value)]
-            return self._mapping(node, path)
+            if isinstance(node, yaml.MappingNode):
+                return self._mapping(node, path)
+            return [self.build(item, (*path, i)) for i, item in enumerate(node.value)]
         finally:
             self.stack.discard(id(node))
 
-    def _mapping(self, node: yaml.MappingNode, path: tuple) -> dict:
-        out: dict = {}
-        first_line: dict = {}
-        merged: dict = {}
+    def _mapping(self, node: yaml.MappingNode, path: KeyPath) -> dict[Any, Any]:
+        out: dict[Any, Any] = {}
+        merged: dict[Any, Any] = {}
         for key_node, value_node in node.value:
             if key_node.tag == _MERGE_TAG:
-                sources = value_node.value if isinstance(value_node, yaml.SequenceNode) else [value_node]
-                for src in sources:
+                for src in value_node.value if isinstance(value_node, yaml.SequenceNode) else [value_node]:
                     value = self.build(src, path)
                     if not isinstance(value, dict):
-                        raise _YAMLProblem("a merge key (<<) needs a mapping", _line(src), path)
+                        raise _Invalid(path, "a merge key (<<) needs a mapping", _line(src))
                     for k, v in value.items():
                         merged.setdefault(k, v)
                 continue
-            if not isinstance(key_node, yaml.ScalarNode):
-                raise _YAMLProblem("mapping keys must be plain strings", _line(key_node), path or None)
-            key = self.build(key_node, path)
-            if isinstance(key, (list, dict)):
-                raise _YAMLProblem("mapping keys must be plain strings", _line(key_node), path or None)
+            key = self.build(key_node, path) if isinstance(key_node, yaml.ScalarNode) else None
+            if key is None or isinstance(key, (list, dict)):
+                raise _Invalid(path, "mapping keys must be plain strings", _line(key_node))
             line = _line(key_node)
             if key in out:
-                raise _YAMLProblem(
-                    f"duplicate key (first at line {first_line[key]})",
-                    line,
-                    path + (key,),
-                )
-            first_line[key] = line
+                raise _Invalid((*path, key), f"duplicate key (first at line {self.lines.get((*path, key))})", line)
             if line is not None:
-                self.lines[path + (key,)] = line
-            out[key] = self.build(value_node, path + (key,))
-        for k, v in merged.items():
-            out.setdefault(k, v)  # explicit keys win over merged ones, as in YAML's merge
-        return out
+                self.lines[(*path, key)] = line
+            out[key] = self.build(value_node, (*path, key))
+        return {**merged, **out}  # explicit keys win over merged ones, as in YAML's merge
 
 
-def _yaml_problem_text(err: yaml.YAMLError) -> str:
-    problem = getattr(err, "problem", None) or str(err)
-    context = getattr(err, "context", None)
-    text = f"{context}, {problem}" if context else problem
-    return f"invalid YAML: {one_line(text)}"
-
-
-def _read_yaml(raw: bytes, file: str) -> tuple[Any, dict[tuple, int]]:
+def _read_yaml(raw: bytes, file: str) -> tuple[Any, dict[KeyPath, int]]:
     """Bytes -> (plain data, {key path: line}); raises ProfileError on malformed input."""
     if len(raw) > _MAX_FILE_BYTES:
         raise ProfileError(file, None, f"file is too large for a profile ({len(raw)} bytes)", line=1)
-    nul = raw.find(b"\x00")
-    if nul >= 0:
-        line = raw.count(b"\n", 0, nul) + 1
-        raise ProfileError(file, None, "binary file, not YAML text (NUL byte)", line=line)
+    if (nul := raw.find(b"\x00")) >= 0:
+        raise ProfileError(file, None, "binary file, not YAML text (NUL byte)", line=raw.count(b"\n", 0, nul) + 1)
     try:
         text = raw.decode("utf-8-sig")
     except UnicodeDecodeError as err:
-        line = raw.count(b"\n", 0, err.start) + 1
-        raise ProfileError(file, None, f"not UTF-8 text (invalid byte 0x{raw[err.start]:02x}); binary file?", line=line) from None
+        raise ProfileError(file, None, f"not UTF-8 text (invalid byte 0x{raw[err.start]:02x}); binary file?",
+                           line=raw.count(b"\n", 0, err.start) + 1) from None
     try:
         node = yaml.compose(text, Loader=_Loader)
     except yaml.MarkedYAMLError as err:
-        mark = err.problem_mark or err.context_mark
-        raise ProfileError(file, None, _yaml_problem_text(err), line=_line(mark)) from None
+        raise ProfileError(file, None, _yaml_problem_text(err), line=_line(err.problem_mark or err.context_mark)) \
+            from None
     except yaml.YAMLError as err:
         raise ProfileError(file, None, _yaml_problem_text(err), line=1) from None
     if node is None:
         raise ProfileError(file, None, "empty profile (expected a mapping of profile keys)", line=1)
     if not isinstance(node, yaml.MappingNode):
         kind = "a list" if isinstance(node, yaml.SequenceNode) else "a single value"
-        raise ProfileError(
-            file, None, f"the top level must be a mapping of profile keys, got {kind}", line=_line(node)
-        )
+        raise ProfileError(file, None, f"the top level must be a mapping of profile keys, got {kind}", line=_line(node))
     builder = _Builder()
     try:
-        data = builder.build(node, ())
-    except _YAMLProblem as err:
-        raise ProfileError(file, _format_path(err.path or ()) or None, err.problem, line=err.line) from None
-    return data, builder.lines
+        return builder.build(node, ()), builder.lines
+    except _Invalid as err:
+        raise ProfileError(file, _format_path(err.path) or None, err.problem, line=err.line) from None
+
+
+# --- overrides ----------------------------------------------------------------------------
 
 
 def _split_override_key(key: Any) -> tuple[str, ...]:
@@ -262,58 +229,65 @@ def _split_override_key(key: Any) -> tuple[str, ...]:
     return tuple(key.split("."))
 
 
-def _apply_overrides(data: dict, overrides: Mapping, file: str) -> set[tuple]:
+def _apply_overrides(data: dict[str, Any], overrides: Mapping[str, Any], file: str) -> set[KeyPath]:
     """Merge overrides into ``data`` in place; returns the key paths they set."""
-    touched: set[tuple] = set()
+    touched: set[KeyPath] = set()
 
-    def put(target: dict, path: tuple, value: Any) -> None:
-        node = target
+    def put(path: tuple[str, ...], value: Any) -> None:
+        node = data
         for i, part in enumerate(path[:-1]):
             child = node.get(part)
             if child is None:
                 child = node[part] = {}
             if not isinstance(child, dict):
-                raise ProfileError(
-                    file,
-                    _format_path(path[: i + 1]),
-                    f"cannot apply override {_format_path(path)}: "
-                    f"{_format_path(path[: i + 1])} is {show(child)}, not a mapping",
-                    note="from overrides",
-                )
+                where = _format_path(path[: i + 1])
+                raise ProfileError(file, where, f"cannot apply override {_format_path(path)}: {where} is "
+                                   f"{show(child)}, not a mapping", note="from overrides")
             node = child
         if isinstance(value, Mapping):
-            existing = node.get(path[-1])
-            if not isinstance(existing, dict):
-                existing = node[path[-1]] = {}
+            if not isinstance(node.get(path[-1]), dict):
+                node[path[-1]] = {}
             for k, v in value.items():
-                put(target, path + _split_override_key(k), v)
-            touched.add(path)
+                put(path + _split_override_key(k), v)
         else:
             node[path[-1]] = list(value) if isinstance(value, tuple) else value
-            touched.add(path)
+        touched.add(path)
 
     for key, value in overrides.items():
         try:
             path = _split_override_key(key)
         except ValueError as err:
             raise ProfileError(file, None, str(err), note="from overrides") from None
-        put(data, path, value)
+        put(path, value)
     return touched
+
+
+def parse_overrides(items: Iterable[str]) -> dict[str, Any]:
+    """``["controller.t_b_s=3", "loop.rate_hz=50"]`` -> ``{"controller.t_b_s": 3, ...}``; each
+    value read as a YAML scalar or flow collection (``{z: 1}``, ``null``). ``ValueError`` for
+    an item without ``=`` or with an unreadable value."""
+    out: dict[str, Any] = {}
+    for item in items:
+        key, sep, text = str(item).partition("=")
+        key = key.strip()
+        if not sep or not key:
+            raise ValueError(f"expected KEY=VALUE (e.g. controller.t_b_s=3), got {item!r}")
+        _split_override_key(key)
+        try:
+            out[key] = yaml.load(text, Loader=_Loader) if text.strip() else None
+        except yaml.YAMLError as err:
+            raise ValueError(f"{key}: cannot read value {text!r}: {_yaml_problem_text(err)}") from None
+    return out
 
 
 def load_profile(path: str | Path, overrides: Mapping[str, Any] | None = None) -> Profile:
     """Read, validate and freeze a YAML mission profile.
 
-    ``overrides`` are set before validation, as nested mappings and/or dotted key paths
-    (``{"controller.t_b_s": 3.0, "loop": {"rate_hz": 50}}``), in YAML's kinds (degrees on
-    ``_deg`` keys); a mapping is merged key by key, anything else replaces. Errors caused by
-    an override say "(from overrides)" instead of a line number.
-
-    Raises
-    ------
-    ProfileError
-        Unreadable file, malformed YAML (with the line), unknown key, bad value or
-        contradiction; one line: ``"<file>: <key.path>: <problem> (line N)"``.
+    ``overrides`` (nested and/or dotted keys, YAML's kinds, degrees on ``_deg`` keys) are set
+    before validation: a mapping merges key by key, anything else replaces; an error they
+    cause says "(from overrides)" instead of the line. Raises :class:`ProfileError` (one
+    line, ``"<file>: <key.path>: <problem> (line N)"``) for an unreadable file, malformed
+    YAML, an unknown key, a bad value or a contradiction.
     """
     file = str(path)
     try:
@@ -326,93 +300,55 @@ def load_profile(path: str | Path, overrides: Mapping[str, Any] | None = None) -
         return _validate(data, file)
     except _Invalid as err:
         overridden = any(err.path[: len(t)] == t or t[: len(err.path)] == err.path for t in touched if err.path)
-        line = None
-        if not overridden:
-            p = err.path
-            while p and p not in lines:
-                p = p[:-1]
-            line = lines.get(p)
-        raise ProfileError(file, _format_path(err.path) or None, err.problem, line=line,
+        p = err.path
+        while p and p not in lines:
+            p = p[:-1]
+        raise ProfileError(file, _format_path(err.path) or None, err.problem, line=None if overridden else lines.get(p),
                            note="from overrides" if overridden else None) from None
 
 
-def parse_overrides(items: Iterable[str]) -> dict:
-    """``["controller.t_b_s=3", "loop.rate_hz=50"]`` -> ``{"controller.t_b_s": 3, ...}``.
-
-    Each value is read as a YAML scalar or flow collection (``3`` is an int, ``sat`` a
-    string, ``{z: 1}`` a mapping, ``null`` None).
-
-    Raises
-    ------
-    ValueError
-        For an item without ``=`` or with an unreadable value.
-    """
-    out: dict = {}
-    for item in items:
-        key, sep, text = str(item).partition("=")
-        key = key.strip()
-        if not sep or not key:
-            raise ValueError(f"expected KEY=VALUE (e.g. controller.t_b_s=3), got {item!r}")
-        _split_override_key(key)
-        try:
-            value = yaml.load(text, Loader=_Loader) if text.strip() else None
-        except yaml.YAMLError as err:
-            raise ValueError(f"{key}: cannot read value {text!r}: {_yaml_problem_text(err)}") from None
-        out[key] = value
-    return out
+# --- back to plain data -------------------------------------------------------------------
 
 
 def shortest_degrees(rad: float) -> float:
-    """Degrees that convert back to exactly ``rad`` when possible (exact round trips)."""
+    """Degrees that convert back to exactly ``rad`` when possible, shortest decimal first
+    (30.0 rather than 29.999999999999996), so dump/load round trips are exact."""
     d = math.degrees(rad)
-    if not math.isfinite(d):
-        return d
-    # Prefer the shortest decimal that maps back exactly (30.0 rather than 29.999999999999996).
-    for digits in range(16):
-        r = round(d, digits)
-        if math.radians(r) == rad:
-            return r
-    candidates = [d]
+    near = [round(d, digits) for digits in range(16)] if math.isfinite(d) else []
     lo = hi = d
     for _ in range(8):
         lo, hi = math.nextafter(lo, -math.inf), math.nextafter(hi, math.inf)
-        candidates += [lo, hi]
-    for c in candidates:
-        if math.radians(c) == rad:
-            return c
-    return d
+        near += [lo, hi]
+    return next((c for c in near if math.radians(c) == rad), d)
 
 
 def _degrees_back(value: Any) -> Any:
     """Dumped data with every ``*_rad`` key back as ``*_deg`` in degrees."""
-    if isinstance(value, dict):
-        return {(k[:-4] + "_deg" if k.endswith("_rad") else k): (shortest_degrees(v) if k.endswith("_rad")
-                                                                 else _degrees_back(v)) for k, v in value.items()}
-    return value
+    if not isinstance(value, dict):
+        return value
+    return {(k[:-4] + "_deg" if k.endswith("_rad") else k): shortest_degrees(v) if k.endswith("_rad")
+            else _degrees_back(v) for k, v in value.items()}
 
 
 def profile_to_dict(p: Profile) -> dict[str, Any]:
     """Plain data for a profile, every value explicit; ``parse_profile`` of it equals ``p``.
 
-    Used to save the "profile as run" next to a run's logs: dumped by pydantic, angles back
-    in degrees on ``_deg`` keys, per-axis values as one number when all six are equal and as
-    a mapping of the non-zero axes otherwise; None (absent) members left out.
+    The "profile as run" saved with a run's logs: dumped by pydantic, angles in degrees on
+    ``_deg`` keys, per-axis values one number when all six are equal else the non-zero axes,
+    absent (None) members left out.
     """
-    d: dict[str, Any] = _degrees_back(_ADAPTER.dump_python(p, exclude_none=True))
+    d: dict[str, Any] = thaw(_degrees_back(_ADAPTER.dump_python(p, exclude_none=True)))
     del d["source"]
-    traj = d["trajectory"]
-    for axis, ref in traj.items():
+    for axis, ref in d["trajectory"].items():
         ref = {"type": ref.pop("type"), **ref}  # the tag first, as people write it
-        traj[axis] = to_degrees(ref) if axis in ANGLE_AXES else ref
-    return thaw(d)  # type: ignore[no-any-return]  # a dict stays a dict
+        d["trajectory"][axis] = to_degrees(ref, shortest_degrees) if axis in ANGLE_AXES else ref
+    return d
 
 
 def fleet_members(p: Profile) -> list[Profile]:
     """The profiles of a fleet section's vehicles (just ``[p]`` when it has none)."""
-    if not p.fleet:
-        return [p]
     base = {k: v for k, v in profile_to_dict(p).items() if k != "fleet"}
-    return [parse_profile(_deep_merge(base, m.to_dict()), p.source) for m in p.fleet]
+    return [parse_profile(_deep_merge(base, m.to_dict()), p.source) for m in p.fleet] if p.fleet else [p]
 
 
 def dump_profile(p: Profile) -> str:
