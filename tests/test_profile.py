@@ -17,12 +17,10 @@ import pytest
 import yaml
 from numpy.testing import assert_allclose
 
-from sitl.params import VehicleParams
 from gcs.profile import (
     AXES,
     ConstantRef,
     Endpoint,
-    FrozenDict,
     MoveRef,
     Profile,
     ProfileError,
@@ -35,6 +33,7 @@ from gcs.profile import (
     parse_profile,
     profile_to_dict,
 )
+from sitl.params import VehicleParams
 
 PROFILES_DIR = Path(__file__).resolve().parents[1] / "profiles"
 SHIPPED = sorted(PROFILES_DIR.glob("*.yaml"))
@@ -198,10 +197,8 @@ def test_shipped_profiles_build_the_control_core(path):
         ctrl = control.PID(c.pid.kp, c.pid.ki, c.pid.kd, tau_limit=c.tau_limit)
     else:
         phi = c.smc.boundary if c.smc.switching == "sat" else None
-        common = dict(
-            kappa=c.smc.kappa, k_i=c.smc.ki, k_d=c.smc.kd, tau_limit=c.tau_limit,
-            switching=c.smc.switching, phi=phi,
-        )
+        common = {"kappa": c.smc.kappa, "k_i": c.smc.ki, "k_d": c.smc.kd, "tau_limit": c.tau_limit,
+                  "switching": c.smc.switching, "phi": phi}
         if c.type == "asmc":
             ctrl = control.SlidingModeController(c.smc.alpha, **common)
         else:

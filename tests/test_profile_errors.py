@@ -108,7 +108,7 @@ CASES = [
     raw("sim:\n  vehicle: &v {self: *v}\n", "sim.vehicle.self", "recursive", cid="recursive-alias"),
     raw("name: *nope\n", "line 1", "invalid YAML", cid="undefined-alias"),
     raw("a: &a [" + ", ".join(["x"] * 10) + "]\n"
-        + "".join(f"{n}: &{n} [" + ", ".join([f"*{p}"] * 10) + "]\n" for p, n in zip("abcdef", "bcdefg")),
+        + "".join(f"{n}: &{n} [" + ", ".join([f"*{p}"] * 10) + "]\n" for p, n in zip("abcdef", "bcdefg", strict=True)),
         "line 1", "too many YAML nodes", cid="alias-bomb"),
     raw("? [a, b]\n: 1\n", "line 1", "keys must be plain strings", cid="list-key"),
     raw("1: one\n", "1", "keys must be strings", cid="int-key"),

@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 from typing import Annotated, Any, ClassVar, Literal, Self, get_args
 
-from pydantic import BeforeValidator, Field, ValidationInfo, field_validator, model_validator
+from pydantic import AfterValidator, BeforeValidator, Field, ValidationInfo, field_validator, model_validator
 from pydantic.dataclasses import dataclass
 
 from gcs.link.endpoint import Endpoint, parse_endpoint
@@ -52,6 +52,20 @@ MAX_LOOP_RATE_HZ = 100.0
 
 def _never(context: dict[str, Any]) -> bool:
     return False
+
+
+def remember(key: str) -> AfterValidator:
+    """Put the validated value in the context under ``key`` for the checks that follow (with
+    :data:`CHECK_DEFAULT` so that the fact is there when the key is absent too)."""
+
+    def keep(value: Any, info: ValidationInfo) -> Any:
+        ctx(info)[key] = value
+        return value
+
+    return AfterValidator(keep)
+
+
+CHECK_DEFAULT = Field(validate_default=True)
 
 
 
@@ -108,15 +122,14 @@ class OutputConfig(Section):
 class LoopConfig(Section):
     """``loop:`` — ``rate_hz``, the control rate, Hz, in (0, 100] (the paper ran at 10 Hz)."""
 
-    rate_hz: Annotated[Positive, Field(validate_default=True)] = 10.0  # checked when defaulted: t_b_s uses it
+    rate_hz: Annotated[Positive, remember("rate_hz"), CHECK_DEFAULT] = 10.0
 
     @field_validator("rate_hz")
     @classmethod
-    def _carried(cls, value: float, info: ValidationInfo) -> float:
+    def _carried(cls, value: float) -> float:
         if value > MAX_LOOP_RATE_HZ:
             fail(f"expected a number in (0, {MAX_LOOP_RATE_HZ:g}], got {show(value)}: the link cannot carry more "
                  f"than {MAX_LOOP_RATE_HZ:g} Hz of commands")
-        ctx(info)["rate_hz"] = value
         return value
 
     @property
@@ -130,16 +143,11 @@ class MissionConfig(Section):
     """``mission:`` — ``duration_s`` of the controlled run (s, > 0), ``arm`` before and
     ``disarm_at_end``, and the MAVLink message giving depth (``scaled_pressure2`` = the Bar30)."""
 
-    duration_s: Annotated[Positive, Field(validate_default=True)] = 60.0  # as rate_hz
+    duration_s: Annotated[Positive, remember("duration_s"), CHECK_DEFAULT] = 60.0
     arm: Flag = True
     disarm_at_end: Flag = True
     depth_source: Annotated[DepthSource, choice(DEPTH_SOURCES)] = "scaled_pressure2"
 
-    @field_validator("duration_s")
-    @classmethod
-    def _remember(cls, value: float, info: ValidationInfo) -> float:
-        ctx(info)["duration_s"] = value
-        return value
 
 
 @dataclass(frozen=True, config=CONFIG)
@@ -217,7 +225,7 @@ def _axes(value: Any, info: ValidationInfo) -> tuple[str, ...]:
             fail("pitch cannot be controlled: the vectored BlueROV2 frame has no pitch authority (ArduSub's pitch "
                  "factors are all 0)", i)
     axes = tuple(a for a in AXES if a in value)
-    ctx(info)["axes"] = axes
+    ctx(info)["axes"] = axes  # for the per-axis checks that follow
     return axes
 
 
@@ -229,20 +237,14 @@ class ControllerConfig(Section):
     N·m, may be inf) and the gains of the law."""
 
     yaml_defaults: ClassVar[dict[str, Default]] = {"tau_limit": _TAU_LIMIT}
-    type: Annotated[ControllerType, choice(CONTROLLER_TYPES)]
+    type: Annotated[ControllerType, choice(CONTROLLER_TYPES), remember("type"), CHECK_DEFAULT]
     # first, and checked when defaulted too: the per-axis checks below read it
-    axes: Annotated[tuple[str, ...], BeforeValidator(_axes), Field(validate_default=True)] = ("z", "roll", "yaw")
+    axes: Annotated[tuple[str, ...], BeforeValidator(_axes), CHECK_DEFAULT] = ("z", "roll", "yaw")
     t_b_s: Positive | None = None
     tau_limit: Annotated[Vec6, per_axis(True, fill=math.inf, allow_inf=True), AXIS_YAML] = vec(_TAU_LIMIT, math.inf)
     pid: PIDGains | None = None
     smc: SMCGains | None = None
     tbg: TBGConfig = TBGConfig()
-
-    @field_validator("type")
-    @classmethod
-    def _remember(cls, value: str, info: ValidationInfo) -> str:
-        ctx(info)["type"] = value
-        return value
 
     @model_validator(mode="after")
     def _consistent(self, info: ValidationInfo) -> Self:
@@ -285,7 +287,8 @@ class DifferentiatorConfig(Section):
     first-order low-pass ``lowpass_tau_s`` (s). ``init``: first_sample or zero (the paper)."""
 
     yaml_defaults: ClassVar[dict[str, Default]] = {"lipschitz": _LIPSCHITZ}
-    type: Annotated[Literal["levant", "euler"], choice(("levant", "euler")), Field(validate_default=True)] = "levant"
+    type: Annotated[Literal["levant", "euler"], choice(("levant", "euler")), remember("dtype"), CHECK_DEFAULT] = \
+        "levant"
     lambda1: Positive = 1.5
     lambda2: Annotated[float, number(1.0, low_open=True, expected="a number > 1 (j1 must outrun a signal whose "
                                      "derivative is L-Lipschitz)")] = 1.1
@@ -293,12 +296,6 @@ class DifferentiatorConfig(Section):
         vec(_LIPSCHITZ, 1.0)
     init: Annotated[Literal["first_sample", "zero"], choice(("first_sample", "zero"))] = "first_sample"
     lowpass_tau_s: NonNeg = 0.0
-
-    @field_validator("type")
-    @classmethod
-    def _remember(cls, value: str, info: ValidationInfo) -> str:
-        ctx(info)["dtype"] = value
-        return value
 
     @model_validator(mode="after")
     def _euler_only(self) -> Self:

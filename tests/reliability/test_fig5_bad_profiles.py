@@ -49,8 +49,10 @@ CASES = [
     ("duplicate-ish mapping in list", "- a\n- b\n", "mapping"),
     ("top level scalar", "42\n", "mapping"),
     ("top level string", "hello\n", "mapping"),
-    ("yaml alias bomb", "a: &a [1, 1, 1, 1, 1, 1, 1, 1, 1, 1]\nb: &b [*a, *a, *a, *a, *a, *a, *a, *a, *a, *a]\n"
-                        "c: &c [*b, *b, *b, *b, *b, *b, *b, *b, *b, *b]\nd: &d [*c, *c, *c, *c, *c, *c, *c, *c, *c, *c]\n"
+    ("yaml alias bomb", "a: &a [1, 1, 1, 1, 1, 1, 1, 1, 1, 1]\n"
+                        "b: &b [*a, *a, *a, *a, *a, *a, *a, *a, *a, *a]\n"
+                        "c: &c [*b, *b, *b, *b, *b, *b, *b, *b, *b, *b]\n"
+                        "d: &d [*c, *c, *c, *c, *c, *c, *c, *c, *c, *c]\n"
                         "e: [*d, *d, *d, *d, *d, *d, *d, *d, *d, *d]\n", "bad.yaml"),
     # unknown keys
     ("unknown top-level key", _set("bogus_key", 1), "bogus_key"),
