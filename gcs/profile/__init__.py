@@ -29,12 +29,10 @@ neutral value (inf, 5, 1, 1).
 from gcs.errors import ProfileError
 from gcs.link.endpoint import Endpoint, parse_endpoint
 from gcs.profile.document import MAX_FLEET, Profile
-from gcs.profile.fields import AXES, FrozenDict
+from gcs.profile.fields import ANGLE_AXES, AXES, LENGTH_AXES, FrozenDict
 from gcs.profile.models import (
-    ANGLE_AXES,
     CONTROLLER_TYPES,
     DEPTH_SOURCES,
-    LENGTH_AXES,
     MAX_LOOP_RATE_HZ,
     ConnectionConfig,
     ControllerConfig,

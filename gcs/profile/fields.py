@@ -20,6 +20,8 @@ from pydantic_core import ArgsKwargs, PydanticCustomError
 
 from gcs.control import DOF as AXES
 
+LENGTH_AXES, ANGLE_AXES = AXES[:3], AXES[3:]
+
 Vec6 = tuple[float, float, float, float, float, float]
 KeyPath = tuple[str | int, ...]
 CONFIG = ConfigDict(extra="forbid")
@@ -237,7 +239,6 @@ class Section:
 
     yaml_hints: ClassVar[dict[str, str]] = {}
     yaml_defaults: ClassVar[dict[str, Default]] = {}
-    yaml_what: ClassVar[str] = "a mapping"
 
     @classmethod
     def yaml_keys(cls) -> list[str]:
@@ -252,7 +253,7 @@ class Section:
         if data is None:
             data = {}
         if not isinstance(data, Mapping):
-            fail(f"expected {cls.yaml_what}, got {show(data)}")
+            fail(f"expected a mapping, got {show(data)}")
         keys = cls.yaml_keys()
         out: dict[str, Any] = {}
         for key, value in data.items():

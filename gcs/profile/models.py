@@ -46,7 +46,6 @@ ControllerType = Literal["pid", "asmc", "smcft"]
 DepthSource = Literal["scaled_pressure2", "scaled_pressure", "global_position_int", "vfr_hud", "local_position_ned"]
 CONTROLLER_TYPES: tuple[str, ...] = get_args(ControllerType)
 DEPTH_SOURCES: tuple[str, ...] = get_args(DepthSource)
-LENGTH_AXES, ANGLE_AXES = AXES[:3], AXES[3:]
 MAX_LOOP_RATE_HZ = 100.0
 """Above this the MAVLink link cannot carry the commands (one MANUAL_CONTROL per tick)."""
 

@@ -16,6 +16,7 @@ from pydantic import BeforeValidator, Field, ValidationInfo, field_validator, mo
 from pydantic.dataclasses import dataclass
 
 from gcs.profile.fields import (
+    ANGLE_AXES,
     AXES,
     CONFIG,
     XY,
@@ -35,7 +36,6 @@ from gcs.profile.fields import (
 
 TRAJECTORY_TYPES = ("constant", "sinusoid", "move", "waypoints", "along_path")
 PLANE_TYPES = ("circle", "lawnmower")
-ANGLE_AXES = AXES[3:]
 #: per type, the keys in the axis's unit (``_deg`` on angle axes) and the other keys
 UNIT_KEYS = {"constant": ("value",), "sinusoid": ("offset", "amplitude"), "move": ("target",),
               "waypoints": ("points",), "along_path": ()}
