@@ -21,7 +21,6 @@ from gcs.profile import (
     AXES,
     ConstantRef,
     Endpoint,
-    FrozenDict,
     MoveRef,
     Profile,
     ProfileError,
@@ -34,6 +33,7 @@ from gcs.profile import (
     parse_profile,
     profile_to_dict,
 )
+from sitl.params import VehicleParams
 
 PROFILES_DIR = Path(__file__).resolve().parents[1] / "profiles"
 SHIPPED = sorted(PROFILES_DIR.glob("*.yaml"))
@@ -197,10 +197,8 @@ def test_shipped_profiles_build_the_control_core(path):
         ctrl = control.PID(c.pid.kp, c.pid.ki, c.pid.kd, tau_limit=c.tau_limit)
     else:
         phi = c.smc.boundary if c.smc.switching == "sat" else None
-        common = dict(
-            kappa=c.smc.kappa, k_i=c.smc.ki, k_d=c.smc.kd, tau_limit=c.tau_limit,
-            switching=c.smc.switching, phi=phi,
-        )
+        common = {"kappa": c.smc.kappa, "k_i": c.smc.ki, "k_d": c.smc.kd, "tau_limit": c.tau_limit,
+                  "switching": c.smc.switching, "phi": phi}
         if c.type == "asmc":
             ctrl = control.SlidingModeController(c.smc.alpha, **common)
         else:
@@ -273,7 +271,7 @@ def test_defaults_are_the_documented_ones(tmp_path):
     assert_allclose(sim.initial_yaw_rad, 240 * DEG, rtol=1e-15)
     assert sim.current_ned_mps == (0.0, 0.0, 0.0)
     assert (sim.current_sigma_mps, sim.depth_noise_m) == (0.0, 0.001)
-    assert sim.vehicle == {} and isinstance(sim.vehicle, FrozenDict)
+    assert sim.vehicle == VehicleParams()  # the simulator's own defaults
 
 
 def test_dataclass_defaults_match_parsed_defaults():
@@ -396,7 +394,7 @@ def test_round_trip_of_every_optional_branch():
     data["trajectory"]["z"] = {"type": "waypoints", "points": [[0, 0.3], [10, 0.6], [20.5, 0.45]]}
     data["trajectory"]["yaw"] = {"type": "move", "target_deg": 123.4, "duration_s": 30}
     data["sim"] = {"floor_depth_m": 3.0, "current_ned_mps": [0.1, -0.05, 0], "current_sigma_mps": 0.02,
-                   "vehicle": {"mass": 11.5, "inertia": [0.16, 0.16, 0.16], "nested": {"a": [1, {"b": None}]}}}
+                   "vehicle": {"mass": 11.5, "inertia_kg_m2": [0.16, 0.17, 0.18]}}
     p = parse_profile(data)
     assert parse_profile(profile_to_dict(p)) == p
     assert parse_profile(yaml.safe_load(dump_profile(p))) == p
@@ -505,14 +503,13 @@ def test_profiles_are_frozen_hashable_and_picklable():
     assert copy.deepcopy(p) == p
 
 
-def test_sim_vehicle_is_frozen_but_hands_out_plain_dicts():
-    data = minimal(sim={"vehicle": {"mass": 12.0, "damping": {"linear": [1, 2, 3]}}})
+def test_sim_vehicle_is_validated_by_the_simulators_own_parameters():
+    data = minimal(sim={"vehicle": {"mass": 12.0, "r_g_m": [0, 0, 0.03]}})
     v = parse_profile(data).sim.vehicle
-    assert isinstance(v["damping"], FrozenDict) and v["damping"]["linear"] == (1, 2, 3)
-    plain = v.to_dict()
-    assert plain == {"mass": 12.0, "damping": {"linear": [1, 2, 3]}}
-    plain["mass"] = 0  # a copy
-    assert v["mass"] == 12.0
+    assert isinstance(v, VehicleParams)
+    assert (v.mass, v.r_g_m, v.weight_n) == (12.0, (0.0, 0.0, 0.03), VehicleParams().weight_n)
+    with pytest.raises(ProfileError, match=r"^<profile>: sim\.vehicle\.damping: unknown key"):
+        parse_profile(minimal(sim={"vehicle": {"damping": {"linear": [1, 2, 3]}}}))
 
 
 def test_anchors_and_merge_keys(tmp_path):
@@ -590,3 +587,15 @@ def test_sim_start_outside_the_envelope_matters_only_for_dry_runs():
     real["connection"]["url"] = "sitl"
     with pytest.raises(ProfileError, match=r"sim\.initial_depth_m: .*dry run"):
         parse_profile(real)
+
+
+def test_sim_section_reaches_the_simulator_parameters():
+    from gcs.dryrun import sim_params
+
+    p = parse_profile(minimal(sim={"vehicle": {"mass": 13.0}, "battery_v": 12.5, "floor_depth_m": 2.0,
+                                   "current_ned_mps": [0.1, 0, 0], "current_sigma_mps": 0.03, "depth_noise_m": 0.004}))
+    vehicle, thrusters, env, sensors = sim_params(p.sim)
+    assert vehicle.mass == 13.0 and vehicle.weight_n == VehicleParams().weight_n
+    assert thrusters.battery_voltage_v == 12.5
+    assert (env.floor_depth_m, env.current_ned_m_s, env.current_gm_sigma_m_s) == (2.0, (0.1, 0.0, 0.0), (0.03,) * 3)
+    assert sensors.depth_noise_sigma_m == 0.004

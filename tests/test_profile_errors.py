@@ -108,7 +108,7 @@ CASES = [
     raw("sim:\n  vehicle: &v {self: *v}\n", "sim.vehicle.self", "recursive", cid="recursive-alias"),
     raw("name: *nope\n", "line 1", "invalid YAML", cid="undefined-alias"),
     raw("a: &a [" + ", ".join(["x"] * 10) + "]\n"
-        + "".join(f"{n}: &{n} [" + ", ".join([f"*{p}"] * 10) + "]\n" for p, n in zip("abcdef", "bcdefg")),
+        + "".join(f"{n}: &{n} [" + ", ".join([f"*{p}"] * 10) + "]\n" for p, n in zip("abcdef", "bcdefg", strict=True)),
         "line 1", "too many YAML nodes", cid="alias-bomb"),
     raw("? [a, b]\n: 1\n", "line 1", "keys must be plain strings", cid="list-key"),
     raw("1: one\n", "1", "keys must be strings", cid="int-key"),
@@ -200,7 +200,7 @@ CASES = [
     case("safety.depth_stale_s", ("safety.depth_stale_s", 0)),
     case("safety.max_depth_m", ("safety.max_depth_m", math.inf)),
     case("logging.dir", ("logging.dir", ""), match="non-empty"),
-    case("sim.battery_v", ("sim.battery_v", 11), match=r"\[12, 16.8\]"),
+    case("sim.battery_v", ("sim.battery_v", 11), match=r"\[12, 16\] V"),  # the T200 tables' range
     case("sim.battery_v", ("sim.battery_v", 17)),
     case("sim.floor_depth_m", ("sim.floor_depth_m", 0), match="positive number or null"),
     case("sim.seed", ("sim.seed", -1)),
@@ -364,7 +364,7 @@ NOT_FROM_YAML: set[type] = set()  # Endpoint is gcs.link.endpoint's (derived, ne
 def _module_dataclasses() -> set[type]:
     return {
         obj for _, obj in inspect.getmembers(profile_mod, inspect.isclass)
-        if dataclasses.is_dataclass(obj) and obj.__module__ == profile_mod.__name__
+        if dataclasses.is_dataclass(obj) and obj.__module__.startswith(profile_mod.__name__ + ".")
     }
 
 
@@ -403,8 +403,7 @@ def test_yaml_keys_follow_the_dataclass_fields():
         node = d
         for part in filter(None, where.split(".")):
             node = node[part]
-        is_ref = hasattr(cls, "kind")  # trajectory refs: "type" selects the class
-        yaml_keys = {k for k in node if not (is_ref and k == "type")}
+        yaml_keys = set(node)  # (trajectory refs: "type" is the union's tag, a field too)
         names = {f.name for f in dataclasses.fields(cls)} - {"source"}
         mapped = set()
         for k in yaml_keys:
@@ -422,3 +421,35 @@ def test_yaml_keys_follow_the_dataclass_fields():
                 obj = getattr(obj, part)
             assert getattr(obj, name) is None, (cls.__name__, name)
         assert mapped <= names, (cls.__name__, mapped - names)
+
+
+def _paths(node, prefix=()):
+    if isinstance(node, dict):
+        for k, v in node.items():
+            yield (*prefix, k)
+            yield from _paths(v, (*prefix, k))
+
+
+def test_no_profile_content_gives_anything_but_a_one_line_profile_error():
+    """Any value at any key (sim.vehicle's included) is either valid or one ProfileError line."""
+    import random
+
+    rng = random.Random(11)
+    base = patched(("sim.vehicle", {"mass": 11.5, "r_g_m": [0, 0, 0.02]}))
+    values = [None, True, -3, 0, 1e9, math.nan, math.inf, -math.inf, "x", "", [], [1, 2], [[0, "a"]], {}, {"z": -1},
+              {"bogus": 1}, {"type": "constant"}, 12.5]
+    paths = list(_paths(base))
+    refused = 0
+    for _ in range(600):
+        data = copy.deepcopy(base)
+        *head, last = rng.choice(paths)
+        node = data
+        for part in head:
+            node = node[part]
+        node[last] = copy.deepcopy(rng.choice(values))
+        try:
+            parse_profile(data, source="fuzz.yaml")
+        except ProfileError as err:
+            refused += 1
+            assert "\n" not in str(err) and str(err).startswith("fuzz.yaml: "), str(err)
+    assert refused > 300  # most of these are bad values

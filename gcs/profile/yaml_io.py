@@ -1,0 +1,356 @@
+"""Profiles from and to YAML: reading (line per key, duplicate keys, size and alias limits),
+overrides, validation with one-line errors, and the "profile as run" written back.
+
+No I/O except :func:`load_profile` reading the one file; no clock.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from collections.abc import Iterable, Mapping
+from pathlib import Path
+from typing import Any
+
+import yaml
+from pydantic import TypeAdapter, ValidationError
+from pydantic_core import ErrorDetails
+
+from gcs.errors import ProfileError, one_line
+from gcs.profile.document import Profile
+from gcs.profile.fields import KeyPath, show, thaw
+from gcs.profile.models import CONTROLLER_TYPES
+from gcs.profile.trajectory import ANGLE_AXES, PLANE_TYPES, TRAJECTORY_TYPES, UNIT_KEYS, to_degrees
+from sitl.params import error_location
+
+_ADAPTER = TypeAdapter(Profile)
+_MAX_FILE_BYTES, _MAX_NODES = 1_000_000, 100_000
+_MERGE_TAG = "tag:yaml.org,2002:merge"
+
+
+class _Invalid(Exception):
+    """A problem at a key path, before the file name (and line) is attached."""
+
+    def __init__(self, path: KeyPath, problem: str, line: int | None = None) -> None:
+        super().__init__(problem)
+        self.path, self.problem, self.line = path, problem, line
+
+
+def _format_path(path: Iterable[str | int]) -> str:
+    out = ""
+    for part in path:
+        out += f"[{part}]" if isinstance(part, int) else ("." if out else "") + str(part)
+    return out
+
+
+# --- validation ---------------------------------------------------------------------------
+
+
+def _yaml_path(err: ErrorDetails) -> KeyPath:
+    """pydantic's error location as the YAML key path: without the union's tag, and with
+    the ``_deg`` names the user wrote for fields stored in radians."""
+    path: list[str | int] = []
+    tag, loc = None, tuple(err["loc"])
+    for n, part in enumerate(error_location(err)):
+        if len(path) == 2 and path[0] == "trajectory" and part in TRAJECTORY_TYPES + PLANE_TYPES:
+            tag = part
+            continue
+        if n < len(loc) and isinstance(part, str):  # a field's name, not a key as written
+            if part.endswith("_rad"):
+                part = part[:-4] + "_deg"
+            elif len(path) == 2 and path[1] in ANGLE_AXES and part in UNIT_KEYS.get(str(tag), ()):
+                part = f"{part}_deg"
+        path.append(part)
+    return tuple(path)
+
+
+def _problem(err: ErrorDetails) -> str:
+    """Our wording for an error (ours and the simulator's are already worded)."""
+    kind, c = err["type"], err.get("ctx", {})
+    if kind == "profile" or (kind == "expected" and c.get("at")):
+        return err["msg"]
+    if kind == "expected":  # the simulator's types: the value shown the YAML way
+        return f"expected {c['what']}, got {show(err['input'])}"
+    if kind == "missing":
+        last = err["loc"][-1] if err["loc"] else ""
+        return "required key is missing" + (f" (one of {', '.join(CONTROLLER_TYPES)})" if last == "type" else "")
+    return f"{err['msg'][:1].lower()}{err['msg'][1:]}, got {show(err['input'])}"
+
+
+def _validate(data: Any, source: str) -> Profile:
+    if not isinstance(data, Mapping):
+        raise _Invalid((), f"the top level must be a mapping of profile keys, got {show(data)}")
+    try:
+        profile = _ADAPTER.validate_python(data, context={"yaml": True, "source": source})
+    except ValidationError as exc:
+        err = exc.errors()[0]
+        raise _Invalid(_yaml_path(err), _problem(err)) from None
+    object.__setattr__(profile, "source", source)  # not part of equality: no need to re-validate
+    base = {k: v for k, v in data.items() if k != "fleet"}
+    for i, member in enumerate(profile.fleet or ()):  # each member must make a valid profile
+        try:
+            _validate(_deep_merge(base, member.to_dict()), source)
+        except _Invalid as err:
+            raise _Invalid(("fleet", i, *err.path), err.problem) from None
+    return profile
+
+
+def _deep_merge(base: Mapping[str, Any], over: Mapping[str, Any]) -> dict[str, Any]:
+    """``base`` with ``over`` merged key by key (mappings recursively; anything else replaces)."""
+    out = dict(base)
+    for k, v in over.items():
+        old = out.get(k)
+        out[k] = _deep_merge(old, v) if isinstance(v, Mapping) and isinstance(old, Mapping) else v
+    return out
+
+
+def parse_profile(data: Mapping[str, Any], source: str = "<profile>") -> Profile:
+    """Validate profile data (as YAML gives it) into a :class:`Profile`; ``source`` names it
+    in errors and gives the default ``name`` (its stem). Raises :class:`ProfileError`,
+    ``"<source>: <key.path>: <what was expected>, got <value>"``."""
+    try:
+        return _validate(data, source)
+    except _Invalid as err:
+        raise ProfileError(source, _format_path(err.path) or None, err.problem) from None
+
+
+# --- reading YAML -------------------------------------------------------------------------
+
+
+class _Loader(yaml.SafeLoader):
+    """SafeLoader that also reads YAML 1.2 floats such as ``1e-3`` (PyYAML reads a string)."""
+
+
+_Loader.add_implicit_resolver("tag:yaml.org,2002:float",
+                              re.compile(r"^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?|\.[0-9_]+)[eE][-+]?[0-9]+$"),
+                              list("-+0123456789."))
+
+
+def _line(node_or_mark: Any) -> int | None:
+    mark = getattr(node_or_mark, "start_mark", node_or_mark)
+    return None if mark is None else mark.line + 1
+
+
+def _yaml_problem_text(err: yaml.YAMLError) -> str:
+    problem = getattr(err, "problem", None) or str(err)
+    context = getattr(err, "context", None)
+    return f"invalid YAML: {one_line(f'{context}, {problem}' if context else problem)}"
+
+
+class _Builder:
+    """Plain data from a composed node tree, recording each key's line; refuses recursive
+    aliases and more than ``_MAX_NODES`` nodes (an alias bomb)."""
+
+    def __init__(self) -> None:
+        self.lines: dict[KeyPath, int] = {}
+        self.constructor, self.count, self.stack = _Loader(""), 0, set[int]()
+
+    def build(self, node: yaml.Node, path: KeyPath) -> Any:
+        self.count += 1
+        if self.count > _MAX_NODES:
+            raise _Invalid((), f"too many YAML nodes (more than {_MAX_NODES}; alias bomb?)", _line(node))
+        if id(node) in self.stack:
+            raise _Invalid(path, "recursive YAML alias", _line(node))
+        if isinstance(node, yaml.ScalarNode):
+            try:
+                return self.constructor.construct_object(node, deep=True)
+            except yaml.YAMLError as err:
+                raise _Invalid(path, _yaml_problem_text(err), _line(node)) from None
+        if node.tag not in ("tag:yaml.org,2002:map", "tag:yaml.org,2002:seq"):
+            raise _Invalid(path, f"invalid YAML: unsupported tag {node.tag}", _line(node))
+        self.stack.add(id(node))
+        try:
+            if isinstance(node, yaml.MappingNode):
+                return self._mapping(node, path)
+            return [self.build(item, (*path, i)) for i, item in enumerate(node.value)]
+        finally:
+            self.stack.discard(id(node))
+
+    def _mapping(self, node: yaml.MappingNode, path: KeyPath) -> dict[Any, Any]:
+        out: dict[Any, Any] = {}
+        merged: dict[Any, Any] = {}
+        for key_node, value_node in node.value:
+            if key_node.tag == _MERGE_TAG:
+                for src in value_node.value if isinstance(value_node, yaml.SequenceNode) else [value_node]:
+                    value = self.build(src, path)
+                    if not isinstance(value, dict):
+                        raise _Invalid(path, "a merge key (<<) needs a mapping", _line(src))
+                    for k, v in value.items():
+                        merged.setdefault(k, v)
+                continue
+            key = self.build(key_node, path) if isinstance(key_node, yaml.ScalarNode) else None
+            if key is None or isinstance(key, (list, dict)):
+                raise _Invalid(path, "mapping keys must be plain strings", _line(key_node))
+            line = _line(key_node)
+            if key in out:
+                raise _Invalid((*path, key), f"duplicate key (first at line {self.lines.get((*path, key))})", line)
+            if line is not None:
+                self.lines[(*path, key)] = line
+            out[key] = self.build(value_node, (*path, key))
+        return {**merged, **out}  # explicit keys win over merged ones, as in YAML's merge
+
+
+def _read_yaml(raw: bytes, file: str) -> tuple[Any, dict[KeyPath, int]]:
+    """Bytes -> (plain data, {key path: line}); raises ProfileError on malformed input."""
+    if len(raw) > _MAX_FILE_BYTES:
+        raise ProfileError(file, None, f"file is too large for a profile ({len(raw)} bytes)", line=1)
+    if (nul := raw.find(b"\x00")) >= 0:
+        raise ProfileError(file, None, "binary file, not YAML text (NUL byte)", line=raw.count(b"\n", 0, nul) + 1)
+    try:
+        text = raw.decode("utf-8-sig")
+    except UnicodeDecodeError as err:
+        raise ProfileError(file, None, f"not UTF-8 text (invalid byte 0x{raw[err.start]:02x}); binary file?",
+                           line=raw.count(b"\n", 0, err.start) + 1) from None
+    try:
+        node = yaml.compose(text, Loader=_Loader)
+    except yaml.MarkedYAMLError as err:
+        raise ProfileError(file, None, _yaml_problem_text(err), line=_line(err.problem_mark or err.context_mark)) \
+            from None
+    except yaml.YAMLError as err:
+        raise ProfileError(file, None, _yaml_problem_text(err), line=1) from None
+    if node is None:
+        raise ProfileError(file, None, "empty profile (expected a mapping of profile keys)", line=1)
+    if not isinstance(node, yaml.MappingNode):
+        kind = "a list" if isinstance(node, yaml.SequenceNode) else "a single value"
+        raise ProfileError(file, None, f"the top level must be a mapping of profile keys, got {kind}", line=_line(node))
+    builder = _Builder()
+    try:
+        return builder.build(node, ()), builder.lines
+    except _Invalid as err:
+        raise ProfileError(file, _format_path(err.path) or None, err.problem, line=err.line) from None
+
+
+# --- overrides ----------------------------------------------------------------------------
+
+
+def _split_override_key(key: Any) -> tuple[str, ...]:
+    if not isinstance(key, str) or not key or any(not part for part in key.split(".")):
+        raise ValueError(f"override keys must be dotted key paths like 'controller.t_b_s', got {key!r}")
+    return tuple(key.split("."))
+
+
+def _apply_overrides(data: dict[str, Any], overrides: Mapping[str, Any], file: str) -> set[KeyPath]:
+    """Merge overrides into ``data`` in place; returns the key paths they set."""
+    touched: set[KeyPath] = set()
+
+    def put(path: tuple[str, ...], value: Any) -> None:
+        node = data
+        for i, part in enumerate(path[:-1]):
+            child = node.get(part)
+            if child is None:
+                child = node[part] = {}
+            if not isinstance(child, dict):
+                where = _format_path(path[: i + 1])
+                raise ProfileError(file, where, f"cannot apply override {_format_path(path)}: {where} is "
+                                   f"{show(child)}, not a mapping", note="from overrides")
+            node = child
+        if isinstance(value, Mapping):
+            if not isinstance(node.get(path[-1]), dict):
+                node[path[-1]] = {}
+            for k, v in value.items():
+                put(path + _split_override_key(k), v)
+        else:
+            node[path[-1]] = list(value) if isinstance(value, tuple) else value
+        touched.add(path)
+
+    for key, value in overrides.items():
+        try:
+            path = _split_override_key(key)
+        except ValueError as err:
+            raise ProfileError(file, None, str(err), note="from overrides") from None
+        put(path, value)
+    return touched
+
+
+def parse_overrides(items: Iterable[str]) -> dict[str, Any]:
+    """``["controller.t_b_s=3", "loop.rate_hz=50"]`` -> ``{"controller.t_b_s": 3, ...}``; each
+    value read as a YAML scalar or flow collection (``{z: 1}``, ``null``). ``ValueError`` for
+    an item without ``=`` or with an unreadable value."""
+    out: dict[str, Any] = {}
+    for item in items:
+        key, sep, text = str(item).partition("=")
+        key = key.strip()
+        if not sep or not key:
+            raise ValueError(f"expected KEY=VALUE (e.g. controller.t_b_s=3), got {item!r}")
+        _split_override_key(key)
+        try:
+            out[key] = yaml.load(text, Loader=_Loader) if text.strip() else None
+        except yaml.YAMLError as err:
+            raise ValueError(f"{key}: cannot read value {text!r}: {_yaml_problem_text(err)}") from None
+    return out
+
+
+def load_profile(path: str | Path, overrides: Mapping[str, Any] | None = None) -> Profile:
+    """Read, validate and freeze a YAML mission profile.
+
+    ``overrides`` (nested and/or dotted keys, YAML's kinds, degrees on ``_deg`` keys) are set
+    before validation: a mapping merges key by key, anything else replaces; an error they
+    cause says "(from overrides)" instead of the line. Raises :class:`ProfileError` (one
+    line, ``"<file>: <key.path>: <problem> (line N)"``) for an unreadable file, malformed
+    YAML, an unknown key, a bad value or a contradiction.
+    """
+    file = str(path)
+    try:
+        raw = Path(path).read_bytes()
+    except OSError as err:
+        raise ProfileError(file, None, f"cannot read the file: {err.strerror or err}") from None
+    data, lines = _read_yaml(raw, file)
+    touched = _apply_overrides(data, overrides, file) if overrides else set()
+    try:
+        return _validate(data, file)
+    except _Invalid as err:
+        overridden = any(err.path[: len(t)] == t or t[: len(err.path)] == err.path for t in touched if err.path)
+        p = err.path
+        while p and p not in lines:
+            p = p[:-1]
+        raise ProfileError(file, _format_path(err.path) or None, err.problem, line=None if overridden else lines.get(p),
+                           note="from overrides" if overridden else None) from None
+
+
+# --- back to plain data -------------------------------------------------------------------
+
+
+def shortest_degrees(rad: float) -> float:
+    """Degrees that convert back to exactly ``rad`` when possible, shortest decimal first
+    (30.0 rather than 29.999999999999996), so dump/load round trips are exact."""
+    d = math.degrees(rad)
+    near = [round(d, digits) for digits in range(16)] if math.isfinite(d) else []
+    lo = hi = d
+    for _ in range(8):
+        lo, hi = math.nextafter(lo, -math.inf), math.nextafter(hi, math.inf)
+        near += [lo, hi]
+    return next((c for c in near if math.radians(c) == rad), d)
+
+
+def _degrees_back(value: Any) -> Any:
+    """Dumped data with every ``*_rad`` key back as ``*_deg`` in degrees."""
+    if not isinstance(value, dict):
+        return value
+    return {(k[:-4] + "_deg" if k.endswith("_rad") else k): shortest_degrees(v) if k.endswith("_rad")
+            else _degrees_back(v) for k, v in value.items()}
+
+
+def profile_to_dict(p: Profile) -> dict[str, Any]:
+    """Plain data for a profile, every value explicit; ``parse_profile`` of it equals ``p``.
+
+    The "profile as run" saved with a run's logs: dumped by pydantic, angles in degrees on
+    ``_deg`` keys, per-axis values one number when all six are equal else the non-zero axes,
+    absent (None) members left out.
+    """
+    d: dict[str, Any] = thaw(_degrees_back(_ADAPTER.dump_python(p, exclude_none=True)))
+    del d["source"]
+    for axis, ref in d["trajectory"].items():
+        ref = {"type": ref.pop("type"), **ref}  # the tag first, as people write it
+        d["trajectory"][axis] = to_degrees(ref, shortest_degrees) if axis in ANGLE_AXES else ref
+    return d
+
+
+def fleet_members(p: Profile) -> list[Profile]:
+    """The profiles of a fleet section's vehicles (just ``[p]`` when it has none)."""
+    base = {k: v for k, v in profile_to_dict(p).items() if k != "fleet"}
+    return [parse_profile(_deep_merge(base, m.to_dict()), p.source) for m in p.fleet] if p.fleet else [p]
+
+
+def dump_profile(p: Profile) -> str:
+    """YAML text of :func:`profile_to_dict` (key order kept), for saving a profile as run."""
+    return yaml.safe_dump(profile_to_dict(p), sort_keys=False, default_flow_style=None, allow_unicode=True)
