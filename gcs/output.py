@@ -20,13 +20,21 @@ output reports itself saturated.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import Any, Protocol
+
+import numpy as np
+import numpy.typing as npt
 
 from gcs.link import Link
 from gcs.link.codec import mavlink
 
 ROLL, PITCH, YAW, THROTTLE, FORWARD, LATERAL = range(6)
 NEUTRAL = (0.0,) * 6
+
+#: Six ArduSub inputs in the order above, each in [-1, 1].
+Axes = Sequence[float] | npt.NDArray[np.float64]
 
 #: MANUAL_CONTROL fields are int16; ArduSub clamps the resulting channels to 1100..1900.
 _INT16 = 32767
@@ -45,18 +53,40 @@ class OutputStatus:
     last: tuple[float, ...] = NEUTRAL
 
 
+class Output(Protocol):
+    """What the control loop and the session drive: one axis command per period.
+
+    ``axes`` are ArduSub's normalised inputs ``(roll, pitch, yaw, throttle, forward,
+    lateral)``, each in [-1, 1].
+    """
+
+    name: str
+    status: OutputStatus
+
+    def send(self, axes: Axes) -> None:
+        """Send one command for ``axes`` (clamped; ``status.saturated`` says whether it was)."""
+
+    def neutral(self) -> None:
+        """Send the zero command (the vehicle stays still, ArduSub's pilot-input failsafe fed)."""
+
+    def release(self) -> None:
+        """Hand the vehicle's inputs back (after neutral)."""
+
+
 class _Output:
     """Shared behaviour: one message per :meth:`send`, the status, neutral."""
+
+    name = "output"
 
     def __init__(self, link: Link) -> None:
         self.link = link
         self.status = OutputStatus()
 
-    def _message(self, axes):  # noqa: ANN001, ANN202
+    def _message(self, axes: Axes) -> tuple[Any, bool]:
         """(MAVLink message for ``axes``, whether anything was clamped)."""
         raise NotImplementedError
 
-    def send(self, axes) -> None:  # noqa: ANN001
+    def send(self, axes: Axes) -> None:
         msg, sat = self._message(axes)
         self.link.send(msg)
         self.status.saturated = sat
@@ -72,13 +102,13 @@ class ManualControlOutput(_Output):
 
     name = "manual_control"
 
-    def __init__(self, link: Link, gain_source, thr_gain: float = 1.0) -> None:  # noqa: ANN001
+    def __init__(self, link: Link, gain_source: Callable[[], float], thr_gain: float = 1.0) -> None:
         """``gain_source()`` returns the vehicle's current pilot gain (0 < g <= 1)."""
         super().__init__(link)
         self.gain_source = gain_source
         self.thr_gain = thr_gain
 
-    def fields(self, axes) -> tuple[dict, bool]:  # noqa: ANN001
+    def fields(self, axes: Axes) -> tuple[dict[str, int], bool]:
         """The MANUAL_CONTROL fields for ``axes``; and whether any was clamped."""
         g = _clamp(float(self.gain_source()), 0.05, 1.0)
         a = [0.0 if not math.isfinite(v) else _clamp(v, -1.0, 1.0) for v in axes]
@@ -87,20 +117,21 @@ class ManualControlOutput(_Output):
         r = 1000.0 * a[YAW] / g
         x = 1000.0 * a[FORWARD] / g
         y = 1000.0 * a[LATERAL] / g
-        out = dict(
-            x=int(round(_clamp(x, -_INT16, _INT16))),
-            y=int(round(_clamp(y, -_INT16, _INT16))),
-            z=int(round(_clamp(z, -_INT16, _INT16))),
-            r=int(round(_clamp(r, -_INT16, _INT16))),
-            s=int(round(400.0 * a[PITCH])),
-            t=int(round(400.0 * a[ROLL])),
-        )
+        out = {
+            "x": int(round(_clamp(x, -_INT16, _INT16))),
+            "y": int(round(_clamp(y, -_INT16, _INT16))),
+            "z": int(round(_clamp(z, -_INT16, _INT16))),
+            "r": int(round(_clamp(r, -_INT16, _INT16))),
+            "s": int(round(400.0 * a[PITCH])),
+            "t": int(round(400.0 * a[ROLL])),
+        }
         return out, saturated
 
-    def _message(self, axes):  # noqa: ANN001, ANN202
+    def _message(self, axes: Axes) -> tuple[Any, bool]:
         f, sat = self.fields(axes)
         tsys, _ = self.link.target
-        msg = mavlink.MAVLink_manual_control_message(tsys, f["x"], f["y"], f["z"], f["r"], 0, 0, _EXT_S_T, f["s"], f["t"])
+        msg = mavlink.MAVLink_manual_control_message(
+            tsys, f["x"], f["y"], f["z"], f["r"], 0, 0, _EXT_S_T, f["s"], f["t"])
         return msg, sat
 
     def release(self) -> None:
@@ -119,10 +150,10 @@ class RcOverrideOutput(_Output):
     name = "rc_override"
     _ORDER = (PITCH, ROLL, THROTTLE, YAW, FORWARD, LATERAL)  # channel i+1 carries axis _ORDER[i]
 
-    def channels(self, axes) -> tuple[list[int], bool]:  # noqa: ANN001
+    def channels(self, axes: Axes) -> tuple[list[int], bool]:
         pwm: list[int] = []
         saturated = False
-        for ch, axis in enumerate(self._ORDER):
+        for axis in self._ORDER:
             v = axes[axis]
             if not math.isfinite(v):
                 v, saturated = 0.0, True
@@ -132,12 +163,12 @@ class RcOverrideOutput(_Output):
             pwm.append(int(round(1500 + off)))
         return pwm, saturated
 
-    def _raw(self, pwm: list[int]):  # noqa: ANN202
+    def _raw(self, pwm: list[int]) -> Any:
         tsys, tcomp = self.link.target
         chans = pwm + [65535] * (18 - len(pwm))  # 65535: leave the channel as it is
         return mavlink.MAVLink_rc_channels_override_message(tsys, tcomp, *chans)
 
-    def _message(self, axes):  # noqa: ANN001, ANN202
+    def _message(self, axes: Axes) -> tuple[Any, bool]:
         pwm, sat = self.channels(axes)
         return self._raw(pwm), sat
 

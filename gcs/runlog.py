@@ -6,12 +6,17 @@ with ``kill -9`` is readable up to its last 0.2 s.
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import json
 import math
 import time
+from collections.abc import Mapping
 from datetime import datetime
 from pathlib import Path
+from typing import Any, BinaryIO, TextIO
+
+import numpy as np
 
 #: The columns of telemetry.csv, in order (the contract other tools read).
 CSV_COLUMNS = (
@@ -40,7 +45,17 @@ def new_run_dir(base: str | Path, name: str) -> Path:
     raise OSError(f"cannot create a run directory under {base}")
 
 
-def _fmt(v) -> str:  # noqa: ANN001
+def _create_text(path: Path, newline: str | None = None) -> TextIO:
+    """A new UTF-8 text file (the caller closes it)."""
+    return open(path, "w", newline=newline, encoding="utf-8")
+
+
+def _create_binary(path: Path) -> BinaryIO:
+    """A new binary file (the caller closes it)."""
+    return open(path, "wb")
+
+
+def _fmt(v: object) -> str:
     if v is None:
         return ""
     if isinstance(v, float):
@@ -54,11 +69,13 @@ class RunLog:
     def __init__(self, directory: str | Path, tlog: bool = True) -> None:
         self.dir = Path(directory)
         self.dir.mkdir(parents=True, exist_ok=True)
-        self._csv_fh = open(self.dir / "telemetry.csv", "w", newline="", encoding="utf-8")
+        # open for the run's life, closed together by close()
+        self._files = contextlib.ExitStack()
+        self._csv_fh = self._files.enter_context(_create_text(self.dir / "telemetry.csv", newline=""))
         self._csv = csv.writer(self._csv_fh)
         self._csv.writerow(CSV_COLUMNS)
-        self.tlog_fh = open(self.dir / "mission.tlog", "wb") if tlog else None
-        self._events_fh = open(self.dir / "events.log", "w", encoding="utf-8")
+        self.tlog_fh = self._files.enter_context(_create_binary(self.dir / "mission.tlog")) if tlog else None
+        self._events_fh = self._files.enter_context(_create_text(self.dir / "events.log"))
         self._last_flush = time.monotonic()
         self.rows = 0
 
@@ -67,7 +84,7 @@ class RunLog:
         self._events_fh.write(f"{t_s:10.3f}  {text}\n")
         self._events_fh.flush()
 
-    def row(self, values: dict) -> None:
+    def row(self, values: Mapping[str, object]) -> None:
         self._csv.writerow([_fmt(values.get(c)) for c in CSV_COLUMNS])
         self.rows += 1
         now = time.monotonic()
@@ -80,7 +97,7 @@ class RunLog:
         if self.tlog_fh is not None:
             self.tlog_fh.flush()
 
-    def write_json(self, name: str, data: dict) -> Path:
+    def write_json(self, name: str, data: Mapping[str, Any]) -> Path:
         path = self.dir / name
         path.write_text(json.dumps(data, indent=2, allow_nan=False, default=_json_default) + "\n", encoding="utf-8")
         return path
@@ -92,26 +109,19 @@ class RunLog:
 
     def close(self) -> None:
         self.flush()
-        self._csv_fh.close()
-        self._events_fh.close()
-        if self.tlog_fh is not None:
-            self.tlog_fh.close()
+        self._files.close()
 
-    def __enter__(self) -> "RunLog":
+    def __enter__(self) -> RunLog:
         return self
 
-    def __exit__(self, *exc) -> None:  # noqa: ANN002
+    def __exit__(self, *exc: object) -> None:
         self.close()
 
 
-def _json_default(o):  # noqa: ANN001, ANN202
-    try:
-        import numpy as np
-
-        if isinstance(o, np.generic):
-            return o.item()
-        if isinstance(o, np.ndarray):
-            return o.tolist()
-    except ImportError:  # pragma: no cover
-        pass
+def _json_default(o: object) -> Any:
+    """numpy scalars and arrays as their Python values (metrics carry them)."""
+    if isinstance(o, np.generic):
+        return o.item()
+    if isinstance(o, np.ndarray):
+        return o.tolist()
     raise TypeError(f"not JSON serialisable: {type(o).__name__}")

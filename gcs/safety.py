@@ -12,6 +12,9 @@ Pure: it is given ages and values and returns a decision; the control loop appli
   (judged on the depth predicted for when the demand acts) is cut.
 - Link latency (TIMESYNC round trip / 2) above ``max_latency_s`` → every axis neutral.
 - Abort → neutral, latched.
+
+The limits are the profile's :class:`gcs.profile.SafetyConfig` (one set of defaults, stated
+there).
 """
 
 from __future__ import annotations
@@ -20,24 +23,17 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+import numpy.typing as npt
 
-X, Y, Z, ROLL, PITCH, YAW = range(6)
+from gcs.control import PITCH, ROLL, YAW, X, Y, Z
+from gcs.profile import SafetyConfig
 
-
-@dataclass(frozen=True)
-class SafetyLimits:
-    heartbeat_timeout_s: float = 2.0
-    depth_stale_s: float = 0.5
-    attitude_stale_s: float = 0.5
-    depth_frozen_s: float = math.inf
-    max_latency_s: float = math.inf
-    min_depth_m: float = -0.2
-    max_depth_m: float = 10.0
+BoolVec = npt.NDArray[np.bool_]
 
 
 @dataclass(frozen=True)
 class Decision:
-    mask: np.ndarray  #: (6,) bool, axes that may be commanded
+    mask: BoolVec  #: (6,) bool, axes that may be commanded
     state: str  #: "ok" or the reasons, comma separated
     latched: bool  #: everything neutral until reset
 
@@ -48,7 +44,7 @@ class Decision:
 
 @dataclass
 class Supervisor:
-    limits: SafetyLimits = field(default_factory=SafetyLimits)
+    limits: SafetyConfig = field(default_factory=SafetyConfig)
     latched_reason: str | None = None
     events: list[tuple[float, str]] = field(default_factory=list)
     _last_state: str = "ok"
@@ -83,7 +79,7 @@ class Supervisor:
         if self.latched_reason is not None:
             return self._decide(t, np.zeros(6, dtype=bool), self.latched_reason, True)
         mask = np.ones(6, dtype=bool)
-        reasons = []
+        reasons: list[str] = []
         if latency_s > lim.max_latency_s:
             mask[:] = False
             reasons.append(f"link latency {latency_s * 1e3:.0f} ms")
@@ -105,7 +101,7 @@ class Supervisor:
             reasons.append("attitude stale")
         return self._decide(t, mask, ", ".join(reasons) or "ok", False)
 
-    def _decide(self, t: float, mask: np.ndarray, state: str, latched: bool) -> Decision:
+    def _decide(self, t: float, mask: BoolVec, state: str, latched: bool) -> Decision:
         if state != self._last_state:
             self.events.append((t, state))
             self._last_state = state

@@ -15,9 +15,10 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Generic, TypeVar
+from typing import Any, Generic, TypeVar
 
 from gcs.clock import Clock
+from gcs.errors import VehicleError
 from gcs.link import Link
 from gcs.link.codec import mavlink
 from gcs.link.signing import KEY_LEN, signing_timestamp
@@ -42,10 +43,6 @@ RESULT_NAMES = {
     mavlink.MAV_RESULT_FAILED: "FAILED",
     mavlink.MAV_RESULT_IN_PROGRESS: "IN_PROGRESS",
 }
-
-
-from gcs.errors import VehicleError
-
 
 T = TypeVar("T")
 
@@ -170,7 +167,7 @@ class Vehicle:
         link.subscribe(self._on_message)
 
     # -- telemetry --------------------------------------------------------------------------
-    def _on_message(self, msg, t: float) -> None:  # noqa: ANN001, C901 - a dispatch table
+    def _on_message(self, msg: Any, t: float) -> None:  # a dispatch table; msg: pymavlink's (untyped) message
         mtype = msg.get_type()
         self._last_rx = t
         tm = self.tm
@@ -225,8 +222,8 @@ class Vehicle:
             pwm = (msg.servo1_raw, msg.servo2_raw, msg.servo3_raw, msg.servo4_raw, msg.servo5_raw, msg.servo6_raw)
             tm.servo_pwm = Sample(pwm, msg.time_usec / 1e6, t)
         elif mtype == "SYS_STATUS":
-            tm.battery = Sample(Battery(msg.voltage_battery / 1000.0, msg.current_battery / 100.0, msg.battery_remaining),
-                                tv, t)
+            bat = Battery(msg.voltage_battery / 1000.0, msg.current_battery / 100.0, msg.battery_remaining)
+            tm.battery = Sample(bat, tv, t)
         elif mtype == "NAMED_VALUE_FLOAT":
             if msg.name.rstrip("\x00") == "PilotGain" and math.isfinite(msg.value) and msg.value > 0:
                 tm.pilot_gain = Sample(float(msg.value), tv, t)
@@ -306,7 +303,8 @@ class Vehicle:
             if self.clock.now() >= deadline:
                 bad = self.link.stats.bad_signature  # signing: the likely cause, say so
                 hint = f" ({bad} frames dropped for a wrong signature: is the signing key right?)" if bad else ""
-                raise VehicleError(f"no vehicle heartbeat within {timeout_s:g} s on {self.link.transport.description}{hint}")
+                raise VehicleError(
+                    f"no vehicle heartbeat within {timeout_s:g} s on {self.link.transport.description}{hint}")
             await self.clock.sleep(self.POLL_S)
 
     async def command(self, command: int, *params: float, timeout_s: float = 1.0, retries: int = 7) -> int:
@@ -438,7 +436,7 @@ class Vehicle:
         raise VehicleError(f"SETUP_SIGNING: the vehicle did not start signing with our key after {retries + 1} tries "
                            f"of {timeout_s:g} s")
 
-    async def _wait_for(self, cond, timeout_s: float, what: str) -> None:  # noqa: ANN001
+    async def _wait_for(self, cond: Callable[[], object], timeout_s: float, what: str) -> None:
         deadline = self.clock.now() + timeout_s
         while not cond():
             if self.clock.now() >= deadline:

@@ -1,31 +1,59 @@
-"""Turn a validated :class:`gcs.profile.Profile` into the objects one mission runs with."""
+"""The one factory: a validated :class:`gcs.profile.Profile` -> the stages one mission runs.
+
+:func:`build_plan` turns the profile into the profile-bound stages (estimator, reference,
+controller, allocator) and the mission's settings; :func:`build_loop` adds the two that
+need the connection (telemetry from the vehicle, the output) and the supervisor.
+"""
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
+import numpy.typing as npt
 
 from gcs.control import (
+    DOF,
+    PID,
     Allocator,
     Constant,
+    Controller,
     EulerDifferentiator,
     LevantDifferentiator,
-    PID,
     Reference6,
     Sinusoid,
     SlidingModeController,
     SmoothMove,
     T200Curve,
     TBGGain,
+    Trajectory,
     Unwrapper,
     Waypoints,
+    wrap_pi,
 )
-from gcs.control.plane import Circle, Lawnmower, PathHeading, PlaneAxis
+from gcs.control.plane import Circle, Lawnmower, PathHeading, PlaneAxis, PlanePath
 from gcs.link.codec import mavlink
-from gcs.safety import SafetyLimits
+from gcs.output import Output
+from gcs.profile import AlongPathRef, CircleRef, ConstantRef, MoveRef, SinusoidRef, WaypointsRef
+from gcs.runtime.stages import (
+    AllocatorStage,
+    ControllerStage,
+    Differentiator,
+    Estimator,
+    OutputStage,
+    ReferenceStage,
+    SupervisorStage,
+    Telemetry,
+)
+from gcs.safety import Supervisor
+from gcs.vehicle import Vehicle
 
-AXES = ("x", "y", "z", "roll", "pitch", "yaw")
+if TYPE_CHECKING:  # annotations only
+    from gcs.profile import ControllerConfig, DifferentiatorConfig, LawnmowerRef, Profile, SafetyConfig
+
+Vec = npt.NDArray[np.float64]
 
 DEPTH_MSG_IDS = {
     "scaled_pressure2": mavlink.MAVLINK_MSG_ID_SCALED_PRESSURE2,
@@ -36,129 +64,153 @@ DEPTH_MSG_IDS = {
 }
 
 
-@dataclass
+@dataclass(frozen=True)
 class Plan:
-    """Everything a mission needs, built once from the profile (mutable: t_b can change)."""
+    """Everything a mission needs, built once from the profile. Never reassigned: the
+    stages it holds carry the state (the current t_b is :attr:`control`'s)."""
 
-    profile: object
+    profile: Profile
     rate_hz: float
     duration_s: float
-    controller: object
     controller_type: str
-    tb_s: float | None
-    axis_mask: np.ndarray
+    axis_mask: npt.NDArray[np.bool_]
+    #: the reference built from ``initial_eta`` (zeros if none was given): what a report
+    #: reconstructs; the mission's own is :attr:`anchor`'s, built at the first measurement
     reference: Reference6
-    diff_depth: object
-    diff_att: object
-    diff_pos: object
-    yaw_unwrapper: Unwrapper
+    anchor: ReferenceStage
+    estimator: Estimator
+    control: ControllerStage
+    allocation: AllocatorStage
     allocator: Allocator
     curve: T200Curve
-    safety: SafetyLimits
+    safety: SafetyConfig
     depth_source: str
     depth_msg_id: int
     arm: bool
     disarm_at_end: bool
     connect_timeout_s: float
     arm_retry_s: float = 8.0
+    default_pilot_gain: float = 0.5
 
     @property
     def uses_xy(self) -> bool:
         """Whether x or y is flown (then a position source is required)."""
         return bool(self.axis_mask[0] or self.axis_mask[1])
-    default_pilot_gain: float = 0.5
+
+    @property
+    def controller(self) -> Controller:
+        return self.control.controller
+
+    @property
+    def tb_s(self) -> float | None:
+        """The current SMC-FT convergence time after t0 (s); a restart may change it."""
+        return self.control.tb_s
 
 
-def build_controller(c, tb_s: float | None = None):  # noqa: ANN001, ANN201
+def build_controller(c: ControllerConfig, tb_s: float | None = None) -> PID | SlidingModeController:
     """The controller of a profile's ``controller`` section (t_b may be overridden)."""
     if c.type == "pid":
+        if c.pid is None:
+            raise ValueError("controller.type pid needs controller.pid")
         return PID(c.pid.kp, c.pid.ki, c.pid.kd, tau_limit=c.tau_limit)
     smc = c.smc
-    kw = dict(kappa=smc.kappa, k_i=smc.ki, k_d=smc.kd, tau_limit=c.tau_limit, switching=smc.switching)
-    if smc.switching == "sat":
-        kw["phi"] = smc.boundary
+    if smc is None:
+        raise ValueError(f"controller.type {c.type} needs controller.smc")
+    phi = smc.boundary if smc.switching == "sat" else None
     if c.type == "asmc":
-        return SlidingModeController(smc.alpha, **kw)
-    gain = TBGGain(alpha0=c.tbg.alpha0, delta=c.tbg.delta, alpha_c=c.tbg.alpha_c)
-    return SlidingModeController(tbg_gain=gain, tb_s=tb_s if tb_s is not None else c.t_b_s, **kw)
+        return SlidingModeController(smc.alpha, kappa=smc.kappa, k_i=smc.ki, k_d=smc.kd, tau_limit=c.tau_limit,
+                                     switching=smc.switching, phi=phi)
+    # as arrays: TBGGain broadcasts them per axis
+    gain = TBGGain(alpha0=np.asarray(c.tbg.alpha0), delta=np.asarray(c.tbg.delta), alpha_c=np.asarray(c.tbg.alpha_c))
+    return SlidingModeController(tbg_gain=gain, tb_s=tb_s if tb_s is not None else c.t_b_s, kappa=smc.kappa,
+                                 k_i=smc.ki, k_d=smc.kd, tau_limit=c.tau_limit, switching=smc.switching, phi=phi)
 
 
-def build_trajectory(axis: str, spec, initial: float):  # noqa: ANN001, ANN201
-    """One axis' trajectory; ``initial`` (m or rad) is where a ``move`` starts from."""
-    kind = spec.kind
-    if kind == "constant":
+def build_trajectory(axis: str, spec: ConstantRef | SinusoidRef | MoveRef | WaypointsRef, initial: float) -> Trajectory:
+    """One axis' trajectory; ``initial`` (m or rad) is where a ``move`` starts from.
+
+    On an angle axis a move takes the short way round: it starts at the angle equal to
+    ``initial`` (mod 2 pi) nearest the target.
+    """
+    if isinstance(spec, ConstantRef):
         return Constant(spec.value)
-    if kind == "sinusoid":
+    if isinstance(spec, SinusoidRef):
         return Sinusoid(spec.offset, spec.amplitude, spec.period_s, phase_rad=spec.phase_rad)
-    if kind == "move":
+    if isinstance(spec, MoveRef):
+        if DOF.index(axis) >= 3 and math.isfinite(initial):
+            initial = spec.target + float(wrap_pi(initial - spec.target))
         return SmoothMove(initial, spec.target, 0.0, spec.duration_s)
-    if kind == "waypoints":
+    if isinstance(spec, WaypointsRef):
         return Waypoints(spec.points)
-    raise ValueError(f"unknown trajectory type {kind!r} for {axis}")
+    raise ValueError(f"unknown trajectory type {spec.kind!r} for {axis}")
 
 
-def build_differentiator(d, n: int, lipschitz):  # noqa: ANN001, ANN201
+def build_differentiator(d: DifferentiatorConfig, n: int, lipschitz: Vec) -> Differentiator:
+    """The profile's differentiator for an ``n``-vector with the given Lipschitz bounds."""
     if d.type == "euler":
         return EulerDifferentiator(n=n, tau_lp_s=d.lowpass_tau_s)
     return LevantDifferentiator(n=n, lambda1=d.lambda1, lambda2=d.lambda2, lipschitz=lipschitz, init=d.init)
 
 
-def build_plane(ref):  # noqa: ANN001, ANN201
+def build_plane(ref: CircleRef | LawnmowerRef | None) -> PlanePath | None:
     """A profile's ``trajectory.plane`` as a control-core path (None when absent)."""
     if ref is None:
         return None
-    if ref.kind == "circle":
+    if isinstance(ref, CircleRef):
         return Circle(ref.center[0], ref.center[1], ref.radius, ref.period_s, ref.clockwise, ref.start_rad)
     return Lawnmower(ref.origin[0], ref.origin[1], ref.length, ref.spacing, ref.legs, ref.speed_mps, ref.turn_s)
 
 
-def build_plan(profile, initial_eta=None, tb_s: float | None = None) -> Plan:  # noqa: ANN001
-    """``initial_eta`` (6,) is the measured pose at the start (for ``move`` trajectories)."""
-    c = profile.controller
-    eta0 = np.zeros(6) if initial_eta is None else np.asarray(initial_eta, dtype=float)
-    trajectories = {}
+def build_reference(profile: Profile, initial_eta: Vec) -> Reference6:
+    """The profile's trajectories; ``initial_eta`` (6,) is the pose a ``move`` starts from."""
+    trajectories: dict[int | str, Trajectory] = {}
     plane = build_plane(profile.trajectory.plane)
     if plane is not None:
         trajectories["x"], trajectories["y"] = PlaneAxis(plane, 0), PlaneAxis(plane, 1)
-    for i, axis in enumerate(AXES):
+    for i, axis in enumerate(DOF):
         spec = getattr(profile.trajectory, axis)
-        if spec is not None and spec.kind == "along_path":
+        if isinstance(spec, AlongPathRef):
             trajectories[axis] = PathHeading(plane, spec.offset_rad)
         elif spec is not None:
-            trajectories[axis] = build_trajectory(axis, spec, float(eta0[i]))
+            trajectories[axis] = build_trajectory(axis, spec, float(initial_eta[i]))
+    return Reference6(trajectories)
+
+
+def build_plan(profile: Profile, initial_eta: npt.ArrayLike | None = None, tb_s: float | None = None) -> Plan:
+    """The mission's plan. ``initial_eta`` (6,): the pose a ``move`` starts from; by default
+    the reference is anchored at the first measurement of the mission."""
+    c = profile.controller
+    eta0 = np.zeros(6) if initial_eta is None else np.asarray(initial_eta, dtype=float)
+    reference = build_reference(profile, eta0)
     mask = np.zeros(6, dtype=bool)
     for axis in c.axes:
-        mask[AXES.index(axis)] = True
+        mask[DOF.index(axis)] = True
     d = profile.differentiator
     lip = np.asarray(d.lipschitz, dtype=float)
     curve = T200Curve.at_voltage(profile.sim.battery_v)
-    s = profile.safety
+    allocator = Allocator(curve=curve, max_coef=profile.output.max_thrust_fraction)
     m = profile.mission
     tb = tb_s if tb_s is not None else (c.t_b_s if c.type == "smcft" else None)
+    estimator = Estimator(build_differentiator(d, 1, lip[2:3]), build_differentiator(d, 3, lip[3:6]),
+                          build_differentiator(d, 2, lip[0:2]), Unwrapper())
+
+    def anchored(eta: Vec) -> Reference6:
+        return build_reference(profile, eta)
+
     return Plan(
         profile=profile,
         rate_hz=profile.loop.rate_hz,
         duration_s=m.duration_s,
-        controller=build_controller(c, tb),
         controller_type=c.type,
-        tb_s=tb,
         axis_mask=mask,
-        reference=Reference6(trajectories),
-        diff_depth=build_differentiator(d, 1, [lip[2]]),
-        diff_att=build_differentiator(d, 3, lip[3:6]),
-        diff_pos=build_differentiator(d, 2, lip[0:2]),
-        yaw_unwrapper=Unwrapper(),
-        allocator=Allocator(curve=curve, max_coef=profile.output.max_thrust_fraction),
+        reference=reference,
+        anchor=ReferenceStage(anchored, mask, None if initial_eta is None else reference),
+        estimator=estimator,
+        control=ControllerStage(build_controller(c, tb), tb),
+        allocation=AllocatorStage(allocator),
+        allocator=allocator,
         curve=curve,
-        safety=SafetyLimits(
-            heartbeat_timeout_s=s.heartbeat_timeout_s,
-            depth_stale_s=s.depth_stale_s,
-            attitude_stale_s=s.attitude_stale_s,
-            depth_frozen_s=s.depth_frozen_s,
-            max_latency_s=s.max_latency_s,
-            min_depth_m=s.min_depth_m,
-            max_depth_m=s.max_depth_m,
-        ),
+        safety=profile.safety,
         depth_source=m.depth_source,
         depth_msg_id=DEPTH_MSG_IDS[m.depth_source],
         arm=m.arm,
@@ -166,3 +218,28 @@ def build_plan(profile, initial_eta=None, tb_s: float | None = None) -> Plan:  #
         connect_timeout_s=profile.connection.heartbeat_timeout_s,
     )
 
+
+@dataclass(frozen=True)
+class Loop:
+    """The stages of one mission, in data-flow order."""
+
+    telemetry: Telemetry
+    estimator: Estimator
+    reference: ReferenceStage
+    controller: ControllerStage
+    supervisor: SupervisorStage
+    allocator: AllocatorStage
+    output: OutputStage
+
+
+def build_loop(plan: Plan, vehicle: Vehicle, output: Output) -> Loop:
+    """The plan's stages plus telemetry from ``vehicle``, the supervisor and ``output``."""
+    return Loop(
+        telemetry=Telemetry(vehicle, plan.depth_source, plan.uses_xy),
+        estimator=plan.estimator,
+        reference=plan.anchor,
+        controller=plan.control,
+        supervisor=SupervisorStage(Supervisor(plan.safety), plan.axis_mask, 1.0 / plan.rate_hz),
+        allocator=plan.allocation,
+        output=OutputStage(output, plan.curve),
+    )

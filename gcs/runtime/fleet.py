@@ -10,17 +10,21 @@ prepares them all, then starts every controller at the same t0.
 from __future__ import annotations
 
 import asyncio
+import contextlib
 import json
 import math
+from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
-from gcs.clock import WallClock
+from gcs.clock import Clock, WallClock
 from gcs.dryrun import RealTimeSimClock, SimClock, SimTransport
 from gcs.link import Link, parse_url
 from gcs.profile import Profile
 from gcs.runlog import new_run_dir
 from gcs.runtime.mission import Mission, MissionError
+from gcs.runtime.process import frozen_gc
 from gcs.runtime.runner import RunResult, fly, make_simulator
 from gcs.runtime.session import Session
 
@@ -30,13 +34,13 @@ class FleetResult:
     out_dir: Path | None
     runs: list[RunResult]
     t0: float | None
-    summary: dict
+    summary: dict[str, Any]
 
 
 class _StartBarrier:
     """Every mission waits here after preparing; all get the same t0 (a little after the last)."""
 
-    def __init__(self, n: int, clock, margin_s: float = 0.2) -> None:  # noqa: ANN001
+    def __init__(self, n: int, clock: Clock, margin_s: float = 0.2) -> None:
         self._barrier = asyncio.Barrier(n)
         self.clock = clock
         self.margin_s = margin_s
@@ -52,10 +56,20 @@ class _StartBarrier:
         await self._barrier.abort()
 
 
-def fleet_summary(runs: list[RunResult], names: list[str], tb_s: float | None) -> dict:
+@contextlib.contextmanager
+def _real_time(lock_step: bool) -> Iterator[None]:
+    """Freeze the collector for a real-time fleet (once for all its missions); not in lock step."""
+    if lock_step:
+        yield
+        return
+    with frozen_gc():
+        yield
+
+
+def fleet_summary(runs: list[RunResult], names: list[str], tb_s: float | None) -> dict[str, Any]:
     """Each vehicle's convergence time (s after the common t0) and the spread between them."""
     vehicles = []
-    for name, r in zip(names, runs):
+    for name, r in zip(names, runs, strict=True):
         axes = r.metrics.get("axes", {})
         vehicles.append({
             "name": name,
@@ -66,7 +80,7 @@ def fleet_summary(runs: list[RunResult], names: list[str], tb_s: float | None) -
             "yaw_rmse_deg": axes.get("yaw", {}).get("rmse_deg"),
             "run_dir": str(r.run_dir) if r.run_dir else None,
         })
-    out: dict = {"t_b_s": tb_s, "vehicles": vehicles}
+    out: dict[str, Any] = {"t_b_s": tb_s, "vehicles": vehicles}
     for axis in ("depth", "yaw"):
         ts = [v[f"{axis}_convergence_s"] for v in vehicles]
         ok = [t for t in ts if t is not None]
@@ -74,8 +88,8 @@ def fleet_summary(runs: list[RunResult], names: list[str], tb_s: float | None) -
     return out
 
 
-def _fleet_md(summary: dict) -> str:
-    def f(v, fmt):  # noqa: ANN001, ANN202
+def _fleet_md(summary: dict[str, Any]) -> str:
+    def f(v: float | None, fmt: str) -> str:
         return "—" if v is None or (isinstance(v, float) and not math.isfinite(v)) else format(v, fmt)
 
     lines = [f"# Fleet run (t_b = {summary['t_b_s']} s, one common t0)", "",
@@ -101,15 +115,22 @@ async def run_fleet(profiles: list[Profile], out_dir: str | Path | None = None, 
     if any(sim) and not all(sim):
         raise ValueError("a fleet is either all embedded simulator (url: sitl) or all real links")
     sessions: list[Session] = []
+    clock: Clock
+    rt_clock: RealTimeSimClock | None = None
     if all(sim):
         vehicles = [make_simulator(p, sysid=i + 1) for i, p in enumerate(profiles)]
-        clock = RealTimeSimClock(vehicles) if realtime else SimClock(vehicles)
-        for i, (p, v) in enumerate(zip(profiles, vehicles)):
-            tr = clock.attach(SimTransport(v))
+        if realtime:
+            clock = rt_clock = RealTimeSimClock(vehicles)
+            attach = rt_clock.attach
+        else:
+            sim_clock = SimClock(vehicles)
+            clock, attach = sim_clock, sim_clock.attach
+        for i, (p, v) in enumerate(zip(profiles, vehicles, strict=True)):
+            tr = attach(SimTransport(v))
             link = Link(tr, clock, p.connection.gcs_sysid, p.connection.gcs_compid, vehicle_sysid=i + 1)
             sessions.append(Session(link, clock, p.output.mode))
-        if realtime:
-            clock.start()
+        if rt_clock is not None:
+            rt_clock.start()
     else:
         clock = WallClock()
         for p in profiles:
@@ -135,14 +156,16 @@ async def run_fleet(profiles: list[Profile], out_dir: str | Path | None = None, 
             await s.close(disarm=p.mission.disarm_at_end)
 
     try:
-        results = await asyncio.gather(*(one(p, s) for p, s in zip(profiles, sessions)), return_exceptions=True)
+        with _real_time(all(sim) and not realtime):
+            results = await asyncio.gather(*(one(p, s) for p, s in zip(profiles, sessions, strict=True)),
+                                           return_exceptions=True)
     finally:
-        if realtime:
-            await clock.stop()
-    errors = [r for r in results if isinstance(r, BaseException)]
-    if errors:
-        raise MissionError("; ".join(f"{n}: {e}" for n, e in zip(names, results) if isinstance(e, BaseException)))
-    runs = list(results)
+        if rt_clock is not None:
+            await rt_clock.stop()
+    runs = [r for r in results if isinstance(r, RunResult)]
+    if len(runs) < len(results):
+        raise MissionError("; ".join(f"{n}: {e}" for n, e in zip(names, results, strict=True)
+                                     if isinstance(e, BaseException)))
     tb = tb_s if tb_s is not None else runs[0].mission.plan.tb_s
     summary = fleet_summary(runs, names, tb)
     summary["t0_s"] = barrier.t0

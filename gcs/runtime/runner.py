@@ -1,43 +1,55 @@
 """Run a mission end to end: against the in-process simulator (dry run) or a live link.
 
 Both paths build the same :class:`~gcs.runtime.mission.Mission` on a
-:class:`~gcs.link.Link`; only the transport and the clock differ.
+:class:`~gcs.link.Link`; only the transport and the clock differ. The real-time entry
+points (:func:`run_live`, :func:`run_live_async`) freeze the garbage collector once for the
+process (:func:`gcs.runtime.process.frozen_gc`).
 """
 
 from __future__ import annotations
 
 import asyncio
+import contextlib
+import dataclasses
 import math
 import signal
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from gcs.clock import WallClock
-from gcs.control import metrics
+from gcs.clock import Clock, WallClock
+from gcs.control import YAW, Z, metrics
 from gcs.dryrun import RealTimeSimClock, SimClock, SimTransport
 from gcs.link import Link, TlogWriter, parse_url
+from gcs.link.transport import Transport
 from gcs.profile import Profile, dump_profile
 from gcs.runlog import RunLog, new_run_dir
 from gcs.runtime.build import build_plan
 from gcs.runtime.mission import Mission, MissionError
+from gcs.runtime.process import frozen_gc
 from gcs.runtime.session import Session
 
-Z, YAW = 2, 5
+if TYPE_CHECKING:
+    from sitl.ardusub import ArduSubVehicle
+
+#: ``progress(mission)`` is called every 0.5 s of a run; ``on_mission(mission)`` once it exists.
+MissionCallback = Callable[[Mission], None]
 
 
 @dataclass
 class RunResult:
     run_dir: Path | None
     reason: str
-    metrics: dict
+    metrics: dict[str, Any]
     mission: Mission
+    simulator: ArduSubVehicle | None = None  #: the in-process vehicle of a dry run
 
 
-def make_simulator(profile: Profile, seed: int | None = None, sysid: int = 1):  # noqa: ANN201
+def make_simulator(profile: Profile, seed: int | None = None, sysid: int = 1) -> ArduSubVehicle:
     """The in-process ArduSub vehicle (MAVLink system ``sysid``) for a profile's ``sim`` section."""
     from sitl.ardusub import ArduSubVehicle
     from sitl.model import BlueROV2Sim
@@ -66,7 +78,7 @@ def compute_metrics(mission: Mission, wall_s: float) -> dict:
     """metrics.json for one run (RMSE windows as in the paper, NOTES 7)."""
     h = mission.history
     plan = mission.plan
-    out: dict = {
+    out: dict[str, Any] = {
         "controller": plan.controller_type,
         "t_b_s": plan.tb_s,
         "rate_hz": plan.rate_hz,
@@ -118,7 +130,8 @@ def compute_metrics(mission: Mission, wall_s: float) -> dict:
     st = mission.vehicle.link.stats
     out["link"] = {"rx": st.rx, "tx": st.tx, "bad_bytes": st.bad_bytes, "foreign": st.foreign,
                    "other_gcs": sorted(st.other_gcs)}
-    out["safety_events"] = [{"t_s": round(t - (mission.t_start or 0.0), 3), "state": s} for t, s in mission.supervisor.events]
+    t_start = mission.t_start or 0.0
+    out["safety_events"] = [{"t_s": round(t - t_start, 3), "state": s} for t, s in mission.supervisor.events]
     out["wall_s"] = wall_s
     out["realtime_factor"] = (out["duration_s"] / wall_s) if wall_s > 0 else None
     return out
@@ -144,7 +157,7 @@ class LinkOptions:
     setup_signing: bool = False
 
 
-def _wrap_transport(transport, clock, opts: LinkOptions):  # noqa: ANN001, ANN202
+def _wrap_transport(transport: Transport, clock: Clock, opts: LinkOptions) -> Transport:
     if opts.faults:
         from gcs.link.faults import wrap
 
@@ -152,7 +165,7 @@ def _wrap_transport(transport, clock, opts: LinkOptions):  # noqa: ANN001, ANN20
     return transport
 
 
-def _session(link: Link, clock, profile: Profile, opts: LinkOptions) -> Session:  # noqa: ANN001
+def _session(link: Link, clock: Clock, profile: Profile, opts: LinkOptions) -> Session:
     if opts.signing_key is not None:
         link.enable_signing(opts.signing_key)
     session = Session(link, clock, profile.output.mode)
@@ -161,7 +174,7 @@ def _session(link: Link, clock, profile: Profile, opts: LinkOptions) -> Session:
 
 
 def sim_session(profile: Profile, *, realtime: bool = False, speedup: float = 1.0, seed: int | None = None,
-                opts: LinkOptions | None = None):  # noqa: ANN201
+                opts: LinkOptions | None = None) -> tuple[Session, ArduSubVehicle]:
     """A session on the embedded simulator: lock-step (tests, dry runs) or real time (TUI).
 
     Returns ``(session, simulator)``; with ``realtime`` call ``session.clock.start()`` inside
@@ -170,8 +183,8 @@ def sim_session(profile: Profile, *, realtime: bool = False, speedup: float = 1.
     opts = opts or LinkOptions()
     vehicle = make_simulator(profile, seed)
     clock = RealTimeSimClock(vehicle, speedup) if realtime else SimClock(vehicle)
-    transport = SimTransport(vehicle)
-    transport = clock.attach(_wrap_transport(transport, clock, opts))
+    # the clock drives whatever transport wraps the simulator's (gcs.dryrun types it SimTransport)
+    transport = clock.attach(_wrap_transport(SimTransport(vehicle), clock, opts))  # type: ignore[arg-type]  # see above
     c = profile.connection
     link = Link(transport, clock, c.gcs_sysid, c.gcs_compid, c.vehicle_sysid)
     return _session(link, clock, profile, opts), vehicle
@@ -192,8 +205,8 @@ async def fly(
     out_dir: str | Path | None,
     *,
     tb_s: float | None = None,
-    progress: Callable[[Mission], None] | None = None,
-    on_mission: Callable[[Mission], None] | None = None,
+    progress: MissionCallback | None = None,
+    on_mission: MissionCallback | None = None,
 ) -> RunResult:
     """Fly one mission on an open session; the session stays open (the vehicle left neutral)."""
     wall0 = time.perf_counter()
@@ -211,7 +224,11 @@ async def fly(
     if on_mission:
         on_mission(mission)
     await session.open()
-    link.transport.on_reconnect = lambda: asyncio.get_running_loop().create_task(mission.assert_streams())
+
+    def _reassert() -> None:  # a reconnected link: ask for the streams again
+        asyncio.get_running_loop().create_task(mission.assert_streams())
+
+    link.transport.on_reconnect = _reassert
     prog_task = None
     if progress is not None:
         async def _progress() -> None:
@@ -232,7 +249,8 @@ async def fly(
     return RunResult(run_dir, reason, m, mission)
 
 
-async def execute(profile: Profile, session: Session, out_dir=None, progress=None, on_mission=None,  # noqa: ANN001
+async def execute(profile: Profile, session: Session, out_dir: str | Path | None = None,
+                  progress: MissionCallback | None = None, on_mission: MissionCallback | None = None,
                   tb_s: float | None = None) -> RunResult:
     """One mission on a fresh session, closing it (neutral, release, disarm) afterwards."""
     try:
@@ -241,31 +259,30 @@ async def execute(profile: Profile, session: Session, out_dir=None, progress=Non
         await session.close(disarm=profile.mission.disarm_at_end)
 
 
-async def dry_run_async(profile: Profile, out_dir=None, seed: int | None = None, progress=None, on_mission=None,  # noqa: ANN001
+async def dry_run_async(profile: Profile, out_dir: str | Path | None = None, seed: int | None = None,
+                        progress: MissionCallback | None = None, on_mission: MissionCallback | None = None,
                         opts: LinkOptions | None = None) -> RunResult:
     session, vehicle = sim_session(profile, seed=seed, opts=opts)
     res = await execute(profile, session, out_dir, progress, on_mission)
-    res.simulator = vehicle  # type: ignore[attr-defined]
+    res.simulator = vehicle
     return res
 
 
-def dry_run(profile: Profile, out_dir=None, seed: int | None = None, progress=None,  # noqa: ANN001
-            opts: LinkOptions | None = None) -> RunResult:
+def dry_run(profile: Profile, out_dir: str | Path | None = None, seed: int | None = None,
+            progress: MissionCallback | None = None, opts: LinkOptions | None = None) -> RunResult:
     """The mission against the in-process simulator, in lock step (faster than real time)."""
     return asyncio.run(dry_run_async(profile, out_dir, seed, progress, opts=opts))
 
 
-async def run_live_async(profile: Profile, url: str, out_dir=None, progress=None,  # noqa: ANN001
-                         opts: LinkOptions | None = None) -> RunResult:
+async def run_live_async(profile: Profile, url: str, out_dir: str | Path | None = None,
+                         progress: MissionCallback | None = None, opts: LinkOptions | None = None) -> RunResult:
     if url != profile.connection.url:  # the profile as run names the link actually flown
-        import dataclasses
-
         profile = dataclasses.replace(profile, connection=dataclasses.replace(profile.connection, url=url))
     session = live_session(profile, url, opts)
     task = asyncio.current_task()
     mission_ref: list[Mission] = []
 
-    def _abort(*_):  # noqa: ANN002, ANN202
+    def _abort(*_: object) -> None:
         if mission_ref:
             mission_ref[0].abort("signal received")
         elif task:
@@ -273,18 +290,17 @@ async def run_live_async(profile: Profile, url: str, out_dir=None, progress=None
 
     loop = asyncio.get_running_loop()
     for sig in (signal.SIGINT, signal.SIGTERM):
-        try:
+        with contextlib.suppress(NotImplementedError, RuntimeError):  # not on this platform
             loop.add_signal_handler(sig, _abort)
-        except (NotImplementedError, RuntimeError):  # pragma: no cover - not on this platform
-            pass
-    return await execute(profile, session, out_dir, progress, mission_ref.append)
+    with frozen_gc():
+        return await execute(profile, session, out_dir, progress, mission_ref.append)
 
 
-def run_live(profile: Profile, url: str, out_dir=None, progress=None,  # noqa: ANN001
-             opts: LinkOptions | None = None) -> RunResult:
+def run_live(profile: Profile, url: str, out_dir: str | Path | None = None,
+             progress: MissionCallback | None = None, opts: LinkOptions | None = None) -> RunResult:
     """The mission against a real vehicle or SITL at ``url``, in real time."""
     return asyncio.run(run_live_async(profile, url, out_dir, progress, opts))
 
 
-__all__ = ["RunResult", "LinkOptions", "dry_run", "run_live", "execute", "fly", "sim_session", "live_session", "make_simulator",
-           "compute_metrics", "MissionError"]
+__all__ = ["RunResult", "LinkOptions", "dry_run", "dry_run_async", "run_live", "run_live_async", "execute", "fly",
+           "sim_session", "live_session", "make_simulator", "compute_metrics", "MissionError"]

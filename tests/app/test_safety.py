@@ -2,11 +2,12 @@ import math
 
 import numpy as np
 
-from gcs.safety import SafetyLimits, Supervisor
+from gcs.profile import SafetyConfig
+from gcs.safety import Supervisor
 
 
 def test_heartbeat_loss_latches_until_reset():
-    sup = Supervisor(SafetyLimits(heartbeat_timeout_s=2.0))
+    sup = Supervisor(SafetyConfig(heartbeat_timeout_s=2.0, depth_frozen_s=math.inf))
     assert sup.check(0.0, 0.1, 0.1, 0.1, 0.5).ok
     d = sup.check(1.0, 2.5, 0.1, 0.1, 0.5)
     assert d.latched and not d.mask.any() and "heartbeat" in d.state
@@ -18,7 +19,7 @@ def test_heartbeat_loss_latches_until_reset():
 
 
 def test_stale_depth_neutralises_heave_only():
-    sup = Supervisor(SafetyLimits(depth_stale_s=0.5))
+    sup = Supervisor(SafetyConfig(depth_stale_s=0.5, depth_frozen_s=math.inf))
     d = sup.check(0.0, 0.1, 0.6, 0.1, 0.5)
     assert not d.mask[2] and d.mask[5] and d.mask[3] and "depth stale" in d.state
     d = sup.check(0.0, 0.1, 0.1, 0.7, 0.5)
@@ -27,7 +28,7 @@ def test_stale_depth_neutralises_heave_only():
 
 
 def test_frozen_depth_detected():
-    sup = Supervisor(SafetyLimits(depth_frozen_s=1.0))
+    sup = Supervisor(SafetyConfig(depth_frozen_s=1.0))
     for k in range(11):
         d = sup.check(0.1 * k, 0.1, 0.05, 0.05, 0.4)
     assert d.mask[2]
@@ -37,7 +38,7 @@ def test_frozen_depth_detected():
 
 
 def test_envelope_cuts_only_outward_heave():
-    sup = Supervisor(SafetyLimits(min_depth_m=0.0, max_depth_m=0.95))
+    sup = Supervisor(SafetyConfig(min_depth_m=0.0, max_depth_m=0.95))
     assert sup.limit_heave(0.96, +10.0) == 0.0  # deeper: cut
     assert sup.limit_heave(0.96, -10.0) == -10.0  # back up: allowed
     assert sup.limit_heave(-0.01, -5.0) == 0.0

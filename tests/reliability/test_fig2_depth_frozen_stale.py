@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from gcs.link.codec import Codec, mavlink
-from gcs.safety import SafetyLimits, Supervisor
+from gcs.profile import SafetyConfig
+from gcs.safety import Supervisor
 
 from .conftest import fly_sim, frames_of
 
@@ -17,7 +18,7 @@ FAULT_AT_S = 8.0  # mission time
 
 
 def test_supervisor_frozen_and_stale_depth_closed_form():
-    lim = SafetyLimits(depth_frozen_s=1.0, depth_stale_s=0.5)
+    lim = SafetyConfig(depth_frozen_s=1.0, depth_stale_s=0.5)
     sup = Supervisor(lim)
     dt = 0.02
     ts = np.arange(0.0, 4.0, dt)

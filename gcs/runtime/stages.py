@@ -1,0 +1,322 @@
+"""The control loop's stages, in data-flow order, each a small object with one job.
+
+    telemetry -> estimator -> reference -> controller -> supervisor -> allocator -> output
+
+:class:`Telemetry` reads the newest samples from the vehicle facade; :class:`Estimator`
+turns them into the pose ``eta`` and its rate ``eta_dot`` (the differentiators, paper
+eq. 38, the repeated-reading hold and the yaw unwrapper); :class:`ReferenceStage` gives
+``eta_d`` (eq. 31-32), anchored at the first measurement, and the tracking error;
+:class:`ControllerStage` runs the control law (eq. 22-29, 33) and owns its (re)start and
+the current t_b; :class:`SupervisorStage` masks what may not be commanded now;
+:class:`AllocatorStage` maps the earth-frame demand to thruster coefficients (eq. 8-17,
+30); :class:`OutputStage` sends them (or neutral). All are built by
+:func:`gcs.runtime.build.build_plan` / :func:`~gcs.runtime.build.build_loop`.
+
+Units: SI (m, rad, s, N, N·m, W); vectors (6,) in the DOF order of :mod:`gcs.control`.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Protocol
+
+import numpy as np
+import numpy.typing as npt
+
+from gcs.control import (
+    PITCH,
+    ROLL,
+    YAW,
+    Allocator,
+    Controller,
+    ControlOutput,
+    Reference6,
+    T200Curve,
+    Unwrapper,
+    X,
+    Y,
+    Z,
+    angle_error,
+    axis_commands,
+    body_wrench,
+)
+from gcs.output import Output
+from gcs.safety import Decision, Supervisor
+from gcs.vehicle import Attitude, PositionNED, Sample, Vehicle
+
+Vec = npt.NDArray[np.float64]
+BoolVec = npt.NDArray[np.bool_]
+ANGLES = (ROLL, PITCH, YAW)
+
+
+class Differentiator(Protocol):
+    """A differentiator of an n-vector signal (Euler or Levant, :mod:`gcs.control.differentiators`)."""
+
+    def update(self, t: float, f: Sequence[float]) -> tuple[Vec, Vec]:
+        """Feed the sample ``f`` taken at ``t`` (s); return (value, derivative per s)."""
+        ...
+
+
+# -- telemetry ------------------------------------------------------------------------------
+@dataclass(frozen=True, slots=True)
+class Measurement:
+    """The newest samples at one step and how old they are (s, clock time)."""
+
+    now_s: float
+    depth: Sample[float] | None
+    attitude: Sample[Attitude] | None
+    position: Sample[PositionNED] | None  #: None also when x/y are not flown
+    flies_xy: bool
+    link_age_s: float  #: see :meth:`gcs.vehicle.Vehicle.link_age`
+    latency_s: float  #: the link's one-way latency (TIMESYNC)
+
+    def _age(self, s: Sample[float] | Sample[Attitude] | Sample[PositionNED] | None) -> float:
+        return math.inf if s is None else self.now_s - s.t_rx
+
+    @property
+    def depth_age_s(self) -> float:
+        return self._age(self.depth)
+
+    @property
+    def attitude_age_s(self) -> float:
+        return self._age(self.attitude)
+
+    @property
+    def position_age_s(self) -> float | None:
+        """None when x/y are not flown (then position is not judged)."""
+        return self._age(self.position) if self.flies_xy else None
+
+    @property
+    def depth_m(self) -> float | None:
+        d = self.depth
+        return float(d.value) if d is not None and math.isfinite(d.value) else None
+
+
+class Telemetry:
+    """Reads the vehicle facade: the profile's depth source, attitude, position (x/y only)."""
+
+    def __init__(self, vehicle: Vehicle, depth_source: str, flies_xy: bool) -> None:
+        self.vehicle = vehicle
+        self.depth_source = depth_source
+        self.flies_xy = flies_xy
+
+    def read(self) -> Measurement:
+        v = self.vehicle
+        return Measurement(v.clock.now(), v.depth(self.depth_source), v.tm.attitude,
+                           v.tm.position_ned if self.flies_xy else None, self.flies_xy, v.link_age(), v.latency_s)
+
+    def servo_and_battery(self) -> tuple[tuple[int | None, ...], float | None]:
+        """The vehicle's six servo outputs (us) and battery voltage (V), as last reported."""
+        tm = self.vehicle.tm
+        pwm: tuple[int | None, ...] = tm.servo_pwm.value if tm.servo_pwm else (None,) * 6
+        return pwm, (tm.battery.value.voltage_v if tm.battery else None)
+
+
+# -- estimator ------------------------------------------------------------------------------
+@dataclass(frozen=True, slots=True)
+class Estimate:
+    eta: Vec  #: measured pose (m, rad), 0 where never measured
+    eta_dot: Vec  #: rates (m/s, rad/s) from the differentiators
+    newest_rx_s: float  #: receive time of the newest depth/attitude sample used (clock s), -inf before any
+
+
+class Estimator:
+    """Pose and rates from new samples: each sample feeds its differentiator once.
+
+    A stream faster than its sensor repeats the last reading (the Bar30 gives ~10 Hz):
+    feeding repeats as new samples would make a staircase of the signal and of its
+    derivative, so a repeated depth counts as new only :attr:`REPEAT_HOLD_S` after the last
+    one fed (a vehicle that holds still still gets updates). Yaw is unwrapped before its
+    differentiator, so a crossing of +-180 deg is no jump.
+    """
+
+    REPEAT_HOLD_S = 0.25  #: s
+
+    def __init__(self, depth: Differentiator, attitude: Differentiator, position: Differentiator,
+                 yaw_unwrapper: Unwrapper) -> None:
+        self.diff_depth, self.diff_att, self.diff_pos = depth, attitude, position
+        self.yaw_unwrapper = yaw_unwrapper
+        self._eta = np.full(6, np.nan)
+        self._eta_dot = np.zeros(6)
+        self._depth_seen: float | None = None
+        self._att_seen: float | None = None
+        self._pos_seen: float | None = None
+        self._depth_fed: float | None = None
+        self._depth_fed_t = -math.inf
+
+    def update(self, m: Measurement) -> Estimate:
+        d, a, pos = m.depth, m.attitude, m.position
+        depth = m.depth_m
+        if d is not None and depth is not None and d.t_rx != self._depth_seen:
+            self._depth_seen = d.t_rx
+            self._eta[Z] = depth
+            if depth != self._depth_fed or d.t_vehicle_s - self._depth_fed_t >= self.REPEAT_HOLD_S:
+                self._depth_fed, self._depth_fed_t = depth, d.t_vehicle_s
+                _, rate = self.diff_depth.update(d.t_vehicle_s, [depth])
+                self._eta_dot[Z] = rate[0]
+        if a is not None and a.t_rx != self._att_seen:
+            self._att_seen = a.t_rx
+            att = a.value
+            yaw_c = self.yaw_unwrapper.update(att.yaw_rad)
+            self._eta[ROLL], self._eta[PITCH], self._eta[YAW] = att.roll_rad, att.pitch_rad, att.yaw_rad
+            _, rates = self.diff_att.update(a.t_vehicle_s, [att.roll_rad, att.pitch_rad, yaw_c])
+            self._eta_dot[ROLL], self._eta_dot[PITCH], self._eta_dot[YAW] = rates
+        if pos is not None and pos.t_rx != self._pos_seen:
+            self._pos_seen = pos.t_rx
+            self._eta[X], self._eta[Y] = pos.value.x_m, pos.value.y_m
+            _, rates = self.diff_pos.update(pos.t_vehicle_s, [pos.value.x_m, pos.value.y_m])
+            self._eta_dot[X], self._eta_dot[Y] = rates
+        newest = max(x for x in (self._depth_seen, self._att_seen, -math.inf) if x is not None)
+        eta = np.where(np.isfinite(self._eta), self._eta, 0.0)
+        return Estimate(eta, self._eta_dot.copy(), newest)
+
+
+# -- reference ------------------------------------------------------------------------------
+@dataclass(frozen=True, slots=True)
+class Tracking:
+    eta_d: Vec  #: reference pose (m, rad)
+    eta_d_dot: Vec  #: reference rates
+    e: Vec  #: eta - eta_d, angles wrapped to (-pi, pi], 0 on axes not flown
+    e_dot: Vec  #: eta_dot - eta_d_dot, 0 on axes not flown
+
+
+class ReferenceStage:
+    """The reference trajectory and the tracking error.
+
+    The trajectory is built at the first measurement (``build(eta)``), so a ``move`` starts
+    from the pose measured when the controller starts, as the profile documents; a
+    reference given up front is used as it is.
+    """
+
+    def __init__(self, build: Callable[[Vec], Reference6], axis_mask: BoolVec,
+                 reference: Reference6 | None = None) -> None:
+        self._build = build
+        self.axis_mask = axis_mask
+        self.reference = reference
+        self.anchor: Vec | None = None  #: the pose the reference was built from (None until then)
+
+    def track(self, t_s: float, est: Estimate) -> Tracking:
+        ref = self.reference
+        if ref is None:
+            self.anchor = est.eta.copy()
+            ref = self.reference = self._build(self.anchor)
+        eta_d, eta_d_dot, _ = ref.sample(t_s)
+        eta = est.eta
+        e = eta - eta_d
+        for i in ANGLES:
+            e[i] = angle_error(eta[i], eta_d[i])
+        e_dot = est.eta_dot - eta_d_dot
+        return Tracking(eta_d, eta_d_dot, np.where(self.axis_mask, e, 0.0), np.where(self.axis_mask, e_dot, 0.0))
+
+
+# -- controller -----------------------------------------------------------------------------
+@dataclass(frozen=True, slots=True)
+class Restart:
+    """The operator's command: restart convergence from the current state (new t0), with a new
+    t_b (s after t0, SMC-FT) or the current one (``None``)."""
+
+    tb_s: float | None = None
+
+
+class ControllerStage:
+    """The control law, its start and restarts; owns the current t_b (s) and t0 (mission s)."""
+
+    def __init__(self, controller: Controller, tb_s: float | None) -> None:
+        self.controller = controller
+        self.tb_s = tb_s  #: current SMC-FT convergence time after t0 (s); None for the others
+        self.t0_s = 0.0  #: mission time of the last (re)start
+
+    def start(self, t_s: float, trk: Tracking) -> None:
+        self.controller.start(t_s, trk.e, trk.e_dot, self.tb_s)
+        self.t0_s = t_s
+
+    def restart(self, t_s: float, trk: Tracking, cmd: Restart) -> str:
+        """Apply ``cmd`` (bumpless, see :class:`gcs.control.Controller`); returns the note to show."""
+        self.controller.start(t_s, trk.e, trk.e_dot, cmd.tb_s)
+        if cmd.tb_s is not None:
+            self.tb_s = cmd.tb_s
+        self.t0_s = t_s
+        return f"convergence restarted at t = {t_s:.2f} s" + (f" with t_b = {cmd.tb_s:g} s" if cmd.tb_s else "")
+
+    def update(self, t_s: float, trk: Tracking, saturated: bool) -> ControlOutput:
+        """``saturated``: the allocator scaled the previous demand down (anti-windup)."""
+        return self.controller.update(t_s, trk.e, trk.e_dot, saturated=saturated)
+
+
+# -- supervisor -----------------------------------------------------------------------------
+@dataclass(frozen=True, slots=True)
+class Verdict:
+    decision: Decision
+    tau_eta: Vec  #: the demand with the axes that may not be commanded at 0, heave envelope applied
+    changed: bool  #: the state differs from the previous step's
+
+
+class SupervisorStage:
+    """Applies :class:`gcs.safety.Supervisor` to the demand (ages corrected by the link latency)."""
+
+    def __init__(self, supervisor: Supervisor, axis_mask: BoolVec, period_s: float) -> None:
+        self.supervisor = supervisor
+        self.axis_mask = axis_mask
+        self.period_s = period_s
+        self.state = "ok"
+
+    def apply(self, m: Measurement, est: Estimate, tau_eta: Vec) -> Verdict:
+        # A sample is older than its local receive time by the link's latency.
+        lat = m.latency_s
+        depth, depth_age = m.depth_m, m.depth_age_s + lat
+        pos_age = m.position_age_s
+        decision = self.supervisor.check(m.now_s, m.link_age_s, depth_age, m.attitude_age_s + lat, depth,
+                                         position_age_s=None if pos_age is None else pos_age + lat, latency_s=lat)
+        tau = np.where(self.axis_mask & decision.mask, tau_eta, 0.0)
+        # the heave envelope judges the depth predicted for when the demand acts
+        tau[Z] = self.supervisor.limit_heave(depth, tau[Z], est.eta_dot[Z], depth_age + self.period_s)
+        changed = decision.state != self.state
+        self.state = decision.state
+        return Verdict(decision, tau, changed)
+
+
+# -- allocator and output -------------------------------------------------------------------
+@dataclass(frozen=True, slots=True)
+class Command:
+    coefficients: Vec  #: thruster coefficients M1..M6 in [-1, 1]
+    axes: Vec  #: ArduSub inputs (roll, pitch, yaw, throttle, forward, lateral) in [-1, 1]
+    saturated: bool  #: the demand exceeded a thruster and was scaled down
+
+
+class AllocatorStage:
+    """Earth-frame demand -> body wrench (eq. 17) -> thruster coefficients (eq. 30) -> ArduSub inputs."""
+
+    def __init__(self, allocator: Allocator) -> None:
+        self.allocator = allocator
+
+    def allocate(self, eta: Vec, tau_eta: Vec) -> Command:
+        alloc = self.allocator.allocate(body_wrench(eta, tau_eta))
+        coef = np.array(alloc.coefficients, dtype=float)
+        return Command(coef, axis_commands(coef), bool(alloc.saturated))
+
+
+@dataclass(frozen=True, slots=True)
+class Sent:
+    coefficients: Vec  #: what the thrusters were asked for (zeros when neutral)
+    saturated: bool  #: the output message had to clamp
+    power_w: float  #: electrical power of those coefficients (W, T200 curve)
+
+
+class OutputStage:
+    """Sends the command, or neutral while the supervisor is latched, every period."""
+
+    def __init__(self, output: Output, curve: T200Curve) -> None:
+        self.output = output
+        self.curve = curve
+
+    def apply(self, cmd: Command, latched: bool) -> Sent:
+        if latched:
+            self.output.neutral()
+            coef = np.zeros(6)
+        else:
+            self.output.send(cmd.axes)
+            coef = cmd.coefficients
+        power = float(sum(self.curve.power_w(c) for c in coef))
+        return Sent(coef, self.output.status.saturated, power)
