@@ -1,7 +1,7 @@
 """The one factory: a validated :class:`gcs.profile.Profile` -> the stages one mission runs.
 
 :func:`build_plan` turns the profile into the profile-bound stages (estimator, reference,
-controller, allocator) and the mission's settings; :func:`build_loop` adds the two that
+controller, allocator) and the mission's settings; :func:`build_stages` adds the two that
 need the connection (telemetry from the vehicle, the output) and the supervisor.
 """
 
@@ -220,7 +220,7 @@ def build_plan(profile: Profile, initial_eta: npt.ArrayLike | None = None, tb_s:
 
 
 @dataclass(frozen=True)
-class Loop:
+class Stages:
     """The stages of one mission, in data-flow order."""
 
     telemetry: Telemetry
@@ -232,9 +232,9 @@ class Loop:
     output: OutputStage
 
 
-def build_loop(plan: Plan, vehicle: Vehicle, output: Output) -> Loop:
+def build_stages(plan: Plan, vehicle: Vehicle, output: Output) -> Stages:
     """The plan's stages plus telemetry from ``vehicle``, the supervisor and ``output``."""
-    return Loop(
+    return Stages(
         telemetry=Telemetry(vehicle, plan.depth_source, plan.uses_xy),
         estimator=plan.estimator,
         reference=plan.anchor,

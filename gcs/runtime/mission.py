@@ -23,7 +23,7 @@ from typing import Any
 from gcs.control import Z
 from gcs.errors import MissionError
 from gcs.runlog import RunLog
-from gcs.runtime.build import Plan, build_loop
+from gcs.runtime.build import Plan, build_stages
 from gcs.runtime.record import (
     LoopStats,
     LoopStatsObserver,
@@ -62,8 +62,8 @@ class Mission:
         self.output = session.output
         self.clock = session.clock
         self.runlog = runlog
-        self.loop = build_loop(plan, session.vehicle, session.output)
-        self.supervisor = self.loop.supervisor.supervisor
+        self.stages = build_stages(plan, session.vehicle, session.output)
+        self.supervisor = self.stages.supervisor.supervisor
         self.phase = "idle"
         self.stats = LoopStats(period_s=1.0 / plan.rate_hz)
         self.messages: list[str] = []
@@ -232,7 +232,7 @@ class Mission:
         """One control period at mission time ``t_m`` (s): the stages in data-flow order, then
         the record to the observers. The first step starts the controller."""
         wall0 = time.perf_counter()
-        st = self.loop
+        st = self.stages
         prev = self.last
         meas = st.telemetry.read()
         est = st.estimator.update(meas)
@@ -296,9 +296,9 @@ class Mission:
     @property
     def t0_controller(self) -> float:
         """Mission time (s) of the controller's (re)start."""
-        return self.loop.controller.t0_s
+        return self.stages.controller.t0_s
 
     @property
     def tb_s(self) -> float | None:
         """The current SMC-FT convergence time after t0 (s), None for the other controllers."""
-        return self.loop.controller.tb_s
+        return self.stages.controller.tb_s

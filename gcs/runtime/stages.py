@@ -10,7 +10,7 @@ eq. 38, the repeated-reading hold and the yaw unwrapper); :class:`ReferenceStage
 the current t_b; :class:`SupervisorStage` masks what may not be commanded now;
 :class:`AllocatorStage` maps the earth-frame demand to thruster coefficients (eq. 8-17,
 30); :class:`OutputStage` sends them (or neutral). All are built by
-:func:`gcs.runtime.build.build_plan` / :func:`~gcs.runtime.build.build_loop`.
+:func:`gcs.runtime.build.build_plan` / :func:`~gcs.runtime.build.build_stages`.
 
 Units: SI (m, rad, s, N, N·m, W); vectors (6,) in the DOF order of :mod:`gcs.control`.
 """

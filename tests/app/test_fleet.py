@@ -49,8 +49,9 @@ def test_three_vehicles_converge_together_at_tb(tmp_path):
         for axis in ("depth", "yaw"):
             ct = v[f"{axis}_convergence_s"]
             assert ct is not None and 0.7 * tb <= ct <= tb, f"{v['name']} {axis} converged at {ct} (t_b {tb})"
-    print("convergence after t0:", [(v["depth_convergence_s"], v["yaw_convergence_s"]) for v in res.summary["vehicles"]],
-          "spread depth", res.summary["depth_convergence_spread_s"], "s, heading", res.summary["yaw_convergence_spread_s"], "s")
+    sm = res.summary
+    print("convergence after t0:", [(v["depth_convergence_s"], v["yaw_convergence_s"]) for v in sm["vehicles"]],
+          "spread depth", sm["depth_convergence_spread_s"], "s, heading", sm["yaw_convergence_spread_s"], "s")
     s = json.loads((res.out_dir / "fleet_summary.json").read_text())
     assert len(s["vehicles"]) == 3 and (res.out_dir / "fleet.md").is_file()
     # each vehicle had its own sysid and run directory

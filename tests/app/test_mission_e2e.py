@@ -57,7 +57,7 @@ def _manual_controls(sent):
 
 
 def _depth_errors(run_dir):
-    rows = list(csv.DictReader(open(run_dir / "telemetry.csv")))
+    rows = list(csv.DictReader((run_dir / "telemetry.csv").read_text().splitlines()))
     t = np.array([float(r["t_s"]) for r in rows])
     err = np.array([float(r["depth_m"]) - float(r["depth_d_m"]) for r in rows])
     yaw = np.array([float(r["yaw_deg"]) - float(r["yaw_d_deg"]) for r in rows])
@@ -101,7 +101,8 @@ def test_paper_smcft_profile_runs_with_predefined_time_approach(paper_profile, t
     rows, t, err, _ = _depth_errors(res.run_dir)
     tb = prof.controller.t_b_s
     half = abs(err[np.searchsorted(t, tb / 2)])
-    print(f"paper SMC-FT: e0={abs(err[0]):.3f} m, e(tb/2)={half:.3f} m, max after t_b={np.abs(err[t >= tb]).max():.3f} m")
+    print(f"paper SMC-FT: e0={abs(err[0]):.3f} m, e(tb/2)={half:.3f} m, "
+          f"max after t_b={np.abs(err[t >= tb]).max():.3f} m")
     assert 0.3 * abs(err[0]) <= half <= 0.7 * abs(err[0])
 
 
@@ -161,7 +162,7 @@ def test_stale_depth_neutralises_heave(paper_profile, tmp_path):
         return b"".join(raw for msg, raw in frames_of(data) if msg.get_type() != "SCALED_PRESSURE2")
 
     res, vehicle, sent = _run_with_filters(prof, tmp_path, rx_filter=rx, holder=holder)
-    rows = list(csv.DictReader(open(res.run_dir / "telemetry.csv")))
+    rows = list(csv.DictReader((res.run_dir / "telemetry.csv").read_text().splitlines()))
     late = [r for r in rows if float(r["t_s"]) > 6.0 + prof.safety.depth_stale_s + 0.15]
     assert late and all(float(r["tau_z_n"]) == 0.0 for r in late)
     assert all("depth stale" in r["safety"] for r in late)

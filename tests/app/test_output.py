@@ -7,12 +7,12 @@ ch1 = 1500 + s, ch2 = 1500 + t.
 
 import pytest
 
-from .conftest import Sink
-
 from gcs.clock import WallClock
 from gcs.link import Link
 from gcs.link.codec import Codec
 from gcs.output import ManualControlOutput, RcOverrideOutput
+
+from .conftest import Sink
 
 
 def _link():
@@ -59,7 +59,8 @@ def test_manual_control_compensates_pilot_gain(gain, axes):
     assert msg.get_srcSystem() == 255
     ch = ardusub_channels(msg, gain)
     roll, pitch, yaw, thr, fwd, lat = axes
-    for name, a in [("roll", roll), ("pitch", pitch), ("yaw", yaw), ("throttle", thr), ("forward", fwd), ("lateral", lat)]:
+    named = [("roll", roll), ("pitch", pitch), ("yaw", yaw), ("throttle", thr), ("forward", fwd), ("lateral", lat)]
+    for name, a in named:
         # ints on the wire: within the rounding of one field unit times its gain
         assert ch[name] == pytest.approx(1500 + 400 * a, abs=1.0), name
 

@@ -24,7 +24,8 @@ def test_circle_with_heading_along_the_path_converges_at_tb(paper_profile, tmp_p
     t, e_xy, e_yaw = _errors(res)
     tb = prof.controller.t_b_s
     half = e_xy[np.searchsorted(t, tb / 2)]
-    print(f"circle: xy error e0 {e_xy[0]:.2f} m, at t_b/2 {half:.2f} m, max after t_b {e_xy[t >= tb].max() * 100:.2f} cm; "
+    print(f"circle: xy error e0 {e_xy[0]:.2f} m, at t_b/2 {half:.2f} m, "
+          f"max after t_b {e_xy[t >= tb].max() * 100:.2f} cm; "
           f"heading max after t_b {e_yaw[t >= tb].max():.2f} deg")
     assert 0.3 * e_xy[0] <= half <= 0.7 * e_xy[0]
     assert e_xy[t >= tb].max() < 0.05

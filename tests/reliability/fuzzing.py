@@ -51,7 +51,7 @@ class FrameFuzzer:
     """
 
     def __init__(self, seed: int, sysids=(1,), names=TELEMETRY, p_sysid=0.8, p_named=0.9,
-                 p_hostile=0.3) -> None:  # noqa: ANN001
+                 p_hostile=0.3) -> None:
         self.rng = random.Random(seed)
         self.sysids = tuple(sysids)
         self.p_sysid = p_sysid
@@ -81,14 +81,14 @@ class FrameFuzzer:
             return r.choice((lo, hi, 0))
         return r.randint(lo, hi) if r.random() < 0.5 else max(lo, min(hi, r.randint(-1000, 1000)))
 
-    def _value(self, t: str, n: int):  # noqa: ANN202
+    def _value(self, t: str, n: int):
         if t == "char":
             k = self.rng.randint(0, n or 1)
             return bytes(self.rng.randint(32, 126) for _ in range(k))
         one = self._float if t in ("float", "double") else (lambda: self._int(t))
         return [one() for _ in range(n)] if n else one()
 
-    def message(self, name: str | None = None):  # noqa: ANN201
+    def message(self, name: str | None = None):
         r = self.rng
         if name is None:
             name = r.choice(self.names) if r.random() < self.p_named else r.choice(self.all)
@@ -110,7 +110,7 @@ class FrameFuzzer:
             msg = self.message(name)
             try:
                 data = self._codec(sysid).encode(msg)
-            except (OverflowError, ValueError, TypeError, Exception):  # noqa: BLE001 - unpackable combo
+            except (OverflowError, ValueError, TypeError, Exception):
                 continue
             self.counts["frames"] += 1
             return data

@@ -177,7 +177,7 @@ def test_duplicate_reorder_corrupt_counts_and_effects():
     # the codec returns it as a message, which the Link then ignores as foreign
     msgs = [m for m in c.decode(b"".join(d for _, d in got)) if m.get_type() == "HEARTBEAT"]
     seqs = [m.custom_mode for m in msgs]
-    inversions = sum(1 for a, b in zip(seqs, seqs[1:]) if b < a)
+    inversions = sum(1 for a, b in zip(seqs, seqs[1:], strict=False) if b < a)
     r = tr.rx
     print("duplicate/reorder/corrupt counters:", r.as_dict(), f"decoded {len(msgs)}, inversions {inversions}")
     for name, p in (("duplicated", 0.1), ("corrupted", 0.05)):
@@ -220,7 +220,8 @@ def test_drop_window_is_relative_to_the_first_byte():
         inner.on_data(f)
     assert tr.t0 == 5.0
     ts = np.array([t for t, _ in got]) - 5.0
-    print(f"drop=2:1: {tr.rx.silenced} frames silenced, gap in deliveries {ts[ts < 2].max():.2f} .. {ts[ts >= 2].min():.2f} s")
+    print(f"drop=2:1: {tr.rx.silenced} frames silenced, "
+          f"gap in deliveries {ts[ts < 2].max():.2f} .. {ts[ts >= 2].min():.2f} s")
     assert tr.rx.silenced == 100 and not np.any((ts >= 2.0 - 1e-9) & (ts < 3.0 - 1e-9))
 
 

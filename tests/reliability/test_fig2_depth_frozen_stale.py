@@ -76,7 +76,7 @@ def test_e2e_heave_neutral_and_reported(profile, tmp_path, kind):
     period = 1.0 / prof.loop.rate_hz
     limit = frozen_s if kind == "frozen" else prof.safety.depth_stale_s
     fl = fly_sim(prof, rx_hook=_rewriter(kind, frozen_s), out_dir=tmp_path)
-    rows = list(csv.DictReader(open(fl.res.run_dir / "telemetry.csv")))
+    rows = list(csv.DictReader((fl.res.run_dir / "telemetry.csv").read_text().splitlines()))
     t = np.array([float(r["t_s"]) for r in rows])
     tau_z = np.array([float(r["tau_z_n"]) for r in rows])
     tau_yaw = np.array([float(r["tau_yaw_nm"]) for r in rows])

@@ -27,10 +27,10 @@ def _flight(prof, spec):
         m = fl.mission
         tv, depth, *_ = fl.truth_arrays()
         during = (tv >= m.t_start) & (tv <= m.t_start + prof.mission.duration_s)
-        RUNS[spec] = dict(fl=fl, rmse=fl.res.metrics["axes"]["depth"]["rmse_m"],
-                          yaw=fl.res.metrics["axes"]["yaw"]["rmse_deg"], dmin=depth[during].min(),
-                          dmax=depth[during].max(), above=float(np.mean(depth[during] > prof.safety.max_depth_m)),
-                          reason=fl.res.reason, latched=m.supervisor.latched_reason)
+        RUNS[spec] = {"fl": fl, "rmse": fl.res.metrics["axes"]["depth"]["rmse_m"],
+                      "yaw": fl.res.metrics["axes"]["yaw"]["rmse_deg"], "dmin": depth[during].min(),
+                      "dmax": depth[during].max(), "above": float(np.mean(depth[during] > prof.safety.max_depth_m)),
+                      "reason": fl.res.reason, "latched": m.supervisor.latched_reason}
     return RUNS[spec]
 
 
@@ -41,7 +41,8 @@ def test_loss_and_latency_degrade_tracking_by_a_measured_amount(profile):
     print(f"  {'faults':<26} {'depth RMSE':>11} {'yaw RMSE':>9} {'true depth':>14} {'>max':>6}  end")
     for spec in ("", "loss=0.3", "latency_ms=200", SPEC):
         r = _flight(prof, spec)
-        print(f"  {spec or 'none':<26} {r['rmse'] * 100:8.2f} cm {r['yaw']:5.2f} deg {r['dmin']:6.3f}..{r['dmax']:5.3f} m "
+        print(f"  {spec or 'none':<26} {r['rmse'] * 100:8.2f} cm {r['yaw']:5.2f} deg "
+              f"{r['dmin']:6.3f}..{r['dmax']:5.3f} m "
               f"{r['above']:6.1%}  {r['reason']}")
     c, f = _flight(prof, ""), _flight(prof, SPEC)
     fl = f["fl"]
@@ -51,7 +52,8 @@ def test_loss_and_latency_degrade_tracking_by_a_measured_amount(profile):
     assert f["rmse"] > 5 * c["rmse"]  # a measured degradation, not hidden
     assert all(_in_range(mc) for _, mc in fl.manual_controls())
     assert fl.transport.rx.dropped > 0.25 * fl.transport.rx.frames
-    assert fl.transport.rx.delayed >= fl.transport.rx.passed  # every delivered frame was delayed (some still in flight at the end)
+    # every delivered frame was delayed (some still in flight at the end)
+    assert fl.transport.rx.delayed >= fl.transport.rx.passed
 
 
 def test_no_runaway_true_depth_stays_in_the_envelope(profile):

@@ -149,7 +149,8 @@ def test_dry_run_with_hostile_telemetry_sends_only_finite_in_range_commands(prof
     print(f"\nFIG 4 dry run with hostile telemetry: injected {counts}; link bad_bytes {link['bad_bytes']}, "
           f"foreign {link['foreign']}; {len(mcs)} MANUAL_CONTROL sent, all in range: {all(ok)}; "
           f"coefficients finite: {bool(np.isfinite(coef).all())}; pilot gain kept {gains}; "
-          f"depth metrics {fl.res.metrics['axes']['depth']}; end {fl.res.reason!r}; events {fl.res.metrics['safety_events'][:6]}")
+          f"depth metrics {fl.res.metrics['axes']['depth']}; end {fl.res.reason!r}; "
+          f"events {fl.res.metrics['safety_events'][:6]}")
     assert min(counts.values()) > 0
     assert len(mcs) >= fl.mission.stats.steps and all(ok)
     assert np.isfinite(coef).all()
@@ -194,6 +195,6 @@ def test_simulator_survives_random_bytes_and_hostile_commands():
           f"still streaming {sorted(types)[:6]}...")
     assert bad > 0.9 * 10**6
     assert all(math.isfinite(x) for x in state)
-    assert 1100 <= pwm.min() and pwm.max() <= 1900
+    assert pwm.min() >= 1100 and pwm.max() <= 1900
     assert "HEARTBEAT" in types
     assert v.stats["ignored_foreign"] + v.stats["not_for_us"] > 0

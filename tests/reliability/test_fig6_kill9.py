@@ -15,11 +15,10 @@ import sys
 import time
 
 import pytest
-
-from tests.standalone import start_sitl
+from pymavlink import mavutil
 
 import gcs.link.codec  # noqa: F401 - pins MAVLink 2 and the dialect before mavutil
-from pymavlink import mavutil
+from tests.standalone import start_sitl
 
 from .conftest import ROOT, TUNED
 
@@ -103,7 +102,8 @@ def test_kill9_leaves_readable_logs_and_the_vehicle_fails_safe_on_its_own(tmp_pa
               f"t = {last_t_s:.2f} s ({1e3 * (kill_t_m - last_t_s):.0f} ms lost); mission.tlog parsed to the end, "
               f"{len(msgs)} messages, last {1e3 * (kill_wall - msgs[-1][0]):.0f} ms before the kill, last "
               f"MANUAL_CONTROL {1e3 * (kill_wall - last_mc):.0f} ms before; vehicle: 'Lost manual control' "
-              f"{(lost_text_at or float('nan')) - last_mc:.2f} s and disarmed {(disarmed_at or float('nan')) - last_mc:.2f} s "
+              f"{(lost_text_at or float('nan')) - last_mc:.2f} s and disarmed "
+              f"{(disarmed_at or float('nan')) - last_mc:.2f} s "
               f"after our last command (FS_PILOT_TIMEOUT 3 s)")
         assert kill_t_m >= KILL_AT_S - 0.5
         assert kill_t_m - 0.2 - MARGIN_S <= last_t_s <= kill_t_m + 0.05

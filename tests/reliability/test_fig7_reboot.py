@@ -41,7 +41,8 @@ def test_reboot_is_detected_and_the_mission_stops_neutral(profile, tmp_path):
     moving_between = [(t, mc) for t, mc in mcs if t_swap <= t < t_det and not is_neutral(mc)]
     new = swap["new"]
     tv, depth, armed, fs, pwm = fl.truth_arrays()
-    print(f"\nFIG 7 vehicle rebooted at mission t = {t_swap - m.t_start:.2f} s (old boot time {swap['old_time_s']:.2f} s, "
+    print(f"\nFIG 7 vehicle rebooted at mission t = {t_swap - m.t_start:.2f} s "
+          f"(old boot time {swap['old_time_s']:.2f} s, "
           f"armed {swap['old_armed']}): detected at {t_det - m.t_start:.2f} s ({1e3 * (t_det - t_swap):.0f} ms later); "
           f"{len(moving_between)} non-neutral commands before detection (to a disarmed vehicle), "
           f"{len(after)} commands after it, all neutral: {all(is_neutral(mc) for _, mc in after)}; "

@@ -39,7 +39,7 @@ def _run(prof, out, inject=None, echo=False):
 
 
 def _track(run_dir):
-    rows = list(csv.DictReader(open(run_dir / "telemetry.csv")))
+    rows = list(csv.DictReader((run_dir / "telemetry.csv").read_text().splitlines()))
     return [[float(r[c]) for c in COLS] for r in rows]
 
 

@@ -94,7 +94,7 @@ def test_setup_signing_while_disarmed_switches_the_link_to_the_key(paper_profile
             n = len(writes)
             await session.arm()  # signed commands are obeyed
             assert sim.armed and sim.stats["signing_rejected_unsigned"] == 0
-            later = [f for data in writes[n:] for _m, f in [(m, bytes(m.get_msgbuf())) for m in Codec(0, 0).decode(data)]]
+            later = [bytes(m.get_msgbuf()) for data in writes[n:] for m in Codec(0, 0).decode(data)]
             assert later and all(independently_verifies(f, KEY) for f in later)
         finally:
             await session.close()
