@@ -27,10 +27,14 @@ from typing import Any, Protocol
 import numpy as np
 import numpy.typing as npt
 
+from gcs.control import ARDUSUB_INPUTS
 from gcs.link import Link
 from gcs.link.codec import mavlink
 
-ROLL, PITCH, YAW, THROTTLE, FORWARD, LATERAL = range(6)
+#: Indices into an axis command, in ArduSub's input order (gcs.control.ARDUSUB_INPUTS; not
+#: the DOF order of a pose).
+ROLL, PITCH, YAW, THROTTLE, FORWARD, LATERAL = (ARDUSUB_INPUTS.index(n) for n in
+                                                ("roll", "pitch", "yaw", "throttle", "forward", "lateral"))
 NEUTRAL = (0.0,) * 6
 
 #: Six ArduSub inputs in the order above, each in [-1, 1].
