@@ -119,6 +119,7 @@ class Telemetry:
 class Estimate:
     eta: Vec  #: measured pose (m, rad), 0 where never measured
     eta_dot: Vec  #: rates (m/s, rad/s) from the differentiators
+    measured: BoolVec  #: the axes measured at least once
     newest_rx_s: float  #: receive time of the newest depth/attitude sample used (clock s), -inf before any
 
 
@@ -169,8 +170,8 @@ class Estimator:
             _, rates = self.diff_pos.update(pos.t_vehicle_s, [pos.value.x_m, pos.value.y_m])
             self._eta_dot[X], self._eta_dot[Y] = rates
         newest = max(x for x in (self._depth_seen, self._att_seen, -math.inf) if x is not None)
-        eta = np.where(np.isfinite(self._eta), self._eta, 0.0)
-        return Estimate(eta, self._eta_dot.copy(), newest)
+        measured = np.isfinite(self._eta)
+        return Estimate(np.where(measured, self._eta, 0.0), self._eta_dot.copy(), measured, newest)
 
 
 # -- reference ------------------------------------------------------------------------------
@@ -185,9 +186,11 @@ class Tracking:
 class ReferenceStage:
     """The reference trajectory and the tracking error.
 
-    The trajectory is built at the first measurement (``build(eta)``), so a ``move`` starts
-    from the pose measured when the controller starts, as the profile documents; a
-    reference given up front is used as it is.
+    The trajectory is built from the first measurement (``build(eta)``), so a ``move``
+    starts from the pose measured when the controller starts, as the profile documents.
+    An axis flown but not measured yet (no attitude in the first period) is anchored, and
+    the trajectory rebuilt, at its first measurement. A reference given up front is used
+    as it is.
     """
 
     def __init__(self, build: Callable[[Vec], Reference6], axis_mask: BoolVec,
@@ -195,13 +198,26 @@ class ReferenceStage:
         self._build = build
         self.axis_mask = axis_mask
         self.reference = reference
-        self.anchor: Vec | None = None  #: the pose the reference was built from (None until then)
+        #: the pose the reference was built from (m, rad; None until the first step)
+        self.anchor: Vec | None = None
+        self._waiting = reference is None  # flown axes still to anchor
+        self._anchored = np.zeros(6, dtype=bool)
+
+    def _anchored_reference(self, est: Estimate) -> Reference6:
+        """The reference, (re)built if this estimate measures axes not anchored yet."""
+        new = est.measured & ~self._anchored
+        ref = self.reference
+        if ref is None or new.any():
+            if self.anchor is None:
+                self.anchor = est.eta.copy()
+            self.anchor[new] = est.eta[new]
+            self._anchored |= new
+            ref = self.reference = self._build(self.anchor)
+        self._waiting = not (self._anchored | ~self.axis_mask).all()
+        return ref
 
     def track(self, t_s: float, est: Estimate) -> Tracking:
-        ref = self.reference
-        if ref is None:
-            self.anchor = est.eta.copy()
-            ref = self.reference = self._build(self.anchor)
+        ref = self._anchored_reference(est) if self._waiting or self.reference is None else self.reference
         eta_d, eta_d_dot, _ = ref.sample(t_s)
         eta = est.eta
         e = eta - eta_d

@@ -5,6 +5,7 @@ frozen by the entry points only."""
 import csv
 import dataclasses
 import gc
+import math
 
 import pytest
 import yaml
@@ -169,3 +170,33 @@ def test_a_real_time_mission_does_not_touch_the_collector(paper_profile, monkeyp
 
     assert asyncio.run(go()).reason == "mission complete"
     assert calls == []
+
+
+def test_an_axis_measured_late_is_anchored_at_its_first_measurement(paper_profile):
+    """No attitude in the first period: the heading move starts where the first attitude
+    says, not at 0 deg (depth, measured from the start, keeps its anchor)."""
+    import numpy as np
+
+    from gcs.runtime.build import build_reference
+    from gcs.runtime.stages import Estimate, ReferenceStage
+
+    prof = paper_profile("tuned-smcft-50hz.yaml")
+    prof = dataclasses.replace(prof, trajectory=dataclasses.replace(
+        prof.trajectory, z=_move(0.8), yaw=_move(math.radians(150.0))))
+    mask = np.array([False, False, True, True, False, True])
+    stage = ReferenceStage(lambda eta: build_reference(prof, eta), mask)
+    depth_only = np.array([False, False, True, False, False, False])
+    eta1 = np.array([0.0, 0.0, 0.3, 0.0, 0.0, 0.0])
+    t1 = stage.track(0.0, Estimate(eta1, np.zeros(6), depth_only, 0.0))
+    assert t1.eta_d[2] == pytest.approx(0.3) and t1.eta_d[5] == pytest.approx(0.0)
+    eta2 = np.array([0.0, 0.0, 0.31, 0.01, 0.0, math.radians(100.0)])
+    t2 = stage.track(0.02, Estimate(eta2, np.zeros(6), depth_only | (np.arange(6) >= 3), 0.02))
+    assert t2.eta_d[5] == pytest.approx(math.radians(100.0), abs=1e-4)  # from the measured heading
+    assert t2.eta_d[2] == pytest.approx(0.3, abs=1e-4)  # depth's anchor is kept
+    assert stage.anchor is not None and stage.anchor[2] == 0.3
+
+
+def _move(target):
+    from gcs.profile import MoveRef
+
+    return MoveRef(target=target, duration_s=3.0)
