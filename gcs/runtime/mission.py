@@ -258,6 +258,7 @@ class Mission:
             depth_m=meas.depth_m, control=out, decision=verdict.decision, tau_eta=verdict.tau_eta,
             coefficients=sent.coefficients, alloc_saturated=cmd_out.saturated,
             saturated=cmd_out.saturated or sent.saturated, power_w=sent.power_w,
+            depth_age_s=meas.depth_age_s, attitude_age_s=meas.attitude_age_s, link_latency_s=meas.latency_s,
             compute_ms=compute_ms, latency_ms=latency_ms, battery_v=battery_v, pwm_us=pwm,
             t0_controller_s=st.controller.t0_s, tb_s=st.controller.tb_s,
         )

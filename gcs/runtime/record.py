@@ -57,6 +57,9 @@ class StepRecord:
     alloc_saturated: bool  #: the allocator scaled the demand down (anti-windup feedback)
     saturated: bool  #: allocator or output message saturated
     power_w: float  #: electrical power of the coefficients sent (W)
+    depth_age_s: float  #: age of the depth sample at the step, by local receive time (s; inf if none)
+    attitude_age_s: float  #: same for the attitude (s)
+    link_latency_s: float  #: the link's one-way latency (TIMESYNC, s), added to those ages by the supervisor
     compute_ms: float  #: wall time of the step's computation (ms)
     latency_ms: float  #: newest sample's age at the command plus compute (ms); NaN before any
     battery_v: float | None  #: the vehicle's battery voltage (V)

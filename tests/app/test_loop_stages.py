@@ -126,6 +126,8 @@ def test_one_frozen_record_per_step_feeds_every_observer(paper_profile, tmp_path
     assert (m.snapshot.coefficients == rec.coefficients).all() and m.snapshot.safety == rec.decision.state
     assert m.energy_j == pytest.approx(sum(m.history["power"]) / prof.loop.rate_hz)
     assert float(rows[-1]["u3"]) == pytest.approx(rec.coefficients[2], abs=1e-5)
+    assert 0.0 <= rec.depth_age_s < 0.1 and 0.0 <= rec.attitude_age_s < 0.1  # 50 Hz streams
+    assert rec.latency_ms == pytest.approx(float(rows[-1]["latency_ms"]), rel=1e-5)
 
 
 def test_the_supervisor_has_the_profiles_defaults():
