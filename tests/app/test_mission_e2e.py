@@ -140,7 +140,10 @@ def test_link_loss_goes_neutral_within_one_period_and_never_resumes(paper_profil
     timeout = prof.safety.heartbeat_timeout_s
     period = 1.0 / prof.loop.rate_hz
     mcs = [(t, msg) for t, msg in _manual_controls(sent) if t > t_loss]
-    neutral = lambda msg: (msg.x, msg.y, msg.z, msg.r, msg.s, msg.t) == (0, 0, 500, 0, 0, 0)  # noqa: E731
+
+    def neutral(msg):
+        return (msg.x, msg.y, msg.z, msg.r, msg.s, msg.t) == (0, 0, 500, 0, 0, 0)
+
     # detected when the newest heartbeat is older than the timeout
     t_detect = m.supervisor.events[[i for i, (_, s) in enumerate(m.supervisor.events) if "heartbeat" in s][0]][0]
     assert t_loss + timeout - 1.0 <= t_detect <= t_loss + timeout + period
@@ -200,7 +203,10 @@ def test_vehicle_reboot_mid_mission_stops_safely(paper_profile, tmp_path):
     assert "rebooted" in res.reason
     t_reboot = holder["t_reboot"]
     period = 1.0 / prof.loop.rate_hz
-    neutral = lambda m: (m.x, m.y, m.z, m.r, m.s, m.t) == (0, 0, 500, 0, 0, 0)  # noqa: E731
+
+    def neutral(m):
+        return (m.x, m.y, m.z, m.r, m.s, m.t) == (0, 0, 500, 0, 0, 0)
+
     after = [(t, m) for t, m in _manual_controls(sent) if t >= t_reboot]
     # detected at the first message of the new boot, within two control periods
     assert all(neutral(m) for t, m in after if t > t_reboot + 2 * period)

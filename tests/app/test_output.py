@@ -29,7 +29,9 @@ def _decode(frames):
 
 
 def ardusub_channels(msg, gain, thr_gain=1.0):
-    clamp = lambda v: max(1100, min(1900, v))  # noqa: E731
+    def clamp(v):
+        return max(1100, min(1900, v))
+
     return {
         "pitch": clamp(1500 + msg.s),
         "roll": clamp(1500 + msg.t),

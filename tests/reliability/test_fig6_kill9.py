@@ -17,10 +17,12 @@ import time
 import pytest
 from pymavlink import mavutil
 
-import gcs.link.codec  # noqa: F401 - pins MAVLink 2 and the dialect before mavutil
+from gcs.link.codec import use_mavlink2
 from tests.standalone import start_sitl
 
 from .conftest import ROOT, TUNED
+
+use_mavlink2()  # mavutil reads the tlog below: MAVLink 2 and the ardupilotmega dialect, pinned
 
 KILL_AT_S = 6.0  # mission time
 MARGIN_S = 0.3  # scheduling noise on a shared machine, on top of the 0.2 s flush period
