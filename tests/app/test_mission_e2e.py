@@ -57,7 +57,7 @@ def _manual_controls(sent):
 
 
 def _depth_errors(run_dir):
-    rows = list(csv.DictReader(open(run_dir / "telemetry.csv")))
+    rows = list(csv.DictReader((run_dir / "telemetry.csv").read_text().splitlines()))
     t = np.array([float(r["t_s"]) for r in rows])
     err = np.array([float(r["depth_m"]) - float(r["depth_d_m"]) for r in rows])
     yaw = np.array([float(r["yaw_deg"]) - float(r["yaw_d_deg"]) for r in rows])
@@ -101,7 +101,8 @@ def test_paper_smcft_profile_runs_with_predefined_time_approach(paper_profile, t
     rows, t, err, _ = _depth_errors(res.run_dir)
     tb = prof.controller.t_b_s
     half = abs(err[np.searchsorted(t, tb / 2)])
-    print(f"paper SMC-FT: e0={abs(err[0]):.3f} m, e(tb/2)={half:.3f} m, max after t_b={np.abs(err[t >= tb]).max():.3f} m")
+    print(f"paper SMC-FT: e0={abs(err[0]):.3f} m, e(tb/2)={half:.3f} m, "
+          f"max after t_b={np.abs(err[t >= tb]).max():.3f} m")
     assert 0.3 * abs(err[0]) <= half <= 0.7 * abs(err[0])
 
 
@@ -139,7 +140,10 @@ def test_link_loss_goes_neutral_within_one_period_and_never_resumes(paper_profil
     timeout = prof.safety.heartbeat_timeout_s
     period = 1.0 / prof.loop.rate_hz
     mcs = [(t, msg) for t, msg in _manual_controls(sent) if t > t_loss]
-    neutral = lambda msg: (msg.x, msg.y, msg.z, msg.r, msg.s, msg.t) == (0, 0, 500, 0, 0, 0)  # noqa: E731
+
+    def neutral(msg):
+        return (msg.x, msg.y, msg.z, msg.r, msg.s, msg.t) == (0, 0, 500, 0, 0, 0)
+
     # detected when the newest heartbeat is older than the timeout
     t_detect = m.supervisor.events[[i for i, (_, s) in enumerate(m.supervisor.events) if "heartbeat" in s][0]][0]
     assert t_loss + timeout - 1.0 <= t_detect <= t_loss + timeout + period
@@ -161,7 +165,7 @@ def test_stale_depth_neutralises_heave(paper_profile, tmp_path):
         return b"".join(raw for msg, raw in frames_of(data) if msg.get_type() != "SCALED_PRESSURE2")
 
     res, vehicle, sent = _run_with_filters(prof, tmp_path, rx_filter=rx, holder=holder)
-    rows = list(csv.DictReader(open(res.run_dir / "telemetry.csv")))
+    rows = list(csv.DictReader((res.run_dir / "telemetry.csv").read_text().splitlines()))
     late = [r for r in rows if float(r["t_s"]) > 6.0 + prof.safety.depth_stale_s + 0.15]
     assert late and all(float(r["tau_z_n"]) == 0.0 for r in late)
     assert all("depth stale" in r["safety"] for r in late)
@@ -199,7 +203,10 @@ def test_vehicle_reboot_mid_mission_stops_safely(paper_profile, tmp_path):
     assert "rebooted" in res.reason
     t_reboot = holder["t_reboot"]
     period = 1.0 / prof.loop.rate_hz
-    neutral = lambda m: (m.x, m.y, m.z, m.r, m.s, m.t) == (0, 0, 500, 0, 0, 0)  # noqa: E731
+
+    def neutral(m):
+        return (m.x, m.y, m.z, m.r, m.s, m.t) == (0, 0, 500, 0, 0, 0)
+
     after = [(t, m) for t, m in _manual_controls(sent) if t >= t_reboot]
     # detected at the first message of the new boot, within two control periods
     assert all(neutral(m) for t, m in after if t > t_reboot + 2 * period)
