@@ -49,6 +49,8 @@ class SimulatedVehicle(Protocol):
 class SimTransport(Transport):
     """The app's side of an in-process link to a simulated vehicle (real MAVLink bytes)."""
 
+    clock_driven = True
+
     def __init__(self, vehicle: SimulatedVehicle, link_id: int | None = None) -> None:
         super().__init__()
         self.vehicle = vehicle
@@ -118,7 +120,7 @@ class SimClock(_Vehicles):
     def __init__(self, vehicle: SimulatedVehicle | Sequence[SimulatedVehicle], step_s: float = 0.005) -> None:
         self.vehicles = list(vehicle) if isinstance(vehicle, Sequence) else [vehicle]
         self.step_s = step_s
-        self.transports: list[SimTransport] = []
+        self.transports: list[Transport] = []
         self._t = 0.0
         self._epoch = time.time()
         self._waiters: list[tuple[float, int, asyncio.Future]] = []
@@ -131,7 +133,7 @@ class SimClock(_Vehicles):
     def wall_epoch_s(self) -> float:
         return self._epoch
 
-    def attach(self, transport: SimTransport) -> SimTransport:
+    def attach(self, transport: Transport) -> Transport:
         self.transports.append(transport)
         return transport
 
@@ -191,12 +193,12 @@ class RealTimeSimClock(_Vehicles):
         self.vehicles = list(vehicle) if isinstance(vehicle, Sequence) else [vehicle]
         self.speedup = float(speedup)
         self.step_s = step_s
-        self.transports: list[SimTransport] = []
+        self.transports: list[Transport] = []
         self._t0 = time.monotonic()
         self._epoch = time.time()
         self._task: asyncio.Task | None = None
 
-    def attach(self, transport: SimTransport) -> SimTransport:
+    def attach(self, transport: Transport) -> Transport:
         self.transports.append(transport)
         return transport
 

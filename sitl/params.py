@@ -121,14 +121,6 @@ class _Params:
                     )
         return data
 
-    # Mapping-like reads, so ``dict(params)`` gives the fields (callers that got a free-form
-    # mapping before these classes validated the profile's ``sim.vehicle`` still work).
-    def keys(self) -> list[str]:
-        return list(getattr(self, "__dataclass_fields__", {}))
-
-    def __getitem__(self, key: str) -> Any:
-        return getattr(self, key)
-
     @classmethod
     def from_dict(cls, d: object, path: str = "") -> Self:
         """Build from a mapping (absent keys keep their defaults); ``ValueError`` naming

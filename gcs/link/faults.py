@@ -253,7 +253,7 @@ class FaultyTransport(Transport):
         self._on_data = on_data
         self._dirs["rx"].sink = on_data
         await self.inner.open(self._from_inner)
-        if not hasattr(self.inner, "deliver"):
+        if not self.inner.clock_driven:  # nobody calls deliver(): release on our own schedule
             self._pump = asyncio.get_running_loop().create_task(self._pump_loop(), name="fault-injector")
 
     def _from_inner(self, data: bytes) -> None:
@@ -270,9 +270,7 @@ class FaultyTransport(Transport):
 
     def deliver(self) -> None:
         """The simulator's hook: pull the vehicle's output through the faults, release what is due."""
-        deliver = getattr(self.inner, "deliver", None)
-        if deliver is not None:
-            deliver()
+        self.inner.deliver()
         self.release()
 
     async def _pump_loop(self) -> None:

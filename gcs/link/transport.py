@@ -58,6 +58,12 @@ class Transport:
     async def close(self) -> None:
         self.connected = False
 
+    #: True when a simulated clock calls :meth:`deliver` between its steps (no event loop of its own)
+    clock_driven = False
+
+    def deliver(self) -> None:
+        """Hook for a simulated clock: move what is due between its steps (sockets need none)."""
+
 
 class _Datagram(asyncio.DatagramProtocol):
     def __init__(self, owner: UdpTransport) -> None:

@@ -261,7 +261,7 @@ def read_tlog(path: str | Path, profile: Profile) -> tuple[dict[str, Array], Arr
     use_mavlink2()
     from pymavlink import mavutil
 
-    from gcs.runtime.build import build_plan
+    from gcs.runtime.build import build_reference
 
     gcs_sysid = profile.connection.gcs_sysid
     source = profile.mission.depth_source
@@ -326,8 +326,14 @@ def read_tlog(path: str | Path, profile: Profile) -> tuple[dict[str, Array], Arr
     roll = np.array([math.nan if s[1] is None else math.degrees(s[1][0]) for s in dedup])
     dep = np.array([math.nan if s[2] is None else s[2] for s in dedup])
     cmd = np.array([s[3] for s in dedup], dtype=float)
-    plan = build_plan(profile)
-    eta_d = np.array([plan.reference.sample(float(t))[0] for t in t_s])
+    # anchored at the first measurement, as the mission's own reference (a `move` starts there)
+    eta0 = np.zeros(6)
+    if dedup[0][2] is not None:
+        eta0[Z] = dedup[0][2]
+    if dedup[0][1] is not None:
+        eta0[ROLL], eta0[YAW] = dedup[0][1]
+    reference = build_reference(profile, eta0)
+    eta_d = np.array([reference.sample(float(t))[0] for t in t_s])
     nan = np.full(t_s.shape, np.nan)
     series: dict[str, np.ndarray] = {name: nan.copy() for name in _NUMERIC_CSV}
     series.update({

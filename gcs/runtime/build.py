@@ -170,6 +170,7 @@ def build_reference(profile: Profile, initial_eta: Vec) -> Reference6:
     for i, axis in enumerate(DOF):
         spec = getattr(profile.trajectory, axis)
         if isinstance(spec, AlongPathRef):
+            assert plane is not None, "the profile refuses along_path without trajectory.plane"
             trajectories[axis] = PathHeading(plane, spec.offset_rad)
         elif spec is not None:
             trajectories[axis] = build_trajectory(axis, spec, float(initial_eta[i]))

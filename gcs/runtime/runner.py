@@ -23,7 +23,7 @@ import numpy as np
 
 from gcs.clock import Clock, WallClock
 from gcs.control import YAW, Z, metrics
-from gcs.dryrun import RealTimeSimClock, SimClock, SimTransport
+from gcs.dryrun import RealTimeSimClock, SimClock, SimTransport, sim_params
 from gcs.link import Link, TlogWriter, parse_url
 from gcs.link.transport import Transport
 from gcs.profile import Profile, dump_profile
@@ -53,18 +53,10 @@ def make_simulator(profile: Profile, seed: int | None = None, sysid: int = 1) ->
     """The in-process ArduSub vehicle (MAVLink system ``sysid``) for a profile's ``sim`` section."""
     from sitl.ardusub import ArduSubVehicle
     from sitl.model import BlueROV2Sim
-    from sitl.params import EnvParams, SensorParams, ThrusterParams, VehicleParams
 
     s = profile.sim
     sd = seed if seed is not None else s.seed
-    vparams = VehicleParams.from_dict(dict(s.vehicle), "sim.vehicle")
-    env = EnvParams(
-        floor_depth_m=s.floor_depth_m,
-        current_ned_m_s=tuple(s.current_ned_mps),
-        current_gm_sigma_m_s=(s.current_sigma_mps,) * 3,
-    )
-    sensors = SensorParams(depth_noise_sigma_m=s.depth_noise_m)
-    thrusters = ThrusterParams(battery_voltage_v=s.battery_v)
+    vparams, thrusters, env, sensors = sim_params(s)
     sim = BlueROV2Sim(
         vparams, thrusters, env, sensors, seed=sd,
         initial_depth_m=s.initial_depth_m, initial_yaw_rad=s.initial_yaw_rad,
@@ -183,8 +175,7 @@ def sim_session(profile: Profile, *, realtime: bool = False, speedup: float = 1.
     opts = opts or LinkOptions()
     vehicle = make_simulator(profile, seed)
     clock = RealTimeSimClock(vehicle, speedup) if realtime else SimClock(vehicle)
-    # the clock drives whatever transport wraps the simulator's (gcs.dryrun types it SimTransport)
-    transport = clock.attach(_wrap_transport(SimTransport(vehicle), clock, opts))  # type: ignore[arg-type]  # see above
+    transport = clock.attach(_wrap_transport(SimTransport(vehicle), clock, opts))  # the clock delivers through it
     c = profile.connection
     link = Link(transport, clock, c.gcs_sysid, c.gcs_compid, c.vehicle_sysid)
     return _session(link, clock, profile, opts), vehicle

@@ -17,7 +17,7 @@ from gcs.clock import Clock
 from gcs.errors import SessionError
 from gcs.link import Link
 from gcs.link.codec import mavlink
-from gcs.output import ManualControlOutput, RcOverrideOutput
+from gcs.output import ManualControlOutput, Output, RcOverrideOutput
 from gcs.vehicle import Vehicle, VehicleError
 
 __all__ = ["Session", "SessionError"]
@@ -43,7 +43,7 @@ class Session:
         self.clock = clock
         self.vehicle = Vehicle(link, clock)
         self.default_pilot_gain = default_pilot_gain
-        self.output: ManualControlOutput | RcOverrideOutput
+        self.output: Output
         if output_mode == "rc_override":
             self.output = RcOverrideOutput(link)
         else:

@@ -42,6 +42,7 @@ from textual.widgets import Footer, Input, Label, Static
 from gcs.profile import Profile, ProfileError, load_profile
 from gcs.runtime.mission import Mission
 from gcs.runtime.operator import CommandRefused, Operator
+from gcs.runtime.process import frozen_gc
 from gcs.runtime.runner import RunResult, live_session, sim_session
 from gcs.runtime.session import Session
 from gcs.tui.editing import EditingApp, EditValidator
@@ -435,7 +436,8 @@ def run_tui(connect: str | None = None, sitl: bool = False, profile_path: str | 
         finally:
             await app.shutdown_vehicle("the operator UI ended")  # also after an exception or SIGINT
 
-    with logging_into(app.log_records):
+    # setup's objects out of the collector's way for the whole session (missions do not freeze)
+    with logging_into(app.log_records), frozen_gc():
         try:
             code = asyncio.run(main())
         except KeyboardInterrupt:

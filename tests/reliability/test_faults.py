@@ -31,8 +31,7 @@ class Sink(Transport):
         super().__init__()
         self.written = []
         self.on_data = None
-        if with_deliver:
-            self.deliver = lambda: None
+        self.clock_driven = with_deliver  # a simulated clock calls deliver() (else: the pump releases)
 
     async def open(self, on_data):
         self.on_data = on_data

@@ -29,7 +29,8 @@ def test_signed_run_over_tcp_with_setup_signing(tmp_path):
         ours = [f for f in frames if f[5] == 255]
         theirs = [f for f in frames if f[5] == 1]
         signed_back = sum(independently_verifies(f, KEY) for f in theirs)
-        print(f"signed over TCP: {len(ours)} frames sent, all signed; {signed_back}/{len(theirs)} vehicle frames signed")
+        print(f"signed over TCP: {len(ours)} frames sent, all signed; "
+              f"{signed_back}/{len(theirs)} vehicle frames signed")
         assert ours and all(independently_verifies(f, KEY) for f in ours)
         assert signed_back > 0.9 * len(theirs)
         assert json.loads((run / "metrics.json").read_text())["link"]["bad_bytes"] == 0
