@@ -1,5 +1,5 @@
-"""The simulator's layout: no module over ~450 lines, one endpoint parser and one angle wrap
-(import cycles: tests/test_import_cycles.py)."""
+"""The simulator's one endpoint parser and one angle wrap (module sizes and import cycles:
+tests/test_layout.py)."""
 
 from __future__ import annotations
 
@@ -13,11 +13,6 @@ from sitl.angles import wrap_pi
 from sitl.ardusub import control
 
 SITL = Path(__file__).resolve().parents[2] / "sitl"
-
-
-def test_no_sitl_module_over_450_lines():
-    long = {p.name: n for p in SITL.rglob("*.py") if (n := len(p.read_text().splitlines())) > 450}
-    assert not long
 
 
 def test_one_endpoint_parser_and_one_wrap_pi():

@@ -1,4 +1,5 @@
-"""No import cycles among the modules of gcs/ and sitl/, read from the source with ``ast``.
+"""The layout of gcs/ and sitl/: no import cycles (read from the source with ``ast``), no
+module over 450 lines, few lint suppressions.
 
 Every import is an edge: module-level ones and those inside functions (a lazy import is
 still a dependency, it only hides the cycle until the function runs). Imports under
@@ -11,6 +12,7 @@ would otherwise be in a cycle with its ``__init__``).
 from __future__ import annotations
 
 import ast
+import re
 from pathlib import Path
 
 import pytest
@@ -165,3 +167,32 @@ def test_the_graph_sees_lazy_imports_and_reports_a_cycle(tmp_path):
     graph = import_graph(modules)
     assert graph["p.b"] == {"p.a"} and graph["p.c"] == set()
     assert cycles(graph) == [["p.a", "p.b", "p.a"]]
+
+
+MAX_MODULE_LINES = 450  # a module longer than this does more than one job (issue 11)
+MAX_SUPPRESSIONS = 15  # lint and type suppressions in gcs/ and sitl/, each with its reason
+
+
+def test_no_module_over_the_line_budget():
+    long = {name: n for name, path in module_files().items()
+            if (n := len(path.read_text(encoding="utf-8").splitlines())) > MAX_MODULE_LINES}
+    assert long == {}
+
+
+SUPPRESSION = re.compile(r"#\s*(noqa|type:\s*ignore)\b")
+#: a reason after the code, either " - why" or a second "# why" comment
+WITH_REASON = re.compile(r"#\s*(noqa|type:\s*ignore)[^#]*?(\s-\s|#)\s*\w")
+
+
+def test_few_lint_suppressions_each_with_a_reason():
+    found = [f"{name}:{i}: {line.strip()}" for name, path in module_files().items()
+             for i, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1) if SUPPRESSION.search(line)]
+    assert len(found) <= MAX_SUPPRESSIONS, found
+    assert [f for f in found if not WITH_REASON.search(f)] == []
+
+
+def test_the_suppression_patterns():
+    noqa, ignore = "# no" + "qa", "# type: " + "ignore"  # split so ruff does not read them as directives
+    assert WITH_REASON.search(f"x = 1  {noqa}: E402 - re-exported")
+    assert WITH_REASON.search(f"f(a)  {ignore}[arg-type]  # pymavlink has no types")
+    assert SUPPRESSION.search(f"f()  {noqa}: ANN001") and not WITH_REASON.search(f"f()  {noqa}: ANN001")
