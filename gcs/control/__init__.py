@@ -24,6 +24,7 @@ Modules: :mod:`.tbg` (eq. 27-29), :mod:`.pid` (eq. 33), :mod:`.smc` (eq. 22-26, 
 :mod:`.differentiators` (eq. 38), :mod:`.angles`, :mod:`.trajectory` (eq. 31-32),
 :mod:`.kinematics` (eq. 8-17), :mod:`.allocation` (eq. 30 and ArduSub's mixing),
 :mod:`.t200`, :mod:`.metrics` (eq. 40).
+:mod:`.feasibility`: is t_b reachable from the initial error within tau_limit (eq. 27-29).
 """
 
 from .allocation import (
@@ -42,6 +43,17 @@ from .allocation import (
 from .angles import Unwrapper, angle_error, wrap_pi
 from .base import DOF, PITCH, ROLL, YAW, Controller, ControlOutput, FloatArray, X, Y, Z
 from .differentiators import EulerDifferentiator, LevantDifferentiator
+from .feasibility import (
+    WU2018_HEAVE,
+    WU2018_YAW,
+    AxisModel,
+    Feasibility,
+    ReferenceBound,
+    check_initial_error,
+    max_reachable_error,
+    min_feasible_tb,
+    peak_demand,
+)
 from .kinematics import J1, J2, J, body_wrench
 from .metrics import (
     ANGLE_BAND_RAD,
@@ -72,4 +84,6 @@ __all__ = [
     "axis_commands", "T200Curve",
     "rmse", "rmse_window_start", "u_rms", "u_rms_per_thruster", "max_abs_error_after",
     "convergence_time", "DEPTH_BAND_M", "ANGLE_BAND_RAD",
+    "check_initial_error", "Feasibility", "AxisModel", "ReferenceBound", "WU2018_YAW", "WU2018_HEAVE",
+    "peak_demand", "max_reachable_error", "min_feasible_tb",
 ]
