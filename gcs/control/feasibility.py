@@ -17,14 +17,13 @@ rate, heave = body z), with the reference eta_d moving at |eta_d_dot| <= v, |eta
 
     tau(t) = M (e_ddot + eta_d_ddot) + h(e_dot + eta_d_dot) + g,   h(w) = D_l w + D_q |w| w
 
-(M: rigid-body + added inertia, D_l / D_q: linear / quadratic damping, g: the constant force
-that holds the axis at rest, net buoyancy on z). h is increasing, so the worst reference at
-each instant is (+v, +a) or (-v, -a): :func:`peak_demand` is the exact peak of |tau| over
-[t0, t0 + t_b] for that bound (exact for a fixed reference when v = a = 0). The model-free
-controller does not need M or D; this check only tells whether its output clamp
-``tau_limit`` leaves room for the motion the TBG asks for. It assumes the vehicle starts at
-rest relative to the reference (e_dot(t0) = 0, as the TBG's own profile), thrusters that
-deliver the commanded tau, and no coupling between axes.
+(M: rigid-body + added inertia, D_l / D_q: linear / quadratic damping, g: the force that
+holds the axis at rest, net buoyancy on z). h is increasing, so the worst reference at each
+instant is (+v, +a) or (-v, -a): :func:`peak_demand` is the exact peak of |tau| over
+[t0, t0 + t_b] for that bound. The model-free controller needs no M or D; this only tells
+whether its clamp ``tau_limit`` leaves room for the TBG's motion. Assumed: the vehicle
+starts at rest relative to the reference (e_dot(t0) = 0, as the TBG), the thrusters deliver
+the commanded tau, no coupling between axes.
 
 Nominal plant: Wu (2018) for the standard 6-thruster BlueROV2 (:data:`WU2018_YAW`,
 :data:`WU2018_HEAVE`). Real vehicles differ by tens of per cent (payload, tether, ballast);
@@ -42,6 +41,7 @@ from typing import TypeVar
 import numpy as np
 
 from .base import FloatArray
+from .trajectory import Trajectory
 
 __all__ = ["AxisModel", "ReferenceBound", "Feasibility", "WU2018_YAW", "WU2018_HEAVE", "PAPER_YAW_REFERENCE",
            "PAPER_DEPTH_REFERENCE", "DEFAULT_MARGIN", "surface_error", "peak_demand", "max_reachable_error",
@@ -128,6 +128,16 @@ class ReferenceBound:
         return cls(abs(amplitude) * w, abs(amplitude) * w * w)
 
 
+    @classmethod
+    def over(cls, trajectory: Trajectory, t0: float, t1: float, samples: int = 2001) -> ReferenceBound:
+        """max |velocity| and |acceleration| of ``trajectory`` (e.g. ``Reference6[YAW]``)
+        sampled over [t0, t1] (s): the reference's motion during one TBG phase."""
+        if not (math.isfinite(t0) and math.isfinite(t1) and t1 >= t0 and samples >= 2):
+            raise ValueError(f"need finite t0 <= t1 and samples >= 2, got {t0}, {t1}, {samples}")
+        va = [trajectory.sample(float(t))[1:] for t in np.linspace(t0, t1, samples)]
+        return cls(max(abs(v) for v, _ in va), max(abs(a) for _, a in va))
+
+
 #: The paper's heading reference (eq. 32): 30 deg amplitude, 20 s period.
 PAPER_YAW_REFERENCE = ReferenceBound.sinusoid(math.radians(30.0), 20.0)
 #: The paper's depth reference (eq. 31): 0.25 m amplitude, 20 s period.
@@ -184,24 +194,15 @@ def _h(model: AxisModel, w: FloatArray | float) -> FloatArray | float:
     return model.linear_damping * w + model.quadratic_damping * np.abs(w) * w
 
 
-def _refine_max(f: _Branch, lo: float, hi: float) -> float:
-    """Golden-section maximum of a smooth, locally unimodal f on [lo, hi]."""
-    k = (math.sqrt(5.0) - 1.0) / 2.0
-    a, b = lo, hi
-    c, d = b - k * (b - a), a + k * (b - a)
-    fc, fd = f(c), f(d)
-    for _ in range(60):
-        if b - a < 1e-13:
-            break
-        if fc > fd:
-            b, d, fd = d, c, fc
-            c = b - k * (b - a)
-            fc = f(c)
-        else:
-            a, c, fc = c, d, fd
-            d = a + k * (b - a)
-            fd = f(d)
-    return max(fc, fd, f(lo), f(hi))
+def _refine_max(f: _Branch, s: FloatArray, v: FloatArray, i: int) -> float:
+    """Max of f near the grid maximum v[i] = f(s[i]): f at the vertex of the parabola through
+    the neighbours (error ~ f'' h^4 for the grid step h, ~1e-12 relative here)."""
+    if i == 0 or i == len(s) - 1:
+        return float(v[i])
+    den = v[i - 1] - 2.0 * v[i] + v[i + 1]
+    if den >= 0.0:  # flat or not a maximum: the sample is the best there is
+        return float(v[i])
+    return max(float(v[i]), f(float(s[i] + 0.5 * (s[1] - s[0]) * (v[i - 1] - v[i + 1]) / den)))
 
 
 @dataclass(frozen=True, slots=True)
@@ -253,8 +254,7 @@ def peak_demand(e0: float, t_b_s: float, model: AxisModel, *, reference: Referen
         br = _Branch(e0, t_b_s, model, reference, sign, alpha0, delta)
         v = np.asarray(br.values(g1, g2))
         i = int(np.argmax(v))
-        best = _refine_max(br, float(s[max(i - 1, 0)]), float(s[min(i + 1, _GRID - 1)]))
-        peak = max(peak, best, float(v[i]))
+        peak = max(peak, _refine_max(br, s, v, i))
     return peak
 
 
@@ -345,9 +345,11 @@ def min_feasible_tb(e0: float, limit: float, model: AxisModel, *, reference: Ref
     return _bisect(fits, hi, lo)
 
 
-#: Axis names :func:`check_initial_error` accepts -> (plant, profile key of tau_limit).
-_AXES: dict[str, tuple[AxisModel, str]] = {"yaw": (WU2018_YAW, "yaw"), "heading": (WU2018_YAW, "yaw"),
-                                           "z": (WU2018_HEAVE, "z"), "depth": (WU2018_HEAVE, "z")}
+#: Axis names :func:`check_initial_error` accepts -> (plant, profile key of tau_limit, what else helps).
+_TURN, _MOVE = "turn towards the reference first", "move towards the target depth first"
+_AXES: dict[str, tuple[AxisModel, str, str]] = {
+    "yaw": (WU2018_YAW, "yaw", _TURN), "heading": (WU2018_YAW, "yaw", _TURN),
+    "z": (WU2018_HEAVE, "z", _MOVE), "depth": (WU2018_HEAVE, "z", _MOVE)}
 
 
 @dataclass(frozen=True, slots=True)
@@ -386,11 +388,6 @@ def _error_text(model: AxisModel, e: float, *, down: bool = False) -> str:
     return f"{_round(abs(e), 0.01, False) if down else abs(e):.2f} m"
 
 
-def _hint(model: AxisModel) -> str:
-    first = "turn towards the reference" if model.unit == "N·m" else "move towards the target depth"
-    return f"choose a larger t_b or {first} first"
-
-
 def check_initial_error(axis: str, e0: float, t_b_s: float, tau_limit: float, *, margin: float = DEFAULT_MARGIN,
                         model: AxisModel | None = None, reference: ReferenceBound = ReferenceBound(),
                         alpha0: float = _ALPHA0, delta: float = _DELTA) -> Feasibility:
@@ -421,7 +418,7 @@ def check_initial_error(axis: str, e0: float, t_b_s: float, tau_limit: float, *,
     key = axis.lower()
     if key not in _AXES:
         raise ValueError(f"axis must be one of {', '.join(_AXES)}, got {axis!r}")
-    default_model, tau_key = _AXES[key]
+    default_model, tau_key, hint = _AXES[key]
     m = default_model if model is None else model
     if not (tau_limit > 0):
         raise ValueError(f"tau_limit must be > 0, got {tau_limit}")
@@ -444,6 +441,6 @@ def check_initial_error(axis: str, e0: float, t_b_s: float, tau_limit: float, *,
         msg = f"the {m.name} reference alone needs {ref_need:.3g} {m.unit} ({lim_text}): no t_b is feasible"
     else:
         msg = (f"{what} needs t_b >= {_round(tb_min, 0.1, True):.1f} s ({lim_text}); t_b = {t_b_s:g} s is infeasible "
-               f"(it reaches {_error_text(m, reach, down=True)} at most): {_hint(m)}")
+               f"(it reaches {_error_text(m, reach, down=True)} at most): choose a larger t_b or {hint}")
     return Feasibility(axis=key, e0=e0, t_b_s=t_b_s, tau_limit=tau_limit, feasible=feasible, peak_demand=peak,
                        limit=limit, max_reachable_e0=reach, min_feasible_tb_s=tb_min, message=msg)

@@ -17,7 +17,9 @@ from gcs.control import (
     WU2018_HEAVE,
     WU2018_YAW,
     AxisModel,
+    Constant,
     ReferenceBound,
+    Sinusoid,
     TBGGain,
     TimeBaseGenerator,
     check_initial_error,
@@ -106,6 +108,15 @@ def test_reference_motion_and_buoyancy_add_their_worst_case():
     paper = ReferenceBound.sinusoid(math.radians(30), 20.0)
     assert_allclose((paper.velocity, paper.acceleration), (math.radians(30) * w, math.radians(30) * w * w))
     assert peak_demand(1.0, 5.0, WU2018_YAW, reference=paper) > peak_demand(1.0, 5.0, WU2018_YAW)
+    # sampled from the app's own trajectory: a whole period gives the sinusoid's bound...
+    sine = Sinusoid(offset=4.712, amplitude=math.radians(30), period_s=20.0)
+    whole = ReferenceBound.over(sine, 0.0, 20.0)
+    assert_allclose((whole.velocity, whole.acceleration), (paper.velocity, paper.acceleration), rtol=1e-5)
+    # ...the first 5 s only its start: |v| = A w cos(w t) is largest at t = 0, |a| = A w^2 sin at t = 5 s
+    first = ReferenceBound.over(sine, 0.0, 5.0)
+    assert_allclose((first.velocity, first.acceleration), (paper.velocity, paper.acceleration * math.sin(w * 5)),
+                    rtol=1e-9)
+    assert ReferenceBound.over(Constant(0.5), 0.0, 5.0) == ReferenceBound()
 
 
 def test_buoyancy_makes_depth_asymmetric_by_twice_the_hold():
