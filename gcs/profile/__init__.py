@@ -28,33 +28,32 @@ neutral value (inf, 5, 1, 1).
 
 from gcs.errors import ProfileError
 from gcs.link.endpoint import Endpoint, parse_endpoint
-from gcs.profile.document import MAX_FLEET, Profile
 from gcs.profile.fields import ANGLE_AXES, AXES, LENGTH_AXES, FrozenDict
 from gcs.profile.models import (
     CONTROLLER_TYPES,
     DEPTH_SOURCES,
+    MAX_FLEET,
     MAX_LOOP_RATE_HZ,
+    AlongPathRef,
+    CircleRef,
     ConnectionConfig,
+    ConstantRef,
     ControllerConfig,
     DifferentiatorConfig,
+    LawnmowerRef,
     LoggingConfig,
     LoopConfig,
     MissionConfig,
+    MoveRef,
     OutputConfig,
     PIDGains,
+    PlaneRef,
+    Profile,
     SafetyConfig,
     SimConfig,
+    SinusoidRef,
     SMCGains,
     TBGConfig,
-)
-from gcs.profile.trajectory import (
-    AlongPathRef,
-    CircleRef,
-    ConstantRef,
-    LawnmowerRef,
-    MoveRef,
-    PlaneRef,
-    SinusoidRef,
     TrajectoryConfig,
     TrajectoryRef,
     WaypointsRef,

@@ -24,7 +24,7 @@ LENGTH_AXES, ANGLE_AXES = AXES[:3], AXES[3:]
 
 Vec6 = tuple[float, float, float, float, float, float]
 KeyPath = tuple[str | int, ...]
-CONFIG = ConfigDict(extra="forbid")
+CONFIG = ConfigDict(extra="forbid", arbitrary_types_allowed=True)  # FrozenDict in Profile.fleet
 DEFAULT_NOTE = " (the default covers z, roll and yaw only)"
 
 

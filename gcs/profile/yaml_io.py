@@ -17,10 +17,16 @@ from pydantic import TypeAdapter, ValidationError
 from pydantic_core import ErrorDetails
 
 from gcs.errors import ProfileError, one_line
-from gcs.profile.document import Profile
 from gcs.profile.fields import KeyPath, show, thaw
-from gcs.profile.models import CONTROLLER_TYPES
-from gcs.profile.trajectory import ANGLE_AXES, PLANE_TYPES, TRAJECTORY_TYPES, UNIT_KEYS, to_degrees
+from gcs.profile.models import (
+    ANGLE_AXES,
+    CONTROLLER_TYPES,
+    PLANE_TYPES,
+    TRAJECTORY_TYPES,
+    UNIT_KEYS,
+    Profile,
+    to_degrees,
+)
 from sitl.params import error_location
 
 _ADAPTER = TypeAdapter(Profile)
