@@ -1,37 +1,27 @@
 """Mission profiles: YAML files parsed once into validated, frozen pydantic dataclasses.
 
-A mission is scripted as a YAML profile (``profiles/*.yaml`` are commented and double as the
-documentation). :func:`load_profile` checks every key and value and returns a
-:class:`Profile`; anything wrong raises :class:`ProfileError`, one line naming the file, the
-key path, what was expected and the line::
+``profiles/*.yaml`` are commented and double as the documentation. :func:`load_profile`
+checks every key and value (overrides, nested or dotted, merged first; :func:`parse_overrides`
+reads ``KEY=VALUE`` strings) and returns a :class:`Profile`; anything wrong raises
+:class:`ProfileError`, one line naming the file, key path, what was expected and the line::
 
     profiles/x.yaml: controller.smc.kappa: expected a positive number, got -1 (line 23)
 
-Everything stored is SI (m, rad, s, N, N·m). A YAML key ending in ``_deg`` is degrees, stored
-in radians as ``*_rad`` (``sim.initial_yaw_deg`` -> ``SimConfig.initial_yaw_rad``); trajectory
-values on angle axes are written ``offset_deg`` etc. and stored in radians under the plain
-name. Gains are SI; the paper (González-García et al., "Experimental Validation of a
-Model-Free High-Order Sliding Mode Controller with Finite-Time Convergence for Trajectory
-Tracking of AUVs", eq. 34 and 37) gives them without units, and the ``paper-*`` profiles keep
-those numbers read as SI (NOTES 5).
-
-Per-axis values are a number (all six axes) or {axis: number}, stored as a 6-tuple in DOF
-order :data:`AXES`. Gains (``pid.*``, ``smc.alpha/ki/kd``, ``tbg.alpha_c``): >= 0, missing
-axes 0, > 0 on the driven axes where a zero disables the law, stored as 0 on the undriven
-axes. Strictly positive quantities (``tau_limit``, ``smc.kappa``, ``smc.boundary``,
-``differentiator.lipschitz``): > 0, every driven axis given, the others filled with a valid
-neutral value (inf, 5, 1, 1).
-
-``load_profile(path, overrides)`` merges nested or dotted overrides (``{"controller.t_b_s":
-3}``) before validation; :func:`parse_overrides` reads ``KEY=VALUE`` strings into one.
+Everything stored is SI (m, rad, s, N, N·m); a YAML key ``*_deg`` is degrees, stored in
+radians as ``*_rad`` (trajectory angle values under the plain name). Gains are SI; the
+``paper-*`` profiles read the paper's unitless gains (González-García et al., eq. 34, 37)
+as SI (NOTES 5). Per-axis values are a number or {axis: number}, stored as a 6-tuple in
+DOF order :data:`AXES` (see :func:`gcs.profile.models.per_axis`).
 """
 
 from gcs.errors import ProfileError
 from gcs.link.endpoint import Endpoint, parse_endpoint
-from gcs.profile.fields import ANGLE_AXES, AXES, LENGTH_AXES, FrozenDict
 from gcs.profile.models import (
+    ANGLE_AXES,
+    AXES,
     CONTROLLER_TYPES,
     DEPTH_SOURCES,
+    LENGTH_AXES,
     MAX_FLEET,
     MAX_LOOP_RATE_HZ,
     AlongPathRef,
@@ -40,6 +30,7 @@ from gcs.profile.models import (
     ConstantRef,
     ControllerConfig,
     DifferentiatorConfig,
+    FrozenDict,
     LawnmowerRef,
     LoggingConfig,
     LoopConfig,

@@ -17,14 +17,16 @@ from pydantic import TypeAdapter, ValidationError
 from pydantic_core import ErrorDetails
 
 from gcs.errors import ProfileError, one_line
-from gcs.profile.fields import KeyPath, show, thaw
 from gcs.profile.models import (
     ANGLE_AXES,
     CONTROLLER_TYPES,
     PLANE_TYPES,
     TRAJECTORY_TYPES,
     UNIT_KEYS,
+    KeyPath,
     Profile,
+    show,
+    thaw,
     to_degrees,
 )
 from sitl.params import error_location
