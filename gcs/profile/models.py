@@ -28,7 +28,11 @@ from pydantic import (
     ConfigDict,
     Field,
     PlainSerializer,
+    TypeAdapter,
+    ValidationError,
     ValidationInfo,
+    ValidatorFunctionWrapHandler,
+    WrapValidator,
     field_validator,
     model_validator,
 )
@@ -92,64 +96,25 @@ def ctx(info: ValidationInfo) -> dict[str, Any]:
 # --- scalars ---------------------------------------------------------------------------
 
 
-def _range_text(low: float | None, high: float | None, low_open: bool, high_open: bool) -> str:
-    if high is None:
-        if low is None:
-            return "a number"
-        return "a positive number" if low == 0 and low_open else f"a number {'>' if low_open else '>='} {fmt(low)}"
-    if low is None:
-        return f"a number {'<' if high_open else '<='} {fmt(high)}"
-    return f"a number in {'(' if low_open else '['}{fmt(low)}, {fmt(high)}{')' if high_open else ']'}"
+def expect(what: str) -> WrapValidator:
+    """pydantic's check of the type under it (strict: no bool for a number, no str for a bool),
+    a failure worded "expected <what>, got <value>" unless all are worded already (items')."""
+
+    def wrap(value: Any, handler: ValidatorFunctionWrapHandler) -> Any:
+        try:
+            return handler(value)
+        except ValidationError as err:
+            if all(e["type"] == "profile" for e in err.errors()):
+                raise
+            fail(f"expected {what}, got {show(value)}")
+
+    return WrapValidator(wrap)
 
 
-def real(value: Any, low: float | None = None, high: float | None = None, *, low_open: bool = False,
-         high_open: bool = False, allow_inf: bool = False, expected: str | None = None, at: KeyPath = ()) -> float:
-    """A real number (not bool, not NaN; inf only if allowed), optionally range-checked."""
-    what = expected or _range_text(low, high, low_open, high_open)
-    ok = isinstance(value, (int, float)) and not isinstance(value, bool)
-    x = float(value) if ok else math.nan
-    if (math.isnan(x) or (math.isinf(x) and not allow_inf)
-            or (low is not None and (x < low or (low_open and x == low)))
-            or (high is not None and (x > high or (high_open and x == high)))):
-        fail(f"expected {what}, got {show(value)}", *at)
-    return x
-
-
-def number(low: float | None = None, high: float | None = None, *, low_open: bool = False, high_open: bool = False,
-           allow_inf: bool = False, expected: str | None = None) -> BeforeValidator:
-    def check(value: Any) -> float:
-        return real(value, low, high, low_open=low_open, high_open=high_open, allow_inf=allow_inf, expected=expected)
-
-    return BeforeValidator(check)
-
-
-def whole(value: Any, low: int, high: int | None = None) -> int:
-    what = f"an integer in {low}..{high}" if high is not None else f"an integer >= {low}"
-    if isinstance(value, bool) or not isinstance(value, int) or value < low or (high is not None and value > high):
-        fail(f"expected {what}, got {show(value)}")
-    return value
-
-
-def integer(low: int, high: int | None = None) -> BeforeValidator:
-    return BeforeValidator(lambda value: whole(value, low, high))
-
-
-def _flag(value: Any) -> bool:
-    if not isinstance(value, bool):
-        fail(f"expected true or false, got {show(value)}")
-    return value
-
-
-def text(value: Any, nonempty: bool) -> str:
-    if not isinstance(value, str):
-        fail(f"expected a string, got {show(value)}")
-    if nonempty and not value.strip():
+def _nonempty(value: str) -> str:
+    if not value.strip():
         fail("expected a non-empty string")
     return value
-
-
-def string(nonempty: bool) -> BeforeValidator:
-    return BeforeValidator(lambda value: text(value, nonempty))
 
 
 def pick(value: Any, options: tuple[str, ...], *at: str | int) -> str:
@@ -160,25 +125,16 @@ def pick(value: Any, options: tuple[str, ...], *at: str | int) -> str:
     return value
 
 
-def choice(options: tuple[str, ...]) -> BeforeValidator:
-    return BeforeValidator(lambda value: pick(value, options))
-
-
-Real = Annotated[float, number()]
-Positive = Annotated[float, number(0.0, low_open=True)]
-PositiveInf = Annotated[float, number(0.0, low_open=True, allow_inf=True)]
-NonNeg = Annotated[float, number(0.0)]
-Flag = Annotated[bool, BeforeValidator(_flag)]
-Pair = tuple[float, float]
-
-
-def pair(value: Any) -> Pair:
-    if not isinstance(value, (list, tuple)) or len(value) != 2:
-        fail(f"expected [x_m, y_m], got {show(value)}")
-    return (real(value[0], at=(0,)), real(value[1], at=(1,)))
-
-
-XY = Annotated[Pair, BeforeValidator(pair)]
+STRICT = Field(strict=True)
+Real = Annotated[float, STRICT, Field(allow_inf_nan=False), expect("a number")]
+Positive = Annotated[float, STRICT, Field(gt=0, allow_inf_nan=False), expect("a positive number")]
+PositiveInf = Annotated[float, STRICT, Field(gt=0), expect("a positive number")]
+NonNeg = Annotated[float, STRICT, Field(ge=0, allow_inf_nan=False), expect("a number >= 0")]
+SysId = Annotated[int, STRICT, Field(ge=1, le=255), expect("an integer in 1..255")]
+Flag = Annotated[bool, STRICT, expect("true or false")]
+Text = Annotated[str, STRICT, expect("a string")]
+NonEmpty = Annotated[Text, AfterValidator(_nonempty)]
+XY = Annotated[tuple[Real, Real], expect("[x_m, y_m]")]
 
 
 # --- per-axis values ---------------------------------------------------------------------
@@ -212,8 +168,13 @@ def per_axis(positive: bool, fill: float = 0.0, allow_inf: bool = False, why: st
     what = f"{'a positive number' if positive else 'a number >= 0'} or a mapping of axis name to number " \
            f"({', '.join(AXES)})"
 
+    scalar = TypeAdapter(PositiveInf if allow_inf else Positive if positive else NonNeg)
+
     def one(v: Any, at: KeyPath) -> float:
-        return real(v, 0.0, low_open=positive, allow_inf=allow_inf, at=at)
+        try:
+            return float(scalar.validate_python(v))
+        except ValidationError as err:
+            fail(err.errors()[0]["msg"], *at)
 
     def check(value: Any, info: ValidationInfo) -> Vec6:
         note = DEFAULT_NOTE if isinstance(value, Default) else ""
@@ -378,9 +339,9 @@ class ConnectionConfig(Section):
     ``heartbeat_timeout_s`` (s) to wait for the first heartbeat."""
 
     url: str = "sitl"
-    gcs_sysid: Annotated[int, integer(1, 255)] = 255
-    gcs_compid: Annotated[int, integer(0, 255)] = 190
-    vehicle_sysid: Annotated[int | None, BeforeValidator(lambda v: v if v is None else whole(v, 1, 255))] = None
+    gcs_sysid: SysId = 255
+    gcs_compid: Annotated[int, STRICT, Field(ge=0, le=255), expect("an integer in 0..255")] = 190
+    vehicle_sysid: SysId | None = None
     heartbeat_timeout_s: Positive = 5.0
 
     @field_validator("url", mode="before")
@@ -410,9 +371,8 @@ class OutputConfig(Section):
     """``output:`` — ``mode`` (MANUAL_CONTROL or RC_CHANNELS_OVERRIDE messages) and
     ``max_thrust_fraction``, a scale in (0, 1] on the axis commands."""
 
-    mode: Annotated[Literal["manual_control", "rc_override"], choice(("manual_control", "rc_override"))] = \
-        "manual_control"
-    max_thrust_fraction: Annotated[float, number(0.0, 1.0, low_open=True)] = 1.0
+    mode: Literal["manual_control", "rc_override"] = "manual_control"
+    max_thrust_fraction: Annotated[float, STRICT, Field(gt=0, le=1), expect("a number in (0, 1]")] = 1.0
 
 
 @dataclass(frozen=True, config=CONFIG)
@@ -443,7 +403,7 @@ class MissionConfig(Section):
     duration_s: Annotated[Positive, remember("duration_s"), CHECK_DEFAULT] = 60.0
     arm: Flag = True
     disarm_at_end: Flag = True
-    depth_source: Annotated[DepthSource, choice(DEPTH_SOURCES)] = "scaled_pressure2"
+    depth_source: DepthSource = "scaled_pressure2"
 
 
 
@@ -476,7 +436,7 @@ class SMCGains(Section):
     kd: Annotated[Vec6, per_axis(False, why="; K_d = 0 gives no output"), AXIS_YAML]
     alpha: DrivenGain | None = None
     kappa: Annotated[Vec6, per_axis(True, fill=5.0), AXIS_YAML] = (5.0,) * 6
-    switching: Annotated[Literal["sign", "sat"], choice(("sign", "sat"))] = "sign"
+    switching: Literal["sign", "sat"] = "sign"
     boundary: Annotated[Vec6, per_axis(True, fill=1.0), AXIS_YAML] | None = None
 
     @model_validator(mode="after")
@@ -498,9 +458,9 @@ class TBGConfig(Section):
     ``alpha_c``, the constant alpha after t_b, 1/s (the paper: 10 depth, 5 heading)."""
 
     yaml_defaults: ClassVar[dict[str, Default]] = {"alpha_c": _ALPHA_C}
-    alpha0: Annotated[float, number(0.0, low_open=True, expected="a positive number (the paper uses 1 + eps, "
-                                    "0 < eps << 1, e.g. 1.005)")] = 1.005
-    delta: Annotated[float, number(0.0, 1.0, low_open=True, high_open=True)] = 0.001
+    alpha0: Annotated[float, STRICT, Field(gt=0, allow_inf_nan=False),
+                      expect("a positive number (the paper uses 1 + eps, 0 < eps << 1, e.g. 1.005)")] = 1.005
+    delta: Annotated[float, STRICT, Field(gt=0, lt=1), expect("a number in (0, 1)")] = 0.001
     alpha_c: Annotated[Vec6, per_axis(False, needs=lambda c: c.get("type") == "smcft"), AXIS_YAML] = vec(_ALPHA_C)
 
 
@@ -534,7 +494,7 @@ class ControllerConfig(Section):
     N·m, may be inf) and the gains of the law."""
 
     yaml_defaults: ClassVar[dict[str, Default]] = {"tau_limit": _TAU_LIMIT}
-    type: Annotated[ControllerType, choice(CONTROLLER_TYPES), remember("type"), CHECK_DEFAULT]
+    type: Annotated[ControllerType, remember("type"), CHECK_DEFAULT]
     # first, and checked when defaulted too: the per-axis checks below read it
     axes: Annotated[tuple[str, ...], BeforeValidator(_axes), CHECK_DEFAULT] = ("z", "roll", "yaw")
     t_b_s: Positive | None = None
@@ -584,14 +544,13 @@ class DifferentiatorConfig(Section):
     first-order low-pass ``lowpass_tau_s`` (s). ``init``: first_sample or zero (the paper)."""
 
     yaml_defaults: ClassVar[dict[str, Default]] = {"lipschitz": _LIPSCHITZ}
-    type: Annotated[Literal["levant", "euler"], choice(("levant", "euler")), remember("dtype"), CHECK_DEFAULT] = \
-        "levant"
+    type: Annotated[Literal["levant", "euler"], remember("dtype"), CHECK_DEFAULT] = "levant"
     lambda1: Positive = 1.5
-    lambda2: Annotated[float, number(1.0, low_open=True, expected="a number > 1 (j1 must outrun a signal whose "
-                                     "derivative is L-Lipschitz)")] = 1.1
+    lambda2: Annotated[float, STRICT, Field(gt=1, allow_inf_nan=False),
+                       expect("a number > 1 (j1 must outrun a signal whose derivative is L-Lipschitz)")] = 1.1
     lipschitz: Annotated[Vec6, per_axis(True, fill=1.0, needs=lambda c: c.get("dtype") == "levant"), AXIS_YAML] = \
         vec(_LIPSCHITZ, 1.0)
-    init: Annotated[Literal["first_sample", "zero"], choice(("first_sample", "zero"))] = "first_sample"
+    init: Literal["first_sample", "zero"] = "first_sample"
     lowpass_tau_s: NonNeg = 0.0
 
     @model_validator(mode="after")
@@ -637,7 +596,7 @@ class LoggingConfig(Section):
     """``logging:`` — ``dir`` the run directories go under (relative to the working
     directory of the run) and ``tlog``: also record a MAVLink telemetry log."""
 
-    dir: Annotated[str, string(nonempty=True)] = "runs"
+    dir: NonEmpty = "runs"
     tlog: Flag = True
 
 
@@ -651,7 +610,7 @@ class SimConfig(Section):
     LOCAL_POSITION_NED is sent only then)."""
 
     yaml_hints: ClassVar[dict[str, str]] = {"initial_yaw_rad": "write initial_yaw_deg (degrees)"}
-    seed: Annotated[int, integer(0)] = 0
+    seed: Annotated[int, STRICT, Field(ge=0), expect("an integer >= 0")] = 0
     initial_depth_m: Real = 0.2
     initial_yaw_rad: Real = math.radians(240.0)
     battery_v: BatteryVoltage = 14.8
@@ -712,7 +671,7 @@ class SinusoidRef(_Tagged):
     amplitude >= 0, period T > 0 s (NOTES 4: omega = 2 pi / T), phase written ``phase_deg``."""
 
     offset: Real
-    amplitude: Annotated[float, BeforeValidator(lambda v: real(v, 0.0))]
+    amplitude: NonNeg
     period_s: Positive
     phase_rad: Real = 0.0
     type: Literal["sinusoid"] = "sinusoid"
@@ -734,20 +693,21 @@ class MoveRef(_Tagged):
             fail(f"{fmt(value)} s is longer than mission.duration_s ({fmt(total)} s)")
         return value
 
-def _points(value: Any) -> tuple[tuple[float, float], ...]:
-    if not isinstance(value, (list, tuple)):
-        fail(f"expected a list of [t_s, value] pairs, got {show(value)}")
-    if len(value) < 2:
+def _two(value: Any) -> Any:
+    if isinstance(value, (list, tuple)) and len(value) < 2:
         fail("expected at least two [t_s, value] points (use type: constant for one value)")
-    out: list[tuple[float, float]] = []
-    for i, p in enumerate(value):
-        if not isinstance(p, (list, tuple)) or len(p) != 2:
-            fail(f"expected a [t_s, value] pair, got {show(p)}", i)
-        t, v = real(p[0], 0.0, at=(i, 0)), real(p[1], at=(i, 1))
-        if out and t <= out[-1][0]:
-            fail(f"times must be strictly increasing, got {show(p[0])} after {fmt(out[-1][0])}", i, 0)
-        out.append((t, v))
-    return tuple(out)
+    return value
+
+
+def _increasing(points: tuple[tuple[float, float], ...]) -> tuple[tuple[float, float], ...]:
+    for i in range(1, len(points)):
+        if points[i][0] <= points[i - 1][0]:
+            fail(f"times must be strictly increasing, got {fmt(points[i][0])} after {fmt(points[i - 1][0])}", i, 0)
+    return points
+
+
+Points = Annotated[tuple[Annotated[tuple[NonNeg, Real], expect("a [t_s, value] pair")], ...],
+                   expect("a list of [t_s, value] pairs"), AfterValidator(_increasing), BeforeValidator(_two)]
 
 
 @dataclass(frozen=True, config=CONFIG)
@@ -755,7 +715,7 @@ class WaypointsRef(_Tagged):
     """``{type: waypoints, points | points_deg: [[t_s, value], ...]}`` — at least two points,
     times >= 0 s after the controller starts, strictly increasing."""
 
-    points: Annotated[tuple[tuple[float, float], ...], BeforeValidator(_points)]
+    points: Points
     type: Literal["waypoints"] = "waypoints"
 
 @dataclass(frozen=True, config=CONFIG)
@@ -787,7 +747,7 @@ class LawnmowerRef(_Tagged):
 
     length: Positive
     spacing: Positive
-    legs: Annotated[int, integer(1, 1000)]
+    legs: Annotated[int, STRICT, Field(ge=1, le=1000), expect("an integer in 1..1000")]
     speed_mps: Positive
     origin: XY = (0.0, 0.0)
     turn_s: Positive = 5.0
@@ -911,8 +871,7 @@ def to_degrees(ref: dict[str, Any], deg: Callable[[float], float]) -> dict[str, 
 MAX_FLEET = 32
 
 
-def _name(value: Any) -> str:
-    name = text(value, nonempty=True)
+def _name(name: str) -> str:
     if any(c in name for c in "/\\") or any(ord(c) < 32 for c in name):
         fail(f"expected a name without slashes or control characters, got {show(name)}")
     return name
@@ -946,8 +905,8 @@ class Profile(Section):
 
     # Field order is validation order: loop and mission before the controller (t_b_s needs
     # them), the controller before the sections that depend on its axes.
-    name: Annotated[str, BeforeValidator(_name)]
-    description: Annotated[str, string(nonempty=False)] = ""
+    name: Annotated[NonEmpty, AfterValidator(_name)]
+    description: Text = ""
     connection: ConnectionConfig = ConnectionConfig()
     output: OutputConfig = OutputConfig()
     loop: LoopConfig = LoopConfig()

@@ -25,6 +25,7 @@ from gcs.profile.models import (
     UNIT_KEYS,
     KeyPath,
     Profile,
+    did_you_mean,
     show,
     thaw,
     to_degrees,
@@ -79,6 +80,10 @@ def _problem(err: ErrorDetails) -> str:
         return err["msg"]
     if kind == "expected":  # the simulator's types: the value shown the YAML way
         return f"expected {c['what']}, got {show(err['input'])}"
+    if kind == "literal_error":  # a Literal's choices, from pydantic's "'a', 'b' or 'c'"
+        options = re.findall(r"'([^']*)'", c["expected"])
+        hint = did_you_mean(err["input"], options) if isinstance(err["input"], str) else ""
+        return f"expected one of {', '.join(options)}, got {show(err['input'])}{hint}"
     if kind == "missing":
         last = err["loc"][-1] if err["loc"] else ""
         return "required key is missing" + (f" (one of {', '.join(CONTROLLER_TYPES)})" if last == "type" else "")
