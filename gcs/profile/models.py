@@ -308,10 +308,6 @@ DEPTH_SOURCES: tuple[str, ...] = get_args(DepthSource)
 MAX_LOOP_RATE_HZ = 100.0
 """Above this the MAVLink link cannot carry the commands (one MANUAL_CONTROL per tick)."""
 
-def _never(context: dict[str, Any]) -> bool:
-    return False
-
-
 def remember(key: str) -> AfterValidator:
     """Put the validated value in the context under ``key`` for the checks that follow (with
     :data:`CHECK_DEFAULT` so that the fact is there when the key is absent too)."""
@@ -326,8 +322,7 @@ def remember(key: str) -> AfterValidator:
 CHECK_DEFAULT = Field(validate_default=True)
 
 
-
-Gain = Annotated[Vec6, per_axis(False, needs=_never), AXIS_YAML]
+Gain = Annotated[Vec6, per_axis(False, needs=lambda c: False), AXIS_YAML]
 DrivenGain = Annotated[Vec6, per_axis(False), AXIS_YAML]
 
 
@@ -404,7 +399,6 @@ class MissionConfig(Section):
     arm: Flag = True
     disarm_at_end: Flag = True
     depth_source: DepthSource = "scaled_pressure2"
-
 
 
 @dataclass(frozen=True, config=CONFIG)
@@ -640,13 +634,9 @@ class SimConfig(Section):
 
 # --- trajectory: one reference per driven axis, a discriminated union on ``type`` ---------
 
-TRAJECTORY_TYPES = ("constant", "sinusoid", "move", "waypoints", "along_path")
-PLANE_TYPES = ("circle", "lawnmower")
-#: per type, the keys in the axis's unit (``_deg`` on angle axes) and the other keys
+#: per type, the keys in the axis's unit (written ``_deg`` on angle axes)
 UNIT_KEYS = {"constant": ("value",), "sinusoid": ("offset", "amplitude"), "move": ("target",),
-              "waypoints": ("points",), "along_path": ()}
-_OTHER_KEYS = {"constant": (), "sinusoid": ("period_s", "phase_deg"), "move": ("duration_s",),
-               "waypoints": (), "along_path": ("offset_deg",)}
+             "waypoints": ("points",), "along_path": ()}
 
 
 class _Tagged(Section):
@@ -757,6 +747,8 @@ class LawnmowerRef(_Tagged):
 Reference = ConstantRef | SinusoidRef | MoveRef | WaypointsRef | AlongPathRef
 TrajectoryRef = Annotated[Reference, Field(discriminator="type")]
 PlaneRef = Annotated[CircleRef | LawnmowerRef, Field(discriminator="type")]
+REFERENCES: dict[str, type[Section]] = {c.type: c for c in get_args(Reference)}
+TRAJECTORY_TYPES, PLANE_TYPES = tuple(REFERENCES), (CircleRef.type, LawnmowerRef.type)
 
 
 def _yaml_ref(raw: Any, axis: str) -> dict[str, Any]:
@@ -768,7 +760,7 @@ def _yaml_ref(raw: Any, axis: str) -> dict[str, Any]:
     kind = pick(raw["type"], TRAJECTORY_TYPES, axis, "type")
     angle = axis in ANGLE_AXES
     unit = [k + "_deg" if angle else k for k in UNIT_KEYS[kind]]
-    allowed = ["type", *unit, *_OTHER_KEYS[kind]]
+    allowed = ["type", *unit, *(k for k in REFERENCES[kind].yaml_keys() if k not in (*UNIT_KEYS[kind], "type"))]
     out: dict[str, Any] = {}
     for key, value in raw.items():
         if key not in allowed:
