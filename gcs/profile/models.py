@@ -212,6 +212,14 @@ AXIS_YAML = PlainSerializer(_axis_yaml)
 # --- the base of every section; fleet overrides ----------------------------------------------
 
 
+def yaml_key(key: str, kind: str | None = None, angle: bool = False) -> str:
+    """A stored key as YAML writes it: ``*_rad`` as ``*_deg``, and on an angle axis a
+    reference's values (:data:`UNIT_KEYS` of its ``kind``) with ``_deg`` too."""
+    if key.endswith("_rad"):
+        return key[:-4] + "_deg"
+    return key + "_deg" if angle and key in UNIT_KEYS.get(str(kind), ()) else key
+
+
 class Section:
     """Base of every profile section: in YAML mode a null section is empty, anything but a
     mapping is refused, unknown keys get the list of known ones (or a hint), ``*_deg`` keys
@@ -223,7 +231,7 @@ class Section:
     @classmethod
     def yaml_keys(cls) -> list[str]:
         names = [n for n in getattr(cls, "__dataclass_fields__", {}) if n != "source" and not n.startswith("yaml_")]
-        return [n[:-4] + "_deg" if n.endswith("_rad") else n for n in names]
+        return [yaml_key(n) for n in names]
 
     @model_validator(mode="before")
     @classmethod
@@ -845,16 +853,6 @@ def _to_radians(ref: Any) -> Any:
               for k in UNIT_KEYS[ref.type]}
     return dataclasses.replace(ref, **values) if values else ref
 
-
-def to_degrees(ref: dict[str, Any], deg: Callable[[float], float]) -> dict[str, Any]:
-    """A dumped angle-axis reference with its values back in degrees (``deg``) on ``_deg`` keys."""
-    out: dict[str, Any] = {}
-    for key, value in ref.items():
-        if key in UNIT_KEYS[ref["type"]]:
-            out[key + "_deg"] = [[t, deg(v)] for t, v in value] if key == "points" else deg(value)
-        else:
-            out[key] = value
-    return out
 
 
 # --- the whole profile -------------------------------------------------------------------

@@ -22,13 +22,12 @@ from gcs.profile.models import (
     CONTROLLER_TYPES,
     PLANE_TYPES,
     TRAJECTORY_TYPES,
-    UNIT_KEYS,
     KeyPath,
     Profile,
     did_you_mean,
     show,
     thaw,
-    to_degrees,
+    yaml_key,
 )
 from sitl.params import error_location
 
@@ -65,10 +64,7 @@ def _yaml_path(err: ErrorDetails) -> KeyPath:
             tag = part
             continue
         if n < len(loc) and isinstance(part, str):  # a field's name, not a key as written
-            if part.endswith("_rad"):
-                part = part[:-4] + "_deg"
-            elif len(path) == 2 and path[1] in ANGLE_AXES and part in UNIT_KEYS.get(str(tag), ()):
-                part = f"{part}_deg"
+            part = yaml_key(part, tag, len(path) == 2 and path[1] in ANGLE_AXES)
         path.append(part)
     return tuple(path)
 
@@ -335,12 +331,18 @@ def shortest_degrees(rad: float) -> float:
     return next((c for c in near if math.radians(c) == rad), d)
 
 
-def _degrees_back(value: Any) -> Any:
-    """Dumped data with every ``*_rad`` key back as ``*_deg`` in degrees."""
+def _as_written(value: Any, angle: bool = False) -> Any:
+    """Dumped data as YAML has it: the ``type`` tag first, :func:`yaml_key` names in degrees."""
     if not isinstance(value, dict):
         return value
-    return {(k[:-4] + "_deg" if k.endswith("_rad") else k): shortest_degrees(v) if k.endswith("_rad")
-            else _degrees_back(v) for k, v in value.items()}
+    out: dict[str, Any] = {"type": value["type"]} if "type" in value else {}
+    for k, v in value.items():
+        name = yaml_key(k, value.get("type"), angle)
+        if name == k:
+            out[k] = _as_written(v, k in ANGLE_AXES)
+        else:
+            out[name] = [[t, shortest_degrees(x)] for t, x in v] if k == "points" else shortest_degrees(v)
+    return out
 
 
 def profile_to_dict(p: Profile) -> dict[str, Any]:
@@ -350,11 +352,8 @@ def profile_to_dict(p: Profile) -> dict[str, Any]:
     ``_deg`` keys, per-axis values one number when all six are equal else the non-zero axes,
     absent (None) members left out.
     """
-    d: dict[str, Any] = thaw(_degrees_back(_ADAPTER.dump_python(p, exclude_none=True)))
+    d: dict[str, Any] = thaw(_as_written(_ADAPTER.dump_python(p, exclude_none=True)))
     del d["source"]
-    for axis, ref in d["trajectory"].items():
-        ref = {"type": ref.pop("type"), **ref}  # the tag first, as people write it
-        d["trajectory"][axis] = to_degrees(ref, shortest_degrees) if axis in ANGLE_AXES else ref
     return d
 
 
