@@ -1,16 +1,16 @@
 """The profile's value types and sections: frozen pydantic dataclasses (units and equations in
 each docstring) whose errors read like ours.
 
-Each check raises one :class:`PydanticCustomError` of type ``"profile"`` whose message is the
-whole problem ("expected a positive number, got -3") and whose ``ctx["at"]`` is the key path
-below the checked value (an axis, an index). YAML input is validated with ``context={"yaml":
-True, ...}``: only then are ``_deg`` keys read as degrees, unknown keys rejected with a hint
-and the controller's axes used for per-axis checks; constructing a class in Python checks each
-value alone. Validation order is field order; cross-section facts (driven axes, mission
-duration, loop rate) are put in the context by the field that owns them, for the checks after
-it. Trajectory values are m on x, y, z and rad on the angles; in YAML the angle-axis values are
-written in degrees with ``_deg`` (``offset_deg``), checked as written, then converted, so an
-error shows the number the user wrote.
+pydantic checks types and bounds (strict: no bool for a number); :func:`expect` words a failure
+and the cross-field checks call :func:`fail`: one :class:`PydanticCustomError` of type
+``"profile"``, the whole problem as message ("expected a positive number, got -3") and the key
+path below the checked value (an axis, an index) in ``ctx["at"]``. YAML input is validated with
+``context={"yaml": True, ...}``: only then are ``_deg`` keys read as degrees, unknown keys
+rejected with a hint and the controller's axes used for per-axis checks; constructing a class
+in Python checks each value alone. Validation order is field order; cross-section facts (driven
+axes, mission duration, loop rate) are put in the context by the field that owns them. In YAML
+the trajectory's angle-axis values are written in degrees (``offset_deg``), checked as written,
+then converted, so an error shows the number the user wrote.
 """
 
 from __future__ import annotations
@@ -117,11 +117,16 @@ def _nonempty(value: str) -> str:
     return value
 
 
+def not_one_of(value: Any, options: Iterable[str]) -> str:
+    """The problem of a ``value`` that is not one of ``options`` (with a did-you-mean)."""
+    hint = did_you_mean(value, options) if isinstance(value, str) else ""
+    return f"expected one of {', '.join(options)}, got {show(value)}{hint}"
+
+
 def pick(value: Any, options: tuple[str, ...], *at: str | int) -> str:
-    """``value`` if it is one of ``options``, else the error (with a did-you-mean)."""
+    """``value`` if it is one of ``options``, else the error."""
     if not isinstance(value, str) or value not in options:
-        hint = did_you_mean(value, options) if isinstance(value, str) else ""
-        fail(f"expected one of {', '.join(options)}, got {show(value)}{hint}", *at)
+        fail(not_one_of(value, options), *at)
     return value
 
 
@@ -475,9 +480,7 @@ def _axes(value: Any, info: ValidationInfo) -> tuple[str, ...]:
     if not value:
         fail("expected at least one axis")
     for i, name in enumerate(value):
-        if not isinstance(name, str) or name not in AXES:
-            hint = did_you_mean(name, AXES) if isinstance(name, str) else ""
-            fail(f"expected one of {', '.join(AXES)}, got {show(name)}{hint}", i)
+        pick(name, AXES, i)
         if name in value[:i]:
             fail(f"axis {name} is listed twice", i)
         if name == "pitch":

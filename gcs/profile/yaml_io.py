@@ -24,7 +24,7 @@ from gcs.profile.models import (
     TRAJECTORY_TYPES,
     KeyPath,
     Profile,
-    did_you_mean,
+    not_one_of,
     show,
     thaw,
     yaml_key,
@@ -77,9 +77,7 @@ def _problem(err: ErrorDetails) -> str:
     if kind == "expected":  # the simulator's types: the value shown the YAML way
         return f"expected {c['what']}, got {show(err['input'])}"
     if kind == "literal_error":  # a Literal's choices, from pydantic's "'a', 'b' or 'c'"
-        options = re.findall(r"'([^']*)'", c["expected"])
-        hint = did_you_mean(err["input"], options) if isinstance(err["input"], str) else ""
-        return f"expected one of {', '.join(options)}, got {show(err['input'])}{hint}"
+        return not_one_of(err["input"], re.findall(r"'([^']*)'", c["expected"]))
     if kind == "missing":
         last = err["loc"][-1] if err["loc"] else ""
         return "required key is missing" + (f" (one of {', '.join(CONTROLLER_TYPES)})" if last == "type" else "")
