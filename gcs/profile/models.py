@@ -248,6 +248,7 @@ class Section:
         if not isinstance(data, Mapping):
             fail(f"expected a mapping, got {show(data)}")
         keys = cls.yaml_keys()
+        ctx(info)["keys"] = tuple(data)  # as written, for the section's own after-checks
         out: dict[str, Any] = {}
         for key, value in data.items():
             if not isinstance(key, str):
@@ -583,17 +584,10 @@ class SafetyConfig(Section):
     @model_validator(mode="after")
     def _ordered(self, info: ValidationInfo) -> Self:
         if self.min_depth_m >= self.max_depth_m:
-            given = not yaml_mode(info) or "min_depth_m" in ctx(info).get("safety_keys", ("min_depth_m",))
+            given = not yaml_mode(info) or "min_depth_m" in ctx(info)["keys"]
             fail(f"min_depth_m ({fmt(self.min_depth_m)} m) must be less than max_depth_m ({fmt(self.max_depth_m)} m)",
                  "min_depth_m" if given else "max_depth_m")
         return self
-
-    @model_validator(mode="before")
-    @classmethod
-    def _keys(cls, data: Any, info: ValidationInfo) -> Any:
-        if isinstance(data, dict) and isinstance(info.context, dict):
-            info.context["safety_keys"] = tuple(data)
-        return data
 
 
 @dataclass(frozen=True, config=CONFIG)
