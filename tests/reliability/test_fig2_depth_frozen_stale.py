@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from gcs.link.codec import Codec, mavlink
-from gcs.safety import SafetyLimits, Supervisor
+from gcs.profile import SafetyConfig
+from gcs.safety import Supervisor
 
 from .conftest import fly_sim, frames_of
 
@@ -17,7 +18,7 @@ FAULT_AT_S = 8.0  # mission time
 
 
 def test_supervisor_frozen_and_stale_depth_closed_form():
-    lim = SafetyLimits(depth_frozen_s=1.0, depth_stale_s=0.5)
+    lim = SafetyConfig(depth_frozen_s=1.0, depth_stale_s=0.5)
     sup = Supervisor(lim)
     dt = 0.02
     ts = np.arange(0.0, 4.0, dt)
@@ -75,7 +76,7 @@ def test_e2e_heave_neutral_and_reported(profile, tmp_path, kind):
     period = 1.0 / prof.loop.rate_hz
     limit = frozen_s if kind == "frozen" else prof.safety.depth_stale_s
     fl = fly_sim(prof, rx_hook=_rewriter(kind, frozen_s), out_dir=tmp_path)
-    rows = list(csv.DictReader(open(fl.res.run_dir / "telemetry.csv")))
+    rows = list(csv.DictReader((fl.res.run_dir / "telemetry.csv").read_text().splitlines()))
     t = np.array([float(r["t_s"]) for r in rows])
     tau_z = np.array([float(r["tau_z_n"]) for r in rows])
     tau_yaw = np.array([float(r["tau_yaw_nm"]) for r in rows])

@@ -15,13 +15,14 @@ import sys
 import time
 
 import pytest
-
-from tests.standalone import start_sitl
-
-import gcs.link.codec  # noqa: F401 - pins MAVLink 2 and the dialect before mavutil
 from pymavlink import mavutil
 
+from gcs.link.codec import use_mavlink2
+from tests.standalone import start_sitl
+
 from .conftest import ROOT, TUNED
+
+use_mavlink2()  # mavutil reads the tlog below: MAVLink 2 and the ardupilotmega dialect, pinned
 
 KILL_AT_S = 6.0  # mission time
 MARGIN_S = 0.3  # scheduling noise on a shared machine, on top of the 0.2 s flush period
@@ -103,7 +104,8 @@ def test_kill9_leaves_readable_logs_and_the_vehicle_fails_safe_on_its_own(tmp_pa
               f"t = {last_t_s:.2f} s ({1e3 * (kill_t_m - last_t_s):.0f} ms lost); mission.tlog parsed to the end, "
               f"{len(msgs)} messages, last {1e3 * (kill_wall - msgs[-1][0]):.0f} ms before the kill, last "
               f"MANUAL_CONTROL {1e3 * (kill_wall - last_mc):.0f} ms before; vehicle: 'Lost manual control' "
-              f"{(lost_text_at or float('nan')) - last_mc:.2f} s and disarmed {(disarmed_at or float('nan')) - last_mc:.2f} s "
+              f"{(lost_text_at or float('nan')) - last_mc:.2f} s and disarmed "
+              f"{(disarmed_at or float('nan')) - last_mc:.2f} s "
               f"after our last command (FS_PILOT_TIMEOUT 3 s)")
         assert kill_t_m >= KILL_AT_S - 0.5
         assert kill_t_m - 0.2 - MARGIN_S <= last_t_s <= kill_t_m + 0.05
