@@ -17,18 +17,8 @@ from pydantic import TypeAdapter, ValidationError
 from pydantic_core import ErrorDetails
 
 from gcs.errors import ProfileError, one_line
-from gcs.profile.models import (
-    ANGLE_AXES,
-    CONTROLLER_TYPES,
-    PLANE_TYPES,
-    TRAJECTORY_TYPES,
-    KeyPath,
-    Profile,
-    not_one_of,
-    show,
-    thaw,
-    yaml_key,
-)
+from gcs.profile.models import ANGLE_AXES, PLANE_TYPES, TRAJECTORY_TYPES, KeyPath, not_one_of, show, thaw, yaml_key
+from gcs.profile.sections import CONTROLLER_TYPES, Profile
 from sitl.params import error_location
 
 _ADAPTER = TypeAdapter(Profile)
