@@ -13,7 +13,7 @@ from __future__ import annotations
 import dataclasses
 import difflib
 import math
-from collections.abc import Callable, Iterable, Iterator, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from typing import Annotated, Any, ClassVar, Literal, NoReturn, Self, get_args
 
 from pydantic import (
@@ -178,6 +178,21 @@ def per_axis(positive: bool, fill: float = 0.0, allow_inf: bool = False, why: st
 #: Back to YAML: one number when all six are equal, else the non-zero axes.
 AXIS_YAML = PlainSerializer(lambda v: v[0] if all(x == v[0] for x in v) else
                             {a: x for a, x in zip(AXES, v, strict=True) if x != 0.0})
+CHECK_DEFAULT = Field(validate_default=True)
+
+
+def remember(key: str) -> AfterValidator:
+    """Put the validated value in the context under ``key`` for the checks that follow (with
+    :data:`CHECK_DEFAULT` so that the fact is there when the key is absent too)."""
+
+    def keep(value: Any, info: ValidationInfo) -> Any:
+        ctx(info)[key] = value
+        return value
+    return AfterValidator(keep)
+
+
+Gain = Annotated[Vec6, per_axis(False, needs=lambda c: False), AXIS_YAML]
+DrivenGain = Annotated[Vec6, per_axis(False), AXIS_YAML]
 
 
 def yaml_key(key: str, kind: str | None = None, angle: bool = False) -> str:
@@ -227,42 +242,6 @@ class Section:
         for key, default in cls.yaml_defaults.items():
             out.setdefault(key, default)
         return out
-
-
-class FrozenDict(Mapping[str, Any]):
-    """An immutable, hashable, picklable mapping (nested values frozen too): a fleet member's
-    free-form overrides. :meth:`to_dict` gives back plain dicts and lists."""
-
-    __slots__ = ("_data",)
-    _data: dict[str, Any]
-
-    def __init__(self, data: Mapping[str, Any] | None = None) -> None:
-        object.__setattr__(self, "_data", {k: freeze(v) for k, v in (data or {}).items()})
-
-    def __getitem__(self, key: str) -> Any:
-        return self._data[key]
-
-    def __iter__(self) -> Iterator[str]:
-        return iter(self._data)
-
-    def __len__(self) -> int:
-        return len(self._data)
-
-    def __hash__(self) -> int:
-        return hash(frozenset(self._data.items()))
-
-    def __repr__(self) -> str:
-        return f"FrozenDict({self._data!r})"
-
-    def to_dict(self) -> dict[str, Any]:
-        """Plain, mutable deep copy (dicts and lists)."""
-        return {k: thaw(v) for k, v in self._data.items()}
-
-
-def freeze(value: Any) -> Any:
-    if isinstance(value, Mapping):
-        return value if isinstance(value, FrozenDict) else FrozenDict(value)
-    return tuple(freeze(v) for v in value) if isinstance(value, (list, tuple)) else value
 
 
 def thaw(value: Any) -> Any:

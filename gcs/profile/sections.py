@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Iterator, Mapping
 from pathlib import Path
 from typing import Annotated, Any, ClassVar, Literal, Self, get_args
 
@@ -14,12 +15,14 @@ from gcs.link.endpoint import Endpoint, parse_endpoint
 from gcs.profile.models import (
     AXES,
     AXIS_YAML,
+    CHECK_DEFAULT,
     CONFIG,
     STRICT,
     ConstantRef,
     Default,
+    DrivenGain,
     Flag,
-    FrozenDict,
+    Gain,
     MoveRef,
     NonEmpty,
     NonNeg,
@@ -36,10 +39,11 @@ from gcs.profile.models import (
     ctx,
     expect,
     fail,
-    freeze,
     per_axis,
     pick,
+    remember,
     show,
+    thaw,
     vec,
 )
 from sitl.params import BatteryVoltage, NonNegative, PositiveOrNone, Vec3, VehicleParams
@@ -52,22 +56,6 @@ MAX_LOOP_RATE_HZ = 100.0
 """Above this the MAVLink link cannot carry the commands (one MANUAL_CONTROL per tick)."""
 MAX_FLEET = 32
 """At most this many vehicles in one fleet section."""
-CHECK_DEFAULT = Field(validate_default=True)
-
-
-def remember(key: str) -> AfterValidator:
-    """Put the validated value in the context under ``key`` for the checks that follow (with
-    :data:`CHECK_DEFAULT` so that the fact is there when the key is absent too)."""
-
-    def keep(value: Any, info: ValidationInfo) -> Any:
-        ctx(info)[key] = value
-        return value
-
-    return AfterValidator(keep)
-
-
-Gain = Annotated[Vec6, per_axis(False, needs=lambda c: False), AXIS_YAML]
-DrivenGain = Annotated[Vec6, per_axis(False), AXIS_YAML]
 
 
 @dataclass(frozen=True, config=CONFIG)
@@ -180,20 +168,17 @@ class SMCGains(Section):
         return self
 
 
-_ALPHA_C, _TAU_LIMIT, _LIPSCHITZ = Default(z=10.0, roll=10.0, yaw=5.0), Default(z=80.0, roll=10.0, yaw=10.0), \
-    Default(z=1.0, roll=5.0, yaw=5.0)
-
-
 @dataclass(frozen=True, config=CONFIG)
 class TBGConfig(Section):
     """``controller.tbg:`` — the time-base generator gain alpha(t), eq. 27-29 (NOTES 1):
     ``alpha0`` > 0 (1 + eps, 0 < eps << 1), ``delta`` in (0, 1) (the paper: 0.001), and
     ``alpha_c``, the constant alpha after t_b, 1/s (the paper: 10 depth, 5 heading)."""
-    yaml_defaults: ClassVar[dict[str, Default]] = {"alpha_c": _ALPHA_C}
+    yaml_defaults: ClassVar[dict[str, Default]] = {"alpha_c": Default(z=10.0, roll=10.0, yaw=5.0)}
     alpha0: Annotated[float, STRICT, Field(gt=0, allow_inf_nan=False),
                       expect("a positive number (the paper uses 1 + eps, 0 < eps << 1, e.g. 1.005)")] = 1.005
     delta: Annotated[float, STRICT, Field(gt=0, lt=1), expect("a number in (0, 1)")] = 0.001
-    alpha_c: Annotated[Vec6, per_axis(False, needs=lambda c: c.get("type") == "smcft"), AXIS_YAML] = vec(_ALPHA_C)
+    alpha_c: Annotated[Vec6, per_axis(False, needs=lambda c: c.get("type") == "smcft"), AXIS_YAML] = \
+        vec(yaml_defaults["alpha_c"])
 
 
 def _axes(value: Any, info: ValidationInfo) -> tuple[str, ...]:
@@ -219,12 +204,13 @@ class ControllerConfig(Section):
     get zero demand), ``t_b_s`` (SMC-FT convergence time t_b, s after the start; smcft only,
     >= two loop periods, <= mission.duration_s), ``tau_limit`` (per-axis clamp on tau, N or
     N·m, may be inf) and the gains of the law."""
-    yaml_defaults: ClassVar[dict[str, Default]] = {"tau_limit": _TAU_LIMIT}
+    yaml_defaults: ClassVar[dict[str, Default]] = {"tau_limit": Default(z=80.0, roll=10.0, yaw=10.0)}
     type: Annotated[ControllerType, remember("type"), CHECK_DEFAULT]
     # first, and checked when defaulted too: the per-axis checks below read it
     axes: Annotated[tuple[str, ...], BeforeValidator(_axes), CHECK_DEFAULT] = ("z", "roll", "yaw")
     t_b_s: Positive | None = None
-    tau_limit: Annotated[Vec6, per_axis(True, fill=math.inf, allow_inf=True), AXIS_YAML] = vec(_TAU_LIMIT, math.inf)
+    tau_limit: Annotated[Vec6, per_axis(True, fill=math.inf, allow_inf=True), AXIS_YAML] = \
+        vec(yaml_defaults["tau_limit"], math.inf)
     pid: PIDGains | None = None
     smc: SMCGains | None = None
     tbg: TBGConfig = TBGConfig()
@@ -265,13 +251,13 @@ class DifferentiatorConfig(Section):
     ``lambda2`` > 1 (1.5 and 1.1 for L = 1, NOTES 9) scaled by L**0.5 and L, ``lipschitz`` L
     per axis (bound on |f''|, m/s^2 or rad/s^2); or ``euler`` (backward difference) with a
     first-order low-pass ``lowpass_tau_s`` (s). ``init``: first_sample or zero (the paper)."""
-    yaml_defaults: ClassVar[dict[str, Default]] = {"lipschitz": _LIPSCHITZ}
+    yaml_defaults: ClassVar[dict[str, Default]] = {"lipschitz": Default(z=1.0, roll=5.0, yaw=5.0)}
     type: Annotated[Literal["levant", "euler"], remember("dtype"), CHECK_DEFAULT] = "levant"
     lambda1: Positive = 1.5
     lambda2: Annotated[float, STRICT, Field(gt=1, allow_inf_nan=False),
                        expect("a number > 1 (j1 must outrun a signal whose derivative is L-Lipschitz)")] = 1.1
     lipschitz: Annotated[Vec6, per_axis(True, fill=1.0, needs=lambda c: c.get("dtype") == "levant"), AXIS_YAML] = \
-        vec(_LIPSCHITZ, 1.0)
+        vec(yaml_defaults["lipschitz"], 1.0)
     init: Literal["first_sample", "zero"] = "first_sample"
     lowpass_tau_s: NonNeg = 0.0
 
@@ -336,17 +322,50 @@ class SimConfig(Section):
     @field_validator("vehicle", mode="before")
     @classmethod
     def _vehicle(cls, value: Any) -> Any:
-        if value is None:
-            return {}
-        if not isinstance(value, (dict, VehicleParams)):
+        if value is not None and not isinstance(value, (dict, VehicleParams)):
             fail(f"expected a mapping of simulator vehicle parameters, got {show(value)}")
-        return value
+        return {} if value is None else value
 
     @model_validator(mode="after")
     def _above_floor(self) -> Self:
         if self.floor_depth_m is not None and self.initial_depth_m > self.floor_depth_m:
             fail(f"{self.initial_depth_m:g} m is below sim.floor_depth_m ({self.floor_depth_m:g} m)", "initial_depth_m")
         return self
+
+
+class FrozenDict(Mapping[str, Any]):
+    """An immutable, hashable, picklable mapping (nested values frozen too): a fleet member's
+    free-form overrides. :meth:`to_dict` gives back plain dicts and lists."""
+    __slots__ = ("_data",)
+    _data: dict[str, Any]
+
+    def __init__(self, data: Mapping[str, Any] | None = None) -> None:
+        object.__setattr__(self, "_data", {k: freeze(v) for k, v in (data or {}).items()})
+
+    def __getitem__(self, key: str) -> Any:
+        return self._data[key]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._data)
+
+    def __len__(self) -> int:
+        return len(self._data)
+
+    def __hash__(self) -> int:
+        return hash(frozenset(self._data.items()))
+
+    def __repr__(self) -> str:
+        return f"FrozenDict({self._data!r})"
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain, mutable deep copy (dicts and lists)."""
+        return {k: thaw(v) for k, v in self._data.items()}
+
+
+def freeze(value: Any) -> Any:
+    if isinstance(value, Mapping):
+        return value if isinstance(value, FrozenDict) else FrozenDict(value)
+    return tuple(freeze(v) for v in value) if isinstance(value, (list, tuple)) else value
 
 
 def _name(name: str) -> str:
@@ -356,8 +375,7 @@ def _name(name: str) -> str:
 
 
 def _fleet(value: Any) -> tuple[FrozenDict, ...] | None:
-    """The members' overrides, shape only (each member is validated as a whole profile by
-    :func:`gcs.profile.yaml_io.parse_profile`)."""
+    """The members' overrides, shape only (:func:`gcs.profile.parse_profile` validates each as a profile)."""
     if value is None or (isinstance(value, tuple) and all(isinstance(m, FrozenDict) for m in value)):
         return value
     if not isinstance(value, list) or not value:
@@ -374,13 +392,9 @@ def _fleet(value: Any) -> tuple[FrozenDict, ...] | None:
 
 @dataclass(frozen=True, kw_only=True, config=CONFIG)
 class Profile(Section):
-    """A whole validated mission profile.
-
-    ``name`` defaults to the file's stem; ``fleet`` holds per-vehicle override mappings (see
-    :func:`gcs.profile.fleet_members`); ``source`` is where it was read from (not part of
-    equality, not written out).
-    """
-
+    """A whole validated mission profile: ``name`` defaults to the file's stem; ``fleet`` holds
+    per-vehicle override mappings (:func:`gcs.profile.fleet_members`); ``source`` is where it was
+    read from (not part of equality, not written out)."""
     # Field order is validation order: loop and mission before the controller (t_b_s needs
     # them), the controller before the sections that depend on its axes.
     name: Annotated[NonEmpty, AfterValidator(_name)]
@@ -428,8 +442,7 @@ class Profile(Section):
         for i, (_, v) in enumerate(z.points if isinstance(z, WaypointsRef) else ()):
             if not lo <= v <= hi:
                 fail(f"depth {v:g} m is {env}", "trajectory", "z", "points", i, 1)
-        # The sim section only matters for dry runs; there, starting outside the envelope
-        # would stop the run at once.
+        # The sim section only matters for dry runs; there, starting outside would stop the run at once.
         if self.connection.url == "sitl" and not lo <= self.sim.initial_depth_m <= hi:
             fail(f"{self.sim.initial_depth_m:g} m is {env} (dry run)", "sim", "initial_depth_m")
         return self
