@@ -1,17 +1,14 @@
 """Mission profiles: YAML files parsed once into validated, frozen pydantic dataclasses.
 
-``profiles/*.yaml`` are commented and double as the documentation. :func:`load_profile`
-checks every key and value (overrides, nested or dotted, merged first; :func:`parse_overrides`
-reads ``KEY=VALUE`` strings) and returns a :class:`Profile`; anything wrong raises
+:func:`load_profile` checks every key and value (overrides, nested or dotted, merged first;
+:func:`parse_overrides` reads ``KEY=VALUE``) and returns a :class:`Profile`; anything wrong raises
 :class:`ProfileError`, one line naming the file, key path, what was expected and the line::
 
     profiles/x.yaml: controller.smc.kappa: expected a positive number, got -1 (line 23)
 
-Everything stored is SI (m, rad, s, N, N·m); a YAML key ``*_deg`` is degrees, stored in
-radians as ``*_rad`` (trajectory angle values under the plain name). Gains are SI; the
-``paper-*`` profiles read the paper's unitless gains (González-García et al., eq. 34, 37)
-as SI (NOTES 5). Per-axis values are a number or {axis: number}, stored as a 6-tuple in
-DOF order :data:`AXES` (see :func:`gcs.profile.models.per_axis`).
+Everything stored is SI (m, rad, s, N, N·m); a YAML key ``*_deg`` is degrees, stored in radians as
+``*_rad`` (trajectory angle values under the plain name). Per-axis values are a number or {axis:
+number}, stored as a 6-tuple in DOF order :data:`AXES`. ``profiles/*.yaml`` document every key.
 """
 
 from gcs.errors import ProfileError

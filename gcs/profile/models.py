@@ -1,11 +1,10 @@
-"""The profile's value types, the :class:`Section` base and the trajectory references: frozen
-pydantic dataclasses whose errors read like ours.
+"""The profile's value types, the :class:`Section` base and the trajectory references.
 
-Every failed check raises one :class:`PydanticCustomError` of type ``"profile"`` (:func:`fail`):
-the whole problem as message, the key path below the checked value in ``ctx["at"]``. Only YAML
-input (``context={"yaml": True, ...}``) has ``_deg`` keys read as degrees, unknown keys refused
-and per-axis values checked against ``controller.axes``; validation order is field order, and
-cross-section facts (axes, duration, rate) are put in the context by the field that owns them.
+A failed check raises one :class:`PydanticCustomError` of type ``"profile"`` (:func:`fail`): the
+whole problem as message, the key path below the checked value in ``ctx["at"]``. Only YAML input
+(``context={"yaml": True, ...}``) has ``_deg`` keys read as degrees, unknown keys refused and
+per-axis values checked against ``controller.axes``; cross-section facts (axes, duration, rate)
+are put in the context by the field that owns them (validation order is field order).
 """
 
 from __future__ import annotations
@@ -39,6 +38,7 @@ Vec6 = tuple[float, float, float, float, float, float]
 KeyPath = tuple[str | int, ...]
 CONFIG = ConfigDict(extra="forbid", arbitrary_types_allowed=True)  # FrozenDict in Profile.fleet
 DEFAULT_NOTE = " (the default covers z, roll and yaw only)"
+_TWO = "expected at least two [t_s, value] points (use type: constant for one value)"
 
 
 def show(value: Any) -> str:
@@ -99,7 +99,6 @@ def expect(what: str) -> WrapValidator:
             if all(e["type"] == "profile" for e in err.errors()):
                 raise
             fail(f"expected {what}, got {show(value)}")
-
     return WrapValidator(wrap)
 
 
@@ -171,7 +170,6 @@ def per_axis(positive: bool, fill: float = 0.0, allow_inf: bool = False, why: st
                 shown = value[a] if isinstance(value, Mapping) else value
                 fail(f"expected a positive number on controlled axis {a}, got {show(shown)}{why}", *at)
         return vec(given, fill) if positive else vec({a: v for a, v in given.items() if a in axes})
-
     return BeforeValidator(check)
 
 
@@ -207,7 +205,6 @@ class Section:
     """Base of every profile section: in YAML mode a null section is empty, anything but a
     mapping is refused, unknown keys get the list of known ones (or a hint), ``*_deg`` keys
     become ``*_rad`` fields in radians, and :attr:`yaml_defaults` stand in for absent keys."""
-
     yaml_hints: ClassVar[dict[str, str]] = {}
     yaml_defaults: ClassVar[dict[str, Default]] = {}
 
@@ -309,18 +306,13 @@ def _increasing(points: tuple[tuple[float, float], ...]) -> tuple[tuple[float, f
     return points
 
 
-def _two(value: Any) -> Any:
-    if isinstance(value, (list, tuple)) and len(value) < 2:
-        fail("expected at least two [t_s, value] points (use type: constant for one value)")
-    return value
-
-
 @dataclass(frozen=True, config=CONFIG)
 class WaypointsRef(_Tagged):
     """``{type: waypoints, points | points_deg: [[t_s, value], ...]}`` — at least two points,
     times >= 0 s after the controller starts, strictly increasing."""
     points: Annotated[tuple[Annotated[tuple[NonNeg, Real], expect("a [t_s, value] pair")], ...],
-                      expect("a list of [t_s, value] pairs"), AfterValidator(_increasing), BeforeValidator(_two)]
+                      expect("a list of [t_s, value] pairs"), AfterValidator(_increasing),
+                      BeforeValidator(lambda v: fail(_TWO) if isinstance(v, (list, tuple)) and len(v) < 2 else v)]
     type: Literal["waypoints"] = "waypoints"
 
 

@@ -1,8 +1,6 @@
 """Profiles from and to YAML: reading (line per key, duplicate keys, size and alias limits),
-overrides, validation with one-line errors, and the "profile as run" written back.
-
-No I/O except :func:`load_profile` reading the one file; no clock.
-"""
+overrides, validation with one-line errors, and the "profile as run" written back. No I/O except
+:func:`load_profile` reading the one file; no clock."""
 
 from __future__ import annotations
 
@@ -28,7 +26,6 @@ _MERGE_TAG = "tag:yaml.org,2002:merge"
 
 class _Invalid(Exception):
     """A problem at a key path, before the file name (and line) is attached."""
-
     def __init__(self, path: KeyPath, problem: str, line: int | None = None) -> None:
         super().__init__(problem)
         self.path, self.problem, self.line = path, problem, line
@@ -39,9 +36,6 @@ def _format_path(path: Iterable[str | int]) -> str:
     for part in path:
         out += f"[{part}]" if isinstance(part, int) else ("." if out else "") + str(part)
     return out
-
-
-# --- validation ---------------------------------------------------------------------------
 
 
 def _yaml_path(err: ErrorDetails) -> KeyPath:
@@ -111,9 +105,6 @@ def parse_profile(data: Mapping[str, Any], source: str = "<profile>") -> Profile
         raise ProfileError(source, _format_path(err.path) or None, err.problem) from None
 
 
-# --- reading YAML -------------------------------------------------------------------------
-
-
 class _Loader(yaml.SafeLoader):
     """SafeLoader that also reads YAML 1.2 floats such as ``1e-3`` (PyYAML reads a string)."""
 
@@ -137,7 +128,6 @@ def _yaml_problem_text(err: yaml.YAMLError) -> str:
 class _Builder:
     """Plain data from a composed node tree, recording each key's line; refuses recursive
     aliases and more than ``_MAX_NODES`` nodes (an alias bomb)."""
-
     def __init__(self) -> None:
         self.lines: dict[KeyPath, int] = {}
         self.constructor, self.count, self.stack = _Loader(""), 0, set[int]()
@@ -215,9 +205,6 @@ def _read_yaml(raw: bytes, file: str) -> tuple[Any, dict[KeyPath, int]]:
         return builder.build(node, ()), builder.lines
     except _Invalid as err:
         raise ProfileError(file, _format_path(err.path) or None, err.problem, line=err.line) from None
-
-
-# --- overrides ----------------------------------------------------------------------------
 
 
 def _split_override_key(key: Any) -> tuple[str, ...]:
@@ -304,9 +291,6 @@ def load_profile(path: str | Path, overrides: Mapping[str, Any] | None = None) -
                            note="from overrides" if overridden else None) from None
 
 
-# --- back to plain data -------------------------------------------------------------------
-
-
 def shortest_degrees(rad: float) -> float:
     """Degrees that convert back to exactly ``rad`` when possible, shortest decimal first
     (30.0 rather than 29.999999999999996), so dump/load round trips are exact."""
@@ -334,12 +318,9 @@ def _as_written(value: Any, angle: bool = False) -> Any:
 
 
 def profile_to_dict(p: Profile) -> dict[str, Any]:
-    """Plain data for a profile, every value explicit; ``parse_profile`` of it equals ``p``.
-
-    The "profile as run" saved with a run's logs: dumped by pydantic, angles in degrees on
-    ``_deg`` keys, per-axis values one number when all six are equal else the non-zero axes,
-    absent (None) members left out.
-    """
+    """Plain data for a profile, every value explicit; ``parse_profile`` of it equals ``p``: the
+    "profile as run" saved with a run's logs, angles in degrees on ``_deg`` keys, per-axis values
+    one number when all six are equal else the non-zero axes, absent (None) members left out."""
     d: dict[str, Any] = thaw(_as_written(_ADAPTER.dump_python(p, exclude_none=True)))
     del d["source"]
     return d
