@@ -1,4 +1,4 @@
-"""The profile's value types, the :class:`Section` base and the trajectory references.
+"""The profile's value types, the :class:`Section` base, and the trajectory section with its references.
 
 A failed check raises one :class:`PydanticCustomError` of type ``"profile"`` (:func:`fail`): the
 whole problem as message, the key path below the checked value in ``ctx["at"]``. Only YAML input

@@ -1,4 +1,4 @@
-"""The profile's sections and the whole :class:`Profile` (units and equations in each docstring)."""
+"""The profile's other sections and the whole :class:`Profile` (units and equations in each docstring)."""
 
 from __future__ import annotations
 
