@@ -1,8 +1,6 @@
 """Profiles from and to YAML: reading (line per key, duplicate keys, size and alias limits),
-overrides, validation with one-line errors, and the "profile as run" written back.
-
-No I/O except :func:`load_profile` reading the one file; no clock.
-"""
+overrides, validation with one-line errors, and the "profile as run" written back. No I/O except
+:func:`load_profile` reading the one file; no clock."""
 
 from __future__ import annotations
 
@@ -17,10 +15,8 @@ from pydantic import TypeAdapter, ValidationError
 from pydantic_core import ErrorDetails
 
 from gcs.errors import ProfileError, one_line
-from gcs.profile.document import Profile
-from gcs.profile.fields import KeyPath, show, thaw
-from gcs.profile.models import CONTROLLER_TYPES
-from gcs.profile.trajectory import ANGLE_AXES, PLANE_TYPES, TRAJECTORY_TYPES, UNIT_KEYS, to_degrees
+from gcs.profile.models import ANGLE_AXES, PLANE_TYPES, TRAJECTORY_TYPES, KeyPath, not_one_of, show, thaw, yaml_key
+from gcs.profile.sections import CONTROLLER_TYPES, Profile
 from sitl.params import error_location
 
 _ADAPTER = TypeAdapter(Profile)
@@ -30,7 +26,6 @@ _MERGE_TAG = "tag:yaml.org,2002:merge"
 
 class _Invalid(Exception):
     """A problem at a key path, before the file name (and line) is attached."""
-
     def __init__(self, path: KeyPath, problem: str, line: int | None = None) -> None:
         super().__init__(problem)
         self.path, self.problem, self.line = path, problem, line
@@ -43,9 +38,6 @@ def _format_path(path: Iterable[str | int]) -> str:
     return out
 
 
-# --- validation ---------------------------------------------------------------------------
-
-
 def _yaml_path(err: ErrorDetails) -> KeyPath:
     """pydantic's error location as the YAML key path: without the union's tag, and with
     the ``_deg`` names the user wrote for fields stored in radians."""
@@ -56,10 +48,7 @@ def _yaml_path(err: ErrorDetails) -> KeyPath:
             tag = part
             continue
         if n < len(loc) and isinstance(part, str):  # a field's name, not a key as written
-            if part.endswith("_rad"):
-                part = part[:-4] + "_deg"
-            elif len(path) == 2 and path[1] in ANGLE_AXES and part in UNIT_KEYS.get(str(tag), ()):
-                part = f"{part}_deg"
+            part = yaml_key(part, tag, len(path) == 2 and path[1] in ANGLE_AXES)
         path.append(part)
     return tuple(path)
 
@@ -71,6 +60,8 @@ def _problem(err: ErrorDetails) -> str:
         return err["msg"]
     if kind == "expected":  # the simulator's types: the value shown the YAML way
         return f"expected {c['what']}, got {show(err['input'])}"
+    if kind == "literal_error":  # a Literal's choices, from pydantic's "'a', 'b' or 'c'"
+        return not_one_of(err["input"], re.findall(r"'([^']*)'", c["expected"]))
     if kind == "missing":
         last = err["loc"][-1] if err["loc"] else ""
         return "required key is missing" + (f" (one of {', '.join(CONTROLLER_TYPES)})" if last == "type" else "")
@@ -114,9 +105,6 @@ def parse_profile(data: Mapping[str, Any], source: str = "<profile>") -> Profile
         raise ProfileError(source, _format_path(err.path) or None, err.problem) from None
 
 
-# --- reading YAML -------------------------------------------------------------------------
-
-
 class _Loader(yaml.SafeLoader):
     """SafeLoader that also reads YAML 1.2 floats such as ``1e-3`` (PyYAML reads a string)."""
 
@@ -140,7 +128,6 @@ def _yaml_problem_text(err: yaml.YAMLError) -> str:
 class _Builder:
     """Plain data from a composed node tree, recording each key's line; refuses recursive
     aliases and more than ``_MAX_NODES`` nodes (an alias bomb)."""
-
     def __init__(self) -> None:
         self.lines: dict[KeyPath, int] = {}
         self.constructor, self.count, self.stack = _Loader(""), 0, set[int]()
@@ -218,9 +205,6 @@ def _read_yaml(raw: bytes, file: str) -> tuple[Any, dict[KeyPath, int]]:
         return builder.build(node, ()), builder.lines
     except _Invalid as err:
         raise ProfileError(file, _format_path(err.path) or None, err.problem, line=err.line) from None
-
-
-# --- overrides ----------------------------------------------------------------------------
 
 
 def _split_override_key(key: Any) -> tuple[str, ...]:
@@ -307,9 +291,6 @@ def load_profile(path: str | Path, overrides: Mapping[str, Any] | None = None) -
                            note="from overrides" if overridden else None) from None
 
 
-# --- back to plain data -------------------------------------------------------------------
-
-
 def shortest_degrees(rad: float) -> float:
     """Degrees that convert back to exactly ``rad`` when possible, shortest decimal first
     (30.0 rather than 29.999999999999996), so dump/load round trips are exact."""
@@ -322,26 +303,26 @@ def shortest_degrees(rad: float) -> float:
     return next((c for c in near if math.radians(c) == rad), d)
 
 
-def _degrees_back(value: Any) -> Any:
-    """Dumped data with every ``*_rad`` key back as ``*_deg`` in degrees."""
+def _as_written(value: Any, angle: bool = False) -> Any:
+    """Dumped data as YAML has it: the ``type`` tag first, :func:`yaml_key` names in degrees."""
     if not isinstance(value, dict):
         return value
-    return {(k[:-4] + "_deg" if k.endswith("_rad") else k): shortest_degrees(v) if k.endswith("_rad")
-            else _degrees_back(v) for k, v in value.items()}
+    out: dict[str, Any] = {"type": value["type"]} if "type" in value else {}
+    for k, v in value.items():
+        name = yaml_key(k, value.get("type"), angle)
+        if name == k:
+            out[k] = _as_written(v, k in ANGLE_AXES)
+        else:
+            out[name] = [[t, shortest_degrees(x)] for t, x in v] if k == "points" else shortest_degrees(v)
+    return out
 
 
 def profile_to_dict(p: Profile) -> dict[str, Any]:
-    """Plain data for a profile, every value explicit; ``parse_profile`` of it equals ``p``.
-
-    The "profile as run" saved with a run's logs: dumped by pydantic, angles in degrees on
-    ``_deg`` keys, per-axis values one number when all six are equal else the non-zero axes,
-    absent (None) members left out.
-    """
-    d: dict[str, Any] = thaw(_degrees_back(_ADAPTER.dump_python(p, exclude_none=True)))
+    """Plain data for a profile, every value explicit; ``parse_profile`` of it equals ``p``: the
+    "profile as run" saved with a run's logs, angles in degrees on ``_deg`` keys, per-axis values
+    one number when all six are equal else the non-zero axes, absent (None) members left out."""
+    d: dict[str, Any] = thaw(_as_written(_ADAPTER.dump_python(p, exclude_none=True)))
     del d["source"]
-    for axis, ref in d["trajectory"].items():
-        ref = {"type": ref.pop("type"), **ref}  # the tag first, as people write it
-        d["trajectory"][axis] = to_degrees(ref, shortest_degrees) if axis in ANGLE_AXES else ref
     return d
 
 
