@@ -20,7 +20,7 @@ import numpy as np
 import numpy.typing as npt
 
 from sitl.environment import Environment
-from sitl.params import EnvParams, SensorParams, ThrusterParams, VehicleParams
+from sitl.params import EnvParams, SensorParams, ThrusterParams, VehicleParams, effective_vehicle
 from sitl.rigid_body import RigidBody
 from sitl.sensors import Sample, Sensors
 from sitl.thrusters import ThrusterBank
@@ -60,7 +60,8 @@ class BlueROV2Sim:
         self.sensor_params = sensors or SensorParams()
         self.physics_rate_hz = float(physics_rate_hz)
         self._h = 1.0 / self.physics_rate_hz
-        ss_env, ss_depth, ss_imu = np.random.SeedSequence(seed).spawn(3)
+        # spawn keys are per child: adding the DVL's stream left the others' unchanged
+        ss_env, ss_depth, ss_imu, ss_dvl = np.random.SeedSequence(seed).spawn(4)
         self.environment = Environment(self.env_params, np.random.default_rng(ss_env))
         self.thruster_bank = ThrusterBank(self.thruster_params)
         floor = self.env_params.floor_depth_m
@@ -68,14 +69,15 @@ class BlueROV2Sim:
         if floor is not None:
             z0 = min(z0, floor)
         self.body = RigidBody(
-            self.vehicle_params,
+            effective_vehicle(self.vehicle_params),  # the plant-variation knobs folded in
             water_density_kg_m3=self.env_params.water_density_kg_m3,
             floor_depth_m=floor,
             eta=[0.0, 0.0, z0, 0.0, 0.0, float(initial_yaw_rad)],
         )
         self.body.eta[5] = math.atan2(math.sin(initial_yaw_rad), math.cos(initial_yaw_rad))
         self.sensors = Sensors(self.sensor_params, self.env_params,
-                               np.random.default_rng(ss_depth), np.random.default_rng(ss_imu))
+                               np.random.default_rng(ss_depth), np.random.default_rng(ss_imu),
+                               np.random.default_rng(ss_dvl))
         self._n_steps = 0
         self._pending_s = 0.0
         self._disturbances: list[tuple[float, list[float]]] = []  # (end time s, wrench)

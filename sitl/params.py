@@ -11,6 +11,7 @@ by these same types (``gcs.profile``). :meth:`_Params.from_dict` turns the first
 
 from __future__ import annotations
 
+import dataclasses
 import difflib
 import math
 from collections.abc import Callable
@@ -21,7 +22,7 @@ from pydantic.dataclasses import dataclass
 from pydantic_core import ArgsKwargs, ErrorDetails, PydanticCustomError
 
 __all__ = [
-    "VehicleParams", "ThrusterParams", "EnvParams", "SensorParams", "GRAVITY_M_S2",
+    "VehicleParams", "effective_vehicle", "ThrusterParams", "EnvParams", "SensorParams", "GRAVITY_M_S2",
     "Positive", "NonNegative", "Vec3", "BatteryVoltage", "PositiveOrNone", "error_location", "expected",
 ]
 
@@ -86,6 +87,10 @@ _Vec3NonNeg = Annotated[tuple[NonNegative, NonNegative, NonNegative], _sequence(
 _Vec3Pos = Annotated[tuple[Positive, Positive, Positive], _sequence(3, "a sequence of 3 numbers")]
 _Vec6NonPos = Annotated[
     tuple[_NonPositive, _NonPositive, _NonPositive, _NonPositive, _NonPositive, _NonPositive],
+    _sequence(6, "a sequence of 6 numbers"),
+]
+_Vec6NonNeg = Annotated[
+    tuple[NonNegative, NonNegative, NonNegative, NonNegative, NonNegative, NonNegative],
     _sequence(6, "a sequence of 6 numbers"),
 ]
 _Six3 = tuple[Vec3, Vec3, Vec3, Vec3, Vec3, Vec3]
@@ -178,6 +183,19 @@ class VehicleParams(_Params):
     height_m : float
         Vertical extent used for the surface model: buoyancy falls linearly to zero as the
         vehicle emerges over this height (so at rest it floats at z = -h (1 - W/B) ~ -4 mm).
+
+    Plant-variation knobs (a plant unlike the model; 1 / 0 = the nominal set above). Each
+    could be written into the fields above; these scale them so a robustness sweep changes
+    one number. :func:`effective_vehicle` folds them in.
+
+    inertia_scale : float
+        Factor on mass and ``inertia_kg_m2`` (rigid-body inertia; weight unchanged).
+    added_mass_scale : float
+        Factor on ``added_mass``.
+    drag_scale : float
+        Factor on ``linear_damping`` and ``quadratic_damping``.
+    buoyancy_offset_n : float
+        Added to ``buoyancy_n`` (N): > 0 more positively buoyant (e.g. +5 N of foam).
     """
 
     mass: Positive = 11.5
@@ -192,6 +210,29 @@ class VehicleParams(_Params):
     quadratic_damping: _Vec6NonPos = (-18.18, -21.66, -36.99, -1.55, -1.55, -1.55)
     added_mass_coriolis_scale: _Fraction = 1.0
     height_m: Positive = 0.25
+    inertia_scale: Positive = 1.0
+    added_mass_scale: NonNegative = 1.0
+    drag_scale: NonNegative = 1.0
+    buoyancy_offset_n: Number = 0.0
+
+
+def _scaled6(v: tuple[float, float, float, float, float, float], k: float
+             ) -> tuple[float, float, float, float, float, float]:
+    return (k * v[0], k * v[1], k * v[2], k * v[3], k * v[4], k * v[5])
+
+
+def effective_vehicle(vp: VehicleParams) -> VehicleParams:
+    """``vp`` with its plant-variation knobs folded into the physical fields (knobs reset)."""
+    if (vp.inertia_scale, vp.added_mass_scale, vp.drag_scale, vp.buoyancy_offset_n) == (1.0, 1.0, 1.0, 0.0):
+        return vp
+    ki, ka, kd = vp.inertia_scale, vp.added_mass_scale, vp.drag_scale
+    ix, iy, iz = vp.inertia_kg_m2
+    return dataclasses.replace(
+        vp, mass=vp.mass * ki, inertia_kg_m2=(ki * ix, ki * iy, ki * iz),
+        added_mass=_scaled6(vp.added_mass, ka), linear_damping=_scaled6(vp.linear_damping, kd),
+        quadratic_damping=_scaled6(vp.quadratic_damping, kd),
+        buoyancy_n=max(0.0, vp.buoyancy_n + vp.buoyancy_offset_n),
+        inertia_scale=1.0, added_mass_scale=1.0, drag_scale=1.0, buoyancy_offset_n=0.0)
 
 
 # --- thrusters ----------------------------------------------------------------------------
@@ -239,10 +280,20 @@ class ThrusterParams(_Params):
         Thruster positions in the body frame (m), NED body axes.
     directions : 6 x 3
         Unit force directions for positive output, NED body axes (normalised on use).
+    thrust_scale : float
+        Factor on every thruster's thrust per command (plant variation: a plant with more or
+        less thrust per command than the T200 tables; power is left at the table's).
+    efficiency : 6 floats
+        Per-thruster factor on thrust (M1..M6), e.g. 0.5 for a fouled or damaged propeller.
+
+    ``battery_voltage_v`` is the battery the thrusters really see; what an app assumes is
+    the app's own setting, so the two can differ (a 12 V pack the app is not told about).
     """
 
     battery_voltage_v: BatteryVoltage = 14.8
     time_constant_s: NonNegative = 0.05
+    thrust_scale: NonNegative = 1.0
+    efficiency: _Vec6NonNeg = (1.0, 1.0, 1.0, 1.0, 1.0, 1.0)
     positions_m: _Geometry = _DEFAULT_POSITIONS
     directions: _Directions = _DEFAULT_DIRECTIONS
 
@@ -288,27 +339,59 @@ class EnvParams(_Params):
 
 @dataclass(frozen=True, config=_CONFIG)
 class SensorParams(_Params):
-    """Bar30 pressure/depth sensor and BNO055-like IMU, as on the paper's vehicle.
+    """The stock BlueROV2's sensors as ArduSub reports them (docs/sensor-models.md has the
+    measurements). "SITL tlogs" = ArduSub 4.7 SITL flying this project's physics (the
+    firmware-json-2026-12-16 runs): figures of the firmware's estimator and its simulated
+    sensors, not of real hardware; "assumption" = not measured.
 
-    Attributes
-    ----------
-    depth_rate_hz : float
-        Depth (pressure) sample rate (Hz); the paper reads the Bar30 at 10 Hz.
-    depth_noise_sigma_m : float
-        White noise on depth (m), applied before quantisation.
-    depth_resolution_m : float
-        Quantisation step of the reported depth (m); Bar30 (MS5837-30BA) ~0.2 mbar = 2 mm.
-    imu_rate_hz : float
-        Attitude and gyro sample rate (Hz); BNO055 at 100 Hz in the paper.
-    attitude_noise_sigma_rad : float
-        White noise on roll, pitch and yaw (rad).
-    gyro_noise_sigma_rad_s : float
-        White noise on p, q, r (rad/s).
+    Bar30 (MS5837-30BA, SCALED_PRESSURE2): ``depth_rate_hz`` conversions per second
+    (ArduPilot's AP_Baro_MS56XX runs a 100 Hz timer that converts temperature once and
+    pressure four times per cycle: 80 Hz; the paper read it at 10 Hz); the message repeats
+    the latest conversion when streamed faster. ``depth_noise_sigma_m`` white noise (m of
+    water, 2 mm ~ 0.2 mbar, assumption of the order of the datasheet's resolution);
+    ``pressure_resolution_pa`` quantisation of the pressure (10 Pa: the driver "only
+    reports to 0.1 mbar"; 20 Pa = the 0.2 mbar datasheet resolution).
+
+    EKF depth (GLOBAL_POSITION_INT.relative_alt, LOCAL_POSITION_NED.z, ALT_HOLD): a
+    complementary filter, the EKF's vertical velocity (the truth, delayed like the sensors)
+    integrated and pulled to the Bar30 depth with ``ekf_depth_time_constant_s`` (0.5 s,
+    assumption). SITL tlogs: relative_alt does not lag the barometer (it leads
+    SCALED_PRESSURE by 0.08-0.12 s, the IMU-propagated output), white residual 1.3-1.6 cm
+    against it (the SITL barometer's noise), 0.3-0.8 mm of high-frequency noise of its own.
+
+    AHRS (ATTITUDE, AHRS2, headings): white noise ``attitude_noise_sigma_rad`` on roll and
+    pitch, ``yaw_noise_sigma_rad`` on yaw (SITL tlogs, 100 Hz, aligned: <= 0.01 deg and
+    0.045 deg per sample); a first-order Gauss-Markov yaw bias of stationary sigma
+    ``yaw_bias_sigma_rad`` and correlation time ``yaw_bias_time_constant_s`` (compass
+    error, assumption). The boot phases (DCM, unaligned EKF) are :mod:`sitl.ardusub.boot`'s.
+
+    IMU (RAW_IMU, SCALED_IMU2, ATTITUDE rates) at ``imu_rate_hz``: gyro white noise
+    ``gyro_noise_sigma_rad_s`` and constant bias of sigma ``gyro_bias_sigma_rad_s``;
+    accelerometer (specific force incl. gravity) white noise ``accel_noise_sigma_m_s2`` and
+    constant bias of sigma ``accel_bias_sigma_m_s2`` (both assumptions of the order of an
+    ICM-20602/BNO055-class MEMS IMU; biases drawn once per seed).
+
+    DVL (only with positioning; Water Linked DVL A50 datasheet figures from memory, so
+    assumptions): velocity at ``dvl_rate_hz`` (the A50 gives 2-15 Hz with altitude), white
+    noise ``dvl_noise_sigma_m_s`` per axis, each ping lost with ``dvl_dropout_prob``.
+
+    ``delay_s``: extra delay on every sensor the vehicle reports (s; plant variation).
     """
 
-    depth_rate_hz: Positive = 10.0
+    depth_rate_hz: Positive = 80.0
     depth_noise_sigma_m: NonNegative = 0.002
-    depth_resolution_m: NonNegative = 0.002
+    pressure_resolution_pa: NonNegative = 10.0
+    ekf_depth_time_constant_s: Positive = 0.5
     imu_rate_hz: Positive = 100.0
-    attitude_noise_sigma_rad: NonNegative = math.radians(0.1)
+    attitude_noise_sigma_rad: NonNegative = math.radians(0.01)
+    yaw_noise_sigma_rad: NonNegative = math.radians(0.045)
+    yaw_bias_sigma_rad: NonNegative = math.radians(0.3)
+    yaw_bias_time_constant_s: Positive = 60.0
     gyro_noise_sigma_rad_s: NonNegative = math.radians(0.05)
+    gyro_bias_sigma_rad_s: NonNegative = math.radians(0.05)
+    accel_noise_sigma_m_s2: NonNegative = 0.02
+    accel_bias_sigma_m_s2: NonNegative = 0.03
+    dvl_rate_hz: Positive = 8.0
+    dvl_noise_sigma_m_s: NonNegative = 0.005
+    dvl_dropout_prob: _Fraction = 0.02
+    delay_s: NonNegative = 0.0

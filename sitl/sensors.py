@@ -1,17 +1,25 @@
-"""Simulated sensors: a Bar30-like pressure/depth sensor and a BNO055-like IMU.
+"""Simulated sensors of a stock BlueROV2: the Bar30, the IMU/AHRS and (with positioning) a DVL.
 
 Each sensor samples the truth at its own rate (the first sample at t = 0), adds seeded
-white noise and keeps its latest ``Sample(t_s, value)``, stamped with the simulated time
-at which it was taken. Depth: pressure = surface + rho g depth (+ noise), the reported
-depth is quantised to the sensor's resolution (about 2 mm for an MS5837-30BA), and the
-pressure is the one matching the reported depth (what the Bar30 would read). Above the
-surface the sensor reads the surface pressure (depth 0). Attitude: roll, pitch, yaw with
-yaw in (-pi, pi] (rad); gyro: body rates p, q, r (rad/s).
+noise and keeps its latest ``Sample(t_s, value)``, stamped with the simulated time at which
+it was taken. The figures, their sources and which are assumptions are in
+:class:`sitl.params.SensorParams` (and ``docs/sensor-models.md``).
+
+- Bar30: pressure = surface + rho g depth + noise, quantised to the driver's resolution;
+  the reported depth is the one matching that pressure. Above the surface it reads the
+  surface pressure (depth 0).
+- AHRS: roll, pitch, yaw (yaw in (-pi, pi]) with white noise and a slowly varying
+  (Gauss-Markov) yaw bias; gyro p, q, r (rad/s) with a constant bias and white noise;
+  accelerometer: the specific force in the body frame, gravity included (m/s^2; -g on z
+  at rest, as RAW_IMU's -1000 mG), with a constant bias and white noise.
+- DVL: body velocity over ground (m/s) with white noise; a lost ping keeps ``None``.
+- ``delay_s``: every sensor samples the truth of ``delay_s`` earlier (plant variation).
 """
 
 from __future__ import annotations
 
 import math
+from collections import deque
 from collections.abc import Sequence
 from typing import Generic, NamedTuple, TypeVar
 
@@ -23,9 +31,10 @@ from sitl.params import GRAVITY_M_S2, EnvParams, SensorParams
 __all__ = ["Sample", "Sensors", "Vec3"]
 
 V = TypeVar("V")
-Vec3 = tuple[float, float, float]  #: roll, pitch, yaw (rad) or p, q, r (rad/s)
+Vec3 = tuple[float, float, float]  #: roll, pitch, yaw (rad), p, q, r (rad/s) or x, y, z
 
 _BLOCK = 256
+_EPS = 1e-9
 
 
 class Sample(NamedTuple, Generic[V]):
@@ -48,53 +57,97 @@ class _Normals:
         return self._buf.pop()
 
 
+class _Clock:
+    """Samples due at k / rate (k = 0, 1, ...); a long step that skips some takes one."""
+
+    def __init__(self, rate_hz: float) -> None:
+        self.rate_hz, self._k = rate_hz, 0
+
+    def due(self, t_s: float) -> bool:
+        if t_s + _EPS < self._k / self.rate_hz:
+            return False
+        self._k = int(math.floor((t_s + _EPS) * self.rate_hz)) + 1
+        return True
+
+
 class Sensors:
-    """Depth/pressure and IMU sampled at their own rates.
+    """Bar30, IMU/AHRS and DVL sampled at their own rates.
 
     Parameters
     ----------
     params : SensorParams
     env : EnvParams
         Water density and surface pressure for the pressure model.
-    rng_depth, rng_imu : numpy.random.Generator
-        Separate streams, so changing one sensor's rate leaves the other's noise unchanged.
+    rng_depth, rng_imu, rng_dvl : numpy.random.Generator
+        Separate streams, so changing one sensor's rate leaves the others' noise unchanged
+        (the IMU biases are drawn first from ``rng_imu``).
     """
 
     def __init__(self, params: SensorParams | None = None, env: EnvParams | None = None,
                  rng_depth: np.random.Generator | None = None,
-                 rng_imu: np.random.Generator | None = None) -> None:
-        self.params = params or SensorParams()
+                 rng_imu: np.random.Generator | None = None,
+                 rng_dvl: np.random.Generator | None = None) -> None:
+        p = self.params = params or SensorParams()
         self.env = env or EnvParams()
         self._rho_g = self.env.water_density_kg_m3 * GRAVITY_M_S2
+        rng_imu = rng_imu if rng_imu is not None else np.random.default_rng(2)
+        b = rng_imu.standard_normal(7).tolist()
+        self.gyro_bias_rad_s: Vec3 = (p.gyro_bias_sigma_rad_s * b[0], p.gyro_bias_sigma_rad_s * b[1],
+                                      p.gyro_bias_sigma_rad_s * b[2])
+        self.accel_bias_m_s2: Vec3 = (p.accel_bias_sigma_m_s2 * b[3], p.accel_bias_sigma_m_s2 * b[4],
+                                      p.accel_bias_sigma_m_s2 * b[5])
+        self._yaw_bias = p.yaw_bias_sigma_rad * b[6]
         self._n_depth = _Normals(rng_depth if rng_depth is not None else np.random.default_rng(1), 1)
-        self._n_imu = _Normals(rng_imu if rng_imu is not None else np.random.default_rng(2), 6)
-        self._depth_k = 0  # index of the next depth sample, due at k / rate
-        self._imu_k = 0
+        self._n_imu = _Normals(rng_imu, 10)
+        self._n_dvl = _Normals(rng_dvl if rng_dvl is not None else np.random.default_rng(3), 4)
+        self._depth_clock = _Clock(p.depth_rate_hz)
+        self._imu_clock = _Clock(p.imu_rate_hz)
+        self._dvl_clock = _Clock(p.dvl_rate_hz)
+        self._history: deque[tuple[float, list[float], list[float]]] = deque()
+        self._prev: tuple[float, list[float]] | None = None  # (t, nu) of the previous (delayed) truth
         self._depth: Sample[float] | None = None
         self._pressure_pa: Sample[float] | None = None
         self._attitude: Sample[Vec3] | None = None
         self._gyro: Sample[Vec3] | None = None
+        self._accel: Sample[Vec3] | None = None
+        self._dvl: Sample[Vec3 | None] | None = None
+        self._down_speed: Sample[float] | None = None
 
     # The latest samples; reading one before the first ``update`` is a programming error.
     @property
     def depth(self) -> Sample[float]:
-        """Latest depth (m, +down, quantised)."""
+        """Latest Bar30 depth (m, +down), the one matching the quantised pressure."""
         return _taken(self._depth, "depth")
 
     @property
     def pressure_pa(self) -> Sample[float]:
-        """Latest absolute pressure (Pa), matching the reported depth."""
+        """Latest Bar30 absolute pressure (Pa), quantised."""
         return _taken(self._pressure_pa, "pressure_pa")
 
     @property
     def attitude(self) -> Sample[Vec3]:
-        """Latest roll, pitch, yaw (rad, each in (-pi, pi])."""
+        """Latest AHRS roll, pitch, yaw (rad, each in (-pi, pi])."""
         return _taken(self._attitude, "attitude")
 
     @property
     def gyro(self) -> Sample[Vec3]:
-        """Latest body rates p, q, r (rad/s)."""
+        """Latest body rates p, q, r (rad/s), bias included."""
         return _taken(self._gyro, "gyro")
+
+    @property
+    def accel(self) -> Sample[Vec3]:
+        """Latest specific force in the body frame (m/s^2, gravity included), bias included."""
+        return _taken(self._accel, "accel")
+
+    @property
+    def dvl(self) -> Sample[Vec3 | None]:
+        """Latest DVL ping: body velocity over ground (m/s), None for a lost ping."""
+        return _taken(self._dvl, "dvl")
+
+    @property
+    def down_speed_m_s(self) -> Sample[float]:
+        """Vertical speed (m/s, +down) at the IMU's rate and delay: the EKF's velocity."""
+        return _taken(self._down_speed, "down_speed_m_s")
 
     def update(self, t_s: float, eta: Sequence[float], nu: Sequence[float]) -> None:
         """Take any samples due at or before ``t_s`` (called after each physics step).
@@ -106,36 +159,69 @@ class Sensors:
         eta, nu : sequence of 6 floats
             True pose and body velocity.
         """
-        eps = 1e-9
         p = self.params
-        if t_s + eps >= self._depth_k / p.depth_rate_hz:
+        if p.delay_s > 0.0:
+            hist = self._history
+            hist.append((t_s, list(eta), list(nu)))
+            t_seen = t_s - p.delay_s
+            while len(hist) > 1 and hist[1][0] <= t_seen + _EPS:
+                hist.popleft()
+            _t, eta, nu = hist[0]
+        prev = self._prev
+        if self._depth_clock.due(t_s):
             self._sample_depth(t_s, eta[2])
-            # skip samples a long step jumped over: one reading per call, stamped now
-            self._depth_k = int(math.floor((t_s + eps) * p.depth_rate_hz)) + 1
-        if t_s + eps >= self._imu_k / p.imu_rate_hz:
-            self._sample_imu(t_s, eta, nu)
-            self._imu_k = int(math.floor((t_s + eps) * p.imu_rate_hz)) + 1
+        if self._imu_clock.due(t_s):
+            self._sample_imu(t_s, eta, nu, prev)
+        if self._dvl_clock.due(t_s):
+            self._sample_dvl(t_s, nu)
+        self._prev = (t_s, list(nu))
 
     def _sample_depth(self, t_s: float, depth_m: float) -> None:
         p = self.params
-        d = max(depth_m, 0.0) + p.depth_noise_sigma_m * self._n_depth.next()[0]
-        d = max(d, 0.0)  # a pressure sensor in air reads the surface pressure
-        if p.depth_resolution_m > 0.0:
-            d = round(d / p.depth_resolution_m) * p.depth_resolution_m
-        self._depth = Sample(t_s, d)
-        self._pressure_pa = Sample(t_s, self.env.surface_pressure_pa + self._rho_g * d)
+        surface = self.env.surface_pressure_pa
+        pa = surface + self._rho_g * (max(depth_m, 0.0) + p.depth_noise_sigma_m * self._n_depth.next()[0])
+        pa = max(pa, surface)  # a pressure sensor in air reads the surface pressure
+        if p.pressure_resolution_pa > 0.0:
+            pa = round(pa / p.pressure_resolution_pa) * p.pressure_resolution_pa
+        self._pressure_pa = Sample(t_s, pa)
+        self._depth = Sample(t_s, max(0.0, (pa - surface) / self._rho_g))
 
-    def _sample_imu(self, t_s: float, eta: Sequence[float], nu: Sequence[float]) -> None:
+    def _sample_imu(self, t_s: float, eta: Sequence[float], nu: Sequence[float],
+                    prev: tuple[float, list[float]] | None) -> None:
         p = self.params
         n = self._n_imu.next()
-        sa, sg = p.attitude_noise_sigma_rad, p.gyro_noise_sigma_rad_s
-        att = (
-            wrap_pi(eta[3] + sa * n[0]),
-            wrap_pi(eta[4] + sa * n[1]),
-            wrap_pi(eta[5] + sa * n[2]),
-        )
-        self._attitude = Sample(t_s, att)
-        self._gyro = Sample(t_s, (nu[3] + sg * n[3], nu[4] + sg * n[4], nu[5] + sg * n[5]))
+        a = math.exp(-1.0 / (p.imu_rate_hz * p.yaw_bias_time_constant_s))
+        self._yaw_bias = a * self._yaw_bias + p.yaw_bias_sigma_rad * math.sqrt(1.0 - a * a) * n[9]
+        sa = p.attitude_noise_sigma_rad
+        phi, theta = eta[3], eta[4]
+        self._attitude = Sample(t_s, (wrap_pi(phi + sa * n[0]), wrap_pi(theta + sa * n[1]),
+                                      wrap_pi(eta[5] + self._yaw_bias + p.yaw_noise_sigma_rad * n[2])))
+        sg, bg = p.gyro_noise_sigma_rad_s, self.gyro_bias_rad_s
+        u, v, w, pr, qr, rr = nu[0], nu[1], nu[2], nu[3], nu[4], nu[5]
+        self._gyro = Sample(t_s, (pr + bg[0] + sg * n[3], qr + bg[1] + sg * n[4], rr + bg[2] + sg * n[5]))
+        if prev is None or t_s - prev[0] <= 0.0:
+            du = dv = dw = 0.0
+        else:
+            h = t_s - prev[0]
+            du, dv, dw = (u - prev[1][0]) / h, (v - prev[1][1]) / h, (w - prev[1][2]) / h
+        cphi, sphi, cth, sth = math.cos(phi), math.sin(phi), math.cos(theta), math.sin(theta)
+        g = GRAVITY_M_S2
+        sf, ba = p.accel_noise_sigma_m_s2, self.accel_bias_m_s2
+        # specific force = dv/dt + omega x v - R^T g (body frame)
+        fx = du + qr * w - rr * v + g * sth
+        fy = dv + rr * u - pr * w - g * sphi * cth
+        fz = dw + pr * v - qr * u - g * cphi * cth
+        self._accel = Sample(t_s, (fx + ba[0] + sf * n[6], fy + ba[1] + sf * n[7], fz + ba[2] + sf * n[8]))
+        self._down_speed = Sample(t_s, -sth * u + cth * sphi * v + cth * cphi * w)
+
+    def _sample_dvl(self, t_s: float, nu: Sequence[float]) -> None:
+        p = self.params
+        n = self._n_dvl.next()
+        if p.dvl_dropout_prob > 0.0 and 0.5 * (1.0 + math.erf(n[3] / math.sqrt(2.0))) < p.dvl_dropout_prob:
+            self._dvl = Sample(t_s, None)
+            return
+        s = p.dvl_noise_sigma_m_s
+        self._dvl = Sample(t_s, (nu[0] + s * n[0], nu[1] + s * n[1], nu[2] + s * n[2]))
 
 
 def _taken(sample: Sample[V] | None, name: str) -> Sample[V]:

@@ -32,6 +32,7 @@ from typing import Any, TextIO
 from gcs.link.codec import use_mavlink2
 from sitl import json_physics
 from sitl.ardusub import ArduSubVehicle
+from sitl.ardusub.boot import BOOTED_S
 from sitl.model import BlueROV2Sim
 from sitl.net import is_loopback, parse_endpoint
 
@@ -80,6 +81,14 @@ def build_parser(prog: str = "python -m sitl") -> argparse.ArgumentParser:
                    help="real-time ticks per second at which the simulation is advanced (default 100)")
     p.add_argument("--param", type=_param_pair, action="append", default=[], metavar="NAME=VALUE",
                    help="ArduSub parameter at boot, e.g. --param FS_PILOT_INPUT=1 (repeatable)")
+    p.add_argument("--positioning", action="store_true",
+                   help="the vehicle has a DVL: LOCAL_POSITION_NED and an EKF origin (default: a stock "
+                        "BlueROV2, which has neither)")
+    p.add_argument("--boot-elapsed", type=float, default=0.0, metavar="S",
+                   help="seconds the vehicle has been powered on at start (default 0: a fresh boot, "
+                        "STATUSTEXTs, EKF start and compass alignment as the firmware does them)")
+    p.add_argument("--booted", action="store_const", const=BOOTED_S, dest="boot_elapsed",
+                   help=f"start with the boot over (--boot-elapsed {BOOTED_S:g})")
     # physics-only mode for real ArduSub SITL firmware (sitl/json_physics.py)
     p.add_argument("--json-physics", nargs="?", const="127.0.0.1:9002", metavar="[HOST:]PORT",
                    help="serve only the BlueROV2 physics to ArduPilot SITL (ardusub --model JSON) "
@@ -137,7 +146,8 @@ async def serve(args: argparse.Namespace, *, ready: Callable[[list[str]], None] 
     log = log or sys.stderr
     tcp, udp = _check_args(args)
     sim = BlueROV2Sim(seed=args.seed, initial_depth_m=args.initial_depth)
-    vehicle = ArduSubVehicle(sim, seed=args.seed, params=dict(args.param) or None)
+    vehicle = ArduSubVehicle(sim, seed=args.seed, params=dict(args.param) or None,
+                             boot_elapsed_s=max(0.0, args.boot_elapsed), positioning=args.positioning)
     writers: dict[int, asyncio.StreamWriter] = {}
     endpoints: list[str] = []
     server: asyncio.Server | None = None

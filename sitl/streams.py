@@ -21,7 +21,8 @@ __all__ = [
 
 #: Messages of each stream group (group suffix -> MAVLink message ids), ArduSub's grouping.
 GROUP_MESSAGES: dict[str, tuple[int, ...]] = {
-    "RAW_SENS": (mavlink.MAVLINK_MSG_ID_SCALED_PRESSURE, mavlink.MAVLINK_MSG_ID_SCALED_PRESSURE2),
+    "RAW_SENS": (mavlink.MAVLINK_MSG_ID_RAW_IMU, mavlink.MAVLINK_MSG_ID_SCALED_IMU2,
+                 mavlink.MAVLINK_MSG_ID_SCALED_PRESSURE, mavlink.MAVLINK_MSG_ID_SCALED_PRESSURE2),
     # ArduSub sends its NAMED_VALUE_FLOATs (PilotGain among them) with EXTENDED_STATUS.
     "EXT_STAT": (mavlink.MAVLINK_MSG_ID_SYS_STATUS, mavlink.MAVLINK_MSG_ID_NAMED_VALUE_FLOAT),
     "RC_CHAN": (mavlink.MAVLINK_MSG_ID_SERVO_OUTPUT_RAW, mavlink.MAVLINK_MSG_ID_RC_CHANNELS),
@@ -29,7 +30,7 @@ GROUP_MESSAGES: dict[str, tuple[int, ...]] = {
     "POSITION": (mavlink.MAVLINK_MSG_ID_GLOBAL_POSITION_INT, mavlink.MAVLINK_MSG_ID_LOCAL_POSITION_NED),
     "EXTRA1": (mavlink.MAVLINK_MSG_ID_ATTITUDE, mavlink.MAVLINK_MSG_ID_AHRS2),
     "EXTRA2": (mavlink.MAVLINK_MSG_ID_VFR_HUD,),
-    "EXTRA3": (mavlink.MAVLINK_MSG_ID_SYSTEM_TIME,),
+    "EXTRA3": (mavlink.MAVLINK_MSG_ID_SYSTEM_TIME, mavlink.MAVLINK_MSG_ID_EKF_STATUS_REPORT),
 }
 
 _GROUP_OF: dict[int, str] = {mid: g for g, mids in GROUP_MESSAGES.items() for mid in mids}
@@ -41,7 +42,10 @@ STREAMED_MESSAGES: tuple[int, ...] = (mavlink.MAVLINK_MSG_ID_HEARTBEAT,) + tuple
 
 #: Shortest interval SET_MESSAGE_INTERVAL accepts (s): ATTITUDE reached 200 Hz on ArduSub
 #: SITL and 400 Hz was denied; the other messages were measured up to 50 Hz.
-MIN_INTERVAL_S: dict[int, float] = {mavlink.MAVLINK_MSG_ID_ATTITUDE: 1.0 / 200.0}
+#: RAW_IMU / SCALED_IMU2 up to 100 Hz (the IMU's rate in this simulator).
+MIN_INTERVAL_S: dict[int, float] = {mavlink.MAVLINK_MSG_ID_ATTITUDE: 1.0 / 200.0,
+                                    mavlink.MAVLINK_MSG_ID_RAW_IMU: 1.0 / 100.0,
+                                    mavlink.MAVLINK_MSG_ID_SCALED_IMU2: 1.0 / 100.0}
 DEFAULT_MIN_INTERVAL_S = 1.0 / 50.0
 
 _HEARTBEAT_INTERVAL_S = 1.0

@@ -193,6 +193,8 @@ class ThrusterBank:
         self.params = params or ThrusterParams()
         self.table = load_t200_table(self.params.battery_voltage_v)
         self.allocation = allocation_matrix(self.params)
+        # plant variation: thrust per command (all motors) and per-motor efficiency
+        self._gain = self.params.thrust_scale * np.asarray(self.params.efficiency, dtype=float)
         self._alloc_rows = [tuple(float(x) for x in row) for row in self.allocation]
         self.pwm_us = np.full(6, PWM_NEUTRAL_US)
         self._cmd_thrust = [0.0] * 6
@@ -209,7 +211,7 @@ class ThrusterBank:
         if np.any(np.isnan(pwm)):
             raise ValueError("pwm_us: expected 6 finite numbers")
         self.pwm_us = pwm
-        self._cmd_thrust = self.table.thrust(pwm).tolist()
+        self._cmd_thrust = (self.table.thrust(pwm) * self._gain).tolist()
         self._cmd_power = self.table.power(pwm).tolist()
 
     def advance(self, h: float) -> None:

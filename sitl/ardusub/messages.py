@@ -3,6 +3,11 @@
 Streamed at the rates of :mod:`sitl.streams` and sent on request (MAV_CMD_REQUEST_MESSAGE).
 Angles as ArduPilot sends them (yaw in (-pi, pi] in ATTITUDE and AHRS2, heading 0..359
 deg in VFR_HUD and centidegrees in GLOBAL_POSITION_INT); depth as altitude (m, + up).
+Headings are the AHRS's plus the boot phase's offset (:mod:`sitl.ardusub.boot`). The
+pressure messages carry the Bar30's latest conversion (repeated when sent faster than it
+converts). RAW_IMU and SCALED_IMU2 carry the same IMU sample (mG, mrad/s; no compass is
+simulated: mag 0). Without positioning there is no LOCAL_POSITION_NED (None: a request
+for it is accepted and nothing is sent, as on ArduSub).
 """
 
 from __future__ import annotations
@@ -14,6 +19,7 @@ from typing import Any, Protocol
 from gcs.link.codec import mavlink
 from sitl.angles import wrap_pi
 from sitl.ardusub.battery import Battery
+from sitl.ardusub.boot import Boot
 from sitl.ardusub.modes import Motors, base_mode
 from sitl.ardusub.navigation import Navigation
 from sitl.model import BlueROV2Sim
@@ -31,6 +37,12 @@ _SENSORS = (mavlink.MAV_SYS_STATUS_SENSOR_3D_GYRO | mavlink.MAV_SYS_STATUS_SENSO
             | mavlink.MAV_SYS_STATUS_SENSOR_MOTOR_OUTPUTS | mavlink.MAV_SYS_STATUS_AHRS
             | mavlink.MAV_SYS_STATUS_SENSOR_BATTERY | mavlink.MAV_SYS_STATUS_PREARM_CHECK)
 _UINT16_MAX = 65535
+_MG_PER_M_S2 = 1000.0 / 9.80665  # ArduPilot's RAW_IMU: accel * 1000 / GRAVITY_MSS
+_INT16 = 32767
+
+
+def _i16(x: float) -> int:
+    return max(-_INT16, min(_INT16, int(round(x))))
 
 
 class VehicleStatus(Protocol):
@@ -65,11 +77,14 @@ class Telemetry:
     battery : Battery
     motors : Motors
         The demand (VFR_HUD throttle) and PWM (SERVO_OUTPUT_RAW).
+    boot : Boot
+        The boot's phases (heading offset, EKF flags, AHRS health).
     """
 
     def __init__(self, status: VehicleStatus, sim: BlueROV2Sim, nav: Navigation, battery: Battery,
-                 motors: Motors) -> None:
+                 motors: Motors, boot: Boot) -> None:
         self._v, self._sim, self._nav, self._battery, self._motors = status, sim, nav, battery, motors
+        self._boot = boot
         self._builders: dict[int, Callable[[], Any]] = {
             mavlink.MAVLINK_MSG_ID_HEARTBEAT: self.heartbeat,
             mavlink.MAVLINK_MSG_ID_ATTITUDE: self.attitude,
@@ -85,6 +100,9 @@ class Telemetry:
             mavlink.MAVLINK_MSG_ID_NAMED_VALUE_FLOAT: self.named_value_float,
             mavlink.MAVLINK_MSG_ID_SYSTEM_TIME: self.system_time,
             mavlink.MAVLINK_MSG_ID_AUTOPILOT_VERSION: self.autopilot_version,
+            mavlink.MAVLINK_MSG_ID_EKF_STATUS_REPORT: self.ekf_status_report,
+            mavlink.MAVLINK_MSG_ID_RAW_IMU: self.raw_imu,
+            mavlink.MAVLINK_MSG_ID_SCALED_IMU2: self.scaled_imu2,
         }
 
     def build(self, mid: int) -> Any | None:
@@ -97,9 +115,13 @@ class Telemetry:
     def _time_boot_ms(self) -> int:
         return int(round(self._v.time_s * 1000.0)) & 0xFFFFFFFF
 
+    def _attitude(self) -> tuple[float, float, float]:
+        """Roll, pitch, yaw (rad) as reported now: the AHRS's, the boot phase's heading offset."""
+        r, p, y = self._sim.sensors.attitude.value
+        return r, p, wrap_pi(y + self._boot.yaw_offset_rad(self._v.time_s))
+
     def _heading_cdeg(self) -> int:
-        yaw = self._sim.sensors.attitude.value[2]
-        return int(math.degrees(yaw) * 100.0) % 36000
+        return int(math.degrees(self._attitude()[2]) * 100.0) % 36000
 
     def _system_status(self) -> int:
         v = self._v
@@ -116,7 +138,7 @@ class Telemetry:
             v.mode, self._system_status(), 3)
 
     def attitude(self) -> Any:
-        att = self._sim.sensors.attitude.value
+        att = self._attitude()
         gyro = self._sim.sensors.gyro.value
         return mavlink.MAVLink_attitude_message(
             self._time_boot_ms(), att[0], att[1], wrap_pi(att[2]), gyro[0], gyro[1], gyro[2])
@@ -129,7 +151,7 @@ class Telemetry:
             speed, speed, self._heading_cdeg() // 100, throttle_pct, self._nav.altitude_m(self._v.time_s), -vd)
 
     def ahrs2(self) -> Any:
-        att = self._sim.sensors.attitude.value
+        att = self._attitude()
         t = self._v.time_s
         lat, lon = self._nav.lat_lon_e7(t)
         return mavlink.MAVLink_ahrs2_message(att[0], att[1], wrap_pi(att[2]), self._nav.altitude_m(t), lat, lon)
@@ -148,8 +170,8 @@ class Telemetry:
         """None without positioning (a stock BlueROV2 has no DVL: ArduSub sends none)."""
         if not self._v.positioning:
             return None
-        x, y, z = self._sim.eta.tolist()[:3]
-        vn, ve, vd = self._nav.world_velocity()
+        x, y, z = self._nav.local_position_m()
+        vn, ve, vd = self._nav.dvl_velocity_ned()
         return mavlink.MAVLink_local_position_ned_message(self._time_boot_ms(), x, y, z, vn, ve, vd)
 
     def scaled_pressure(self, cls: Any = mavlink.MAVLink_scaled_pressure_message) -> Any:
@@ -171,6 +193,8 @@ class Telemetry:
     def sys_status(self) -> Any:
         v, bat = self._v, self._battery
         healthy = _SENSORS
+        if not self._boot.ahrs_healthy(v.time_s):  # measured: ~22 s after boot without GPS
+            healthy &= ~mavlink.MAV_SYS_STATUS_AHRS
         if v.time_s < v.boot_refusal_s:
             healthy &= ~(mavlink.MAV_SYS_STATUS_SENSOR_BATTERY | mavlink.MAV_SYS_STATUS_PREARM_CHECK)
         enabled = _SENSORS if v.armed else _SENSORS & ~mavlink.MAV_SYS_STATUS_SENSOR_MOTOR_OUTPUTS
@@ -183,6 +207,24 @@ class Telemetry:
 
     def system_time(self) -> Any:
         return mavlink.MAVLink_system_time_message(0, self._time_boot_ms())
+
+    def ekf_status_report(self) -> Any:
+        return mavlink.MAVLink_ekf_status_report_message(self._boot.ekf_flags(self._v.time_s), 0.0, 0.0, 0.0, 0.0, 0.0)
+
+    def _imu(self) -> tuple[int, ...]:
+        sens = self._sim.sensors
+        ax, ay, az = sens.accel.value
+        gx, gy, gz = sens.gyro.value
+        k = _MG_PER_M_S2
+        return (_i16(ax * k), _i16(ay * k), _i16(az * k), _i16(gx * 1000.0), _i16(gy * 1000.0),
+                _i16(gz * 1000.0), 0, 0, 0)
+
+    def raw_imu(self) -> Any:
+        t_us = int(round(self._v.time_s * 1e6))
+        return mavlink.MAVLink_raw_imu_message(t_us, *self._imu(), 0, int(_WATER_TEMPERATURE_C * 100))
+
+    def scaled_imu2(self) -> Any:
+        return mavlink.MAVLink_scaled_imu2_message(self._time_boot_ms(), *self._imu(), int(_WATER_TEMPERATURE_C * 100))
 
     def autopilot_version(self) -> Any:
         return mavlink.MAVLink_autopilot_version_message(

@@ -1,10 +1,16 @@
-"""What the simulated autopilot estimates: depth from the barometer, velocity, position.
+"""What the simulated autopilot estimates: depth (the EKF's), velocity, position.
 
-Depth is ArduSub's: (Bar30 pressure - ground pressure) / (9800 * BARO_SPEC_GRAV), with the
-ground pressure taken as the sim's surface pressure (a boot-time calibration done at the
-surface). Velocities stand in for the EKF's and are the truth. The home is the ArduPilot
-SITL default site at sea level, so altitude = -depth; positions read 0 until the EKF
-origin is set.
+The barometer's depth is ArduSub's: (Bar30 pressure - ground pressure) / (9800 *
+BARO_SPEC_GRAV), with the ground pressure taken as the sim's surface pressure (a boot-time
+calibration done at the surface). The EKF's depth (GLOBAL_POSITION_INT.relative_alt,
+LOCAL_POSITION_NED.z, ALT_HOLD) is a complementary filter: the EKF's vertical velocity
+integrated and pulled towards the barometer's depth with the time constant
+``SensorParams.ekf_depth_time_constant_s`` (figures and their sources there). Velocities
+stand in for the EKF's and are the (delayed) truth. The home is the ArduPilot SITL default
+site at sea level, so altitude = -depth. Without positioning the EKF never gets an origin
+(no GPS underwater, no DVL): altitudes and lat/lon read 0. With a DVL, x/y are its
+velocity dead-reckoned (they drift) and z = the EKF depth + the ~2 cm origin-vs-home
+offset measured on ArduSub 4.7 SITL.
 """
 
 from __future__ import annotations
@@ -14,7 +20,11 @@ import math
 from sitl.model import BlueROV2Sim
 from sitl.vehicle_params import ParamStore
 
-__all__ = ["ARDUSUB_RHO_G", "Navigation", "ground_pressure_pa"]
+__all__ = ["ARDUSUB_RHO_G", "ORIGIN_OFFSET_M", "Navigation", "ground_pressure_pa"]
+
+#: LOCAL_POSITION_NED.z - (-GLOBAL_POSITION_INT.relative_alt) on the same physics (m):
+#: "a steady ~2 cm (origin vs home)", ArduSub 4.7 SITL with GPS (ardusub-facts).
+ORIGIN_OFFSET_M = 0.02
 
 ARDUSUB_RHO_G = 9800.0  #: ArduSub's depth: (p - p_ground) / (9800 * BARO_SPEC_GRAV) (Pa/m)
 _HOME_LAT_DEG = -35.363261
@@ -42,18 +52,63 @@ class Navigation:
     ground_pa : float
         The boot calibration of the barometer (Pa).
     ekf_origin_s : float
-        Time after boot when the EKF origin is set (s).
+        Time after boot when the EKF origin is set (s), with positioning.
     """
 
     def __init__(self, sim: BlueROV2Sim, params: ParamStore, ground_pa: float, ekf_origin_s: float) -> None:
         self._sim, self._params = sim, params
         self.ground_pa = ground_pa
         self.ekf_origin_s = ekf_origin_s
+        self.positioning = False  #: a DVL: the EKF gets an origin and x/y
+        self._ekf_depth: float | None = None
+        self._xy = [0.0, 0.0]  # dead-reckoned from the DVL (m)
+        self._dvl_t = -1.0
+        self._vel_xy = (0.0, 0.0)
 
-    def depth_estimate_m(self) -> float:
-        """ArduSub's depth (m): (pressure - ground) / (9800 * BARO_SPEC_GRAV)."""
+    def baro_depth_m(self) -> float:
+        """The barometer's depth (m): (pressure - ground) / (9800 * BARO_SPEC_GRAV)."""
         s = self._sim.sensors.pressure_pa
         return (s.value - self.ground_pa) / (ARDUSUB_RHO_G * self._params.get("BARO_SPEC_GRAV"))
+
+    def depth_estimate_m(self) -> float:
+        """The EKF's depth (m, +down)."""
+        return self.baro_depth_m() if self._ekf_depth is None else self._ekf_depth
+
+    def update(self, dt: float) -> None:
+        """One autopilot tick of ``dt`` s: the EKF depth filter and (with a DVL) dead reckoning."""
+        baro = self.baro_depth_m()
+        d = self._ekf_depth
+        if d is None:
+            self._ekf_depth = baro
+        else:
+            sens = self._sim.sensors
+            tau = sens.params.ekf_depth_time_constant_s
+            self._ekf_depth = d + sens.down_speed_m_s.value * dt + (baro - d) * min(1.0, dt / tau)
+        if self.positioning:
+            self._dead_reckon(dt)
+
+    def _dead_reckon(self, dt: float) -> None:
+        sens = self._sim.sensors
+        ping = sens.dvl
+        if ping.t_s != self._dvl_t:
+            self._dvl_t = ping.t_s
+            if ping.value is not None:  # a lost ping keeps the last velocity
+                u, v, w = ping.value
+                phi, theta, psi = sens.attitude.value
+                cf, sf, ct, st, cp, sp = (math.cos(phi), math.sin(phi), math.cos(theta), math.sin(theta),
+                                          math.cos(psi), math.sin(psi))
+                self._vel_xy = (cp * ct * u + (cp * st * sf - sp * cf) * v + (cp * st * cf + sp * sf) * w,
+                                sp * ct * u + (sp * st * sf + cp * cf) * v + (sp * st * cf - cp * sf) * w)
+        self._xy[0] += self._vel_xy[0] * dt
+        self._xy[1] += self._vel_xy[1] * dt
+
+    def local_position_m(self) -> tuple[float, float, float]:
+        """LOCAL_POSITION_NED x, y (dead-reckoned), z (EKF depth + origin offset) (m)."""
+        return self._xy[0], self._xy[1], self.depth_estimate_m() + ORIGIN_OFFSET_M
+
+    def dvl_velocity_ned(self) -> tuple[float, float, float]:
+        """The DVL's NED velocity (m/s) as the EKF holds it; vertical from the EKF."""
+        return self._vel_xy[0], self._vel_xy[1], self._sim.sensors.down_speed_m_s.value
 
     def down_speed_m_s(self) -> float:
         """Vertical speed (m/s, +down): the EKF's estimate, taken from the truth here."""
@@ -74,8 +129,8 @@ class Navigation:
         return vn, ve, vd
 
     def ekf_origin_set(self, t_s: float) -> bool:
-        """True once the EKF origin is set (``ekf_origin_s`` after boot)."""
-        return t_s >= self.ekf_origin_s
+        """True once the EKF origin is set: ``ekf_origin_s`` after boot, with positioning only."""
+        return self.positioning and t_s >= self.ekf_origin_s
 
     def altitude_m(self, t_s: float) -> float:
         """Altitude above home (m, negative underwater); 0 until the EKF origin is set."""
@@ -85,7 +140,7 @@ class Navigation:
         """Latitude and longitude (degE7); (0, 0) until the EKF origin is set."""
         if not self.ekf_origin_set(t_s):
             return 0, 0
-        x, y = self._sim.eta.tolist()[:2]
+        x, y = self._xy
         lat = _HOME_LAT_DEG + math.degrees(x / _EARTH_RADIUS_M)
         lon = _HOME_LON_DEG + math.degrees(y / (_EARTH_RADIUS_M * math.cos(math.radians(_HOME_LAT_DEG))))
         return int(round(lat * 1e7)), int(round(lon * 1e7))

@@ -26,8 +26,12 @@ What is simulated
 Modes MANUAL, STABILIZE, ACRO, ALT_HOLD, SURFACE (:mod:`sitl.ardusub.modes`). AUTO, GUIDED,
 CIRCLE, POSHOLD need a position estimate, MOTOR_DETECT and SURFTRAK hardware the simulated
 vehicle does not model: setting them answers FAILED, as a real vehicle without a
-positioning system does. Unknown mode numbers answer FAILED too. Depth is ArduSub's
-barometric estimate (:mod:`sitl.ardusub.navigation`). The pilot gain starts at
+positioning system does. Unknown mode numbers answer FAILED too. Depth is the EKF's
+estimate from the barometer (:mod:`sitl.ardusub.navigation`). A stock vehicle by default:
+no positioning (no LOCAL_POSITION_NED, altitudes 0), and a fresh boot the way the firmware
+does it (:mod:`sitl.ardusub.boot`: STATUSTEXTs, streams from "ArduPilot Ready", the DCM
+then EKF heading and its jump at the compass alignment, EKF_STATUS_REPORT, SYS_STATUS
+health), unless ``boot_elapsed_s`` says the vehicle was powered on earlier. The pilot gain starts at
 JS_GAIN_DEFAULT and moves with the default gain buttons (11 up, 12 down).
 
 MAVLink 2 signing (:mod:`sitl.signing`, :mod:`sitl.ardusub.link`): SETUP_SIGNING, taken
@@ -49,6 +53,7 @@ import numpy as np
 
 from gcs.link.codec import mavlink
 from sitl.ardusub.battery import Battery
+from sitl.ardusub.boot import Boot
 from sitl.ardusub.failsafes import Failsafes, Trigger
 from sitl.ardusub.link import Links
 from sitl.ardusub.messages import Telemetry
@@ -60,6 +65,8 @@ from sitl.model import BlueROV2Sim
 from sitl.vehicle_params import ParamStore
 
 __all__ = ["ArduSubVehicle"]
+
+_HEARTBEAT = mavlink.MAVLINK_MSG_ID_HEARTBEAT
 
 
 class ArduSubVehicle:
@@ -75,10 +82,18 @@ class ArduSubVehicle:
         ArduSub parameter overrides at boot (e.g. ``{"FS_PILOT_INPUT": 1}``); unknown names
         raise ``ValueError``.
     boot_refusal_s : float
-        For this long after boot, arming fails with "PreArm: Battery 1 unhealthy" (s).
+        For this long after boot, arming fails with "Arm: Battery 1 unhealthy" (s); 2.0 s:
+        the firmware refused at 1.82 s and armed at 2.33 s (:mod:`sitl.ardusub.boot`).
     ekf_origin_s : float
-        Time after boot when the EKF origin is set (s); before it, the altitudes in VFR_HUD,
-        GLOBAL_POSITION_INT.alt and AHRS2 read 0 and lat/lon read 0.
+        Time after boot when the EKF origin is set (s), with positioning only; before it
+        (and always without positioning), the altitudes in VFR_HUD, GLOBAL_POSITION_INT.alt
+        and AHRS2 read 0 and lat/lon read 0.
+    boot_elapsed_s : float
+        How long the vehicle has been powered on when the simulation starts (s): 0 = a
+        fresh boot, like ArduPilot's SITL when its first client connects; ``BOOTED_S`` or
+        more = a vehicle whose boot is over. ``time_s`` (time_boot_ms) starts there.
+    positioning : bool
+        A DVL (:attr:`positioning`).
     seed : int
         Seed of the default sim (ignored when ``sim`` is given).
     unsigned_ok_links : tuple of int
@@ -101,18 +116,20 @@ class ArduSubVehicle:
         signing: ``signing_rejected_unsigned`` and ``signing_rejected_bad`` frames dropped
         on a signed link, ``signing_setup_refused`` SETUP_SIGNING ignored while armed.
     positioning : bool
-        Whether the vehicle has positioning (a DVL, or the simulator's truth standing in
-        for one). Without it ArduSub has no LOCAL_POSITION_NED to send, as on a stock
-        BlueROV2.
+        Whether the vehicle has positioning (a DVL: LOCAL_POSITION_NED from its
+        dead-reckoned velocity and the EKF depth, an EKF origin). Without it, the default
+        and a stock BlueROV2, ArduSub has no LOCAL_POSITION_NED to send, even when asked.
     """
 
     LOOP_RATE_HZ = 100.0
-    positioning = True
 
     def __init__(self, sim: BlueROV2Sim | None = None, *, sysid: int = 1, compid: int = 1,
-                 params: dict[str, float] | None = None, boot_refusal_s: float = 1.5,
+                 params: dict[str, float] | None = None, boot_refusal_s: float = 2.0,
                  ekf_origin_s: float = 15.0, seed: int = 0,
-                 unsigned_ok_links: tuple[int, ...] = ()) -> None:
+                 unsigned_ok_links: tuple[int, ...] = (), boot_elapsed_s: float = 0.0,
+                 positioning: bool = False) -> None:
+        if not (isinstance(boot_elapsed_s, (int, float)) and boot_elapsed_s >= 0.0):
+            raise ValueError(f"boot_elapsed_s: expected a non-negative time (s), got {boot_elapsed_s!r}")
         if sim is None:
             sim = BlueROV2Sim(seed=seed)
         self.sim = sim
@@ -121,6 +138,7 @@ class ArduSubVehicle:
         self.boot_refusal_s = float(boot_refusal_s)
         self._tick_s = 1.0 / self.LOOP_RATE_HZ
         self._ticks = 0
+        self.boot_elapsed_s = float(boot_elapsed_s)
         self._carry_s = 0.0
         self.armed = False
         self.mode = Mode.MANUAL
@@ -138,9 +156,11 @@ class ArduSubVehicle:
         # that happened at the surface before the vehicle was put at its initial depth.
         ground_pa = ground_pressure_pa(sim)
         self._nav = Navigation(sim, self.params, ground_pa, float(ekf_origin_s))
+        self._nav.positioning = bool(positioning)
+        self._boot = Boot(self.boot_elapsed_s, self._statustext, seed)
         self._modes = FlightModes(self.params, self._rc, self._nav, sim)
         self._motors = Motors(sim)
-        self._telemetry = Telemetry(self, sim, self._nav, self._battery, self._motors)
+        self._telemetry = Telemetry(self, sim, self._nav, self._battery, self._motors, self._boot)
         self._protocol = MavlinkProtocol(self, params=self.params, stats=self.stats, links=self._links,
                                          rc=self._rc, gain=self._gain, failsafes=self._failsafes,
                                          modes=self._modes, telemetry=self._telemetry)
@@ -149,13 +169,28 @@ class ArduSubVehicle:
         self.params.set("BARO1_GND_PRESS", ground_pa)
         self.params.set("BARO2_GND_PRESS", ground_pa)
         self.add_link()
+        self._boot.update(self.time_s)
 
     # --- identity and state ------------------------------------------------------------------
 
     @property
     def time_s(self) -> float:
         """Simulated time since boot (s)."""
-        return self._ticks * self._tick_s
+        return self.boot_elapsed_s + self._ticks * self._tick_s
+
+    @property
+    def positioning(self) -> bool:
+        """True with a DVL (LOCAL_POSITION_NED, an EKF origin); False on a stock vehicle."""
+        return self._nav.positioning
+
+    @positioning.setter
+    def positioning(self, value: bool) -> None:
+        self._nav.positioning = bool(value)
+
+    @property
+    def boot(self) -> Boot:
+        """The boot's phases (EKF flags, AHRS health, heading offset) as functions of time."""
+        return self._boot
 
     @property
     def sysid(self) -> int:
@@ -254,12 +289,13 @@ class ArduSubVehicle:
             return int(mavlink.MAV_RESULT_ACCEPTED)
         if not force and self.params.get("ARMING_CHECK") != 0:
             if self.time_s < self.boot_refusal_s:
-                self._statustext(mavlink.MAV_SEVERITY_CRITICAL, "PreArm: Battery 1 unhealthy")
+                self._statustext(mavlink.MAV_SEVERITY_CRITICAL, "Arm: Battery 1 unhealthy")
                 return int(mavlink.MAV_RESULT_FAILED)
             if abs(self.channel(3) - PWM_NEUTRAL) > self.params.get("RC3_DZ"):
                 self._statustext(mavlink.MAV_SEVERITY_CRITICAL, "Arm: Throttle (RC3) is not neutral")
                 return int(mavlink.MAV_RESULT_FAILED)
         self.armed = True
+        self._boot.armed(self.time_s)
         self._failsafes.armed(self.time_s)
         self._modes.enter(self.mode, self.time_s)
         return int(mavlink.MAV_RESULT_ACCEPTED)
@@ -304,11 +340,16 @@ class ArduSubVehicle:
         self.sim.step(dt)
         self._ticks += 1
         self._battery.update(float(np.sum(self.sim.power_w)), dt)
+        self._nav.update(dt)
         t = self.time_s
+        self._boot.update(t)
+        ready = self._boot.ready(t)  # before "ArduPilot Ready" only the heartbeat
         for i, lk in enumerate(self._links):
             if not lk.active:
                 continue
             for mid in lk.streams.due(t):
+                if not ready and mid != _HEARTBEAT:
+                    continue
                 msg = self._telemetry.build(mid)
                 if msg is not None:
                     self._links.send(i, msg, t)

@@ -11,6 +11,7 @@ import pytest
 
 from gcs.link.codec import Codec, mavlink
 from sitl.ardusub import ArduSubVehicle
+from sitl.ardusub.boot import BOOTED_S
 from sitl.model import BlueROV2Sim
 
 
@@ -105,10 +106,15 @@ def new_gcs():
 
 @pytest.fixture
 def make_vehicle():
-    """Factory: ``make_vehicle(initial_depth_m=..., params=..., **vehicle_kwargs)``."""
+    """Factory: ``make_vehicle(initial_depth_m=..., params=..., **vehicle_kwargs)``.
+
+    A vehicle whose boot is over (``boot_elapsed_s=BOOTED_S``) unless told otherwise: the
+    boot has its own tests (test_ardusub_boot.py), the others test one thing at a time.
+    """
 
     def make(initial_depth_m: float = 0.0, initial_yaw_rad: float = 0.0, seed: int = 0, **kw):
         sim = BlueROV2Sim(seed=seed, initial_depth_m=initial_depth_m, initial_yaw_rad=initial_yaw_rad)
+        kw.setdefault("boot_elapsed_s", BOOTED_S)
         return ArduSubVehicle(sim, seed=seed, **kw)
 
     return make
@@ -116,8 +122,15 @@ def make_vehicle():
 
 @pytest.fixture
 def vehicle(make_vehicle):
-    """A freshly booted vehicle at the surface (arming refused for the first 1.5 s)."""
+    """A vehicle at the surface, its boot over."""
     return make_vehicle()
+
+
+@pytest.fixture
+def fresh(make_vehicle):
+    """(vehicle, gcs): a vehicle just powered on (boot_elapsed_s = 0), at the surface."""
+    v = make_vehicle(boot_elapsed_s=0.0)
+    return v, FakeGCS(v)
 
 
 @pytest.fixture

@@ -104,19 +104,21 @@ def test_set_mode_command_int_also_works(gcs):
 
 # --- arming -------------------------------------------------------------------------------
 
-def test_boot_refusal_then_success(gcs):
-    gcs.run(0.5)
+def test_boot_refusal_then_success(fresh):
+    _v, gcs = fresh
+    gcs.run(1.8)  # the firmware refused at 1.82 s after boot and armed at 2.33 s
     ack = gcs.arm()
     assert ack.result == mavlink.MAV_RESULT_FAILED
-    assert any("PreArm: Battery 1 unhealthy" in t for t in gcs.texts(gcs.inbox))
+    assert any(t == "Arm: Battery 1 unhealthy" for t in gcs.texts(gcs.inbox))
     assert not gcs.vehicle.armed
-    gcs.run(1.1)  # now 1.6 s after boot
+    gcs.run(0.3)  # now 2.1 s after boot
     assert gcs.arm().result == mavlink.MAV_RESULT_ACCEPTED
     assert gcs.vehicle.armed
     assert _last_heartbeat(gcs).base_mode == 209
 
 
-def test_force_arm_skips_the_boot_refusal(gcs):
+def test_force_arm_skips_the_boot_refusal(fresh):
+    _v, gcs = fresh
     gcs.run(0.2)
     assert gcs.arm(force=True).result == mavlink.MAV_RESULT_ACCEPTED
     assert gcs.vehicle.armed

@@ -68,8 +68,8 @@ def test_advance_rejects_negative_time(vehicle):
 def test_fractional_ticks_are_carried(vehicle):
     for _ in range(10):
         vehicle.advance(0.003)
-    assert vehicle.time_s == pytest.approx(0.03)
-    assert vehicle.sim.time_s == pytest.approx(vehicle.time_s)
+    assert vehicle.time_s - vehicle.boot_elapsed_s == pytest.approx(0.03)
+    assert vehicle.sim.time_s == pytest.approx(vehicle.time_s - vehicle.boot_elapsed_s)
 
 
 def test_undrained_link_is_bounded(vehicle):

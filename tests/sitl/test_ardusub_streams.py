@@ -27,9 +27,10 @@ def test_default_rates(gcs):
     c = _counts(gcs, 10.0)
     expected = {
         "ATTITUDE": 100, "VFR_HUD": 100, "AHRS2": 100,
-        "GLOBAL_POSITION_INT": 30, "LOCAL_POSITION_NED": 30,
+        "GLOBAL_POSITION_INT": 30, "LOCAL_POSITION_NED": 0,  # a stock vehicle: no positioning
         "SCALED_PRESSURE": 20, "SCALED_PRESSURE2": 20, "SERVO_OUTPUT_RAW": 20,
         "RC_CHANNELS": 20, "SYS_STATUS": 20, "HEARTBEAT": 10, "NAMED_VALUE_FLOAT": 20,
+        "RAW_IMU": 20, "SCALED_IMU2": 20, "EKF_STATUS_REPORT": 30, "SYSTEM_TIME": 30,
     }
     for name, n in expected.items():
         assert abs(c[name] - n) <= 1, (name, c[name])
@@ -50,6 +51,7 @@ def test_attitude_400hz_denied(gcs):
 
 @pytest.mark.parametrize("name", ["VFR_HUD", "SCALED_PRESSURE", "SCALED_PRESSURE2", "LOCAL_POSITION_NED"])
 def test_other_messages_reach_50hz(gcs, name):
+    gcs.vehicle.positioning = True  # LOCAL_POSITION_NED needs a DVL
     mid = getattr(mavlink, "MAVLINK_MSG_ID_" + name)
     assert _set_interval(gcs, mid, 20000) == mavlink.MAV_RESULT_ACCEPTED
     gcs.run(0.5)
@@ -146,5 +148,6 @@ def test_heartbeat_interval_can_be_changed(gcs):
 def test_time_boot_ms_follows_simulated_time(gcs):
     msgs = gcs.of_type(gcs.run(5.0), "ATTITUDE")
     stamps = [m.time_boot_ms for m in msgs]
-    assert 4900 <= stamps[-1] <= 5000
+    boot_ms = 1000 * gcs.vehicle.boot_elapsed_s  # time_boot_ms counts from power-on
+    assert 4900 <= stamps[-1] - boot_ms <= 5000
     assert all(b - a == 100 for a, b in pairwise(stamps))  # 10 Hz in simulated ms

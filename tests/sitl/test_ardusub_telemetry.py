@@ -9,6 +9,8 @@ import pytest
 from numpy.testing import assert_allclose
 
 from gcs.link.codec import mavlink
+from sitl.ardusub.boot import BOOTED_S
+from sitl.ardusub.navigation import ORIGIN_OFFSET_M
 
 RHO_G = 1000.0 * 9.81  # the default sim water (kg/m^3) and gravity (m/s^2)
 SURFACE_PA = 101325.0  # the default sim surface pressure
@@ -25,7 +27,7 @@ def _hold_at(make_vehicle, new_gcs, depth, **kw):
 
 
 def test_depth_agrees_across_messages_and_truth(make_vehicle, new_gcs):
-    v, g = _hold_at(make_vehicle, new_gcs, 2.0, ekf_origin_s=3.0)
+    v, g = _hold_at(make_vehicle, new_gcs, 2.0, ekf_origin_s=3.0, positioning=True)
     g.run(2.0, each=g.manual)
     rows = []
     for _ in range(30):
@@ -45,7 +47,7 @@ def test_depth_agrees_across_messages_and_truth(make_vehicle, new_gcs):
             elif t == "SCALED_PRESSURE":
                 rows.append(("baro", (m.press_abs * 100.0 - SURFACE_PA) / RHO_G, truth))
             elif t == "LOCAL_POSITION_NED":
-                rows.append(("lpn", m.z, truth))
+                rows.append(("lpn", m.z - ORIGIN_OFFSET_M, truth))
             elif t == "AHRS2":
                 rows.append(("ahrs2", -m.altitude, truth))
     kinds = {r[0] for r in rows}
@@ -53,16 +55,14 @@ def test_depth_agrees_across_messages_and_truth(make_vehicle, new_gcs):
     for kind in kinds:
         got = np.array([r[1] for r in rows if r[0] == kind])
         truth = np.array([r[2] for r in rows if r[0] == kind])
-        # Bar30 noise 2 mm (1 sigma), 2 mm resolution, 10 Hz samples; ArduSub's 9800 Pa/m
-        # against the sim's 9810 adds 0.1 % (2 mm at 2 m)
+        # Bar30 noise 2 mm (1 sigma), 1 mm resolution; ArduSub's 9800 Pa/m against the
+        # sim's 9810 adds 0.1 % (2 mm at 2 m); the EKF depth filters the Bar30
         assert_allclose(got, truth, atol=0.012, err_msg=kind)
-    # truth, sent at the tick (the vehicle moves < 1 mm in the 0.1 s until we compare)
-    assert_allclose([r[1] for r in rows if r[0] == "lpn"], [r[2] for r in rows if r[0] == "lpn"],
-                    atol=2e-3)
 
 
 def test_altitudes_read_zero_until_ekf_origin(make_vehicle, new_gcs):
-    v, g = _hold_at(make_vehicle, new_gcs, 1.0)  # default ekf_origin_s = 15 s
+    # with a DVL, the origin 15 s after power-on (the vehicle starts BOOTED_S after it)
+    v, g = _hold_at(make_vehicle, new_gcs, 1.0, positioning=True, ekf_origin_s=BOOTED_S + 15.0)
     g.run(5.0, each=g.manual)  # settle the depth hold
     msgs = g.run(5.0, each=g.manual)
     depth_mm = 1000.0 * v.sim.depth_m
@@ -72,7 +72,7 @@ def test_altitudes_read_zero_until_ekf_origin(make_vehicle, new_gcs):
     assert all(m.alt == 0 for m in vfr)
     assert all(m.alt == 0 and m.lat == 0 and m.lon == 0 for m in gpi)
     assert_allclose([m.relative_alt for m in gpi], -depth_mm, atol=15)  # valid before the origin
-    msgs = g.run(4.0, each=g.manual)  # past 15 s
+    msgs = g.run(4.0, each=g.manual)  # past the origin
     depth_m = v.sim.depth_m
     vfr, gpi = g.of_type(msgs, "VFR_HUD"), g.of_type(msgs, "GLOBAL_POSITION_INT")
     assert vfr[-1].alt == pytest.approx(-depth_m, abs=0.015)
@@ -133,7 +133,7 @@ def _rotation_ned_from_body(phi, theta, psi):
 
 
 def test_local_position_and_velocity_ned(make_vehicle, new_gcs):
-    v, g = _hold_at(make_vehicle, new_gcs, 1.0, initial_yaw_rad=math.radians(90.0))
+    v, g = _hold_at(make_vehicle, new_gcs, 1.0, initial_yaw_rad=math.radians(90.0), positioning=True)
     # a short burst: at full forward speed the simulated hull pitches over (see the report)
     g.run(1.5, each=lambda: g.manual(x=1000))  # forward, heading east
     g.poll()
@@ -144,8 +144,12 @@ def test_local_position_and_velocity_ned(make_vehicle, new_gcs):
     eta, nu = v.sim.eta, v.sim.nu
     vel = _rotation_ned_from_body(*eta[3:]) @ nu[:3]
     assert lpn.vy > 0.3 and abs(lpn.vx) < 0.2 * lpn.vy  # moving east
-    assert (lpn.vx, lpn.vy, lpn.vz) == pytest.approx(tuple(vel), abs=1e-4)
-    assert (lpn.x, lpn.y, lpn.z) == pytest.approx(tuple(eta[:3]), abs=1e-4)
+    # the DVL's last ping (8 Hz, 5 mm/s noise) and its dead reckoning; z: the EKF's depth
+    assert (lpn.vx, lpn.vy, lpn.vz) == pytest.approx(tuple(vel), abs=0.06)
+    # each ping held until the next: on average 1/16 s behind, ~0.09 m at 1.4 m/s
+    assert (lpn.x, lpn.y) == pytest.approx(tuple(eta[:2]), abs=0.12)
+    assert lpn.y < eta[1]  # behind, not ahead
+    assert lpn.z == pytest.approx(eta[2] + ORIGIN_OFFSET_M, abs=0.012)
     g.send(mavlink.MAVLink_command_long_message(1, 1, mavlink.MAV_CMD_REQUEST_MESSAGE, 0,
                                                 mavlink.MAVLINK_MSG_ID_VFR_HUD, 0, 0, 0, 0, 0, 0))
     vfr = g.of_type(g.poll(), "VFR_HUD")[-1]
@@ -180,11 +184,14 @@ def test_battery_voltage_falls_with_energy_drawn(make_vehicle, new_gcs):
     assert s0.voltage_battery - s1.voltage_battery >= 1000 * expected_drop - 5
 
 
-def test_battery_unhealthy_during_boot_refusal(gcs):
-    msgs = gcs.run(1.0)
-    first = gcs.of_type(msgs, "SYS_STATUS")[0]
+def test_battery_unhealthy_during_boot_refusal(fresh):
+    _v, gcs = fresh
+    gcs.run(1.9)
+    gcs.send(mavlink.MAVLink_command_long_message(1, 1, mavlink.MAV_CMD_REQUEST_MESSAGE, 0,
+                                                  mavlink.MAVLINK_MSG_ID_SYS_STATUS, 0, 0, 0, 0, 0, 0))
+    first = gcs.of_type(gcs.poll(), "SYS_STATUS")[-1]
     assert not first.onboard_control_sensors_health & mavlink.MAV_SYS_STATUS_SENSOR_BATTERY
-    late = gcs.of_type(gcs.run(1.5), "SYS_STATUS")[-1]
+    late = gcs.of_type(gcs.run(1.0), "SYS_STATUS")[-1]
     assert late.onboard_control_sensors_health & mavlink.MAV_SYS_STATUS_SENSOR_BATTERY
 
 

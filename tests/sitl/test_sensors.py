@@ -25,7 +25,7 @@ def _collect(sim: BlueROV2Sim, seconds: float, dt: float):
 
 @pytest.mark.parametrize("dt", [0.0025, 0.01])
 def test_depth_at_10_hz_and_imu_at_100_hz(dt):
-    sim = BlueROV2Sim(initial_depth_m=0.5)
+    sim = BlueROV2Sim(initial_depth_m=0.5, sensors=SensorParams(depth_rate_hz=10.0))  # the paper's Bar30
     depth, imu = _collect(sim, 2.0, dt)
     assert_allclose(np.diff(sorted(depth)), 0.1, atol=1e-9)
     assert_allclose(np.diff(sorted(imu)), 0.01, atol=1e-9)
@@ -42,7 +42,7 @@ def test_initial_samples_exist_at_time_zero():
 
 
 def test_depth_noise_statistics_and_quantisation():
-    sp = SensorParams(depth_noise_sigma_m=0.005, depth_resolution_m=0.002, depth_rate_hz=10.0)
+    sp = SensorParams(depth_noise_sigma_m=0.005, pressure_resolution_pa=20.0, depth_rate_hz=10.0)
     env = EnvParams(water_density_kg_m3=1025.0, surface_pressure_pa=100000.0)
     sens = Sensors(sp, env, np.random.default_rng(5), np.random.default_rng(6))
     eta, nu = [0, 0, 0.5003, 0, 0, 0], [0.0] * 6
@@ -52,17 +52,18 @@ def test_depth_noise_statistics_and_quantisation():
         d.append(sens.depth.value)
         p.append(sens.pressure_pa.value)
     d, p = np.array(d), np.array(p)
-    steps = d / 0.002
-    assert_allclose(steps, np.round(steps), atol=1e-9)
+    steps = (p - 100000.0) / 20.0  # 0.2 mbar steps of the pressure
+    assert_allclose(steps, np.round(steps), atol=1e-6)
     assert abs(np.mean(d) - 0.5003) < 4 * 0.005 / math.sqrt(len(d))
-    # white noise plus uniform quantisation error
-    assert_allclose(np.std(d), math.sqrt(0.005**2 + 0.002**2 / 12), rtol=0.05)
+    # white noise plus uniform quantisation error (20 Pa = 1.99 mm of sea water)
+    q_m = 20.0 / (1025.0 * GRAVITY_M_S2)
+    assert_allclose(np.std(d), math.sqrt(0.005**2 + q_m**2 / 12), rtol=0.05)
     assert_allclose(p, 100000.0 + 1025.0 * GRAVITY_M_S2 * d, rtol=1e-12)
     assert abs(np.corrcoef(d[:-1], d[1:])[0, 1]) < 0.05  # white
 
 
 def test_pressure_is_absolute_and_depth_clips_at_surface():
-    sp = SensorParams(depth_noise_sigma_m=0.0)
+    sp = SensorParams(depth_noise_sigma_m=0.0, pressure_resolution_pa=0.0)
     sens = Sensors(sp, EnvParams(), np.random.default_rng(0), np.random.default_rng(0))
     sens.update(0.0, [0, 0, -0.004, 0, 0, 0], [0.0] * 6)
     assert sens.depth.value == 0.0
@@ -72,7 +73,8 @@ def test_pressure_is_absolute_and_depth_clips_at_surface():
 
 
 def test_attitude_yaw_wrapped_and_noise_sized():
-    sp = SensorParams(attitude_noise_sigma_rad=0.01, gyro_noise_sigma_rad_s=0.02)
+    sp = SensorParams(attitude_noise_sigma_rad=0.01, yaw_noise_sigma_rad=0.01, yaw_bias_sigma_rad=0.0,
+                      gyro_noise_sigma_rad_s=0.02, gyro_bias_sigma_rad_s=0.0)
     sens = Sensors(sp, EnvParams(), np.random.default_rng(1), np.random.default_rng(2))
     att, gyr = [], []
     for k in range(4000):
