@@ -58,16 +58,16 @@ class _Normals:
 
 
 class _Clock:
-    """Samples due at k / rate (k = 0, 1, ...); a long step that skips some takes one."""
+    """Samples due at k / rate (k = 0, 1, ...); a long step that skips some takes one.
+
+    ``next_s`` is public so the caller's hot path compares a float before calling ``take``.
+    """
 
     def __init__(self, rate_hz: float) -> None:
-        self.rate_hz, self._k = rate_hz, 0
+        self.rate_hz, self.next_s = rate_hz, 0.0
 
-    def due(self, t_s: float) -> bool:
-        if t_s + _EPS < self._k / self.rate_hz:
-            return False
-        self._k = int(math.floor((t_s + _EPS) * self.rate_hz)) + 1
-        return True
+    def take(self, t_s: float) -> None:
+        self.next_s = (int(math.floor((t_s + _EPS) * self.rate_hz)) + 1) / self.rate_hz
 
 
 class Sensors:
@@ -100,44 +100,51 @@ class Sensors:
         self._n_depth = _Normals(rng_depth if rng_depth is not None else np.random.default_rng(1), 1)
         self._n_imu = _Normals(rng_imu, 10)
         self._n_dvl = _Normals(rng_dvl if rng_dvl is not None else np.random.default_rng(3), 4)
+        a = math.exp(-1.0 / (p.imu_rate_hz * p.yaw_bias_time_constant_s))  # Gauss-Markov step
+        self._gm_a, self._gm_k = a, p.yaw_bias_sigma_rad * math.sqrt(1.0 - a * a)
         self._depth_clock = _Clock(p.depth_rate_hz)
         self._imu_clock = _Clock(p.imu_rate_hz)
         self._dvl_clock = _Clock(p.dvl_rate_hz)
         self._history: deque[tuple[float, list[float], list[float]]] = deque()
-        self._prev: tuple[float, list[float]] | None = None  # (t, nu) of the previous (delayed) truth
-        self._depth: Sample[float] | None = None
-        self._pressure_pa: Sample[float] | None = None
-        self._attitude: Sample[Vec3] | None = None
-        self._gyro: Sample[Vec3] | None = None
-        self._accel: Sample[Vec3] | None = None
+        # (t, nu) at the previous IMU sample: the accelerometer's dv/dt is the mean over the
+        # IMU period (as an IMU's internal filter averages)
+        self._prev: tuple[float, list[float]] | None = None
+        # latest readings as plain tuples (the hot path builds no Sample): Bar30 (t, Pa, m);
+        # IMU (t, attitude, gyro, accel, down speed)
+        self._bar30: tuple[float, float, float] | None = None
+        self._imu: tuple[float, Vec3, Vec3, Vec3, float] | None = None
         self._dvl: Sample[Vec3 | None] | None = None
-        self._down_speed: Sample[float] | None = None
 
     # The latest samples; reading one before the first ``update`` is a programming error.
     @property
     def depth(self) -> Sample[float]:
         """Latest Bar30 depth (m, +down), the one matching the quantised pressure."""
-        return _taken(self._depth, "depth")
+        b = _taken(self._bar30, "depth")
+        return Sample(b[0], b[2])
 
     @property
     def pressure_pa(self) -> Sample[float]:
         """Latest Bar30 absolute pressure (Pa), quantised."""
-        return _taken(self._pressure_pa, "pressure_pa")
+        b = _taken(self._bar30, "pressure_pa")
+        return Sample(b[0], b[1])
 
     @property
     def attitude(self) -> Sample[Vec3]:
         """Latest AHRS roll, pitch, yaw (rad, each in (-pi, pi])."""
-        return _taken(self._attitude, "attitude")
+        m = _taken(self._imu, "attitude")
+        return Sample(m[0], m[1])
 
     @property
     def gyro(self) -> Sample[Vec3]:
         """Latest body rates p, q, r (rad/s), bias included."""
-        return _taken(self._gyro, "gyro")
+        m = _taken(self._imu, "gyro")
+        return Sample(m[0], m[2])
 
     @property
     def accel(self) -> Sample[Vec3]:
         """Latest specific force in the body frame (m/s^2, gravity included), bias included."""
-        return _taken(self._accel, "accel")
+        m = _taken(self._imu, "accel")
+        return Sample(m[0], m[3])
 
     @property
     def dvl(self) -> Sample[Vec3 | None]:
@@ -147,7 +154,8 @@ class Sensors:
     @property
     def down_speed_m_s(self) -> Sample[float]:
         """Vertical speed (m/s, +down) at the IMU's rate and delay: the EKF's velocity."""
-        return _taken(self._down_speed, "down_speed_m_s")
+        m = _taken(self._imu, "down_speed_m_s")
+        return Sample(m[0], m[4])
 
     def update(self, t_s: float, eta: Sequence[float], nu: Sequence[float]) -> None:
         """Take any samples due at or before ``t_s`` (called after each physics step).
@@ -167,14 +175,17 @@ class Sensors:
             while len(hist) > 1 and hist[1][0] <= t_seen + _EPS:
                 hist.popleft()
             _t, eta, nu = hist[0]
-        prev = self._prev
-        if self._depth_clock.due(t_s):
+        t = t_s + _EPS
+        if t >= self._depth_clock.next_s:
+            self._depth_clock.take(t_s)
             self._sample_depth(t_s, eta[2])
-        if self._imu_clock.due(t_s):
-            self._sample_imu(t_s, eta, nu, prev)
-        if self._dvl_clock.due(t_s):
+        if t >= self._imu_clock.next_s:
+            self._imu_clock.take(t_s)
+            self._sample_imu(t_s, eta, nu, self._prev)
+            self._prev = (t_s, list(nu))
+        if t >= self._dvl_clock.next_s:
+            self._dvl_clock.take(t_s)
             self._sample_dvl(t_s, nu)
-        self._prev = (t_s, list(nu))
 
     def _sample_depth(self, t_s: float, depth_m: float) -> None:
         p = self.params
@@ -183,22 +194,20 @@ class Sensors:
         pa = max(pa, surface)  # a pressure sensor in air reads the surface pressure
         if p.pressure_resolution_pa > 0.0:
             pa = round(pa / p.pressure_resolution_pa) * p.pressure_resolution_pa
-        self._pressure_pa = Sample(t_s, pa)
-        self._depth = Sample(t_s, max(0.0, (pa - surface) / self._rho_g))
+        self._bar30 = (t_s, pa, max(0.0, (pa - surface) / self._rho_g))
 
     def _sample_imu(self, t_s: float, eta: Sequence[float], nu: Sequence[float],
                     prev: tuple[float, list[float]] | None) -> None:
         p = self.params
         n = self._n_imu.next()
-        a = math.exp(-1.0 / (p.imu_rate_hz * p.yaw_bias_time_constant_s))
-        self._yaw_bias = a * self._yaw_bias + p.yaw_bias_sigma_rad * math.sqrt(1.0 - a * a) * n[9]
+        self._yaw_bias = self._gm_a * self._yaw_bias + self._gm_k * n[9]
         sa = p.attitude_noise_sigma_rad
         phi, theta = eta[3], eta[4]
-        self._attitude = Sample(t_s, (wrap_pi(phi + sa * n[0]), wrap_pi(theta + sa * n[1]),
-                                      wrap_pi(eta[5] + self._yaw_bias + p.yaw_noise_sigma_rad * n[2])))
+        att = (wrap_pi(phi + sa * n[0]), wrap_pi(theta + sa * n[1]),
+               wrap_pi(eta[5] + self._yaw_bias + p.yaw_noise_sigma_rad * n[2]))
         sg, bg = p.gyro_noise_sigma_rad_s, self.gyro_bias_rad_s
         u, v, w, pr, qr, rr = nu[0], nu[1], nu[2], nu[3], nu[4], nu[5]
-        self._gyro = Sample(t_s, (pr + bg[0] + sg * n[3], qr + bg[1] + sg * n[4], rr + bg[2] + sg * n[5]))
+        gyro = (pr + bg[0] + sg * n[3], qr + bg[1] + sg * n[4], rr + bg[2] + sg * n[5])
         if prev is None or t_s - prev[0] <= 0.0:
             du = dv = dw = 0.0
         else:
@@ -211,8 +220,8 @@ class Sensors:
         fx = du + qr * w - rr * v + g * sth
         fy = dv + rr * u - pr * w - g * sphi * cth
         fz = dw + pr * v - qr * u - g * cphi * cth
-        self._accel = Sample(t_s, (fx + ba[0] + sf * n[6], fy + ba[1] + sf * n[7], fz + ba[2] + sf * n[8]))
-        self._down_speed = Sample(t_s, -sth * u + cth * sphi * v + cth * cphi * w)
+        self._imu = (t_s, att, gyro, (fx + ba[0] + sf * n[6], fy + ba[1] + sf * n[7], fz + ba[2] + sf * n[8]),
+                     -sth * u + cth * sphi * v + cth * cphi * w)
 
     def _sample_dvl(self, t_s: float, nu: Sequence[float]) -> None:
         p = self.params
@@ -224,7 +233,7 @@ class Sensors:
         self._dvl = Sample(t_s, (nu[0] + s * n[0], nu[1] + s * n[1], nu[2] + s * n[2]))
 
 
-def _taken(sample: Sample[V] | None, name: str) -> Sample[V]:
+def _taken(sample: V | None, name: str) -> V:
     if sample is None:
         raise RuntimeError(f"sensors.{name}: no sample yet (update() has not run)")
     return sample

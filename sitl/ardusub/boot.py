@@ -61,8 +61,8 @@ AHRS_HEALTHY_S = 22.0
 BOOTED_S = 30.0
 _BURST_AFTER_ALIGN_S = 0.2
 _BURST_AFTER_ARM_S = 3.1
-_BURST_LENGTH_S = 2.2
 _BURST_PERIOD_S = 0.1
+_BURST_COUNT = 22  # 2.2 s of them, one pair every 0.1 s
 
 UNALIGNED_YAW_OFFSET_RAD = math.radians(9.1)
 DCM_YAW_NOISE_RAD = math.radians(0.5)
@@ -110,8 +110,8 @@ class Boot:
         self._say = say
         self._next = sum(1 for t, _ in _TIMELINE if t <= elapsed_s)  # the past is not replayed
         self._burst_start: float | None = None
-        self._burst_next = 0.0
-        self._burst_done = elapsed_s >= YAW_ALIGN_S + _BURST_AFTER_ALIGN_S + _BURST_LENGTH_S
+        self._burst_sent = 0
+        self._burst_done = False  # the in-flight alignment comes once, after the first arming
         self._rng = np.random.default_rng(np.random.SeedSequence(seed).spawn(5)[4])
         self._dcm_noise: list[float] = []
 
@@ -152,7 +152,6 @@ class Boot:
             self._say(_WARNING, text)
         if self._burst_start is None and not self._burst_done:
             self._burst_start = max(YAW_ALIGN_S + _BURST_AFTER_ALIGN_S, t_s + _BURST_AFTER_ARM_S)
-            self._burst_next = self._burst_start
 
     def update(self, t_s: float) -> None:
         """Say what is due at ``t_s`` (s after power-on)."""
@@ -162,10 +161,10 @@ class Boot:
         start = self._burst_start
         if start is None or self._burst_done:
             return
-        while self._burst_next <= t_s + 1e-9:
-            if self._burst_next >= start + _BURST_LENGTH_S:
+        while start + self._burst_sent * _BURST_PERIOD_S <= t_s + 1e-9:
+            if self._burst_sent >= _BURST_COUNT:
                 self._burst_done = True
                 return
             for text in _IN_FLIGHT:
                 self._say(_INFO, text)
-            self._burst_next += _BURST_PERIOD_S
+            self._burst_sent += 1
