@@ -356,8 +356,9 @@ class SensorParams(_Params):
     complementary filter, the EKF's vertical velocity (the truth, delayed like the sensors)
     integrated and pulled to the Bar30 depth with ``ekf_depth_time_constant_s`` (0.5 s,
     assumption). SITL tlogs: relative_alt does not lag the barometer (it leads
-    SCALED_PRESSURE by 0.08-0.12 s, the IMU-propagated output), white residual 1.3-1.6 cm
-    against it (the SITL barometer's noise), 0.3-0.8 mm of high-frequency noise of its own.
+    SCALED_PRESSURE by 0.08-0.13 s, the IMU-propagated output), white residual 1.33-1.43 cm
+    against it (the SITL barometer's noise), 0.33-0.42 mm of high-frequency noise of its own
+    at 50 Hz while holding (1.6-2.0 mm in the early-* runs, moving more).
 
     AHRS (ATTITUDE, AHRS2, headings): white noise ``attitude_noise_sigma_rad`` on roll and
     pitch, ``yaw_noise_sigma_rad`` on yaw (SITL tlogs, 100 Hz, aligned: <= 0.01 deg and

@@ -11,7 +11,7 @@ are after boot (time_boot_ms), the early-* runs agreeing within 0.01-0.2 s:
            "ArduPilot Ready", "AHRS: DCM active"; telemetry streams start (no
            ATTITUDE before it); attitude from the DCM fallback
 1.82 s     arming refused "Arm: Battery 1 unhealthy" (accepted at 2.33 s); SYS_STATUS
-           health gains PREARM_CHECK between 1.92 and 2.42 s
+           health gains PREARM_CHECK between 2.04 and 2.54 s
 3.755 s    "EKF3 IMU0 initialised", "EKF3 IMU1 initialised", "AHRS: EKF3 active";
            the heading jumps by +9.0 deg (+9.08, +8.96)
 5.28 s     "EKF3 IMU0/IMU1 tilt alignment complete"
@@ -66,6 +66,7 @@ _BURST_COUNT = 22  # 2.2 s of them, one pair every 0.1 s
 
 UNALIGNED_YAW_OFFSET_RAD = math.radians(9.1)
 DCM_YAW_NOISE_RAD = math.radians(0.5)
+_DCM_NOISE_HZ = 100.0
 
 EKF_FLAGS_UNINITIALIZED = int(mavlink.EKF_UNINITIALIZED)
 EKF_FLAGS_ALIGNED = int(mavlink.EKF_ATTITUDE | mavlink.EKF_VELOCITY_HORIZ | mavlink.EKF_VELOCITY_VERT
@@ -112,8 +113,10 @@ class Boot:
         self._burst_start: float | None = None
         self._burst_sent = 0
         self._burst_done = False  # the in-flight alignment comes once, after the first arming
-        self._rng = np.random.default_rng(np.random.SeedSequence(seed).spawn(5)[4])
-        self._dcm_noise: list[float] = []
+        # one draw per 10 ms of the DCM phase, indexed by time: what a station sees does not
+        # depend on how often it (or another station) asks
+        rng = np.random.default_rng(np.random.SeedSequence(seed).spawn(5)[4])
+        self._dcm_noise = rng.standard_normal(int(EKF_START_S * _DCM_NOISE_HZ) + 1).tolist()
 
     # --- the phases ------------------------------------------------------------------------
 
@@ -140,9 +143,8 @@ class Boot:
             return 0.0
         if t_s >= EKF_START_S:
             return UNALIGNED_YAW_OFFSET_RAD
-        if not self._dcm_noise:
-            self._dcm_noise = self._rng.standard_normal(256).tolist()
-        return DCM_YAW_NOISE_RAD * self._dcm_noise.pop()
+        k = min(len(self._dcm_noise) - 1, max(0, int(t_s * _DCM_NOISE_HZ + 1e-6)))
+        return DCM_YAW_NOISE_RAD * self._dcm_noise[k]
 
     # --- the loop ----------------------------------------------------------------------------
 

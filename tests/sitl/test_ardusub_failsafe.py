@@ -20,7 +20,8 @@ def test_lost_pilot_input_disarms_after_3s(make_vehicle, new_gcs):
     v, g = _armed(make_vehicle, new_gcs)
     g.run(1.0, each=g.manual)  # last MANUAL_CONTROL at t = 2.9 s
     msgs = g.run(2.9 + 1e-9, dt=0.05)  # to t_last + 2.95 s
-    assert v.armed and not g.texts(msgs)
+    # nothing but the EKF's in-flight yaw alignment, which follows the first arming
+    assert v.armed and not [t for t in g.texts(msgs) if "in-flight yaw alignment" not in t]
     msgs = g.run(0.1, dt=0.01)
     assert not v.armed
     assert "Lost manual control" in g.texts(msgs)
