@@ -117,8 +117,7 @@ class Telemetry:
 
     def _attitude(self) -> tuple[float, float, float]:
         """Roll, pitch, yaw (rad) as reported now: the AHRS's, the boot phase's heading offset."""
-        r, p, y = self._sim.sensors.attitude.value
-        return r, p, wrap_pi(y + self._boot.yaw_offset_rad(self._v.time_s))
+        return self._nav.attitude(self._v.time_s)
 
     def _heading_cdeg(self) -> int:
         return int(math.degrees(self._attitude()[2]) * 100.0) % 36000

@@ -92,7 +92,7 @@ class FlightModes:
         if mode == Mode.MANUAL:
             # ModeManual::init: attitude inputs become thrusts, so start from neutral sticks
             self._rc.neutral_sticks(t_s)
-        self.yaw.reset(self._sim.sensors.attitude.value[2])
+        self.yaw.reset(self._nav.attitude(t_s)[2])
         self.depth.reset(self._nav.depth_estimate_m())
         self.attitude_target = None
 
@@ -103,7 +103,7 @@ class FlightModes:
         yaw_in, fwd_in, lat_in = rc.norm(4), rc.norm(5), rc.norm(6)
         if mode == Mode.MANUAL:  # passthrough: norm_input, no dead zone (mode_manual.cpp)
             return (roll_in, pitch_in, yaw_in, thr_in, fwd_in, lat_in)
-        att = self._sim.sensors.attitude.value
+        att = self._nav.attitude(t_s)  # the EKF's heading: it jumps at the compass alignment
         gyro = self._sim.sensors.gyro.value
         roll, yaw = att[0], att[2]
         p_rate, r_rate = gyro[0], gyro[2]

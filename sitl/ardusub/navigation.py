@@ -16,7 +16,9 @@ offset measured on ArduSub 4.7 SITL.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
+from sitl.angles import wrap_pi
 from sitl.model import BlueROV2Sim
 from sitl.vehicle_params import ParamStore
 
@@ -30,6 +32,10 @@ ARDUSUB_RHO_G = 9800.0  #: ArduSub's depth: (p - p_ground) / (9800 * BARO_SPEC_G
 _HOME_LAT_DEG = -35.363261
 _HOME_LON_DEG = 149.165230
 _EARTH_RADIUS_M = 6378137.0
+
+
+def _no_offset(t_s: float) -> float:
+    return 0.0
 
 
 def ground_pressure_pa(sim: BlueROV2Sim) -> float:
@@ -60,10 +66,19 @@ class Navigation:
         self.ground_pa = ground_pa
         self.ekf_origin_s = ekf_origin_s
         self.positioning = False  #: a DVL: the EKF gets an origin and x/y
+        #: what the boot phase adds to the AHRS heading at a time (rad): :mod:`sitl.ardusub.boot`
+        self.yaw_offset_rad: Callable[[float], float] = _no_offset
         self._ekf_depth: float | None = None
         self._xy = [0.0, 0.0]  # dead-reckoned from the DVL (m)
         self._dvl_t = -1.0
         self._vel_xy = (0.0, 0.0)
+
+    def attitude(self, t_s: float) -> tuple[float, float, float]:
+        """Roll, pitch, yaw (rad) as the autopilot has them at ``t_s``: the AHRS's, with the
+        boot phase's heading offset (what the messages report and the modes hold)."""
+        r, p, y = self._sim.sensors.attitude.value
+        off = self.yaw_offset_rad(t_s)
+        return (r, p, wrap_pi(y + off)) if off else (r, p, y)
 
     def baro_depth_m(self) -> float:
         """The barometer's depth (m): (pressure - ground) / (9800 * BARO_SPEC_GRAV)."""

@@ -158,6 +158,7 @@ class ArduSubVehicle:
         self._nav = Navigation(sim, self.params, ground_pa, float(ekf_origin_s))
         self._nav.positioning = bool(positioning)
         self._boot = Boot(self.boot_elapsed_s, self._statustext, seed)
+        self._nav.yaw_offset_rad = self._boot.yaw_offset_rad
         self._modes = FlightModes(self.params, self._rc, self._nav, sim)
         self._motors = Motors(sim)
         self._telemetry = Telemetry(self, sim, self._nav, self._battery, self._motors, self._boot)

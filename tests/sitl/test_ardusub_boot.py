@@ -131,3 +131,21 @@ def test_a_booted_vehicle_has_its_boot_behind_it(make_vehicle, new_gcs):
 def test_boot_elapsed_must_be_a_non_negative_time(make_vehicle):
     with pytest.raises(ValueError, match="boot_elapsed_s"):
         make_vehicle(boot_elapsed_s=-1.0)
+
+
+def test_the_firmwares_heading_hold_follows_the_jumps(make_vehicle, new_gcs):
+    """ALT_HOLD holds the EKF's heading: when it jumps, the vehicle turns (as the early-* runs did)."""
+    v = make_vehicle(initial_depth_m=1.0, initial_yaw_rad=0.3, boot_elapsed_s=0.0)
+    g = new_gcs(v)
+    _timed(v, g, 2.3)
+    g.manual()
+    g.set_mode(2)
+    assert g.arm().result == mavlink.MAV_RESULT_ACCEPTED
+    true_yaw = {}
+    for t_end in (3.7, 5.3, 8.0):
+        _timed(v, g, t_end - v.time_s, each=g.manual)
+        true_yaw[t_end] = math.degrees(v.sim.eta[5] - 0.3)
+    assert abs(true_yaw[3.7]) < 1.0  # DCM: held
+    # turned by the jump (-9.1 deg), the heading controller still settling 1.5 s after it
+    assert -12.0 < true_yaw[5.3] < -7.0
+    assert abs(true_yaw[8.0]) < 1.5  # back after the compass alignment
