@@ -361,10 +361,12 @@ class SensorParams(_Params):
     at 50 Hz while holding (1.6-2.0 mm in the early-* runs, moving more).
 
     AHRS (ATTITUDE, AHRS2, headings): white noise ``attitude_noise_sigma_rad`` on roll and
-    pitch, ``yaw_noise_sigma_rad`` on yaw (SITL tlogs, 100 Hz, aligned: <= 0.01 deg and
-    0.045 deg per sample); a first-order Gauss-Markov yaw bias of stationary sigma
-    ``yaw_bias_sigma_rad`` and correlation time ``yaw_bias_time_constant_s`` (compass
-    error, assumption). The boot phases (DCM, unaligned EKF) are :mod:`sitl.ardusub.boot`'s.
+    pitch, ``yaw_noise_sigma_rad`` on yaw, 0.1 deg each (assumption, kept from before: the
+    SITL tlogs show less, <= 0.01 and 0.045 deg per 100 Hz sample, but that is ArduPilot
+    SITL's simulated IMU, not a real one, so the larger figure stays); a first-order
+    Gauss-Markov yaw bias of stationary sigma ``yaw_bias_sigma_rad`` and correlation time
+    ``yaw_bias_time_constant_s`` (compass error, assumption). The boot phases (DCM,
+    unaligned EKF) are :mod:`sitl.ardusub.boot`'s.
 
     IMU (RAW_IMU, SCALED_IMU2, ATTITUDE rates) at ``imu_rate_hz``: gyro white noise
     ``gyro_noise_sigma_rad_s`` and constant bias of sigma ``gyro_bias_sigma_rad_s``;
@@ -384,8 +386,8 @@ class SensorParams(_Params):
     pressure_resolution_pa: NonNegative = 10.0
     ekf_depth_time_constant_s: Positive = 0.5
     imu_rate_hz: Positive = 100.0
-    attitude_noise_sigma_rad: NonNegative = math.radians(0.01)
-    yaw_noise_sigma_rad: NonNegative = math.radians(0.045)
+    attitude_noise_sigma_rad: NonNegative = math.radians(0.1)
+    yaw_noise_sigma_rad: NonNegative = math.radians(0.1)
     yaw_bias_sigma_rad: NonNegative = math.radians(0.3)
     yaw_bias_time_constant_s: Positive = 60.0
     gyro_noise_sigma_rad_s: NonNegative = math.radians(0.05)

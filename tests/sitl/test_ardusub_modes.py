@@ -92,7 +92,8 @@ def test_stabilize_holds_heading_against_a_yaw_disturbance(make_vehicle, new_gcs
 def test_stabilize_throttle_passes_through(make_vehicle, new_gcs):
     v, g = _armed_in(make_vehicle, new_gcs, STABILIZE)
     _track(v, g, 0.2, z=1500)
-    assert list(v.sim.pwm_us[4:]) == [1100, 1100]
+    # full down; the roll loop's answer to the AHRS noise and the gyro's bias moves a motor by ~1 us
+    assert np.all(np.abs(v.sim.pwm_us[4:] - 1100) <= 3)
 
 
 def test_stabilize_levels_roll(make_vehicle, new_gcs):
