@@ -46,7 +46,15 @@ from gcs.profile.models import (
     thaw,
     vec,
 )
-from sitl.params import BatteryVoltage, NonNegative, PositiveOrNone, Vec3, VehicleParams
+from sitl.params import (
+    BatteryVoltage,
+    NonNegative,
+    PositiveOrNone,
+    SensorParams,
+    ThrusterParams,
+    Vec3,
+    VehicleParams,
+)
 
 ControllerType = Literal["pid", "asmc", "smcft"]
 DepthSource = Literal["scaled_pressure2", "scaled_pressure", "global_position_int", "vfr_hud", "local_position_ned"]
@@ -94,10 +102,12 @@ class ConnectionConfig(Section):
 
 @dataclass(frozen=True, config=CONFIG)
 class OutputConfig(Section):
-    """``output:`` — ``mode`` (MANUAL_CONTROL or RC_CHANNELS_OVERRIDE messages) and
-    ``max_thrust_fraction``, a scale in (0, 1] on the axis commands."""
+    """``output:`` — ``mode`` (MANUAL_CONTROL or RC_CHANNELS_OVERRIDE messages),
+    ``max_thrust_fraction``, a scale in (0, 1] on the axis commands, and ``battery_v``, the
+    battery voltage (V) the allocation's T200 curve assumes (a real vehicle's may differ)."""
     mode: Literal["manual_control", "rc_override"] = "manual_control"
     max_thrust_fraction: Annotated[float, STRICT, Field(gt=0, le=1), expect("a number in (0, 1]")] = 1.0
+    battery_v: BatteryVoltage = 14.8
 
 
 @dataclass(frozen=True, config=CONFIG)
@@ -304,9 +314,12 @@ class SimConfig(Section):
     """``sim:`` — the simulated world of dry runs (``connection.url: sitl``): ``seed`` of every
     random stream, start depth (m) and heading (rad, written ``initial_yaw_deg``), battery (V),
     floor depth (m, or None: open water), constant current (m/s, NED) and its Gauss-Markov
-    sigma (m/s), depth noise sigma (m), ``vehicle`` (the simulator's own
-    :class:`sitl.params.VehicleParams`, validated by it), and ``positioning`` (a DVL:
-    LOCAL_POSITION_NED is sent only then)."""
+    sigma (m/s), depth noise sigma (m), ``vehicle``, ``sensors`` and ``thrusters`` (the
+    simulator's own :class:`sitl.params.VehicleParams`, ``SensorParams`` and ``ThrusterParams``,
+    validated by them; the battery and the depth noise are the keys above), ``positioning`` (a
+    DVL: LOCAL_POSITION_NED is sent only then; a stock BlueROV2 has none) and
+    ``boot_elapsed_s`` (how long the vehicle has been powered on at the start: 0 = it boots
+    like the firmware, EKF start and compass alignment included)."""
     yaml_hints: ClassVar[dict[str, str]] = {"initial_yaw_rad": "write initial_yaw_deg (degrees)"}
     seed: Annotated[int, STRICT, Field(ge=0), expect("an integer >= 0")] = 0
     initial_depth_m: Real = 0.2
@@ -317,13 +330,19 @@ class SimConfig(Section):
     current_sigma_mps: NonNegative = 0.0
     depth_noise_m: NonNegative = 0.001
     vehicle: VehicleParams = VehicleParams()
-    positioning: Flag = True
+    sensors: SensorParams = SensorParams()
+    thrusters: ThrusterParams = ThrusterParams()
+    positioning: Flag = False
+    boot_elapsed_s: NonNegative = 0.0
 
-    @field_validator("vehicle", mode="before")
+    @field_validator("vehicle", "sensors", "thrusters", mode="before")
     @classmethod
-    def _vehicle(cls, value: Any) -> Any:
-        if value is not None and not isinstance(value, (dict, VehicleParams)):
-            fail(f"expected a mapping of simulator vehicle parameters, got {show(value)}")
+    def _simulator_params(cls, value: Any, info: ValidationInfo) -> Any:
+        if value is not None and not isinstance(value, (dict, VehicleParams, SensorParams, ThrusterParams)):
+            fail(f"expected a mapping of simulator {info.field_name} parameters, got {show(value)}")
+        for key, instead in (("depth_noise_sigma_m", "sim.depth_noise_m"), ("battery_voltage_v", "sim.battery_v")):
+            if isinstance(value, dict) and key in value:  # one key for one thing
+                fail(f"write {instead} instead", key)
         return {} if value is None else value
 
     @model_validator(mode="after")

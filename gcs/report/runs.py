@@ -233,7 +233,7 @@ def load_run(run_dir: str | Path, prefer: str = "csv") -> RunData:
     series, u, u_t, notes = read_tlog(tlog_path, profile)
     from gcs.control.t200 import T200Curve
 
-    curve = T200Curve.at_voltage(profile.sim.battery_v)
+    curve = T200Curve.at_voltage(profile.output.battery_v)  # as the mission computed power_w
     power = np.sum(curve.power_w(u), axis=1) if u.size else np.zeros(0)
     return RunData(d, "mission.tlog", profile, series, u, u_t, power, t0, tb, notes)
 

@@ -188,7 +188,7 @@ def build_plan(profile: Profile, initial_eta: npt.ArrayLike | None = None, tb_s:
         mask[DOF.index(axis)] = True
     d = profile.differentiator
     lip = np.asarray(d.lipschitz, dtype=float)
-    curve = T200Curve.at_voltage(profile.sim.battery_v)
+    curve = T200Curve.at_voltage(profile.output.battery_v)  # what the app assumes, not the sim's
     allocator = Allocator(curve=curve, max_coef=profile.output.max_thrust_fraction)
     m = profile.mission
     tb = tb_s if tb_s is not None else (c.t_b_s if c.type == "smcft" else None)

@@ -61,9 +61,8 @@ def make_simulator(profile: Profile, seed: int | None = None, sysid: int = 1) ->
         vparams, thrusters, env, sensors, seed=sd,
         initial_depth_m=s.initial_depth_m, initial_yaw_rad=s.initial_yaw_rad,
     )
-    vehicle = ArduSubVehicle(sim, sysid=sysid, seed=sd, params={"SYSID_MYGCS": profile.connection.gcs_sysid})
-    vehicle.positioning = s.positioning
-    return vehicle
+    return ArduSubVehicle(sim, sysid=sysid, seed=sd, params={"SYSID_MYGCS": profile.connection.gcs_sysid},
+                          positioning=s.positioning, boot_elapsed_s=s.boot_elapsed_s)
 
 
 def compute_metrics(mission: Mission, wall_s: float) -> dict:
