@@ -29,6 +29,7 @@ neutral value (inf, 5, 1, 1).
 from gcs.errors import ProfileError
 from gcs.link.endpoint import Endpoint, parse_endpoint
 from gcs.profile.document import MAX_FLEET, Profile
+from gcs.profile.estimator import EstimatorConfig
 from gcs.profile.fields import ANGLE_AXES, AXES, LENGTH_AXES, FrozenDict
 from gcs.profile.models import (
     CONTROLLER_TYPES,
@@ -71,7 +72,7 @@ from gcs.profile.yaml_io import (
 __all__ = [
     "AXES", "ANGLE_AXES", "LENGTH_AXES", "CONTROLLER_TYPES", "DEPTH_SOURCES", "MAX_LOOP_RATE_HZ", "MAX_FLEET",
     "ProfileError", "FrozenDict", "Endpoint", "ConnectionConfig", "OutputConfig", "LoopConfig", "PIDGains",
-    "SMCGains", "TBGConfig", "ControllerConfig", "DifferentiatorConfig", "ConstantRef", "SinusoidRef", "MoveRef",
+    "SMCGains", "TBGConfig", "ControllerConfig", "DifferentiatorConfig", "EstimatorConfig", "ConstantRef", "SinusoidRef", "MoveRef",
     "WaypointsRef", "AlongPathRef", "CircleRef", "LawnmowerRef", "TrajectoryRef", "PlaneRef", "TrajectoryConfig",
     "MissionConfig", "SafetyConfig", "LoggingConfig", "SimConfig", "Profile", "load_profile", "parse_profile",
     "profile_to_dict", "dump_profile", "parse_overrides", "parse_endpoint", "fleet_members",

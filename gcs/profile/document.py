@@ -9,6 +9,7 @@ from typing import Annotated, Any, Self
 from pydantic import BeforeValidator, ConfigDict, ValidationInfo, model_validator
 from pydantic.dataclasses import dataclass
 
+from gcs.profile.estimator import EstimatorConfig
 from gcs.profile.fields import FrozenDict, Section, ctx, fail, fmt, freeze, show, string, text, yaml_mode
 from gcs.profile.models import (
     ConnectionConfig,
@@ -70,6 +71,7 @@ class Profile(Section):
     mission: MissionConfig = MissionConfig()
     controller: ControllerConfig
     differentiator: DifferentiatorConfig = DifferentiatorConfig()
+    estimator: EstimatorConfig = EstimatorConfig()
     trajectory: TrajectoryConfig
     safety: SafetyConfig = SafetyConfig()
     logging: LoggingConfig = LoggingConfig()

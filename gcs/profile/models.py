@@ -122,6 +122,7 @@ class LoopConfig(Section):
     """``loop:`` — ``rate_hz``, the control rate, Hz, in (0, 100] (the paper ran at 10 Hz)."""
 
     rate_hz: Annotated[Positive, remember("rate_hz"), CHECK_DEFAULT] = 10.0
+    trigger: Annotated[Literal["fixed", "sample"], choice(("fixed", "sample"))] = "fixed"  # sample: on each ATTITUDE
 
     @field_validator("rate_hz")
     @classmethod
@@ -146,6 +147,7 @@ class MissionConfig(Section):
     arm: Flag = True
     disarm_at_end: Flag = True
     depth_source: Annotated[DepthSource, choice(DEPTH_SOURCES)] = "scaled_pressure2"
+    ready_timeout_s: Positive = 30.0  # s to wait for the vehicle's EKF before refusing (gcs.runtime.readiness)
 
 
 

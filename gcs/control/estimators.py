@@ -1,0 +1,211 @@
+"""A depth and heave-rate Kalman filter with delayed measurements (pure: time is an argument).
+
+State ``x = [z, w]`` (depth m, +down; heave rate m/s, +down) or ``[z, w, b]`` with an
+accelerometer bias ``b`` (m/s^2) when ``bias_walk > 0``. Prediction uses the vertical
+acceleration from the IMU, ``a = R(roll, pitch, yaw) f + g`` (NED, :func:`vertical_accel`),
+held constant over each interval (zero-order hold)::
+
+    z' = z + w dt + (a - b) dt^2 / 2,   w' = w + (a - b) dt,   b' = b
+
+with the discrete white-noise acceleration (DWNA) process noise ``Q = sigma_a^2 G G^T``,
+``G = [dt^2/2, dt]`` (Bar-Shalom, Li, Kirubarajan, "Estimation with Applications to Tracking
+and Navigation", 2001, sec. 6.3.3), plus ``bias_walk^2 dt`` on ``b``. Without an IMU the
+input is 0 and the model is the constant-velocity one (``sigma_a`` is then the spread of
+the unmodelled acceleration).
+
+Delayed measurements: a depth reading stamped at ``t`` describes the vehicle at ``t -
+delay``. The filter keeps a short history of its states and inputs (``history_s``); a
+measurement rewinds to the last stored state before its time, predicts to it, corrects, and
+re-propagates through the stored inputs to the newest one ("re-propagation from the delayed
+time", exact for a linear filter: the result equals processing all data in time order).
+"""
+
+from __future__ import annotations
+
+import bisect
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+Vec = npt.NDArray[np.float64]
+Mat = npt.NDArray[np.float64]
+
+#: Standard gravity (m/s^2), ArduPilot's GRAVITY_MSS.
+GRAVITY_MPS2 = 9.80665
+
+#: Default age (s) of a depth reading when the vehicle stamps it, per depth source. Bar30
+#: (MS5837-30BA): one pressure plus one temperature conversion at OSR 8192 take 2 x 17.2 ms
+#: max (TE Connectivity MS5837-30BA datasheet, "ADC conversion time"), so a reading is ~40 ms
+#: old when it is published; the EKF's own depth (GLOBAL_POSITION_INT, VFR_HUD) and
+#: LOCAL_POSITION_NED are current estimates (their lag is not a delay: assumption 0 s).
+DEFAULT_DELAY_S = {"scaled_pressure2": 0.04, "scaled_pressure": 0.04, "global_position_int": 0.0,
+                   "vfr_hud": 0.0, "local_position_ned": 0.0}
+
+
+def vertical_accel(roll_rad: float, pitch_rad: float, f_body_mps2: tuple[float, float, float]) -> float:
+    """Vertical (NED down) acceleration (m/s^2) from the body specific force ``f`` (FRD, m/s^2,
+    what an accelerometer reads: ``(0, 0, -g)`` at rest): the third row of the body-to-NED
+    rotation (Fossen 2011, eq. 2.18; yaw does not enter it) times ``f``, plus ``g``."""
+    fx, fy, fz = f_body_mps2
+    sr, cr = math.sin(roll_rad), math.cos(roll_rad)
+    sp, cp = math.sin(pitch_rad), math.cos(pitch_rad)
+    return -sp * fx + sr * cp * fy + cr * cp * fz + GRAVITY_MPS2
+
+
+def kalata_gains(sigma_a: float, sigma_z: float, period_s: float) -> tuple[float, float]:
+    """Steady-state gains (alpha, beta/T) of the constant-velocity DWNA filter measuring
+    position every ``period_s``: the closed-form Riccati solution through the tracking index
+    ``lam = sigma_a T^2 / sigma_z`` (Kalata 1984; Bar-Shalom et al. 2001, eq. 6.5.3-8/9)."""
+    lam = sigma_a * period_s**2 / sigma_z
+    r = math.sqrt(lam * lam + 8.0 * lam)
+    alpha = -(lam * lam + 8.0 * lam - (lam + 4.0) * r) / 8.0
+    beta = (lam * lam + 4.0 * lam - lam * r) / 4.0
+    return alpha, beta / period_s
+
+
+@dataclass(frozen=True, slots=True)
+class DepthState:
+    """The filter's output at one time: depth (m, +down), heave rate (m/s), accelerometer
+    bias (m/s^2, 0 without a bias state) and the depth variance (m^2)."""
+
+    depth_m: float
+    rate_mps: float
+    bias_mps2: float
+    depth_var_m2: float
+
+
+@dataclass(slots=True)
+class _Node:
+    t_s: float
+    a_mps2: float  #: input held from t_s on
+    x: Vec
+    p: Mat
+
+
+class DepthKalman:
+    """Depth and heave rate from delayed depth readings and a vertical acceleration input.
+
+    Parameters
+    ----------
+    accel_noise : float
+        sigma_a (m/s^2): white-noise spread of the acceleration input per prediction step.
+    depth_noise_m : float
+        sigma (m) of one depth reading.
+    bias_walk : float
+        Random walk of the accelerometer bias (m/s^3); 0: no bias state.
+    history_s : float
+        How far back (s) a delayed measurement may reach; older ones are dropped.
+    rate_var0 : float
+        Initial heave-rate variance ((m/s)^2) at the first reading (vehicle roughly still).
+    """
+
+    def __init__(self, accel_noise: float, depth_noise_m: float, bias_walk: float = 0.0,
+                 history_s: float = 1.0, rate_var0: float = 0.25, bias_var0: float = 0.04) -> None:
+        if accel_noise <= 0 or depth_noise_m <= 0 or bias_walk < 0 or history_s <= 0:
+            raise ValueError("accel_noise, depth_noise_m and history_s must be > 0, bias_walk >= 0")
+        self.sigma_a = accel_noise
+        self.r = depth_noise_m**2
+        self.bias_walk = bias_walk
+        self.n = 3 if bias_walk > 0 else 2
+        self.history_s = history_s
+        self._p0 = np.diag([self.r, rate_var0, bias_var0][: self.n])
+        self._h = np.zeros(self.n)
+        self._h[0] = 1.0
+        self._nodes: list[_Node] = []  # in time order; the last is the newest state
+        self._times: list[float] = []
+        self._pending_a = 0.0  # input given before the first reading
+        self.dropped = 0  #: measurements older than the history (not used)
+
+    @property
+    def initialised(self) -> bool:
+        return bool(self._nodes)
+
+    # -- model ---------------------------------------------------------------------------
+    def _step(self, x: Vec, p: Mat, a: float, dt: float) -> tuple[Vec, Mat]:
+        if dt <= 0.0:
+            return x, p
+        h2 = 0.5 * dt * dt
+        f = np.eye(self.n)
+        f[0, 1] = dt
+        u = np.zeros(self.n)
+        u[0], u[1] = h2, dt
+        if self.n == 3:  # the input is a - b
+            f[0, 2], f[1, 2] = -h2, -dt
+        x2 = f @ x + u * a
+        q = np.outer(u, u) * self.sigma_a**2
+        if self.n == 3:
+            q[2, 2] = self.bias_walk**2 * dt
+        return x2, f @ p @ f.T + q
+
+    def _correct(self, x: Vec, p: Mat, z: float) -> tuple[Vec, Mat]:
+        s = float(p[0, 0]) + self.r
+        k = p[:, 0] / s
+        x2 = x + k * (z - float(x[0]))
+        ikh = np.eye(self.n) - np.outer(k, self._h)
+        return x2, ikh @ p @ ikh.T + self.r * np.outer(k, k)  # Joseph form: stays symmetric PSD
+
+    # -- inputs ----------------------------------------------------------------------------
+    def predict(self, t_s: float, a_mps2: float) -> None:
+        """The vertical acceleration ``a_mps2`` (m/s^2, +down, gravity removed) measured at ``t_s``
+        (s): propagate the newest state to ``t_s`` and hold ``a`` from there on."""
+        if not self._nodes:
+            self._pending_a = a_mps2
+            return
+        last = self._nodes[-1]
+        if t_s < last.t_s:
+            return  # out of order: the input is older than the state
+        x, p = self._step(last.x, last.p, last.a_mps2, t_s - last.t_s)
+        self._push(_Node(t_s, a_mps2, x, p))
+
+    def correct(self, t_meas_s: float, depth_m: float) -> bool:
+        """A depth reading (m) describing the vehicle at ``t_meas_s`` (s; its stamp minus its
+        delay). Returns False when it is older than the history (dropped)."""
+        if not self._nodes:
+            x0 = np.zeros(self.n)
+            x0[0] = depth_m
+            self._push(_Node(t_meas_s, self._pending_a, x0, self._p0.copy()))
+            return True
+        newest = self._nodes[-1].t_s
+        if t_meas_s < newest - self.history_s or t_meas_s < self._nodes[0].t_s:
+            self.dropped += 1
+            return False
+        k = bisect.bisect_right(self._times, t_meas_s) - 1
+        base = self._nodes[k]
+        x, p = self._step(base.x, base.p, base.a_mps2, t_meas_s - base.t_s)
+        x, p = self._correct(x, p, depth_m)
+        later = self._nodes[k + 1:]
+        del self._nodes[k + 1:], self._times[k + 1:]
+        self._push(_Node(t_meas_s, base.a_mps2, x, p))
+        for node in later:  # re-propagate through the stored inputs
+            prev = self._nodes[-1]
+            x, p = self._step(prev.x, prev.p, prev.a_mps2, node.t_s - prev.t_s)
+            self._push(_Node(node.t_s, node.a_mps2, x, p))
+        return True
+
+    def _push(self, node: _Node) -> None:
+        if self._nodes and node.t_s == self._nodes[-1].t_s:
+            self._nodes[-1] = node
+        else:
+            self._nodes.append(node)
+            self._times.append(node.t_s)
+        cut = bisect.bisect_left(self._times, node.t_s - self.history_s) - 1
+        if cut > 0:  # keep one node at or before the history's start
+            del self._nodes[:cut], self._times[:cut]
+
+    # -- output ----------------------------------------------------------------------------
+    def state_at(self, t_s: float) -> DepthState | None:
+        """The estimate extrapolated from the newest state to ``t_s`` (s) with the held input;
+        None before the first reading."""
+        if not self._nodes:
+            return None
+        last = self._nodes[-1]
+        x, p = self._step(last.x, last.p, last.a_mps2, t_s - last.t_s)
+        return DepthState(float(x[0]), float(x[1]), float(x[2]) if self.n == 3 else 0.0, float(p[0, 0]))
+
+    @property
+    def gain(self) -> Vec:
+        """The Kalman gain the next reading at the newest state's time would get (diagnostics)."""
+        p = self._nodes[-1].p if self._nodes else self._p0
+        return np.asarray(p[:, 0] / (float(p[0, 0]) + self.r))

@@ -1,0 +1,45 @@
+"""``estimator:`` — how the loop estimates depth, heave rate and heading rate.
+
+The default is what the app always did (the differentiators of ``differentiator:``, paper
+eq. 38); ``depth: kalman`` fuses the depth source with the IMU's vertical specific force in
+:class:`gcs.control.estimators.DepthKalman`; ``yaw_rate: gyro`` takes the heading rate from
+the vehicle's gyro (ATTITUDE.yawspeed) instead of differentiating the heading.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Any, Literal
+
+from pydantic import BeforeValidator
+from pydantic.dataclasses import dataclass
+
+from gcs.profile.fields import CONFIG, NonNeg, Positive, Section, choice, real
+
+DepthMethod = Literal["differentiator", "kalman"]
+YawRateMethod = Literal["differentiator", "gyro"]
+ImuSource = Literal["none", "raw_imu", "scaled_imu2"]
+
+
+def _delay_or_none(value: Any) -> float | None:
+    """None (the source's default delay) or a delay in [0, 1] s."""
+    return None if value is None else real(value, 0.0, 1.0)
+
+
+@dataclass(frozen=True, config=CONFIG)
+class EstimatorConfig(Section):
+    """``estimator:`` — ``depth``: differentiator (today's behaviour) or kalman; ``yaw_rate``:
+    differentiator or gyro (ATTITUDE.yawspeed, rad/s); for the Kalman filter: ``imu``, the
+    accelerometer message fused (none: a constant-velocity model), ``accel_noise`` (m/s^2,
+    white noise sigma of the vertical acceleration input, per sample; with imu none it is
+    the assumed spread of the unmodelled heave acceleration), ``bias_walk`` (m/s^3, random
+    walk of the accelerometer bias; 0 = no bias state), ``depth_noise_m`` (m, sigma of one
+    depth reading) and ``depth_delay_s`` (s, age of a depth reading when it is stamped;
+    null = the source's default, :data:`gcs.control.estimators.DEFAULT_DELAY_S`)."""
+
+    depth: Annotated[DepthMethod, choice(("differentiator", "kalman"))] = "differentiator"
+    yaw_rate: Annotated[YawRateMethod, choice(("differentiator", "gyro"))] = "differentiator"
+    imu: Annotated[ImuSource, choice(("none", "raw_imu", "scaled_imu2"))] = "scaled_imu2"
+    accel_noise: Positive = 0.5
+    bias_walk: NonNeg = 0.0
+    depth_noise_m: Positive = 0.003
+    depth_delay_s: Annotated[float | None, BeforeValidator(_delay_or_none)] = None
