@@ -26,6 +26,8 @@ CSV_COLUMNS = (
     + [f"u{i}" for i in range(1, 7)]
     + [f"pwm{i}" for i in range(1, 7)]
     + ["power_w", "latency_ms", "compute_ms", "safety", "saturated", "battery_v", "phase"]
+    # the depth filter's state (estimator.depth: kalman; empty otherwise) and what ran the step
+    + ["depth_est_m", "depth_rate_est_mps", "accel_bias_mps2", "depth_var_m2", "trigger"]
 )
 
 FLUSH_EVERY_S = 0.2

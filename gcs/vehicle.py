@@ -15,13 +15,28 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, Generic, TypeVar
+from typing import Any
 
 from gcs.clock import Clock
 from gcs.errors import VehicleError
 from gcs.link import Link
 from gcs.link.codec import mavlink
 from gcs.link.signing import KEY_LEN, signing_timestamp
+from gcs.samples import (
+    EKF_READY_FLAGS,
+    Attitude,
+    Battery,
+    EkfStatus,
+    Heartbeat,
+    Imu,
+    PositionNED,
+    Sample,
+    SysHealth,
+    imu_from,
+)
+
+__all__ = ["Vehicle", "VehicleError", "Telemetry", "Sample", "Heartbeat", "Attitude", "PositionNED", "Battery",
+           "Imu", "EkfStatus", "SysHealth", "EKF_READY_FLAGS", "MODES", "DEPTH_SOURCES"]
 
 #: ArduSub's mode numbers (custom_mode) and names.
 MODES = {
@@ -44,57 +59,6 @@ RESULT_NAMES = {
     mavlink.MAV_RESULT_IN_PROGRESS: "IN_PROGRESS",
 }
 
-T = TypeVar("T")
-
-
-@dataclass(frozen=True)
-class Sample(Generic[T]):
-    """One telemetry value with its vehicle time (s since boot) and receive time (clock s)."""
-
-    value: T
-    t_vehicle_s: float
-    t_rx: float
-
-
-@dataclass(frozen=True)
-class Heartbeat:
-    """What a HEARTBEAT says of the vehicle's state."""
-
-    armed: bool
-    mode: int  #: ArduSub custom_mode (0 STABILIZE, 19 MANUAL, ...)
-    system_status: int  #: MAV_STATE
-
-
-@dataclass(frozen=True)
-class Attitude:
-    """ATTITUDE: Euler angles (rad, NED/body as in Fossen) and body rates (rad/s)."""
-
-    roll_rad: float
-    pitch_rad: float
-    yaw_rad: float
-    p_rad_s: float
-    q_rad_s: float
-    r_rad_s: float
-
-
-@dataclass(frozen=True)
-class PositionNED:
-    """LOCAL_POSITION_NED position (m) from the vehicle's EKF origin (needs a DVL or similar)."""
-
-    x_m: float
-    y_m: float
-    z_m: float
-
-
-@dataclass(frozen=True)
-class Battery:
-    """SYS_STATUS battery: voltage (V), current (A, -0.01 = unknown), remaining (%, -1 = unknown)."""
-
-    voltage_v: float
-    current_a: float
-    remaining_pct: int
-
-
 @dataclass
 class Telemetry:
     """Newest values from the vehicle. Angles in rad, depth in m (+down), rates in rad/s."""
@@ -107,6 +71,9 @@ class Telemetry:
     battery: Sample[Battery] | None = None
     pilot_gain: Sample[float] | None = None
     position_ned: Sample[PositionNED] | None = None
+    imu: dict[str, Sample[Imu]] = field(default_factory=dict)  #: per message name: raw_imu, scaled_imu2
+    ekf: Sample[EkfStatus] | None = None  #: EKF_STATUS_REPORT
+    health: Sample[SysHealth] | None = None  #: SYS_STATUS sensor bits
     statustext: list[tuple[float, int, str]] = field(default_factory=list)  #: (t_rx, severity, text)
     params: dict[str, float] = field(default_factory=dict)
     vehicle_boot_s: float | None = None  #: newest time_boot_ms seen, s
@@ -164,6 +131,8 @@ class Vehicle:
         self._rtt: list[float] = []
         #: called as listener(t_rx, severity, text) for every STATUSTEXT (the list above is trimmed)
         self.statustext_listeners: list[Callable[[float, int, str], None]] = []
+        #: called as listener(t_rx) for every new ATTITUDE (a sample-synchronous loop wakes on it)
+        self.attitude_listeners: list[Callable[[float], None]] = []
         link.subscribe(self._on_message)
 
     # -- telemetry --------------------------------------------------------------------------
@@ -201,6 +170,16 @@ class Vehicle:
             vals = (msg.roll, msg.pitch, msg.yaw, msg.rollspeed, msg.pitchspeed, msg.yawspeed)
             if all(math.isfinite(v) for v in vals):
                 tm.attitude = Sample(Attitude(*vals), tv, t)
+                for on_attitude in list(self.attitude_listeners):
+                    on_attitude(t)
+        elif mtype in ("RAW_IMU", "SCALED_IMU2"):
+            imu = imu_from(msg)
+            if all(math.isfinite(v) for v in (*imu.f_body_mps2, imu.p_rad_s, imu.q_rad_s, imu.r_rad_s)):
+                t_imu = msg.time_usec / 1e6 if mtype == "RAW_IMU" else tv
+                tm.imu[mtype.lower()] = Sample(imu, t_imu, t)
+        elif mtype == "EKF_STATUS_REPORT":
+            ekf = EkfStatus(msg.flags, msg.velocity_variance, msg.pos_vert_variance, msg.compass_variance)
+            tm.ekf = Sample(ekf, tv, t)
         elif mtype in ("SCALED_PRESSURE", "SCALED_PRESSURE2"):
             p_pa = msg.press_abs * 100.0
             if math.isfinite(p_pa) and p_pa > 0:
@@ -224,6 +203,8 @@ class Vehicle:
         elif mtype == "SYS_STATUS":
             bat = Battery(msg.voltage_battery / 1000.0, msg.current_battery / 100.0, msg.battery_remaining)
             tm.battery = Sample(bat, tv, t)
+            tm.health = Sample(SysHealth(msg.onboard_control_sensors_present, msg.onboard_control_sensors_enabled,
+                                         msg.onboard_control_sensors_health), tv, t)
         elif mtype == "NAMED_VALUE_FLOAT":
             if msg.name.rstrip("\x00") == "PilotGain" and math.isfinite(msg.value) and msg.value > 0:
                 tm.pilot_gain = Sample(float(msg.value), tv, t)

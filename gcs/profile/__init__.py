@@ -72,8 +72,9 @@ from gcs.profile.yaml_io import (
 __all__ = [
     "AXES", "ANGLE_AXES", "LENGTH_AXES", "CONTROLLER_TYPES", "DEPTH_SOURCES", "MAX_LOOP_RATE_HZ", "MAX_FLEET",
     "ProfileError", "FrozenDict", "Endpoint", "ConnectionConfig", "OutputConfig", "LoopConfig", "PIDGains",
-    "SMCGains", "TBGConfig", "ControllerConfig", "DifferentiatorConfig", "EstimatorConfig", "ConstantRef", "SinusoidRef", "MoveRef",
+    "SMCGains", "TBGConfig", "ControllerConfig", "DifferentiatorConfig", "ConstantRef", "SinusoidRef", "MoveRef",
     "WaypointsRef", "AlongPathRef", "CircleRef", "LawnmowerRef", "TrajectoryRef", "PlaneRef", "TrajectoryConfig",
     "MissionConfig", "SafetyConfig", "LoggingConfig", "SimConfig", "Profile", "load_profile", "parse_profile",
     "profile_to_dict", "dump_profile", "parse_overrides", "parse_endpoint", "fleet_members",
+    "EstimatorConfig",
 ]

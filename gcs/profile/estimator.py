@@ -30,8 +30,11 @@ class EstimatorConfig(Section):
     """``estimator:`` — ``depth``: differentiator (today's behaviour) or kalman; ``yaw_rate``:
     differentiator or gyro (ATTITUDE.yawspeed, rad/s); for the Kalman filter: ``imu``, the
     accelerometer message fused (none: a constant-velocity model), ``accel_noise`` (m/s^2,
-    white noise sigma of the vertical acceleration input, per sample; with imu none it is
-    the assumed spread of the unmodelled heave acceleration), ``bias_walk`` (m/s^3, random
+    white-noise sigma of the vertical acceleration input per IMU sample: an assumption, ~10x
+    a MEMS accelerometer's noise at 100 Hz to cover vibration and attitude error),
+    ``accel_noise_no_imu`` (m/s^2, the spread of the unmodelled heave acceleration while no
+    IMU sample comes: an assumption, ~2x the largest the thrusters give, 80 N / ~17 kg with
+    added mass ~ 4.7 m/s^2), ``bias_walk`` (m/s^3, random
     walk of the accelerometer bias; 0 = no bias state), ``depth_noise_m`` (m, sigma of one
     depth reading) and ``depth_delay_s`` (s, age of a depth reading when it is stamped;
     null = the source's default, :data:`gcs.control.estimators.DEFAULT_DELAY_S`)."""
@@ -40,6 +43,7 @@ class EstimatorConfig(Section):
     yaw_rate: Annotated[YawRateMethod, choice(("differentiator", "gyro"))] = "differentiator"
     imu: Annotated[ImuSource, choice(("none", "raw_imu", "scaled_imu2"))] = "scaled_imu2"
     accel_noise: Positive = 0.5
+    accel_noise_no_imu: Positive = 10.0
     bias_walk: NonNeg = 0.0
     depth_noise_m: Positive = 0.003
     depth_delay_s: Annotated[float | None, BeforeValidator(_delay_or_none)] = None

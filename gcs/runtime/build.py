@@ -33,6 +33,7 @@ from gcs.control import (
     Waypoints,
     wrap_pi,
 )
+from gcs.control.estimators import DEFAULT_DELAY_S, DepthKalman
 from gcs.control.plane import Circle, Lawnmower, PathHeading, PlaneAxis, PlanePath
 from gcs.link.codec import mavlink
 from gcs.output import Output
@@ -40,6 +41,7 @@ from gcs.profile import AlongPathRef, CircleRef, ConstantRef, MoveRef, SinusoidR
 from gcs.runtime.stages import (
     AllocatorStage,
     ControllerStage,
+    DepthFilter,
     Differentiator,
     Estimator,
     OutputStage,
@@ -51,7 +53,14 @@ from gcs.safety import Supervisor
 from gcs.vehicle import Vehicle
 
 if TYPE_CHECKING:  # annotations only
-    from gcs.profile import ControllerConfig, DifferentiatorConfig, LawnmowerRef, Profile, SafetyConfig
+    from gcs.profile import (
+        ControllerConfig,
+        DifferentiatorConfig,
+        EstimatorConfig,
+        LawnmowerRef,
+        Profile,
+        SafetyConfig,
+    )
 
 Vec = npt.NDArray[np.float64]
 
@@ -62,6 +71,9 @@ DEPTH_MSG_IDS = {
     "vfr_hud": mavlink.MAVLINK_MSG_ID_VFR_HUD,
     "local_position_ned": mavlink.MAVLINK_MSG_ID_LOCAL_POSITION_NED,
 }
+IMU_MSG_IDS = {"raw_imu": mavlink.MAVLINK_MSG_ID_RAW_IMU, "scaled_imu2": mavlink.MAVLINK_MSG_ID_SCALED_IMU2}
+#: Hz asked for the IMU message the depth filter fuses (ArduSub streams it at up to ~100 Hz)
+IMU_RATE_HZ = 100.0
 
 
 @dataclass(frozen=True)
@@ -91,6 +103,14 @@ class Plan:
     connect_timeout_s: float
     arm_retry_s: float = 8.0
     default_pilot_gain: float = 0.5
+    imu_source: str | None = None  #: the IMU message the depth filter fuses, None for none
+    trigger: str = "fixed"  #: loop.trigger: "fixed" schedule or "sample" (each new ATTITUDE)
+    ready_timeout_s: float = 30.0  #: s to wait for the vehicle's EKF before refusing
+
+    @property
+    def extra_streams(self) -> dict[int, float]:
+        """Message id -> Hz the estimator needs beyond the loop's own streams."""
+        return {IMU_MSG_IDS[self.imu_source]: IMU_RATE_HZ} if self.imu_source else {}
 
     @property
     def uses_xy(self) -> bool:
@@ -177,6 +197,22 @@ def build_reference(profile: Profile, initial_eta: Vec) -> Reference6:
     return Reference6(trajectories)
 
 
+def build_estimator(profile: Profile) -> Estimator:
+    """The estimator stage: the differentiators (paper eq. 38), with the depth filter and the
+    gyro heading rate when ``estimator:`` asks for them."""
+    d = profile.differentiator
+    lip = np.asarray(d.lipschitz, dtype=float)
+    e: EstimatorConfig = profile.estimator
+    depth_filter = None
+    if e.depth == "kalman":
+        delay = e.depth_delay_s if e.depth_delay_s is not None else DEFAULT_DELAY_S[profile.mission.depth_source]
+        kalman = DepthKalman(accel_noise=e.accel_noise, depth_noise_m=e.depth_noise_m, bias_walk=e.bias_walk,
+                             history_s=max(1.0, 4.0 * delay))
+        depth_filter = DepthFilter(kalman, delay, e.accel_noise_no_imu)
+    return Estimator(build_differentiator(d, 1, lip[2:3]), build_differentiator(d, 3, lip[3:6]),
+                     build_differentiator(d, 2, lip[0:2]), Unwrapper(), depth_filter, e.yaw_rate == "gyro")
+
+
 def build_plan(profile: Profile, initial_eta: npt.ArrayLike | None = None, tb_s: float | None = None) -> Plan:
     """The mission's plan. ``initial_eta`` (6,): the pose a ``move`` starts from; by default
     the reference is anchored at the first measurement of the mission."""
@@ -186,14 +222,12 @@ def build_plan(profile: Profile, initial_eta: npt.ArrayLike | None = None, tb_s:
     mask = np.zeros(6, dtype=bool)
     for axis in c.axes:
         mask[DOF.index(axis)] = True
-    d = profile.differentiator
-    lip = np.asarray(d.lipschitz, dtype=float)
     curve = T200Curve.at_voltage(profile.sim.battery_v)
     allocator = Allocator(curve=curve, max_coef=profile.output.max_thrust_fraction)
     m = profile.mission
     tb = tb_s if tb_s is not None else (c.t_b_s if c.type == "smcft" else None)
-    estimator = Estimator(build_differentiator(d, 1, lip[2:3]), build_differentiator(d, 3, lip[3:6]),
-                          build_differentiator(d, 2, lip[0:2]), Unwrapper())
+    estimator = build_estimator(profile)
+    e = profile.estimator
 
     def anchored(eta: Vec) -> Reference6:
         return build_reference(profile, eta)
@@ -217,6 +251,9 @@ def build_plan(profile: Profile, initial_eta: npt.ArrayLike | None = None, tb_s:
         arm=m.arm,
         disarm_at_end=m.disarm_at_end,
         connect_timeout_s=profile.connection.heartbeat_timeout_s,
+        imu_source=e.imu if e.depth == "kalman" and e.imu != "none" else None,
+        trigger=profile.loop.trigger,
+        ready_timeout_s=m.ready_timeout_s,
     )
 
 
@@ -236,7 +273,7 @@ class Stages:
 def build_stages(plan: Plan, vehicle: Vehicle, output: Output) -> Stages:
     """The plan's stages plus telemetry from ``vehicle``, the supervisor and ``output``."""
     return Stages(
-        telemetry=Telemetry(vehicle, plan.depth_source, plan.uses_xy),
+        telemetry=Telemetry(vehicle, plan.depth_source, plan.uses_xy, plan.imu_source),
         estimator=plan.estimator,
         reference=plan.anchor,
         controller=plan.control,

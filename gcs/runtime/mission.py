@@ -22,8 +22,10 @@ from typing import Any
 
 from gcs.control import Z
 from gcs.errors import MissionError
+from gcs.link.codec import mavlink
 from gcs.runlog import RunLog
 from gcs.runtime.build import Plan, build_stages
+from gcs.runtime.readiness import not_ready
 from gcs.runtime.record import (
     LoopStats,
     LoopStatsObserver,
@@ -126,6 +128,7 @@ class Mission:
         await self._require_depth()
         if p.uses_xy:
             await self._require_position()
+        await self.require_ready()
         self.phase = "mode"
         await self.vehicle.set_mode("MANUAL")
         if p.arm and not self.vehicle.tm.armed:
@@ -133,7 +136,34 @@ class Mission:
             await sess.arm(retry_for_s=p.arm_retry_s)  # notes "armed"
 
     async def assert_streams(self) -> None:
-        await self.session.assert_streams(self.plan.rate_hz, self.plan.depth_msg_id, position=self.plan.uses_xy)
+        p = self.plan
+        extra = dict(p.extra_streams)
+        if p.trigger == "sample":  # one step per ATTITUDE: the loop runs at the attitude's rate
+            extra[mavlink.MAVLINK_MSG_ID_ATTITUDE] = p.rate_hz
+        await self.session.assert_streams(p.rate_hz, p.depth_msg_id, position=p.uses_xy, extra=extra)
+
+    #: how often (s) the readiness rule is re-evaluated while waiting
+    READY_POLL_S = 0.1
+
+    async def require_ready(self) -> None:
+        """Wait until the vehicle's estimates are valid (:func:`gcs.runtime.readiness.not_ready`),
+        showing what is missing; refuse after ``mission.ready_timeout_s``."""
+        timeout = self.plan.ready_timeout_s
+        deadline = self.clock.now() + timeout
+        since = self.vehicle.reboot_times[-1] if self.vehicle.reboot_times else -math.inf
+        shown = None
+        while (missing := not_ready(self.vehicle.tm, since)) is not None:
+            if self.clock.now() >= deadline:
+                raise MissionError(f"the vehicle's EKF is not ready after {timeout:g} s ({missing}): not arming; "
+                                   "wait for its boot to finish (or raise mission.ready_timeout_s)")
+            if missing != shown:
+                self.phase = "waiting for EKF"
+                self.note(f"waiting for the vehicle's EKF ({missing})")
+                shown = missing
+            await self.clock.sleep(self.READY_POLL_S)
+        if shown is not None:
+            self.note("the vehicle's EKF is ready")
+        self.phase = "checking"
 
     async def _require_depth(self, wait_s: float = 3.0) -> None:
         """The profile's depth source must deliver; if another does, say which to use.
@@ -198,6 +228,8 @@ class Mission:
         self.t_start = self.clock.now() if t_start is None else t_start
         self._reboots_at_start = self.vehicle.reboots
         self._was_armed = self.vehicle.tm.armed
+        if p.trigger == "sample":
+            return await self._fly_on_samples(period)
         k = 0
         while True:
             t_k = self.t_start + k * period
@@ -219,6 +251,76 @@ class Mission:
             self.step(t_m, now)
             k += 1
 
+    #: lock-step clocks deliver samples only when someone sleeps: look this often (s) for one
+    SAMPLE_POLL_S = 0.005
+    #: a sample arriving sooner than this fraction of a period after the last step waits
+    MIN_SPACING = 0.5
+    #: no new attitude for this many periods: step on the fixed schedule (and let the
+    #: supervisor's staleness limits judge the samples, as in the fixed-rate loop)
+    WATCHDOG_PERIODS = 2.0
+
+    async def _next_attitude(self, after_rx: float | None, deadline: float) -> bool:
+        """Wait for an ATTITUDE received after ``after_rx`` (clock s) until ``deadline``
+        (clock s). True when one came. Real-time clocks wake on its arrival (the vehicle's
+        attitude listener); the lock-step clock advances in slices of :attr:`SAMPLE_POLL_S`."""
+        def fresh() -> bool:
+            a = self.vehicle.tm.attitude
+            return a is not None and a.t_rx != after_rx
+
+        loop = asyncio.get_running_loop()
+        while not fresh():
+            now = self.clock.now()
+            if now >= deadline:
+                return False
+            arrived = loop.create_future()
+
+            def wake(t_rx: float, fut: asyncio.Future[None] = arrived) -> None:
+                if not fut.done():
+                    fut.set_result(None)
+
+            self.vehicle.attitude_listeners.append(wake)
+            sleeper = loop.create_task(self.clock.sleep_until(min(deadline, now + self.SAMPLE_POLL_S)))
+            try:
+                await asyncio.wait((arrived, sleeper), return_when=asyncio.FIRST_COMPLETED)
+            finally:
+                self.vehicle.attitude_listeners.remove(wake)
+                if not sleeper.done():
+                    sleeper.cancel()
+        return True
+
+    async def _fly_on_samples(self, period: float) -> str:
+        """The sample-synchronous loop: a step per new ATTITUDE (depth is the estimator's
+        latest), at most one per :attr:`MIN_SPACING` periods; a watchdog steps on the fixed
+        schedule while no attitude has come for :attr:`WATCHDOG_PERIODS` periods."""
+        p = self.plan
+        assert self.t_start is not None
+        last_step = self.clock.now() - period  # the first sample steps at once
+        seen: float | None = None
+        watchdog = False
+        while True:
+            earliest = last_step + self.MIN_SPACING * period
+            if self.clock.now() < earliest:
+                await self.clock.sleep_until(earliest)
+            limit = last_step + (period if watchdog else self.WATCHDOG_PERIODS * period)
+            got = await self._next_attitude(seen, limit)
+            now = self.clock.now()
+            if got:
+                a = self.vehicle.tm.attitude
+                seen = None if a is None else a.t_rx
+            if got == watchdog:  # a change of regime: say so
+                watchdog = not got
+                self.note("loop: no attitude sample; on the fixed schedule" if watchdog
+                          else "loop: on attitude samples again")
+            t_m = now - self.t_start
+            self._check_vehicle(now)
+            if self._stop_reason is not None:
+                return self._stop_reason
+            if t_m > p.duration_s + 1e-9:
+                latched = self.supervisor.latched_reason
+                return "mission complete" if latched is None else f"stopped: {latched}"
+            self.step(t_m, now, trigger="watchdog" if watchdog else "sample")
+            last_step = now
+
     def _check_vehicle(self, now: float) -> None:
         """Stop (latched neutral) if the vehicle rebooted or disarmed under us."""
         v = self.vehicle
@@ -228,7 +330,7 @@ class Mission:
             self.abort("vehicle disarmed (its own failsafe or another station)")
         self._was_armed = self._was_armed or v.tm.armed
 
-    def step(self, t_m: float, now: float) -> StepRecord:
+    def step(self, t_m: float, now: float, trigger: str = "fixed") -> StepRecord:
         """One control period at mission time ``t_m`` (s): the stages in data-flow order, then
         the record to the observers. The first step starts the controller."""
         wall0 = time.perf_counter()
@@ -261,6 +363,7 @@ class Mission:
             depth_age_s=meas.depth_age_s, attitude_age_s=meas.attitude_age_s, link_latency_s=meas.latency_s,
             compute_ms=compute_ms, latency_ms=latency_ms, battery_v=battery_v, pwm_us=pwm,
             t0_controller_s=st.controller.t0_s, tb_s=st.controller.tb_s,
+            depth_state=est.depth, trigger=trigger,
         )
         self.last = rec
         for observer in self.observers:

@@ -19,6 +19,7 @@ import numpy as np
 import numpy.typing as npt
 
 from gcs.control import ROLL, YAW, ControlOutput, Z
+from gcs.control.estimators import DepthState
 from gcs.runlog import RunLog
 from gcs.safety import Decision
 
@@ -66,6 +67,8 @@ class StepRecord:
     pwm_us: tuple[int | None, ...]  #: the vehicle's six servo outputs (us)
     t0_controller_s: float  #: mission time of the controller's (re)start (s)
     tb_s: float | None  #: current SMC-FT convergence time after t0 (s)
+    depth_state: DepthState | None = None  #: the depth filter's state (estimator.depth: kalman)
+    trigger: str = "fixed"  #: what ran the step: "fixed" schedule, a new "sample", or the "watchdog"
 
 
 Observer = Callable[[StepRecord], None]
@@ -174,7 +177,12 @@ class RunLogObserver:
             "saturated": int(rec.saturated),
             "battery_v": rec.battery_v,
             "phase": rec.phase,
+            "trigger": rec.trigger,
         }
+        ds = rec.depth_state
+        if ds is not None:
+            row.update(depth_est_m=ds.depth_m, depth_rate_est_mps=ds.rate_mps, accel_bias_mps2=ds.bias_mps2,
+                       depth_var_m2=ds.depth_var_m2)
         for i in range(6):
             row[f"u{i + 1}"] = float(rec.coefficients[i])
             row[f"pwm{i + 1}"] = rec.pwm_us[i]

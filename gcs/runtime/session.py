@@ -11,7 +11,7 @@ from __future__ import annotations
 import asyncio
 import contextlib
 import logging
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 
 from gcs.clock import Clock
 from gcs.errors import SessionError
@@ -106,9 +106,16 @@ class Session:
             self.note("signing set up on the vehicle")
         self.connected = True
 
-    async def assert_streams(self, rate_hz: float, depth_msg_id: int, position: bool = False) -> None:
+    #: asked for by every mission for its readiness check, but a vehicle may lack it (older
+    #: firmware; ArduSub ACCEPTs an interval for a message it lacks and never sends it): no warning
+    OPTIONAL_STREAMS = {mavlink.MAVLINK_MSG_ID_EKF_STATUS_REPORT: 2.0}
+
+    async def assert_streams(self, rate_hz: float, depth_msg_id: int, position: bool = False,
+                             extra: Mapping[int, float] | None = None) -> None:
         """Ask for the message rates a loop at ``rate_hz`` needs (again after any reconnect);
-        ``position``: also LOCAL_POSITION_NED (x/y control)."""
+        ``position``: also LOCAL_POSITION_NED (x/y control); ``extra``: message id -> Hz for
+        what the estimator or the loop's trigger needs (overrides the defaults). Never waits
+        for a message to arrive: the checks that need one do, with their own timeouts."""
         # Faster than the loop: a sample then waits at most a fraction of a period on the
         # vehicle before it is sent (the sensor's own rate is the vehicle's business).
         wanted = {
@@ -119,13 +126,17 @@ class Session:
         }
         if position:
             wanted[mavlink.MAVLINK_MSG_ID_LOCAL_POSITION_NED] = 50.0
+        wanted.update(self.OPTIONAL_STREAMS)
+        wanted.update(extra or {})
         for msg_id, hz in wanted.items():
             try:
                 res = await self.vehicle.set_message_interval(msg_id, hz)
             except VehicleError as exc:  # a lossy link: the default rates may still do
                 self.note(f"warning: stream rate for message {msg_id} not confirmed: {exc}")
                 continue
-            if res != mavlink.MAV_RESULT_ACCEPTED:
+            if res != mavlink.MAV_RESULT_ACCEPTED and msg_id in self.OPTIONAL_STREAMS:
+                log.debug("vehicle refused %g Hz for optional message %d (result %d)", hz, msg_id, res)
+            elif res != mavlink.MAV_RESULT_ACCEPTED:
                 self.note(f"warning: vehicle refused {hz:g} Hz for message {msg_id} (result {res})")
 
     async def _gcs_heartbeat(self) -> None:

@@ -42,9 +42,10 @@ from gcs.control import (
     axis_commands,
     body_wrench,
 )
+from gcs.control.estimators import DepthKalman, DepthState, vertical_accel
 from gcs.output import Output
 from gcs.safety import Decision, Supervisor
-from gcs.vehicle import Attitude, PositionNED, Sample, Vehicle
+from gcs.vehicle import Attitude, Imu, PositionNED, Sample, Vehicle
 
 Vec = npt.NDArray[np.float64]
 BoolVec = npt.NDArray[np.bool_]
@@ -71,6 +72,7 @@ class Measurement:
     flies_xy: bool
     link_age_s: float  #: see :meth:`gcs.vehicle.Vehicle.link_age`
     latency_s: float  #: the link's one-way latency (TIMESYNC)
+    imu: Sample[Imu] | None = None  #: the IMU message the estimator fuses (None when it fuses none)
 
     def _age(self, s: Sample[float] | Sample[Attitude] | Sample[PositionNED] | None) -> float:
         return math.inf if s is None else self.now_s - s.t_rx
@@ -97,15 +99,18 @@ class Measurement:
 class Telemetry:
     """Reads the vehicle facade: the profile's depth source, attitude, position (x/y only)."""
 
-    def __init__(self, vehicle: Vehicle, depth_source: str, flies_xy: bool) -> None:
+    def __init__(self, vehicle: Vehicle, depth_source: str, flies_xy: bool, imu_source: str | None = None) -> None:
         self.vehicle = vehicle
         self.depth_source = depth_source
         self.flies_xy = flies_xy
+        self.imu_source = imu_source  #: "raw_imu" / "scaled_imu2" when the estimator fuses one
 
     def read(self) -> Measurement:
         v = self.vehicle
+        imu = v.tm.imu.get(self.imu_source) if self.imu_source else None
         return Measurement(v.clock.now(), v.depth(self.depth_source), v.tm.attitude,
-                           v.tm.position_ned if self.flies_xy else None, self.flies_xy, v.link_age(), v.latency_s)
+                           v.tm.position_ned if self.flies_xy else None, self.flies_xy, v.link_age(), v.latency_s,
+                           imu)
 
     def servo_and_battery(self) -> tuple[tuple[int | None, ...], float | None]:
         """The vehicle's six servo outputs (us) and battery voltage (V), as last reported."""
@@ -121,6 +126,53 @@ class Estimate:
     eta_dot: Vec  #: rates (m/s, rad/s) from the differentiators
     measured: BoolVec  #: the axes measured at least once
     newest_rx_s: float  #: receive time of the newest depth/attitude sample used (clock s), -inf before any
+    depth: DepthState | None = None  #: the depth filter's state (``estimator.depth: kalman``), else None
+
+
+class DepthFilter:
+    """The Kalman depth stage (:class:`gcs.control.estimators.DepthKalman`) on telemetry samples.
+
+    Vehicle time is the filter's time base: an IMU sample predicts at its stamp with the
+    vertical acceleration from the newest attitude (:func:`vertical_accel`); a new depth
+    reading corrects at its stamp minus ``delay_s`` (repeats of a slower sensor are skipped
+    as in :class:`Estimator`); the output is the state extrapolated to "vehicle now", the
+    newest attitude's stamp plus its age on our clock.
+    """
+
+    #: an IMU sample older than this (s) counts as none: the filter's process noise is then
+    #: the no-IMU one (the constant-velocity model)
+    IMU_FRESH_S = 0.5
+
+    def __init__(self, kalman: DepthKalman, delay_s: float, accel_noise_no_imu: float | None = None) -> None:
+        self.kalman = kalman
+        self.delay_s = delay_s
+        self.sigma_imu = kalman.sigma_a
+        self.sigma_no_imu = accel_noise_no_imu if accel_noise_no_imu is not None else kalman.sigma_a
+        self._imu_seen: float | None = None
+
+    def predict(self, m: Measurement) -> None:
+        imu, att = m.imu, m.attitude
+        fresh = imu is not None and m.now_s - imu.t_rx < self.IMU_FRESH_S
+        self.kalman.sigma_a = self.sigma_imu if fresh else self.sigma_no_imu
+        if imu is None or att is None or imu.t_rx == self._imu_seen:
+            return
+        self._imu_seen = imu.t_rx
+        a = att.value
+        self.kalman.predict(imu.t_vehicle_s, vertical_accel(a.roll_rad, a.pitch_rad, imu.value.f_body_mps2))
+
+    def correct(self, d: Sample[float], depth_m: float) -> None:
+        self.kalman.correct(d.t_vehicle_s - self.delay_s, depth_m)
+
+    def output(self, m: Measurement) -> DepthState | None:
+        ref = m.attitude if m.attitude is not None else m.depth
+        if ref is None:
+            return None
+        return self.kalman.state_at(ref.t_vehicle_s + (m.now_s - ref.t_rx))
+
+
+def euler_yaw_rate(att: Attitude) -> float:
+    """psi_dot (rad/s) from the body rates: (q sin(phi) + r cos(phi)) / cos(theta) (Fossen 2011, eq. 2.29)."""
+    return (att.q_rad_s * math.sin(att.roll_rad) + att.r_rad_s * math.cos(att.roll_rad)) / math.cos(att.pitch_rad)
 
 
 class Estimator:
@@ -136,9 +188,14 @@ class Estimator:
     REPEAT_HOLD_S = 0.25  #: s
 
     def __init__(self, depth: Differentiator, attitude: Differentiator, position: Differentiator,
-                 yaw_unwrapper: Unwrapper) -> None:
+                 yaw_unwrapper: Unwrapper, depth_filter: DepthFilter | None = None,
+                 yaw_rate_gyro: bool = False) -> None:
         self.diff_depth, self.diff_att, self.diff_pos = depth, attitude, position
         self.yaw_unwrapper = yaw_unwrapper
+        #: the Kalman depth stage replacing the depth differentiator (None: the differentiator)
+        self.depth_filter = depth_filter
+        #: the heading rate from the gyro (ATTITUDE's body rates) instead of the differentiator
+        self.yaw_rate_gyro = yaw_rate_gyro
         self._eta = np.full(6, np.nan)
         self._eta_dot = np.zeros(6)
         self._depth_seen: float | None = None
@@ -150,13 +207,19 @@ class Estimator:
     def update(self, m: Measurement) -> Estimate:
         d, a, pos = m.depth, m.attitude, m.position
         depth = m.depth_m
+        kf = self.depth_filter
+        if kf is not None:
+            kf.predict(m)
         if d is not None and depth is not None and d.t_rx != self._depth_seen:
             self._depth_seen = d.t_rx
             self._eta[Z] = depth
             if depth != self._depth_fed or d.t_vehicle_s - self._depth_fed_t >= self.REPEAT_HOLD_S:
                 self._depth_fed, self._depth_fed_t = depth, d.t_vehicle_s
-                _, rate = self.diff_depth.update(d.t_vehicle_s, [depth])
-                self._eta_dot[Z] = rate[0]
+                if kf is not None:
+                    kf.correct(d, depth)
+                else:
+                    _, rate = self.diff_depth.update(d.t_vehicle_s, [depth])
+                    self._eta_dot[Z] = rate[0]
         if a is not None and a.t_rx != self._att_seen:
             self._att_seen = a.t_rx
             att = a.value
@@ -164,14 +227,19 @@ class Estimator:
             self._eta[ROLL], self._eta[PITCH], self._eta[YAW] = att.roll_rad, att.pitch_rad, att.yaw_rad
             _, rates = self.diff_att.update(a.t_vehicle_s, [att.roll_rad, att.pitch_rad, yaw_c])
             self._eta_dot[ROLL], self._eta_dot[PITCH], self._eta_dot[YAW] = rates
+            if self.yaw_rate_gyro:
+                self._eta_dot[YAW] = euler_yaw_rate(att)
         if pos is not None and pos.t_rx != self._pos_seen:
             self._pos_seen = pos.t_rx
             self._eta[X], self._eta[Y] = pos.value.x_m, pos.value.y_m
             _, rates = self.diff_pos.update(pos.t_vehicle_s, [pos.value.x_m, pos.value.y_m])
             self._eta_dot[X], self._eta_dot[Y] = rates
         newest = max(x for x in (self._depth_seen, self._att_seen, -math.inf) if x is not None)
+        state = kf.output(m) if kf is not None else None
+        if state is not None:
+            self._eta[Z], self._eta_dot[Z] = state.depth_m, state.rate_mps
         measured = np.isfinite(self._eta)
-        return Estimate(np.where(measured, self._eta, 0.0), self._eta_dot.copy(), measured, newest)
+        return Estimate(np.where(measured, self._eta, 0.0), self._eta_dot.copy(), measured, newest, state)
 
 
 # -- reference ------------------------------------------------------------------------------

@@ -113,7 +113,7 @@ def test_sinusoid_through_a_known_delay_and_noise():
 
 
 def test_an_ignored_delay_is_a_lag_and_the_accounted_one_is_not():
-    common = dict(delay_s=0.15, sigma_z=0.0005, sigma_a=0.01)
+    common = {"delay_s": 0.15, "sigma_z": 0.0005, "sigma_a": 0.01}
     _, z_ok, _, _ = _fly(DepthKalman(0.01, 0.0005), told_delay_s=0.15, **common)
     t, z_naive, _, _ = _fly(DepthKalman(0.01, 0.0005), told_delay_s=0.0, **common)
     m = t > 10.0

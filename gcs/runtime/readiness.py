@@ -1,0 +1,71 @@
+"""Is the vehicle's state estimate valid yet? The rule a mission waits on before it arms.
+
+What ArduSub 4.7 sends while it boots (its tlogs, flying this project's physics through the
+JSON interface, started with the app right after boot), s after the first heartbeat::
+
+    1.64  STATUSTEXT "ArduPilot Ready", "AHRS: DCM active"   (attitude from the DCM fallback)
+    1.92  SYS_STATUS: AHRS present, not enabled/healthy      (healthy only ~20 s later)
+    2.89  EKF_STATUS_REPORT flags 0x400 (EKF_UNINITIALIZED)
+    3.64  "EKF3 IMU0 initialised", "AHRS: EKF3 active"        (heading jumps ~9 deg)
+    4.89  flags 0x0
+    5.24  "EKF3 IMU0 MAG0 initial yaw alignment complete"   (heading jumps ~9 deg again)
+    5.55  flags 0xe7 (attitude, velocities, vertical position, const-pos mode)
+
+Started after the boot the app sees flags 0xa7 at once and no boot texts. The rule, first
+match wins (:func:`not_ready`):
+
+1. The vehicle sent EKF_STATUS_REPORT: ready when its flags have attitude, vertical
+   velocity and vertical position and not EKF_UNINITIALIZED, and, if this session saw the
+   EKF start ("EKF3 IMU0 initialised"), also its yaw alignment ("... yaw alignment
+   complete"). SYS_STATUS's AHRS bit is not used then: ArduSub reports it healthy only
+   ~20 s after its EKF is valid (the tlogs above).
+2. No report (older firmware, or a simulator without one): not ready while the boot texts
+   say the attitude still comes from DCM ("AHRS: DCM active" with no "AHRS: EKF* active"
+   after it) or the EKF started without its yaw alignment; else SYS_STATUS decides: not
+   ready while its AHRS is present and enabled but unhealthy.
+3. Neither EKF_STATUS_REPORT nor SYS_STATUS yet: not ready (wait for one of them).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from gcs.vehicle import Telemetry
+
+
+def _boot_text_missing(texts: Sequence[tuple[float, int, str]]) -> str | None:
+    """What the boot STATUSTEXTs (t_rx, severity, text) say is still missing, or None."""
+    dcm = ekf_active = ekf_started = yaw_aligned = False
+    for _, _, text in texts:
+        if text.startswith("AHRS: DCM active"):
+            dcm, ekf_active = True, False
+        elif text.startswith("AHRS: EKF") and text.endswith("active"):
+            ekf_active = True
+        elif text.startswith("EKF") and text.endswith("initialised"):
+            ekf_started = True
+        elif "yaw alignment complete" in text:
+            yaw_aligned = True
+    if dcm and not ekf_active:
+        return "attitude from the DCM fallback, EKF not active"
+    if ekf_started and not yaw_aligned:
+        return "yaw alignment"
+    return None
+
+
+def not_ready(tm: Telemetry, since_rx_s: float = float("-inf")) -> str | None:
+    """None when the vehicle's estimates are valid, else what is missing (a short phrase).
+
+    ``since_rx_s``: only STATUSTEXTs received from then on count (the last reboot).
+    """
+    texts = [x for x in tm.statustext if x[0] >= since_rx_s]
+    boot = _boot_text_missing(texts)
+    if tm.ekf is not None:
+        missing = tm.ekf.value.missing
+        if missing:
+            return "EKF flags: no " + ", ".join(missing) + f" (flags 0x{tm.ekf.value.flags:x})"
+        return "yaw alignment" if boot == "yaw alignment" else None
+    if boot is not None:
+        return boot
+    if tm.health is not None:
+        return "SYS_STATUS: AHRS unhealthy" if tm.health.value.ahrs_unhealthy else None
+    return "no EKF_STATUS_REPORT or SYS_STATUS yet"
