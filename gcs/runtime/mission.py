@@ -270,7 +270,7 @@ class Mission:
         loop = asyncio.get_running_loop()
         while not fresh():
             now = self.clock.now()
-            if now >= deadline:
+            if now >= deadline - 1e-9:  # (a lock-step clock wakes within 1e-12 s of a deadline)
                 return False
             arrived = loop.create_future()
 
