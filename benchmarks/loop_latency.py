@@ -1,0 +1,169 @@
+"""Loop latency: newest ATTITUDE in -> command out, the app against a bare pymavlink echo.
+
+Run: ``python benchmarks/loop_latency.py [--seconds 15] [--rate 50]``. Prints p50/p99 (ms)
+for each client and the app/echo ratios; asserts nothing (timings on a shared machine are
+noisy).
+
+One peer process speaks real MAVLink over TCP on localhost: it runs the embedded ArduSub
+simulator (:func:`gcs.runtime.runner.make_simulator`, advanced in real time in 1 ms ticks),
+sends each ATTITUDE frame on its own and stamps it (``time.perf_counter``) just before the
+write, and stamps every MANUAL_CONTROL as it is read. The latency of one attitude is the
+time from its write to the first MANUAL_CONTROL read after it, so both clients are timed by
+the same clock, over the same two TCP hops, in the same run. Clients, one after the other,
+each on a fresh vehicle:
+
+* ``echo``: pymavlink's ``mavutil`` connection: receive ATTITUDE, send MANUAL_CONTROL;
+* ``app sample``: ``gcs`` flying ``profiles/tuned-smcft-50hz.yaml`` with ``loop.trigger: sample``;
+* ``app fixed``: the same with the fixed schedule (the app's behaviour before the sample loop).
+
+The first :data:`TRIM_START_S` and last :data:`TRIM_END_S` s of each client's samples are left
+out (arming and stopping). Target (issue 12): the app's p50 and p99 within 2x the echo's,
+and its p99 under 2 ms.
+"""
+
+from __future__ import annotations
+
+import argparse
+import multiprocessing as mp
+import select
+import socket
+import tempfile
+import time
+
+import numpy as np
+
+TICK_S = 0.001  #: the peer advances the simulator this often (s)
+
+
+def _peer(port_q: mp.Queue, out_q: mp.Queue, clients: int, profile_path: str) -> None:
+    from gcs.link.codec import Codec
+    from gcs.profile import load_profile
+    from gcs.runtime.runner import make_simulator
+
+    profile = load_profile(profile_path)
+    srv = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
+    srv.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+    srv.bind(("127.0.0.1", 0))
+    srv.listen(1)
+    port_q.put(srv.getsockname()[1])
+    for _ in range(clients):
+        conn, _ = srv.accept()
+        conn.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
+        vehicle = make_simulator(profile)
+        link = vehicle.add_link()
+        rx, tx = Codec(0, 0), Codec(0, 0)
+        sent_att: float | None = None
+        lat: list[tuple[float, float]] = []  # (ATTITUDE written, latency), perf_counter s
+        t_last = time.perf_counter()
+        next_tick = t_last
+        while True:
+            r, _, _ = select.select([conn], [], [], max(0.0, next_tick - time.perf_counter()))
+            if r:
+                data = conn.recv(65536)
+                t = time.perf_counter()
+                if not data:
+                    break
+                for m in rx.decode(data):
+                    if m.get_type() == "MANUAL_CONTROL" and sent_att is not None:
+                        lat.append((sent_att, t - sent_att))
+                        sent_att = None
+                vehicle.receive(data, link)
+            now = time.perf_counter()
+            if now >= next_tick:
+                vehicle.advance(now - t_last)
+                t_last, next_tick = now, now + TICK_S
+                out = vehicle.read_outgoing(link)
+                if out:
+                    rest = b""
+                    for m in tx.decode(out):
+                        frame = bytes(m.get_msgbuf())
+                        if m.get_type() == "ATTITUDE":
+                            if rest:
+                                conn.sendall(rest)
+                                rest = b""
+                            sent_att = time.perf_counter()
+                            conn.sendall(frame)
+                        else:
+                            rest += frame
+                    if rest:
+                        conn.sendall(rest)
+        conn.close()
+        out_q.put(lat)
+    srv.close()
+
+
+def _echo(port: int, seconds: float, rate_hz: float) -> None:
+    from pymavlink import mavutil
+
+    conn = mavutil.mavlink_connection(f"tcp:127.0.0.1:{port}", source_system=255, source_component=190)
+    conn.wait_heartbeat(timeout=5)
+    conn.mav.command_long_send(conn.target_system, conn.target_component,
+                               mavutil.mavlink.MAV_CMD_SET_MESSAGE_INTERVAL, 0,
+                               mavutil.mavlink.MAVLINK_MSG_ID_ATTITUDE, 1e6 / rate_hz, 0, 0, 0, 0, 0)
+    end = time.monotonic() + seconds
+    while time.monotonic() < end:
+        msg = conn.recv_match(type="ATTITUDE", blocking=True, timeout=0.5)
+        if msg is not None:
+            conn.mav.manual_control_send(conn.target_system, 0, 0, 500, 0, 0)
+    conn.close()
+
+
+def _app(port: int, seconds: float, rate_hz: float, trigger: str, profile_path: str) -> str:
+    from gcs.profile import load_profile
+    from gcs.runtime.runner import run_live
+
+    prof = load_profile(profile_path, {"loop.rate_hz": rate_hz, "loop.trigger": trigger,
+                                       "mission.duration_s": seconds, "controller.t_b_s": min(5.0, seconds),
+                                       "logging.tlog": False})
+    with tempfile.TemporaryDirectory() as tmp:
+        res = run_live(prof, f"tcp:127.0.0.1:{port}", out_dir=tmp)
+    return res.reason
+
+
+#: samples in the first / last this many s of a client's stream are not the loop's: the
+#: app's neutral commands while it arms and when it stops follow an attitude by chance
+TRIM_START_S, TRIM_END_S = 1.0, 0.5
+
+
+def _pct(lat: list[tuple[float, float]]) -> tuple[float, float, int]:
+    t0, t1 = lat[0][0] + TRIM_START_S, lat[-1][0] - TRIM_END_S
+    a = np.asarray([v for t, v in lat if t0 <= t <= t1]) * 1e3
+    return float(np.percentile(a, 50)), float(np.percentile(a, 99)), a.size
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--seconds", type=float, default=15.0, help="per client (default 15)")
+    ap.add_argument("--rate", type=float, default=50.0, help="ATTITUDE and loop rate, Hz (default 50)")
+    ap.add_argument("--profile", default="profiles/tuned-smcft-50hz.yaml")
+    args = ap.parse_args(argv)
+    ctx = mp.get_context("spawn")
+    port_q: mp.Queue = ctx.Queue()
+    out_q: mp.Queue = ctx.Queue()
+    clients = ("echo", "app sample", "app fixed")
+    peer = ctx.Process(target=_peer, args=(port_q, out_q, len(clients), args.profile), daemon=True)
+    peer.start()
+    port = port_q.get(timeout=30)
+    results: dict[str, tuple[float, float, int]] = {}
+    for name in clients:
+        if name == "echo":
+            _echo(port, args.seconds, args.rate)
+        else:
+            reason = _app(port, args.seconds, args.rate, name.split()[1], args.profile)
+            print(f"{name}: mission ended: {reason}")
+        results[name] = _pct(out_q.get(timeout=30))
+    peer.join(timeout=10)
+    print(f"\nnewest ATTITUDE in -> MANUAL_CONTROL out, TCP on localhost, {args.rate:g} Hz, "
+          f"{args.seconds:g} s per client")
+    print(f"{'client':<12} {'p50 ms':>8} {'p99 ms':>8} {'samples':>8}")
+    for name, (p50, p99, n) in results.items():
+        print(f"{name:<12} {p50:8.3f} {p99:8.3f} {n:8d}")
+    e50, e99, _ = results["echo"]
+    for name in clients[1:]:
+        p50, p99, _ = results[name]
+        print(f"{name}: {p50 / e50:.2f}x the echo at p50, {p99 / e99:.2f}x at p99")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
