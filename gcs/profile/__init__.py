@@ -13,6 +13,7 @@ number}, stored as a 6-tuple in DOF order :data:`AXES`. ``profiles/*.yaml`` docu
 
 from gcs.errors import ProfileError
 from gcs.link.endpoint import Endpoint, parse_endpoint
+from gcs.profile.estimator import EstimatorConfig
 from gcs.profile.models import (
     ANGLE_AXES,
     AXES,
@@ -63,5 +64,5 @@ __all__ = [
     "SMCGains", "TBGConfig", "ControllerConfig", "DifferentiatorConfig", "ConstantRef", "SinusoidRef", "MoveRef",
     "WaypointsRef", "AlongPathRef", "CircleRef", "LawnmowerRef", "TrajectoryRef", "PlaneRef", "TrajectoryConfig",
     "MissionConfig", "SafetyConfig", "LoggingConfig", "SimConfig", "Profile", "load_profile", "parse_profile",
-    "profile_to_dict", "dump_profile", "parse_overrides", "parse_endpoint", "fleet_members",
+    "profile_to_dict", "dump_profile", "parse_overrides", "parse_endpoint", "fleet_members", "EstimatorConfig",
 ]

@@ -12,6 +12,7 @@ from pydantic import AfterValidator, BeforeValidator, Field, ValidationInfo, fie
 from pydantic.dataclasses import dataclass
 
 from gcs.link.endpoint import Endpoint, parse_endpoint
+from gcs.profile.estimator import EstimatorConfig
 from gcs.profile.models import (
     AXES,
     AXIS_YAML,
@@ -114,6 +115,7 @@ class OutputConfig(Section):
 class LoopConfig(Section):
     """``loop:`` — ``rate_hz``, the control rate, Hz, in (0, 100] (the paper ran at 10 Hz)."""
     rate_hz: Annotated[Positive, remember("rate_hz"), CHECK_DEFAULT] = 10.0
+    trigger: Literal["fixed", "sample"] = "fixed"  # sample: a step on each new ATTITUDE (watchdog: fixed)
 
     @field_validator("rate_hz")
     @classmethod
@@ -137,6 +139,7 @@ class MissionConfig(Section):
     arm: Flag = True
     disarm_at_end: Flag = True
     depth_source: DepthSource = "scaled_pressure2"
+    ready_timeout_s: Positive = 30.0  # s to wait for the vehicle's EKF before refusing (gcs.runtime.readiness)
 
 
 @dataclass(frozen=True, config=CONFIG)
@@ -424,6 +427,7 @@ class Profile(Section):
     mission: MissionConfig = MissionConfig()
     controller: ControllerConfig
     differentiator: DifferentiatorConfig = DifferentiatorConfig()
+    estimator: EstimatorConfig = EstimatorConfig()
     trajectory: TrajectoryConfig
     safety: SafetyConfig = SafetyConfig()
     logging: LoggingConfig = LoggingConfig()
