@@ -1,6 +1,6 @@
 # Beyond the paper (its future work, section 5): the x and y axes with the same SMC-FT.
 # A 1.5 m circle at ~0.16 m/s, heading along the path, 0.5 m deep, t_b = 10 s.
-# Needs a position source: LOCAL_POSITION_NED from a DVL (or the simulator's truth);
+# Needs a position source: LOCAL_POSITION_NED from a DVL (the simulator's DVL model below);
 # a stock ArduSub without positioning sends none, and gcs then refuses to start.
 name: circle-smcft
 description: SMC-FT on x, y, depth and heading; circle of 1.5 m, heading along the path.
@@ -34,3 +34,4 @@ safety: {min_depth_m: -0.2, max_depth_m: 5.0}
 sim:
   initial_depth_m: 0.2
   initial_yaw_deg: 45
+  positioning: true            # a DVL (Water Linked A50-like: 8 Hz, dead-reckoned x/y)

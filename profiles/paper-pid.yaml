@@ -75,3 +75,4 @@ sim:                           # dry runs (url: sitl) only
   current_sigma_mps: 0.0       # no current fluctuation, m/s
   depth_noise_m: 0.001         # Bar30 noise, m (it also quantises to ~2 mm)
   vehicle: {}                  # overrides for the simulator's vehicle parameters
+  sensors: {depth_rate_hz: 10}  # the paper reads its Bar30 at 10 Hz (ArduSub's driver: 80 Hz)
