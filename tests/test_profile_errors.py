@@ -344,6 +344,7 @@ LOCATIONS: dict[type, tuple[tuple, str]] = {
     profile_mod.SMCGains: ((), "controller.smc"),
     profile_mod.TBGConfig: ((), "controller.tbg"),
     profile_mod.DifferentiatorConfig: ((), "differentiator"),
+    profile_mod.EstimatorConfig: ((("estimator", {"depth": "kalman"}),), "estimator"),
     profile_mod.TrajectoryConfig: ((), "trajectory"),
     profile_mod.SinusoidRef: ((), "trajectory.z"),
     profile_mod.ConstantRef: ((), "trajectory.roll"),

@@ -11,7 +11,9 @@ JSON interface, started with the app right after boot), s after the first heartb
     5.24  "EKF3 IMU0 MAG0 initial yaw alignment complete"   (heading jumps ~9 deg again)
     5.55  flags 0xe7 (attitude, velocities, vertical position, const-pos mode)
 
-Started after the boot the app sees flags 0xa7 at once and no boot texts. The rule, first
+Started after the boot the app sees flags 0xa7 at once and no boot texts. ArduSub streams
+EKF_STATUS_REPORT with SYS_STATUS (its extended-status group) without being asked, as
+in those tlogs, so the app does not ask for it (a vehicle without it is decided by rule 2). The rule, first
 match wins (:func:`not_ready`):
 
 1. The vehicle sent EKF_STATUS_REPORT: ready when its flags have attitude, vertical

@@ -106,10 +106,6 @@ class Session:
             self.note("signing set up on the vehicle")
         self.connected = True
 
-    #: asked for by every mission for its readiness check, but a vehicle may lack it (older
-    #: firmware; ArduSub ACCEPTs an interval for a message it lacks and never sends it): no warning
-    OPTIONAL_STREAMS = {mavlink.MAVLINK_MSG_ID_EKF_STATUS_REPORT: 2.0}
-
     async def assert_streams(self, rate_hz: float, depth_msg_id: int, position: bool = False,
                              extra: Mapping[int, float] | None = None) -> None:
         """Ask for the message rates a loop at ``rate_hz`` needs (again after any reconnect);
@@ -126,7 +122,6 @@ class Session:
         }
         if position:
             wanted[mavlink.MAVLINK_MSG_ID_LOCAL_POSITION_NED] = 50.0
-        wanted.update(self.OPTIONAL_STREAMS)
         wanted.update(extra or {})
         for msg_id, hz in wanted.items():
             try:
@@ -134,9 +129,7 @@ class Session:
             except VehicleError as exc:  # a lossy link: the default rates may still do
                 self.note(f"warning: stream rate for message {msg_id} not confirmed: {exc}")
                 continue
-            if res != mavlink.MAV_RESULT_ACCEPTED and msg_id in self.OPTIONAL_STREAMS:
-                log.debug("vehicle refused %g Hz for optional message %d (result %d)", hz, msg_id, res)
-            elif res != mavlink.MAV_RESULT_ACCEPTED:
+            if res != mavlink.MAV_RESULT_ACCEPTED:
                 self.note(f"warning: vehicle refused {hz:g} Hz for message {msg_id} (result {res})")
 
     async def _gcs_heartbeat(self) -> None:

@@ -92,14 +92,16 @@ def _rows(run_dir):
 
 
 def test_the_default_profile_logs_no_filter_state_and_a_fixed_trigger(paper_profile, tmp_path):
-    res = dry_run(paper_profile("tuned-smcft-50hz.yaml", mission={"duration_s": 2.0}, controller={"t_b_s": 1.0}), out_dir=tmp_path)
+    prof = paper_profile("tuned-smcft-50hz.yaml", mission={"duration_s": 2.0}, controller={"t_b_s": 1.0})
+    res = dry_run(prof, out_dir=tmp_path)
     rows = _rows(res.run_dir)
     assert {r["trigger"] for r in rows} == {"fixed"}
     assert {r["depth_est_m"] for r in rows} == {""}
 
 
 def test_kalman_state_is_logged_per_step(paper_profile, tmp_path):
-    prof = paper_profile("tuned-smcft-50hz.yaml", mission={"duration_s": 3.0}, controller={"t_b_s": 1.0}, estimator={"depth": "kalman"})
+    prof = paper_profile("tuned-smcft-50hz.yaml", mission={"duration_s": 3.0}, controller={"t_b_s": 1.0},
+                         estimator={"depth": "kalman"})
     res = dry_run(prof, out_dir=tmp_path)
     assert res.reason == "mission complete"
     rows = _rows(res.run_dir)
@@ -111,7 +113,8 @@ def test_kalman_state_is_logged_per_step(paper_profile, tmp_path):
 
 
 def test_the_sample_loop_steps_on_attitude_and_falls_back_when_it_stops(paper_profile, tmp_path):
-    prof = paper_profile("tuned-smcft-50hz.yaml", mission={"duration_s": 4.0}, controller={"t_b_s": 1.0}, loop={"trigger": "sample"})
+    prof = paper_profile("tuned-smcft-50hz.yaml", mission={"duration_s": 4.0}, controller={"t_b_s": 1.0},
+                         loop={"trigger": "sample"})
     stopped = {}
 
     def stop_attitude(rec):  # at 2 s ask the vehicle to stop sending ATTITUDE (interval -1)
