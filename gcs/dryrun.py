@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import asyncio
 import contextlib
-import dataclasses
 import heapq
 import time
 from collections.abc import Callable, Sequence
@@ -31,8 +30,7 @@ def sim_params(sim: SimConfig) -> tuple[VehicleParams, ThrusterParams, EnvParams
     """
     env = EnvParams(floor_depth_m=sim.floor_depth_m, current_ned_m_s=sim.current_ned_mps,
                     current_gm_sigma_m_s=(sim.current_sigma_mps,) * 3)
-    return (sim.vehicle, dataclasses.replace(sim.thrusters, battery_voltage_v=sim.battery_v), env,
-            dataclasses.replace(sim.sensors, depth_noise_sigma_m=sim.depth_noise_m))
+    return sim.vehicle, sim.thrusters, env, sim.sensors  # the profile put battery_v and depth_noise_m in
 
 
 class SimulatedVehicle(Protocol):
