@@ -12,6 +12,7 @@ from pydantic.dataclasses import dataclass
 from gcs.profile.models import CONFIG, STRICT, Flag, Real, Section, expect, fail, show
 from sitl.params import BatteryVoltage, NonNegative, PositiveOrNone, SensorParams, ThrusterParams, Vec3, VehicleParams
 
+
 def _radians(key: str, value: Any) -> tuple[str, Any]:
     """``(x_deg, degrees)`` as ``(x_rad, radians)``; other items as they are."""
     if key.endswith("_deg") and isinstance(value, (int, float)) and not isinstance(value, bool):
