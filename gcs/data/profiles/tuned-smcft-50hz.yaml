@@ -2,12 +2,15 @@
 # vehicle in SI units rather than the paper's numbers, and a boundary layer against
 # chattering. All values are SI; keys ending in _deg are degrees.
 #
-# Tuned in the embedded simulator (gcs dry-run, seed 0): depth RMSE ~0.4 cm and heading
-# RMSE ~0.3 deg after t_b, both inside their bands (2 cm, 2 deg) from ~4 s on.
-# Depth comes from LOCAL_POSITION_NED.z: ArduSub's EKF depth (Bar30 fused with the IMU),
-# streamed at 50 Hz. The raw Bar30 at 10 Hz (SCALED_PRESSURE2) cannot carry a loop this
-# stiff: with it the same gains limit-cycle (~25 cm); in the simulator that message's
-# z is the truth, standing in for the EKF.
+# Flies what a stock BlueROV2 sends (no DVL, so no LOCAL_POSITION_NED): depth from the
+# Bar30 (SCALED_PRESSURE2, converting at the MS5837 driver's ~80 Hz, streamed at 50 Hz),
+# fused with the IMU's vertical specific force (SCALED_IMU2) in the app's Kalman filter,
+# which also estimates the accelerometer's bias; heading rate from the gyro
+# (ATTITUDE.yawspeed); one loop step per new ATTITUDE sample.
+# Tuned in the embedded stock simulator (gcs dry-run, seeds 0-2, fresh boot): depth RMSE
+# ~0.1 cm and heading RMSE ~0.18 deg after t_b, both inside their bands (2 cm, 2 deg)
+# from t_b on; `python benchmarks/plant_variation.py` prints the figures on plants unlike
+# the model (thrust, inertia, drag, buoyancy, sensor delay, battery).
 
 name: tuned-smcft-50hz
 description: >-
@@ -27,6 +30,8 @@ output:
 
 loop:
   rate_hz: 50                  # 5x the paper's loop; the link carries up to 100 Hz
+  trigger: sample              # a step per new ATTITUDE (~50 Hz): the newest attitude goes
+                               # out at once; a watchdog falls back to the 50 Hz schedule
 
 controller:
   type: smcft
@@ -37,17 +42,39 @@ controller:
     kappa: 5.0                 # S_d decay, 1/s
     # K_d sets how hard S is pushed to 0: with mass m, S decays roughly as exp(-K_d t / m),
     # so K_d / m ~ 4-10 1/s (time constant 0.1-0.25 s, several loop periods at 50 Hz).
-    kd: {z: 150, roll: 2.0, yaw: 2.5}       # N s/m, N·m s/rad
-    ki: {z: 0.5, roll: 0.05, yaw: 0.05}     # integral of sign(S_eta): rejects buoyancy/bias
+    # yaw 5.0 (was 2.5): the heading demand on the sinusoid is ~0.3 N·m, near the T200
+    # deadband; with the softer gain a 12 V battery the app does not know about overshot
+    # every turn by ~3 deg (1.4 deg RMSE), with 5.0 it stays at ~0.2 deg.
+    kd: {z: 150, roll: 2.0, yaw: 5.0}       # N s/m, N·m s/rad
+    # ki: integral of sat(S_eta / boundary), rejects buoyancy and thrust-curve error. On
+    # depth it is what limit-cycles against the estimate's lag: ki.z 1.0 already gives a
+    # ~1.7 Hz, ~1 cm cycle in the stock simulator; 0.25 keeps it well clear.
+    # ki.yaw 0.2 (was 0.05): the same 12 V case; it also halves drag x2's heading error.
+    ki: {z: 0.25, roll: 0.05, yaw: 0.2}
     switching: sat             # boundary layer instead of sign() against chattering...
-    boundary: {z: 0.02, roll: 0.05, yaw: 0.05}   # ...of this width in S units (m/s, rad/s)
+    # ...of this width in S units (m/s, rad/s). Depth 0.1 m/s (was 0.02): a narrower layer
+    # is a higher gain inside it, and with the Bar30 + Kalman lag 0.02-0.05 gave a 1.7 Hz,
+    # 0.5 cm oscillation that was most of the depth error.
+    boundary: {z: 0.1, roll: 0.05, yaw: 0.05}
   tbg:
     alpha0: 1.005              # 1 + eps, as in the paper
     delta: 0.001               # 0 < delta << 1: e(t_b) = e(t0) (delta/(1+delta))^alpha0
     alpha_c: {z: 2.0, roll: 4.0, yaw: 2.0}  # slope after t_b, 1/s: below K_d/m so S stays
                                             # the fast loop and e the slow one
 
-differentiator:
+estimator:
+  depth: kalman                # Bar30 depth + IMU vertical specific force (gcs/control/estimators.py)
+  imu: scaled_imu2             # the accelerometer ArduSub streams on request (up to 100 Hz)
+  bias_walk: 0.01              # m/s^3: keep an accelerometer-bias state. Without it a MEMS
+                               # bias (the simulator draws one per seed, an assumption of an
+                               # ICM-20602-class IMU) leaves a constant 0.2-0.5 cm depth offset
+                               # the depth integral cannot remove (it is in the estimate)
+  yaw_rate: gyro               # ATTITUDE.yawspeed instead of differentiating the heading
+  # depth_noise_m, depth_delay_s, accel_noise: the estimator's defaults (the Bar30's ~40 ms
+  # conversion-and-stream age; see gcs/profile/estimator.py)
+
+differentiator:                # still used for roll (and for depth/heading rate if the
+                               # estimator above is set back to differentiator)
   type: levant
   lambda1: 1.5
   lambda2: 1.1                 # (scaled by L^(1/2) and L per axis, NOTES 9)
@@ -65,7 +92,9 @@ mission:
   duration_s: 60
   arm: true
   disarm_at_end: true
-  depth_source: local_position_ned         # ArduSub's EKF depth at 50 Hz (see the top)
+  depth_source: scaled_pressure2           # the Bar30, what a stock vehicle has (see the top);
+                                           # global_position_int (the EKF's baro depth) also
+                                           # works: ~0.2 cm, its offset varies more by seed
 
 safety:
   heartbeat_timeout_s: 2.0
