@@ -26,9 +26,9 @@ controller:
   smc:
     kappa: 5.0
     kd: {z: 60, roll: 1.0, yaw: 2.5}
-    ki: {z: 0.7, roll: 0.05, yaw: 0.1}
+    ki: {z: 0.7, roll: 0.05, yaw: 0.2}
     switching: sat
-    boundary: {z: 0.2, roll: 0.05, yaw: 0.05}
+    boundary: {z: 0.2, roll: 0.05, yaw: 0.1}
   tbg:
     alpha0: 1.005
     delta: 0.001
