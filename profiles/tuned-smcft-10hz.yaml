@@ -85,6 +85,10 @@ estimator:
   imu: scaled_imu2             # the accelerometer fused, asked for at 100 Hz; the 10 Hz loop
                                # feeds the filter the newest sample each step
   accel_noise: 0.5             # m/s^2 per IMU sample: the estimator's default (assumption)
+  bias_walk: 0.01              # m/s^3: estimate the accelerometer's bias as a third state.
+                               # Without it a bias of a few cm/s^2 (a MEMS part's; the
+                               # simulator draws one per seed) shows up as depth error:
+                               # seed 1 0.47 cm -> 0.20 cm; 0.003-0.03 do the same
   depth_noise_m: 0.003         # m, sigma of one Bar30 reading as the filter models it
                                # (default; covers noise and the 10 Pa ~ 1 mm quantisation)
   depth_delay_s: null          # the source's default age (SCALED_PRESSURE2: 0.04 s)
