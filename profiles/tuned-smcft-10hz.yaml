@@ -6,25 +6,35 @@
 # LOCAL_POSITION_NED (no DVL), depth from the Bar30, attitude, gyro and accelerometer.
 #
 # Tuned in the embedded (stock) simulator as it ships, fresh boot, seeds 0-2, on the
-# app's own signals (never the simulator's truth): depth RMSE 0.21-0.49 cm and heading
-# RMSE ~0.15 deg after t_b in both output modes, the predefined-time property holding
-# (error at t_b/2 at 52-59 % of its start, inside 2 cm / 2 deg from t_b on). The paper
-# reports 1.03 cm / 2.72 deg in its pool with this sensing. Print the figures with
+# app's own signals (never the simulator's truth): depth RMSE 0.19 / 0.20 / 0.22 cm and
+# heading RMSE 0.15 / 0.15 / 0.14 deg after t_b (MANUAL_CONTROL; RC override 0.18-0.21 cm,
+# 0.15 deg), the predefined-time property holding (error at t_b/2 at 54-58 % of its
+# start, inside 2 cm / 2 deg from t_b on). The paper reports 1.03 cm / 2.72 deg in its
+# pool with this sensing. Print the figures with
 #   gcs dry-run profiles/tuned-smcft-10hz.yaml --seed N --out runs --quiet
-# and the plant-variation table with benchmarks/plant_variation.py.
+# and the plant-variation table (thrust x0.6/x1.5, inertia +-30 %, drag x0.5/x2,
+# buoyancy +-5 N, +50 ms sensor delay, a 12 V battery: depth RMSE within 1.6x nominal,
+# no limit cycle) with benchmarks/plant_variation.py.
+# Large heading errors: the torque is not the limit at 10 Hz (a 90 deg turn by t_b needs
+# ~0.6 N·m of 20, benchmarks/tb_feasibility.py), the loop's tracking is: from 90 and 95 deg
+# the heading is inside 2 deg by t_b (4.1 / 4.6 s), from 100 deg at 5.5 s, from 120 deg
+# at 6.2 s with 4.5 deg after t_b, all without a limit cycle. More heading K_i or K_d
+# reaches further but cycles with 50 ms more sensor delay.
 #
-# What makes 10 Hz work (the 50 Hz gains limit-cycle here at 13-15 cm / 7 deg):
+# What makes 10 Hz work (issue 12 measured the 50 Hz profile's gains on this sensing:
+# a limit cycle, 13-15 cm / 7 deg):
 # - estimator.depth: kalman. The Bar30 gives a new depth every 0.1 s; the filter predicts
 #   with the IMU's vertical specific force between readings and accounts for the reading's
 #   delay, so depth and heave rate come with little lag. The paper's Levant/Euler
 #   differentiators on a 10 Hz depth give a rate that lags by about a loop period:
-#   with this profile's gains and `estimator.depth: differentiator` depth RMSE is ~3 cm.
+#   with this profile's gains and `estimator.depth: differentiator` depth RMSE is 2.4-3.1 cm
+#   (seeds 0-1), out of the 2 cm band.
 # - estimator.yaw_rate: gyro. The heading rate is the gyro's (ATTITUDE's body rates),
 #   not a derivative of a 10 Hz heading, so it has neither the differentiator's lag nor
 #   its noise gain. The Levant differentiator (below) still gives the roll rate.
 # - wide boundary layers: at 10 Hz a thin boundary makes the integral of sign(S) a relay
 #   that, with a loop period of delay, cycles the depth at ~1 Hz (boundary 0.02 m/s:
-#   tau_z swinging +-10 N, 0.9 cm RMSE, out of the 2 cm band). With 0.2 m/s the integral
+#   tau_z swinging +-10 N, 1.15 cm RMSE, out of the 2 cm band). With 0.2 m/s the integral
 #   acts linearly (ki/boundary = 3.5 1/s), which ends the cycle.
 # - K_d below the 50 Hz profile's: the loop period plus the sensors' delay leave less
 #   phase margin, so S is pushed to zero about as fast as the loop still sees it.
@@ -60,7 +70,7 @@ controller:
   smc:
     kappa: 5.0                 # S_d decay, 1/s (the paper's)
     # tau = -K_d (S + K_i * integral of sat(S / boundary)). K_d / m is the rate at which S
-    # is pushed to 0 (depth: 60 N s/m on ~25 kg with added mass ~ 2.4 1/s); heading 2.5
+    # is pushed to 0 (depth: 60 N s/m on 11.5 kg + 14.6 kg added mass ~ 2.3 1/s); heading 2.5
     # and roll 0.5 N·m s/rad. Higher heading K_d (3-4) tracks better on the model but
     # cycles at ~1.5 Hz with 50 ms more sensor delay; roll 1-2 cycles at 2-5 deg: at 10 Hz
     # the roll axis (small inertia, passively stable) can only be held softly.
