@@ -108,11 +108,17 @@ async def test_bad_tb_is_refused_with_the_reason_and_the_old_value_kept(tuned_pr
             assert "t_b 5 s" in app.query_one("#controller").plain
 
         # gains typed as key=value are validated the same way
+        # (the gains the typed key does not name must stay as the shipped profile has them: read them
+        # from the profile rather than restating its numbers, which the tuning changes, e.g. kd.yaw)
+        kd0 = tuple(app.profile.controller.smc.kd)
         await submit(app, "g", "smc.kd.z=0")
         assert said(app, "refused") and app.profile.controller.smc.kd[2] == 150.0
+        assert tuple(app.profile.controller.smc.kd) == kd0
         await submit(app, "g", "smc.kd.z=160 mission.duration_s=25")
         kd = app.profile.controller.smc.kd
-        assert kd[2] == 160.0 and kd[3] == 2.0 and kd[5] == 2.5 and app.profile.mission.duration_s == 25.0
+        assert kd[2] == 160.0 and app.profile.mission.duration_s == 25.0
+        assert [k for i, k in enumerate(kd) if i != 2] == [k for i, k in enumerate(kd0) if i != 2], (kd0, kd)
+        assert kd[3] == 2.0 and kd[5] == 5.0   # roll and yaw as tuned-smcft-50hz.yaml ships them
 
         # PID needs gains this profile lacks: refused with the parser's reason, SMC-FT kept
         await press(app, "1")

@@ -41,7 +41,17 @@ def test_default_profile_is_the_shipped_tuned_yaml_wherever_we_run(tmp_path, mon
 @pytest.mark.skipif(not tmux_available(), reason="tmux is not installed")
 def test_gcs_tui_sitl_runs_in_a_100x30_terminal(tmp_path):
     """The real app, real terminal, real-time simulator: arm, start, look, quit (answering y)."""
-    screen, exited = capture_tui(("--sitl", "--profile", str(TUNED)), keys=("a", "s"), settle_s=3.0, cwd=tmp_path)
+    import yaml
+
+    # An already booted vehicle (sim.boot_elapsed_s: 30): this test is about the running mission on a
+    # real terminal, not the boot. A fresh boot (the profile's default) has no valid EKF until ~5.4 s
+    # after power-on, so the mission would still be "waiting for EKF" when the 3 s settle ends;
+    # `gcs tui` has no --set, hence a copy of the shipped profile with that one key changed.
+    booted = yaml.safe_load(TUNED.read_text())
+    booted["sim"]["boot_elapsed_s"] = 30
+    profile = tmp_path / "tuned-booted.yaml"
+    profile.write_text(yaml.safe_dump(booted, sort_keys=False))
+    screen, exited = capture_tui(("--sitl", "--profile", str(profile)), keys=("a", "s"), settle_s=3.0, cwd=tmp_path)
     (tmp_path / "tui.txt").write_text(screen)
     print(screen)
     assert "Traceback" not in screen and "Error" not in screen, screen

@@ -36,10 +36,13 @@ async def test_the_201st_and_250th_messages_reach_the_screen(tuned_profile, make
 
 
 async def test_why_the_mission_ended_stays_until_the_operator_dismisses_it(tuned_profile, make_app):
-    # no LOCAL_POSITION_NED from the vehicle: the mission refuses to fly, as seen on a real ArduSub
+    # no LOCAL_POSITION_NED from the vehicle: a mission asking for depth from it refuses to fly, as seen
+    # on a real ArduSub. The tuned profile now takes depth from SCALED_PRESSURE2 (which a stock vehicle
+    # sends), so the refusal is provoked explicitly with the old depth source.
     from dataclasses import replace
 
-    profile = replace(tuned_profile, sim=replace(tuned_profile.sim, positioning=False))
+    profile = replace(tuned_profile, sim=replace(tuned_profile.sim, positioning=False),
+                      mission=replace(tuned_profile.mission, depth_source="local_position_ned"))
     app = make_app(profile)
     async with app.run_test(size=SIZE) as pilot:
         await connected(pilot, app)
