@@ -182,8 +182,12 @@ def test_tuned_profile_runs_at_50_hz_with_a_boundary_layer():
     assert p.controller.type == "smcft"
     assert p.controller.smc.switching == "sat"
     assert all(p.controller.smc.boundary[i] > 0 for i in p.controller.axis_indices)
-    # its depth comes from the EKF stream (50 Hz), not the 10 Hz Bar30 (see the file)
-    assert p.mission.depth_source == "local_position_ned"
+    # it flies what a stock vehicle sends (see the file): depth from the Bar30 fused with the
+    # IMU in the Kalman filter, heading rate from the gyro, a step per new ATTITUDE
+    assert p.mission.depth_source == "scaled_pressure2"
+    assert p.estimator.depth == "kalman" and p.estimator.imu == "scaled_imu2"
+    assert p.estimator.yaw_rate == "gyro"
+    assert p.loop.trigger == "sample"
 
 
 @pytest.mark.parametrize("path", SHIPPED, ids=lambda p: p.name)

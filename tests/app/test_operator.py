@@ -205,14 +205,17 @@ async def test_messages_reach_listeners_past_the_200_the_lists_keep(rig):
 
 
 async def test_the_end_reason_stays_until_dismissed_and_mission_notes_stop_with_it(tuned):
-    # the vehicle sends no LOCAL_POSITION_NED: the mission refuses to fly (as seen on a real ArduSub)
-    session, sim = sim_session(tuned(**{"sim.positioning": False}), realtime=False)
+    # the vehicle sends no LOCAL_POSITION_NED: a mission that asks for it refuses to fly (as seen
+    # on a real ArduSub). The tuned profile now flies the Bar30 a stock vehicle has, so the
+    # missing source is asked for explicitly.
+    no_ned = {"sim.positioning": False, "mission.depth_source": "local_position_ned"}
+    session, sim = sim_session(tuned(**no_ned), realtime=False)
     op = Operator(session)
     lines: list[str] = []
     op.message_listeners.append(lines.append)
     try:
         await connect(op)
-        op.start(tuned(**{"sim.positioning": False}))
+        op.start(tuned(**no_ned))
         await until(lambda: not op.mission_active(), "the mission to fail")
         reason = op.end_reason
         assert reason is not None and reason.startswith("mission failed: no depth from local_position_ned"), reason
