@@ -18,7 +18,7 @@ from gcs.runtime.runner import dry_run, dry_run_async
 from gcs.runtime.stages import Measurement, euler_yaw_rate
 from gcs.vehicle import Attitude, Imu, Sample, Vehicle
 
-from .conftest import Sink
+from .conftest import PROFILES, Sink
 
 VEH = Codec(1, 1)
 
@@ -92,7 +92,10 @@ def _rows(run_dir):
 
 
 def test_the_default_profile_logs_no_filter_state_and_a_fixed_trigger(paper_profile, tmp_path):
-    prof = paper_profile("tuned-smcft-50hz.yaml", mission={"duration_s": 2.0}, controller={"t_b_s": 1.0})
+    # the paper's profile leaves estimator and loop.trigger at the app's defaults (differentiator,
+    # fixed); the tuned profile now sets kalman and sample itself
+    prof = paper_profile("paper-smcft-tb5.yaml", mission={"duration_s": 2.0}, controller={"t_b_s": 1.0})
+    assert "estimator" not in (PROFILES / "paper-smcft-tb5.yaml").read_text()  # the premise
     res = dry_run(prof, out_dir=tmp_path)
     rows = _rows(res.run_dir)
     assert {r["trigger"] for r in rows} == {"fixed"}

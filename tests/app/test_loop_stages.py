@@ -42,7 +42,11 @@ def test_a_move_starts_at_the_measured_pose(tmp_path):
     prof = _profile(tmp_path,
                     trajectory={"z": {"type": "move", "target": 0.80, "duration_s": 3.0},
                                 "yaw": {"type": "move", "target_deg": 150.0, "duration_s": 3.0}},
-                    sim={"initial_depth_m": 0.37, "initial_yaw_deg": 100.0},
+                    # booted (boot_elapsed_s 30): the anchoring is tested, not the boot. A fresh
+                    # boot makes the app wait ~4 s for the EKF before arming, and the buoyant
+                    # vehicle floats from 0.37 m to ~0.08 m meanwhile, too near 0 to tell a
+                    # reference anchored at the measurement from one starting at 0 m.
+                    sim={"initial_depth_m": 0.37, "initial_yaw_deg": 100.0, "boot_elapsed_s": 30},
                     mission={"duration_s": 4.0}, controller={"t_b_s": 2.0})
     res = dry_run(prof, out_dir=tmp_path / "runs")
     rows = _rows(res)
@@ -53,7 +57,11 @@ def test_a_move_starts_at_the_measured_pose(tmp_path):
           f"heading {float(first['yaw_deg']):.3f} deg, reference {float(first['yaw_d_deg']):.3f} deg")
     # started at 0.37 m, a little shallower by now (buoyant while arming): far from 0 either way
     assert 0.15 < depth <= 0.38
-    assert depth_d == pytest.approx(depth, abs=1e-6)
+    # the reference starts at the depth the controller measures: with the tuned profile's Kalman
+    # filter that is its estimate (depth_est_m), which the Bar30 reading matches to ~0.1 mm here
+    depth_est = float(first["depth_est_m"])
+    assert depth_d == pytest.approx(depth_est, abs=1e-6)
+    assert depth_est == pytest.approx(depth, abs=1e-3)
     assert float(first["yaw_d_deg"]) == pytest.approx(float(first["yaw_deg"]), abs=1e-4)
     assert float(first["yaw_deg"]) == pytest.approx(100.0, abs=10.0)
     # and the move still ends at its target
