@@ -103,8 +103,12 @@ def test_the_default_profile_logs_no_filter_state_and_a_fixed_trigger(paper_prof
 
 
 def test_kalman_state_is_logged_per_step(paper_profile, tmp_path):
-    prof = paper_profile("tuned-smcft-50hz.yaml", mission={"duration_s": 3.0}, controller={"t_b_s": 1.0},
-                         estimator={"depth": "kalman"})
+    # a depth source stamped with no reading delay (the EKF's baro depth, as local_position_ned
+    # was when the tuned profile used it), so the estimate should sit on the reading. The
+    # profile's Bar30 readings are 40 ms old and the filter deliberately leads them by
+    # rate x delay: ~5 cm in this t_b = 1 s dive at ~1 m/s.
+    prof = paper_profile("tuned-smcft-50hz.yaml", mission={"duration_s": 3.0, "depth_source": "global_position_int"},
+                         controller={"t_b_s": 1.0}, estimator={"depth": "kalman"})
     res = dry_run(prof, out_dir=tmp_path)
     assert res.reason == "mission complete"
     rows = _rows(res.run_dir)
