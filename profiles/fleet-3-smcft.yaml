@@ -7,7 +7,9 @@ name: fleet-3-smcft
 description: Three vehicles, different initial depth and heading errors, one t_b.
 
 connection: {url: sitl}
-loop: {rate_hz: 50}
+# Sensing as in tuned-smcft-50hz.yaml, what a stock BlueROV2 sends (no LOCAL_POSITION_NED):
+# Bar30 depth fused with the IMU in the Kalman filter, gyro heading rate, a step per ATTITUDE.
+loop: {rate_hz: 50, trigger: sample}
 controller:
   type: smcft
   t_b_s: 8.0
@@ -15,12 +17,16 @@ controller:
   tau_limit: {z: 80, roll: 8, yaw: 20}
   smc:
     kappa: 5.0
-    kd: {z: 150, roll: 2.0, yaw: 2.5}
-    ki: {z: 0.5, roll: 0.05, yaw: 0.05}
+    # the tuned 50 Hz profile's gains and depth layer (see there why): with this sensing the
+    # old kd.yaw 2.5, ki {z 0.5, yaw 0.05}, boundary.z 0.02 left 1.2-1.3 cm depth error after
+    # t_b (a limit cycle against the estimate's lag), these 0.3-0.4 cm (seeds 1-3)
+    kd: {z: 150, roll: 2.0, yaw: 5.0}
+    ki: {z: 0.25, roll: 0.05, yaw: 0.2}
     switching: sat
-    boundary: {z: 0.02, roll: 0.05, yaw: 0.05}
+    boundary: {z: 0.1, roll: 0.05, yaw: 0.05}
   tbg: {alpha0: 1.005, delta: 0.001, alpha_c: {z: 2.0, roll: 4.0, yaw: 2.0}}
-differentiator:
+estimator: {depth: kalman, imu: scaled_imu2, bias_walk: 0.01, yaw_rate: gyro}
+differentiator:              # roll's rate
   type: levant
   lipschitz: {z: 2.0, roll: 5.0, yaw: 2.0}
 trajectory:
@@ -29,7 +35,7 @@ trajectory:
   roll: {type: constant, value_deg: 0}
 mission:
   duration_s: 20
-  depth_source: local_position_ned   # the EKF depth (see tuned-smcft-50hz.yaml)
+  depth_source: scaled_pressure2     # the Bar30 (see tuned-smcft-50hz.yaml)
 safety: {min_depth_m: -0.2, max_depth_m: 0.95}
 sim: {floor_depth_m: 1.0}
 
