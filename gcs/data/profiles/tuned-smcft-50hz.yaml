@@ -42,14 +42,15 @@ controller:
     kappa: 5.0                 # S_d decay, 1/s
     # K_d sets how hard S is pushed to 0: with mass m, S decays roughly as exp(-K_d t / m),
     # so K_d / m ~ 4-10 1/s (time constant 0.1-0.25 s, several loop periods at 50 Hz).
-    # yaw 5.0 (was 2.5): the heading demand on the sinusoid is ~0.3 N·m, near the T200
-    # deadband; with the softer gain a 12 V battery the app does not know about overshot
-    # every turn by ~3 deg (1.4 deg RMSE), with 5.0 it stays at ~0.2 deg.
-    kd: {z: 150, roll: 2.0, yaw: 5.0}       # N s/m, N·m s/rad
+    # yaw stays 2.5: 5.0 limit-cycles the heading at 2.3 Hz (0.8 deg) with 50 ms more
+    # sensor delay; 3.5 already halves that margin (0.23 deg there against 0.13).
+    kd: {z: 150, roll: 2.0, yaw: 2.5}       # N s/m, N·m s/rad
     # ki: integral of sat(S_eta / boundary), rejects buoyancy and thrust-curve error. On
     # depth it is what limit-cycles against the estimate's lag: ki.z 1.0 already gives a
     # ~1.7 Hz, ~1 cm cycle in the stock simulator; 0.25 keeps it well clear.
-    # ki.yaw 0.2 (was 0.05): the same 12 V case; it also halves drag x2's heading error.
+    # ki.yaw 0.2 (was 0.05): the heading demand on the sinusoid is ~0.3 N·m, near the T200
+    # deadband; with 0.05 a 12 V battery the app is not told about overshot every turn by
+    # ~3 deg (1.4 deg RMSE, out of the 2 deg band); with 0.2, 0.36 deg. Drag x2: 0.35 -> 0.13.
     ki: {z: 0.25, roll: 0.05, yaw: 0.2}
     switching: sat             # boundary layer instead of sign() against chattering...
     # ...of this width in S units (m/s, rad/s). Depth 0.1 m/s (was 0.02): a narrower layer
