@@ -18,9 +18,10 @@ controller:
   smc:
     kappa: 5.0
     # the tuned 50 Hz profile's gains and depth layer (see there why): with this sensing the
-    # old kd.yaw 2.5, ki {z 0.5, yaw 0.05}, boundary.z 0.02 left 1.2-1.3 cm depth error after
-    # t_b (a limit cycle against the estimate's lag), these 0.3-0.4 cm (seeds 1-3)
-    kd: {z: 150, roll: 2.0, yaw: 5.0}
+    # old ki {z 0.5, yaw 0.05}, boundary.z 0.02 left 1.2-1.3 cm depth error after t_b (a
+    # limit cycle against the estimate's lag), these 0.3-0.4 cm (seeds 1-3); kd.yaw 2.5 as
+    # there (5.0 limit-cycles at 2.3 Hz with 50 ms more sensor delay)
+    kd: {z: 150, roll: 2.0, yaw: 2.5}
     ki: {z: 0.25, roll: 0.05, yaw: 0.2}
     switching: sat
     boundary: {z: 0.1, roll: 0.05, yaw: 0.05}

@@ -6,11 +6,13 @@ the SIMULATOR itself (armed flag, thruster PWMs), never on the app's belief alon
 
 import math
 import re
+from pathlib import Path
 
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose, assert_array_equal
 
+from gcs.profile import load_profile
 from gcs.tui.screens import ConfirmQuit, HelpScreen
 
 from .conftest import connected, press, sim_time_passes, submit, type_into, until
@@ -118,7 +120,8 @@ async def test_bad_tb_is_refused_with_the_reason_and_the_old_value_kept(tuned_pr
         kd = app.profile.controller.smc.kd
         assert kd[2] == 160.0 and app.profile.mission.duration_s == 25.0
         assert [k for i, k in enumerate(kd) if i != 2] == [k for i, k in enumerate(kd0) if i != 2], (kd0, kd)
-        assert kd[3] == 2.0 and kd[5] == 5.0   # roll and yaw as tuned-smcft-50hz.yaml ships them
+        shipped = load_profile(Path(__file__).parents[2] / "profiles" / "tuned-smcft-50hz.yaml").controller.smc.kd
+        assert kd[3] == shipped[3] and kd[5] == shipped[5]   # roll and yaw as the profile ships them
 
         # PID needs gains this profile lacks: refused with the parser's reason, SMC-FT kept
         await press(app, "1")
