@@ -73,6 +73,7 @@ class Telemetry:
     position_ned: Sample[PositionNED] | None = None
     imu: dict[str, Sample[Imu]] = field(default_factory=dict)  #: per message name: raw_imu, scaled_imu2
     ekf: Sample[EkfStatus] | None = None  #: EKF_STATUS_REPORT
+    ekf_valid_since_rx: float | None = None  #: t_rx of the first report of the current run of valid flags
     health: Sample[SysHealth] | None = None  #: SYS_STATUS sensor bits
     statustext: list[tuple[float, int, str]] = field(default_factory=list)  #: (t_rx, severity, text)
     params: dict[str, float] = field(default_factory=dict)
@@ -179,6 +180,10 @@ class Vehicle:
                 tm.imu[mtype.lower()] = Sample(imu, t_imu, t)
         elif mtype == "EKF_STATUS_REPORT":
             ekf = EkfStatus(msg.flags, msg.velocity_variance, msg.pos_vert_variance, msg.compass_variance)
+            if ekf.missing:
+                tm.ekf_valid_since_rx = None
+            elif tm.ekf_valid_since_rx is None:
+                tm.ekf_valid_since_rx = t
             tm.ekf = Sample(ekf, tv, t)
         elif mtype in ("SCALED_PRESSURE", "SCALED_PRESSURE2"):
             p_pa = msg.press_abs * 100.0

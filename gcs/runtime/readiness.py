@@ -20,7 +20,12 @@ match wins (:func:`not_ready`):
    velocity and vertical position and not EKF_UNINITIALIZED, and, if this session saw the
    EKF start ("EKF3 IMU0 initialised"), also its yaw alignment ("... yaw alignment
    complete"). SYS_STATUS's AHRS bit is not used then: ArduSub reports it healthy only
-   ~20 s after its EKF is valid (the tlogs above).
+   ~20 s after its EKF is valid (the tlogs above). The alignment text is said once (twice,
+   one per IMU) and a lossy link can lose it: once the flags have stayed valid for
+   :data:`YAW_TEXT_GRACE_S` without it, it was lost, not pending (ArduPilot's EKF3 reports
+   ATTITUDE only when its filter is healthy, which needs the yaw alignment when it uses a
+   compass; the tlogs above and the simulator raise the flags with or after the text), so
+   the flags decide.
 2. No report (older firmware, or a simulator without one): not ready while the boot texts
    say the attitude still comes from DCM ("AHRS: DCM active" with no "AHRS: EKF* active"
    after it) or the EKF started without its yaw alignment; else SYS_STATUS decides: not
@@ -33,6 +38,11 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 from gcs.vehicle import Telemetry
+
+#: how long valid EKF flags without the yaw-alignment text mean the text was lost (s); the
+#: firmware says it at or before the flags turn valid (tlogs: 0.31 s before), so on a link
+#: that delivers both, the text is never later than the flags by more than reordering.
+YAW_TEXT_GRACE_S = 1.0
 
 
 def _boot_text_missing(texts: Sequence[tuple[float, int, str]]) -> str | None:
@@ -65,7 +75,11 @@ def not_ready(tm: Telemetry, since_rx_s: float = float("-inf")) -> str | None:
         missing = tm.ekf.value.missing
         if missing:
             return "EKF flags: no " + ", ".join(missing) + f" (flags 0x{tm.ekf.value.flags:x})"
-        return "yaw alignment" if boot == "yaw alignment" else None
+        if boot != "yaw alignment":
+            return None
+        valid_since = tm.ekf_valid_since_rx
+        lost = valid_since is not None and tm.ekf.t_rx - valid_since >= YAW_TEXT_GRACE_S
+        return None if lost else "yaw alignment"
     if boot is not None:
         return boot
     if tm.health is not None:

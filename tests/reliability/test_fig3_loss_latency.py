@@ -75,3 +75,19 @@ def test_mission_starts_on_most_seeds_under_30pct_loss(profile):
             why.append(f"seed {seed}: {exc}")
     print(f"\nFIG 3b {SPEC}: mission started on {started} of 8 fault seeds; failures: {why}")
     assert started == 8, why
+
+
+def test_a_lost_yaw_alignment_text_does_not_block_the_start_forever():
+    # the app fix behind FIG 3b seed 2: the loss ate both "initial yaw alignment complete"
+    # texts (said once per IMU); valid EKF flags for YAW_TEXT_GRACE_S then decide
+    from gcs.runtime.readiness import YAW_TEXT_GRACE_S, not_ready
+    from tests.app.test_readiness import BOOT, _telemetry_after, ekf
+
+    script = [x for x in BOOT if b"yaw alignment" not in x[1]]
+    t_valid = 5.55  # the first valid report of the tlog's script
+    reports = [(t_valid + 0.5 * k, ekf(0xE7)) for k in range(1, 5)]
+    assert not_ready(_telemetry_after(script + reports, t_valid + YAW_TEXT_GRACE_S - 0.1)) == "yaw alignment"
+    assert not_ready(_telemetry_after(script + reports, t_valid + YAW_TEXT_GRACE_S + 0.1)) is None
+    # flags that went invalid again restart the wait
+    relapse = script + [(6.0, ekf(0)), (6.5, ekf(0xE7)), (7.0, ekf(0xE7))]
+    assert not_ready(_telemetry_after(relapse, 7.1)) == "yaw alignment"
