@@ -47,7 +47,11 @@ def test_supervisor_frozen_and_stale_depth_closed_form():
 
 
 def _rewriter(kind, frozen_s):
-    """rx hook: from mission time FAULT_AT_S freeze LOCAL_POSITION_NED.z, or drop it."""
+    """rx hook: from mission time FAULT_AT_S freeze the depth sensor's reading, or drop it.
+
+    The tuned profile takes depth from SCALED_PRESSURE2 (the Bar30 of a stock vehicle), so
+    the fault is on that message: its press_abs held at the first value after FAULT_AT_S
+    (frozen), or the message dropped (stale)."""
     codec = Codec(1, 1)  # re-encode as the vehicle; the app's Link ignores sequence gaps
     held = {}
 
@@ -56,14 +60,14 @@ def _rewriter(kind, frozen_s):
             return data
         out = []
         for msg, raw in frames_of(data):
-            if msg.get_type() != "LOCAL_POSITION_NED":
+            if msg.get_type() != "SCALED_PRESSURE2":
                 out.append(raw)
                 continue
             if kind == "stale":
                 continue
-            z = held.setdefault("z", msg.z)
-            out.append(codec.encode(mavlink.MAVLink_local_position_ned_message(
-                msg.time_boot_ms, msg.x, msg.y, z, msg.vx, msg.vy, msg.vz)))
+            p = held.setdefault("press_abs", msg.press_abs)
+            out.append(codec.encode(mavlink.MAVLink_scaled_pressure2_message(
+                msg.time_boot_ms, p, msg.press_diff, msg.temperature, msg.temperature_press_diff)))
         return b"".join(out)
 
     return hook
