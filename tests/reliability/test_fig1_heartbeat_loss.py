@@ -2,13 +2,17 @@
 no motion until the operator restarts, and without relying on the vehicle's own failsafe.
 
 The link is silenced with the fault injector's ``drop=T:D`` (T on the clock from the first
-byte; the mission starts ~2 s in, after connect, streams and arming)."""
+byte; the simulator is a stock vehicle booting from power-on, so the mission starts ~6 s in:
+its EKF is valid at ~5.4 s (the compass alignment), then streams and arming)."""
 
 import numpy as np
 
 from .conftest import at_mission_time, fly_sim, is_neutral
 
-DROP_AT_S = 8.0  # clock time from the first byte: mission t ~ 6 s
+# clock time from the first byte, for mission t ~ 6 s: the mission starts at 6.0 s from the first
+# byte on the fresh boot (8.0 s was mission t 2.00 s), so 6 s + 6 s (was 8.0 when the mission
+# started ~2 s in on a vehicle already booted at t = 0)
+DROP_AT_S = 12.0
 
 
 def _detection(fl):
