@@ -102,7 +102,9 @@ def test_a_hostile_ground_pressure_parameter_cannot_make_depth_non_finite():
 
 
 def test_dry_run_with_hostile_telemetry_sends_only_finite_in_range_commands(profile):
-    prof = profile(mission__duration_s=12.0)
+    # a vehicle with positioning, so that LOCAL_POSITION_NED is sent and can be made hostile too
+    # (a stock vehicle sends none; the tuned profile's depth is SCALED_PRESSURE2, hostile below)
+    prof = profile(mission__duration_s=12.0, sim__positioning=True)
     rng = random.Random(3)
     vcodec = Codec(1, 1)  # the vehicle's identity, so the app takes these frames as real
     foreign = FrameFuzzer(seed=4, sysids=(77,), p_sysid=1.0)
