@@ -216,7 +216,29 @@ class Mission:
             raise MissionError(str(exc)) from None
         finally:
             await self.shutdown()
+        if reason == self.DISARMED:
+            reason = await self._was_it_a_reboot(reason)
         return reason
+
+    #: why a mission stops when the vehicle disarms under it
+    DISARMED = "vehicle disarmed (its own failsafe or another station)"
+    #: after that stop, how long to look for the proof that the disarm was a reboot (s).
+    #: ArduSub sends only HEARTBEATs (disarmed) for ~1.75 s after a reboot (its 4.7 tlogs),
+    #: so the app sees "disarmed" first; then time_boot_ms restarts and
+    #: Vehicle.REBOOT_CONFIRM messages of the 50 Hz streams prove it within ~0.1 s.
+    REBOOT_PROOF_S = 3.0
+
+    async def _was_it_a_reboot(self, reason: str) -> str:
+        """After the (already neutral) stop on a disarm: tell the operator if it was a reboot."""
+        prev, self.phase = self.phase, "stopping"
+        deadline = self.clock.now() + self.REBOOT_PROOF_S
+        while self.vehicle.reboots <= self._reboots_at_start and self.clock.now() < deadline:
+            await self.clock.sleep(0.05)
+        self.phase = prev
+        if self.vehicle.reboots <= self._reboots_at_start:
+            return reason
+        self.note("the vehicle rebooted: its time_boot_ms restarted (the disarm was its new boot)")
+        return "vehicle rebooted (seen first as disarmed at the stop)"
 
     async def fly(self, t_start: float | None = None) -> str:
         """The fixed-rate control loop from ``t_start`` (clock s; default now). Returns the end reason."""
@@ -327,7 +349,7 @@ class Mission:
         if v.reboots > self._reboots_at_start:
             self.abort("vehicle rebooted")
         elif self._was_armed and not v.tm.armed and self._stop_reason is None:
-            self.abort("vehicle disarmed (its own failsafe or another station)")
+            self.abort(self.DISARMED)
         self._was_armed = self._was_armed or v.tm.armed
 
     def step(self, t_m: float, now: float, trigger: str = "fixed") -> StepRecord:

@@ -200,7 +200,10 @@ def test_vehicle_reboot_mid_mission_stops_safely(paper_profile, tmp_path):
         return res, holder, sent
 
     res, holder, sent = asyncio.run(go())
+    # as on the firmware, the new boot sends only HEARTBEATs (disarmed) for 1.75 s: the mission
+    # stops on the disarm at once, and the end reason says "rebooted" once time_boot_ms proves it
     assert "rebooted" in res.reason
+    assert "stop: " + holder["m"].DISARMED in holder["m"].messages
     t_reboot = holder["t_reboot"]
     period = 1.0 / prof.loop.rate_hz
 
@@ -208,7 +211,8 @@ def test_vehicle_reboot_mid_mission_stops_safely(paper_profile, tmp_path):
         return (m.x, m.y, m.z, m.r, m.s, m.t) == (0, 0, 500, 0, 0, 0)
 
     after = [(t, m) for t, m in _manual_controls(sent) if t >= t_reboot]
-    # detected at the first message of the new boot, within two control periods
+    # stopped at the first message of the new boot (its HEARTBEAT, at once), at the next step:
+    # no attitude comes any more, so the sample-triggered loop's watchdog, two control periods
     assert all(neutral(m) for t, m in after if t > t_reboot + 2 * period)
     assert len(after) >= 3 and all(neutral(m) for _, m in after[-3:]), "shutdown did not send neutral"
     print(f"reboot at {t_reboot - holder['m'].t_start:.2f} s; mission ended: {res.reason}")
