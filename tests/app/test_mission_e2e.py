@@ -221,8 +221,9 @@ def test_vehicle_reboot_mid_mission_stops_safely(paper_profile, tmp_path):
 def test_a_depth_source_the_vehicle_does_not_send_is_refused_with_the_alternatives(paper_profile, tmp_path):
     from gcs.runtime.mission import MissionError
 
-    # the tuned profile takes depth from LOCAL_POSITION_NED, which a vehicle without
-    # positioning does not send
-    prof = paper_profile("tuned-smcft-50hz.yaml", sim={"positioning": False}, mission={"duration_s": 10.0})
+    # the tuned profile set to take depth from LOCAL_POSITION_NED, which a vehicle without
+    # positioning (a stock one) does not send (the shipped profile takes SCALED_PRESSURE2)
+    prof = paper_profile("tuned-smcft-50hz.yaml", sim={"positioning": False},
+                         mission={"duration_s": 10.0, "depth_source": "local_position_ned"})
     with pytest.raises(MissionError, match="no depth from local_position_ned.*scaled_pressure2"):
         dry_run(prof, out_dir=tmp_path)
