@@ -12,6 +12,7 @@ from pydantic import AfterValidator, BeforeValidator, Field, ValidationInfo, fie
 from pydantic.dataclasses import dataclass
 
 from gcs.link.endpoint import Endpoint, parse_endpoint
+from gcs.profile.estimator import EstimatorConfig
 from gcs.profile.models import (
     AXES,
     AXIS_YAML,
@@ -46,7 +47,8 @@ from gcs.profile.models import (
     thaw,
     vec,
 )
-from sitl.params import BatteryVoltage, NonNegative, PositiveOrNone, Vec3, VehicleParams
+from gcs.profile.simulated import SimConfig
+from sitl.params import BatteryVoltage
 
 ControllerType = Literal["pid", "asmc", "smcft"]
 DepthSource = Literal["scaled_pressure2", "scaled_pressure", "global_position_int", "vfr_hud", "local_position_ned"]
@@ -94,16 +96,19 @@ class ConnectionConfig(Section):
 
 @dataclass(frozen=True, config=CONFIG)
 class OutputConfig(Section):
-    """``output:`` — ``mode`` (MANUAL_CONTROL or RC_CHANNELS_OVERRIDE messages) and
-    ``max_thrust_fraction``, a scale in (0, 1] on the axis commands."""
+    """``output:`` — ``mode`` (MANUAL_CONTROL or RC_CHANNELS_OVERRIDE messages),
+    ``max_thrust_fraction``, a scale in (0, 1] on the axis commands, and ``battery_v``, the
+    battery voltage (V) the allocation's T200 curve assumes (a real vehicle's may differ)."""
     mode: Literal["manual_control", "rc_override"] = "manual_control"
     max_thrust_fraction: Annotated[float, STRICT, Field(gt=0, le=1), expect("a number in (0, 1]")] = 1.0
+    battery_v: BatteryVoltage = 14.8
 
 
 @dataclass(frozen=True, config=CONFIG)
 class LoopConfig(Section):
     """``loop:`` — ``rate_hz``, the control rate, Hz, in (0, 100] (the paper ran at 10 Hz)."""
     rate_hz: Annotated[Positive, remember("rate_hz"), CHECK_DEFAULT] = 10.0
+    trigger: Literal["fixed", "sample"] = "fixed"  # sample: a step on each new ATTITUDE (watchdog: fixed)
 
     @field_validator("rate_hz")
     @classmethod
@@ -127,6 +132,7 @@ class MissionConfig(Section):
     arm: Flag = True
     disarm_at_end: Flag = True
     depth_source: DepthSource = "scaled_pressure2"
+    ready_timeout_s: Positive = 30.0  # s to wait for the vehicle's EKF before refusing (gcs.runtime.readiness)
 
 
 @dataclass(frozen=True, config=CONFIG)
@@ -299,40 +305,6 @@ class LoggingConfig(Section):
     tlog: Flag = True
 
 
-@dataclass(frozen=True, config=CONFIG)
-class SimConfig(Section):
-    """``sim:`` — the simulated world of dry runs (``connection.url: sitl``): ``seed`` of every
-    random stream, start depth (m) and heading (rad, written ``initial_yaw_deg``), battery (V),
-    floor depth (m, or None: open water), constant current (m/s, NED) and its Gauss-Markov
-    sigma (m/s), depth noise sigma (m), ``vehicle`` (the simulator's own
-    :class:`sitl.params.VehicleParams`, validated by it), and ``positioning`` (a DVL:
-    LOCAL_POSITION_NED is sent only then)."""
-    yaml_hints: ClassVar[dict[str, str]] = {"initial_yaw_rad": "write initial_yaw_deg (degrees)"}
-    seed: Annotated[int, STRICT, Field(ge=0), expect("an integer >= 0")] = 0
-    initial_depth_m: Real = 0.2
-    initial_yaw_rad: Real = math.radians(240.0)
-    battery_v: BatteryVoltage = 14.8
-    floor_depth_m: PositiveOrNone = None
-    current_ned_mps: Vec3 = (0.0, 0.0, 0.0)
-    current_sigma_mps: NonNegative = 0.0
-    depth_noise_m: NonNegative = 0.001
-    vehicle: VehicleParams = VehicleParams()
-    positioning: Flag = True
-
-    @field_validator("vehicle", mode="before")
-    @classmethod
-    def _vehicle(cls, value: Any) -> Any:
-        if value is not None and not isinstance(value, (dict, VehicleParams)):
-            fail(f"expected a mapping of simulator vehicle parameters, got {show(value)}")
-        return {} if value is None else value
-
-    @model_validator(mode="after")
-    def _above_floor(self) -> Self:
-        if self.floor_depth_m is not None and self.initial_depth_m > self.floor_depth_m:
-            fail(f"{self.initial_depth_m:g} m is below sim.floor_depth_m ({self.floor_depth_m:g} m)", "initial_depth_m")
-        return self
-
-
 class FrozenDict(Mapping[str, Any]):
     """An immutable, hashable, picklable mapping (nested values frozen too): a fleet member's
     free-form overrides. :meth:`to_dict` gives back plain dicts and lists."""
@@ -405,6 +377,7 @@ class Profile(Section):
     mission: MissionConfig = MissionConfig()
     controller: ControllerConfig
     differentiator: DifferentiatorConfig = DifferentiatorConfig()
+    estimator: EstimatorConfig = EstimatorConfig()
     trajectory: TrajectoryConfig
     safety: SafetyConfig = SafetyConfig()
     logging: LoggingConfig = LoggingConfig()

@@ -11,7 +11,7 @@ from __future__ import annotations
 import asyncio
 import contextlib
 import logging
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 
 from gcs.clock import Clock
 from gcs.errors import SessionError
@@ -106,9 +106,12 @@ class Session:
             self.note("signing set up on the vehicle")
         self.connected = True
 
-    async def assert_streams(self, rate_hz: float, depth_msg_id: int, position: bool = False) -> None:
+    async def assert_streams(self, rate_hz: float, depth_msg_id: int, position: bool = False,
+                             extra: Mapping[int, float] | None = None) -> None:
         """Ask for the message rates a loop at ``rate_hz`` needs (again after any reconnect);
-        ``position``: also LOCAL_POSITION_NED (x/y control)."""
+        ``position``: also LOCAL_POSITION_NED (x/y control); ``extra``: message id -> Hz for
+        what the estimator or the loop's trigger needs (overrides the defaults). Never waits
+        for a message to arrive: the checks that need one do, with their own timeouts."""
         # Faster than the loop: a sample then waits at most a fraction of a period on the
         # vehicle before it is sent (the sensor's own rate is the vehicle's business).
         wanted = {
@@ -119,6 +122,7 @@ class Session:
         }
         if position:
             wanted[mavlink.MAVLINK_MSG_ID_LOCAL_POSITION_NED] = 50.0
+        wanted.update(extra or {})
         for msg_id, hz in wanted.items():
             try:
                 res = await self.vehicle.set_message_interval(msg_id, hz)

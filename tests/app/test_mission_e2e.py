@@ -200,7 +200,10 @@ def test_vehicle_reboot_mid_mission_stops_safely(paper_profile, tmp_path):
         return res, holder, sent
 
     res, holder, sent = asyncio.run(go())
+    # as on the firmware, the new boot sends only HEARTBEATs (disarmed) for 1.75 s: the mission
+    # stops on the disarm at once, and the end reason says "rebooted" once time_boot_ms proves it
     assert "rebooted" in res.reason
+    assert "stop: " + holder["m"].DISARMED in holder["m"].messages
     t_reboot = holder["t_reboot"]
     period = 1.0 / prof.loop.rate_hz
 
@@ -208,7 +211,8 @@ def test_vehicle_reboot_mid_mission_stops_safely(paper_profile, tmp_path):
         return (m.x, m.y, m.z, m.r, m.s, m.t) == (0, 0, 500, 0, 0, 0)
 
     after = [(t, m) for t, m in _manual_controls(sent) if t >= t_reboot]
-    # detected at the first message of the new boot, within two control periods
+    # stopped at the first message of the new boot (its HEARTBEAT, at once), at the next step:
+    # no attitude comes any more, so the sample-triggered loop's watchdog, two control periods
     assert all(neutral(m) for t, m in after if t > t_reboot + 2 * period)
     assert len(after) >= 3 and all(neutral(m) for _, m in after[-3:]), "shutdown did not send neutral"
     print(f"reboot at {t_reboot - holder['m'].t_start:.2f} s; mission ended: {res.reason}")
@@ -217,8 +221,9 @@ def test_vehicle_reboot_mid_mission_stops_safely(paper_profile, tmp_path):
 def test_a_depth_source_the_vehicle_does_not_send_is_refused_with_the_alternatives(paper_profile, tmp_path):
     from gcs.runtime.mission import MissionError
 
-    # the tuned profile takes depth from LOCAL_POSITION_NED, which a vehicle without
-    # positioning does not send
-    prof = paper_profile("tuned-smcft-50hz.yaml", sim={"positioning": False}, mission={"duration_s": 10.0})
+    # the tuned profile set to take depth from LOCAL_POSITION_NED, which a vehicle without
+    # positioning (a stock one) does not send (the shipped profile takes SCALED_PRESSURE2)
+    prof = paper_profile("tuned-smcft-50hz.yaml", sim={"positioning": False},
+                         mission={"duration_s": 10.0, "depth_source": "local_position_ned"})
     with pytest.raises(MissionError, match="no depth from local_position_ned.*scaled_pressure2"):
         dry_run(prof, out_dir=tmp_path)
