@@ -20,7 +20,8 @@ import time
 from collections.abc import Awaitable, Callable
 from typing import Any
 
-from gcs.control import Z
+from gcs.control import YAW, Z
+from gcs.control.feasibility import ReferenceBound, check_initial_error
 from gcs.errors import MissionError
 from gcs.link.codec import mavlink
 from gcs.runlog import RunLog
@@ -36,7 +37,7 @@ from gcs.runtime.record import (
     StepSnapshot,
 )
 from gcs.runtime.session import Session, SessionError
-from gcs.runtime.stages import Restart
+from gcs.runtime.stages import Restart, Tracking
 from gcs.vehicle import VehicleError
 
 __all__ = ["Mission", "MissionError", "LoopStats", "StepSnapshot", "StepRecord", "Restart"]
@@ -352,6 +353,23 @@ class Mission:
             self.abort(self.DISARMED)
         self._was_armed = self._was_armed or v.tm.armed
 
+    def _check_tb(self, t_m: float, trk: Tracking) -> None:
+        """Warn at the start when the measured initial error makes t_b infeasible within the
+        axis' tau_limit (:func:`gcs.control.feasibility.check_initial_error`, nominal plant)."""
+        c = self.profile.controller
+        tb = self.stages.controller.tb_s
+        ref = self.stages.reference.reference
+        if c.type != "smcft" or tb is None or ref is None:
+            return
+        for axis, i in (("yaw", YAW), ("z", Z)):
+            if not (self.plan.axis_mask[i] and ref.active[i]):
+                continue
+            bound = ReferenceBound.over(ref[i], t_m, t_m + tb)
+            f = check_initial_error(axis, float(trk.e[i]), tb, float(c.tau_limit[i]), reference=bound,
+                                    alpha0=c.tbg.alpha0, delta=c.tbg.delta)
+            if not f.feasible:
+                self.note(f"warning: {f.message}")
+
     def step(self, t_m: float, now: float, trigger: str = "fixed") -> StepRecord:
         """One control period at mission time ``t_m`` (s): the stages in data-flow order, then
         the record to the observers. The first step starts the controller."""
@@ -363,6 +381,7 @@ class Mission:
         trk = st.reference.track(t_m, est)  # anchored at the first measurement
         if prev is None:
             st.controller.start(t_m, trk)
+            self._check_tb(t_m, trk)
         elif self._command is not None:
             cmd, self._command = self._command, None
             self.note(st.controller.restart(t_m, trk, cmd))

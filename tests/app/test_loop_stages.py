@@ -210,3 +210,19 @@ def _move(target):
     from gcs.profile import MoveRef
 
     return MoveRef(target=target, duration_s=3.0)
+
+
+@pytest.mark.parametrize("tb_s, warned", [(0.5, True), (5.0, False)])
+def test_an_infeasible_tb_for_the_measured_heading_error_is_said_at_the_start(tmp_path, tb_s, warned):
+    """180 deg off at the start: gcs.control.feasibility says t_b >= ~2 s is needed with the
+    tuned yaw tau_limit (20 N·m), so 0.5 s is warned about with the operator's message and 5 s
+    is not (the warning names the error, the t_b needed and the limit)."""
+    prof = _profile(tmp_path, trajectory={"yaw": {"type": "constant", "value_deg": 270.0}},
+                    sim={"initial_yaw_deg": 90.0, "boot_elapsed_s": 30},
+                    mission={"duration_s": tb_s + 0.5}, controller={"t_b_s": tb_s})
+    res = dry_run(prof, out_dir=tmp_path / "runs")
+    warnings = [m for m in res.mission.messages if m.startswith("warning: heading error")]
+    assert bool(warnings) is warned, res.mission.messages
+    if warned:
+        assert "needs t_b >=" in warnings[0] and "yaw tau_limit 20" in warnings[0] and "infeasible" in warnings[0]
+        assert warnings[0] in (res.run_dir / "events.log").read_text()
