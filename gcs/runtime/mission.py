@@ -265,12 +265,8 @@ class Mission:
                 self.stats.miss_times_s.append(round(now - self.t_start, 3))
                 k = int((now - self.t_start) / period)
             t_m = now - self.t_start
-            self._check_vehicle(now)
-            if self._stop_reason is not None:
-                return self._stop_reason
-            if t_m > p.duration_s + 1e-9:
-                latched = self.supervisor.latched_reason
-                return "mission complete" if latched is None else f"stopped: {latched}"
+            if (end := self._end_reason(t_m, now)) is not None:
+                return end
             self.step(t_m, now)
             k += 1
 
@@ -315,7 +311,6 @@ class Mission:
         """The sample-synchronous loop: a step per new ATTITUDE (depth is the estimator's
         latest), at most one per :attr:`MIN_SPACING` periods; a watchdog steps on the fixed
         schedule while no attitude has come for :attr:`WATCHDOG_PERIODS` periods."""
-        p = self.plan
         assert self.t_start is not None
         last_step = self.clock.now() - period  # the first sample steps at once
         seen: float | None = None
@@ -335,14 +330,20 @@ class Mission:
                 self.note("loop: no attitude sample; on the fixed schedule" if watchdog
                           else "loop: on attitude samples again")
             t_m = now - self.t_start
-            self._check_vehicle(now)
-            if self._stop_reason is not None:
-                return self._stop_reason
-            if t_m > p.duration_s + 1e-9:
-                latched = self.supervisor.latched_reason
-                return "mission complete" if latched is None else f"stopped: {latched}"
+            if (end := self._end_reason(t_m, now)) is not None:
+                return end
             self.step(t_m, now, trigger="watchdog" if watchdog else "sample")
             last_step = now
+
+    def _end_reason(self, t_m: float, now: float) -> str | None:
+        """Why the loop ends before the step at mission time ``t_m`` (s), or None to go on."""
+        self._check_vehicle(now)
+        if self._stop_reason is not None:
+            return self._stop_reason
+        if t_m > self.plan.duration_s + 1e-9:
+            latched = self.supervisor.latched_reason
+            return "mission complete" if latched is None else f"stopped: {latched}"
+        return None
 
     def _check_vehicle(self, now: float) -> None:
         """Stop (latched neutral) if the vehicle rebooted or disarmed under us."""
