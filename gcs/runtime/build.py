@@ -86,9 +86,7 @@ class Plan:
     duration_s: float
     controller_type: str
     axis_mask: npt.NDArray[np.bool_]
-    #: the reference built from ``initial_eta`` (zeros if none was given): what a report
-    #: reconstructs; the mission's own is :attr:`anchor`'s, built at the first measurement
-    reference: Reference6
+    #: the reference stage: built at the first measurement, or from ``initial_eta`` if given
     anchor: ReferenceStage
     estimator: Estimator
     control: ControllerStage
@@ -217,8 +215,7 @@ def build_plan(profile: Profile, initial_eta: npt.ArrayLike | None = None, tb_s:
     """The mission's plan. ``initial_eta`` (6,): the pose a ``move`` starts from; by default
     the reference is anchored at the first measurement of the mission."""
     c = profile.controller
-    eta0 = np.zeros(6) if initial_eta is None else np.asarray(initial_eta, dtype=float)
-    reference = build_reference(profile, eta0)
+    given = None if initial_eta is None else build_reference(profile, np.asarray(initial_eta, dtype=float))
     mask = np.zeros(6, dtype=bool)
     for axis in c.axes:
         mask[DOF.index(axis)] = True
@@ -238,8 +235,7 @@ def build_plan(profile: Profile, initial_eta: npt.ArrayLike | None = None, tb_s:
         duration_s=m.duration_s,
         controller_type=c.type,
         axis_mask=mask,
-        reference=reference,
-        anchor=ReferenceStage(anchored, mask, None if initial_eta is None else reference),
+        anchor=ReferenceStage(anchored, mask, given),
         estimator=estimator,
         control=ControllerStage(build_controller(c, tb), tb),
         allocation=AllocatorStage(allocator),

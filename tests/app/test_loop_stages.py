@@ -7,11 +7,12 @@ import dataclasses
 import gc
 import math
 
+import numpy as np
 import pytest
 import yaml
 
 from gcs.profile import SafetyConfig, load_profile
-from gcs.runtime.build import build_plan
+from gcs.runtime.build import build_plan, build_reference
 from gcs.runtime.mission import Restart, StepRecord
 from gcs.runtime.process import frozen_gc
 from gcs.runtime.runner import dry_run
@@ -87,7 +88,9 @@ def test_a_heading_move_across_south_takes_the_short_way(tmp_path):
 def test_an_explicit_initial_pose_is_used_as_given(paper_profile):
     prof = paper_profile("tuned-smcft-50hz.yaml")
     plan = build_plan(prof, initial_eta=[0, 0, 0.3, 0, 0, 0])
-    assert plan.anchor.reference is plan.reference  # no re-anchoring at the first measurement
+    ref = plan.anchor.reference  # there before any measurement: no re-anchoring at the first one
+    assert ref is not None
+    assert np.allclose(ref.sample(0.0)[0], build_reference(prof, np.array([0, 0, 0.3, 0, 0, 0])).sample(0.0)[0])
     assert build_plan(prof).anchor.reference is None
 
 
@@ -118,7 +121,7 @@ def test_restart_is_a_command_applied_at_the_next_step(paper_profile, tmp_path):
     assert res.metrics["t_b_s"] == 2.0
     assert "convergence restarted at t = 2.00 s with t_b = 2 s" in (res.run_dir / "events.log").read_text()
     with pytest.raises(dataclasses.FrozenInstanceError):
-        m.plan.reference = None
+        m.plan.anchor = None
     assert Restart().tb_s is None
 
 
