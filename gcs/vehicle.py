@@ -21,6 +21,7 @@ from gcs.clock import Clock
 from gcs.errors import VehicleError
 from gcs.link import Link
 from gcs.link.codec import mavlink
+from gcs.link.rates import RateMeter
 from gcs.link.signing import KEY_LEN, signing_timestamp
 from gcs.samples import (
     EKF_READY_FLAGS,
@@ -134,6 +135,8 @@ class Vehicle:
         self.statustext_listeners: list[Callable[[float, int, str], None]] = []
         #: called as listener(t_rx) for every new ATTITUDE (a sample-synchronous loop wakes on it)
         self.attitude_listeners: list[Callable[[float], None]] = []
+        #: measured arrival rate per message type (Hz), on the vehicle's timestamps
+        self.rates = RateMeter()
         link.subscribe(self._on_message)
 
     # -- telemetry --------------------------------------------------------------------------
@@ -143,6 +146,7 @@ class Vehicle:
         tm = self.tm
         boot_ms = getattr(msg, "time_boot_ms", None)
         tv = boot_ms / 1000.0 if boot_ms is not None else (tm.vehicle_boot_s or 0.0)
+        self.rates.observe(mtype, tv if boot_ms is not None else None, t)
         if boot_ms is not None:
             if tm.vehicle_boot_s is not None and tv + self.REBOOT_JUMP_S < tm.vehicle_boot_s:
                 # Time since boot went back. One frame could be corrupt or forged: a reboot

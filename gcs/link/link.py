@@ -26,6 +26,7 @@ from typing import BinaryIO
 
 from gcs.clock import Clock
 from gcs.link.codec import GCS_COMPID, GCS_SYSID, Codec, mavlink
+from gcs.link.rates import StationTable
 from gcs.link.signing import Check, Verifier, signing_timestamp
 from gcs.link.transport import Transport
 
@@ -111,6 +112,8 @@ class Link:
         self.vehicle_sysid = vehicle_sysid
         self.vehicle_compid: int | None = None
         self.stats = LinkStats()
+        #: other stations heard on this link (their heartbeats)
+        self.stations = StationTable()
         self.tlog: TlogWriter | None = None
         self._handlers: list[Handler] = []
         self.closed = False
@@ -238,6 +241,10 @@ class Link:
                 self._pilot_input_seen(msg, frame, t)
             if self._verifier is not None and not self._signature_ok(self._verifier, frame, src):
                 continue
+            if mtype == "HEARTBEAT" and src != self.vehicle_sysid and not (
+                    self.vehicle_sysid is None and msg.type == mavlink.MAV_TYPE_SUBMARINE):
+                # who else is on the link (MAVProxy, QGC, BlueOS): named when rates change under us
+                self.stations.heard(src, msg.get_srcComponent(), msg.type, msg.autopilot, t)
             if self.vehicle_sysid is None:
                 if mtype == "HEARTBEAT" and msg.type == mavlink.MAV_TYPE_SUBMARINE:
                     self.vehicle_sysid = src
