@@ -12,6 +12,15 @@ Pure: it is given ages and values and returns a decision; the control loop appli
   (judged on the depth predicted for when the demand acts) is cut.
 - Link latency (TIMESYNC round trip / 2) above ``max_latency_s`` → every axis neutral.
 - Abort → neutral, latched.
+- Hysteresis (no flapping): a stale source (depth, attitude, position) is judged stale after
+  ``stale_enter_periods`` checks in a row past its limit, and fresh again after
+  ``stale_leave_periods`` fresh checks in a row spanning at least its limit, so samples
+  further apart than the limit never read fresh between two of them.
+- Stream rate (another station may slow our streams, see :mod:`gcs.runtime.streams`): the
+  attitude or depth message arriving below ``min_attitude_rate_hz`` / ``min_depth_rate_hz``
+  (entered and left with the same counts) holds its axes neutral ("ATTITUDE below 25 Hz",
+  which stands for that source's staleness too); not restored within ``rate_restore_s`` →
+  everything neutral, **latched**, with one reason naming the rate and its likely cause.
 
 The limits are the profile's :class:`gcs.profile.SafetyConfig` (one set of defaults, stated
 there).
@@ -20,6 +29,7 @@ there).
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -43,6 +53,41 @@ class Decision:
 
 
 @dataclass
+class Hysteresis:
+    """A bad/good state: bad after ``enter`` bad checks in a row, good again after ``leave``
+    good checks in a row and ``hold_s`` (s) since the last bad one. ``since`` (s): when it
+    last changed."""
+
+    enter: int
+    leave: int
+    bad: bool = False
+    since: float = 0.0
+    _run: int = 0
+    _last_bad: float = -math.inf
+
+    def update(self, t: float, bad_now: bool, hold_s: float = 0.0) -> bool:
+        if bad_now:
+            self._last_bad = t
+        if bad_now == self.bad:
+            self._run = 0
+            return self.bad
+        self._run += 1
+        done = self._run >= self.enter if bad_now else self._run >= self.leave and t - self._last_bad >= hold_s
+        if done:
+            self.bad, self.since, self._run = bad_now, t, 0
+        return self.bad
+
+
+@dataclass(frozen=True, slots=True)
+class RateReading:
+    """The arrival rate (Hz) of the message a source comes in, for the rate check."""
+
+    source: str  #: "attitude" or "depth"
+    message: str  #: e.g. "ATTITUDE", "SCALED_PRESSURE2"
+    rate_hz: float
+
+
+@dataclass
 class Supervisor:
     limits: SafetyConfig = field(default_factory=SafetyConfig)
     latched_reason: str | None = None
@@ -50,10 +95,17 @@ class Supervisor:
     _last_state: str = "ok"
     _depth_value: float | None = None
     _depth_since: float = 0.0
+    _hyst: dict[str, Hysteresis] = field(default_factory=dict)
+
+    def _state(self, key: str) -> Hysteresis:
+        h = self._hyst.get(key)
+        if h is None:
+            h = self._hyst[key] = Hysteresis(self.limits.stale_enter_periods, self.limits.stale_leave_periods)
+        return h
 
     def abort(self, t: float, why: str = "abort") -> None:
         if self.latched_reason is None:
-            self.latched_reason = why
+            self.latched_reason = self._last_state = why
             self.events.append((t, why))
 
     def reset(self) -> None:
@@ -69,10 +121,14 @@ class Supervisor:
         depth_m: float | None,
         position_age_s: float | None = None,
         latency_s: float = 0.0,
+        rates: Sequence[RateReading] = (),
+        rate_cause: str = "",
     ) -> Decision:
         """``position_age_s`` (None when x/y are not flown): stale → x and y neutral.
         ``latency_s``: the link's one-way latency; above ``max_latency_s`` every axis is
-        neutral (a loop closed through a slow link limit-cycles), until it comes down."""
+        neutral (a loop closed through a slow link limit-cycles), until it comes down.
+        ``rates``: the sources whose stream rate is judged; ``rate_cause``: why it may be
+        low, for the latched reason (e.g. the other stations heard)."""
         lim = self.limits
         if heartbeat_age_s > lim.heartbeat_timeout_s:
             self.abort(t, f"vehicle heartbeat lost ({heartbeat_age_s:.1f} s)")
@@ -88,18 +144,43 @@ class Supervisor:
             if depth_m != self._depth_value:
                 self._depth_value, self._depth_since = depth_m, t
             frozen = t - self._depth_since > lim.depth_frozen_s
-        stale = depth_age_s > lim.depth_stale_s or depth_m is None or not math.isfinite(depth_m)
-        if stale or frozen:
+        slow = self._slow(t, rates, rate_cause)
+        if self.latched_reason is not None:
+            return self._decide(t, np.zeros(6, dtype=bool), self.latched_reason, True)
+        bad_depth = depth_age_s > lim.depth_stale_s or depth_m is None or not math.isfinite(depth_m)
+        stale = self._state("depth").update(t, bad_depth, lim.depth_stale_s)
+        if "depth" in slow:
+            mask[Z] = False
+            reasons.append(slow["depth"])
+        elif stale or frozen:
             mask[Z] = False
             # An old sample also repeats its value: say "stale", the root cause, first.
             reasons.append("depth stale" if stale else "depth frozen")
-        if position_age_s is not None and position_age_s > lim.depth_stale_s:
+        if position_age_s is not None and self._state("position").update(
+                t, position_age_s > lim.depth_stale_s, lim.depth_stale_s):
             mask[[X, Y]] = False
             reasons.append("position stale")
-        if attitude_age_s > lim.attitude_stale_s:
+        stale = self._state("attitude").update(t, attitude_age_s > lim.attitude_stale_s, lim.attitude_stale_s)
+        if "attitude" in slow or stale:
             mask[[ROLL, PITCH, YAW]] = False
-            reasons.append("attitude stale")
+            reasons.append(slow.get("attitude", "attitude stale"))
         return self._decide(t, mask, ", ".join(reasons) or "ok", False)
+
+    def _slow(self, t: float, rates: Sequence[RateReading], cause: str) -> dict[str, str]:
+        """The sources below their minimum rate now (source -> reason); latches the first one
+        not restored within ``rate_restore_s``."""
+        lim = self.limits
+        out: dict[str, str] = {}
+        for r in rates:
+            floor = lim.min_attitude_rate_hz if r.source == "attitude" else lim.min_depth_rate_hz
+            h = self._state("rate:" + r.source)
+            if not h.update(t, floor > 0 and r.rate_hz < floor):
+                continue
+            out[r.source] = f"{r.message} below {floor:g} Hz"
+            if t - h.since >= lim.rate_restore_s:
+                self.abort(t, f"{r.message} at {r.rate_hz:.0f} Hz for {t - h.since:.0f} s, below {floor:g} Hz"
+                              + (f": {cause}" if cause else ""))
+        return out
 
     def _decide(self, t: float, mask: BoolVec, state: str, latched: bool) -> Decision:
         if state != self._last_state:

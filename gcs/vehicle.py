@@ -137,6 +137,8 @@ class Vehicle:
         self.attitude_listeners: list[Callable[[float], None]] = []
         #: measured arrival rate per message type (Hz), on the vehicle's timestamps
         self.rates = RateMeter()
+        #: message name -> (Hz, clock s) of each SET_MESSAGE_INTERVAL the vehicle accepted
+        self.requested: dict[str, tuple[float, float]] = {}
         link.subscribe(self._on_message)
 
     # -- telemetry --------------------------------------------------------------------------
@@ -347,7 +349,16 @@ class Vehicle:
 
     async def set_message_interval(self, msg_id: int, rate_hz: float) -> int:
         interval_us = -1 if rate_hz <= 0 else 1e6 / rate_hz
-        return await self.command(mavlink.MAV_CMD_SET_MESSAGE_INTERVAL, msg_id, interval_us)
+        res = await self.command(mavlink.MAV_CMD_SET_MESSAGE_INTERVAL, msg_id, interval_us)
+        if res == mavlink.MAV_RESULT_ACCEPTED and rate_hz > 0 and msg_id in mavlink.mavlink_map:
+            self.requested[mavlink.mavlink_map[msg_id].msgname] = (rate_hz, self.clock.now())
+        return res
+
+    def resend_message_interval(self, msg_id: int, rate_hz: float) -> None:
+        """SET_MESSAGE_INTERVAL again, without waiting (the stream guard's; the ACK is kept as any)."""
+        tsys, tcomp = self.link.target
+        self.link.send(mavlink.MAVLink_command_long_message(
+            tsys, tcomp, mavlink.MAV_CMD_SET_MESSAGE_INTERVAL, 0, msg_id, 1e6 / rate_hz, 0, 0, 0, 0, 0))
 
     async def read_param(self, name: str, timeout_s: float = 1.0, retries: int = 2) -> float | None:
         """PARAM_REQUEST_READ by name; None if the vehicle does not answer (unknown name)."""

@@ -14,6 +14,7 @@ share the link (sysid, compid, MAV_TYPE), to name who is changing rates.
 
 from __future__ import annotations
 
+import math
 from collections import deque
 from dataclasses import dataclass
 
@@ -67,22 +68,40 @@ class RateMeter:
         while q and q[0] <= lo:
             q.popleft()
 
-    def rate_hz(self, name: str, now_rx_s: float) -> float:
-        """Messages per second of ``name`` in the window ending now (0 if never seen)."""
+    def rate_hz(self, name: str, now_rx_s: float, window_s: float | None = None) -> float:
+        """Messages per second of ``name`` in the window ending now (0 if never seen).
+
+        ``window_s`` (s, at most :attr:`window_s`): a shorter window, which sees a change
+        sooner and noisier (the stream guard's); None: the meter's own window.
+        """
         q = self._stamps.get(name)
         if not q:
             return 0.0
+        w = self.window_s if window_s is None else min(window_s, self.window_s)
         now = self.vehicle_now(now_rx_s)
         if now is None:
             now = q[-1]
-        lo = now - self.window_s
+        lo = now - w
         n = sum(1 for s in q if s > lo)
-        span = min(self.window_s, max(now - self._first[name], 1e-9))
+        span = min(w, max(now - self._first[name], 1e-9))
         # A stream seen for less than a window: its rate over the time it has been seen,
         # counting from the first sample (n - 1 intervals), once there are two samples.
-        if span < self.window_s:
+        if span < w:
             return (n - 1) / span if n >= 2 else 0.0
-        return n / self.window_s
+        return n / w
+
+    def seen_for_s(self, name: str, now_rx_s: float) -> float:
+        """Vehicle time (s) since the first ``name`` (0 if never seen)."""
+        now = self.vehicle_now(now_rx_s)
+        return 0.0 if now is None or name not in self._first else max(0.0, now - self._first[name])
+
+    def gap_s(self, name: str, now_rx_s: float) -> float:
+        """Vehicle time (s) since the newest ``name``; inf if never seen."""
+        q = self._stamps.get(name)
+        now = self.vehicle_now(now_rx_s)
+        if not q or now is None:
+            return math.inf
+        return max(0.0, now - q[-1])
 
     def rates(self, now_rx_s: float) -> dict[str, float]:
         """Every message type seen, with its rate (Hz) now."""

@@ -287,6 +287,17 @@ class SafetyConfig(Section):
     max_latency_s: PositiveInf = 0.15
     min_depth_m: Real = -0.2
     max_depth_m: Real = 10.0
+    # Hysteresis and stream rates (another station on the link may change them, see the
+    # README "Alongside QGroundControl, MAVProxy and BlueOS"): a stale or slow source is
+    # judged bad after ``stale_enter_periods`` control periods in a row and good again after
+    # ``stale_leave_periods``; a source arriving below its minimum rate (Hz, measured over
+    # 2 s on the vehicle's clock; 0 = not judged) holds its axes neutral, and stops the
+    # mission if not restored within ``rate_restore_s``.
+    stale_enter_periods: Annotated[int, STRICT, Field(ge=1, le=1000), expect("an integer in 1..1000")] = 2
+    stale_leave_periods: Annotated[int, STRICT, Field(ge=1, le=1000), expect("an integer in 1..1000")] = 10
+    min_attitude_rate_hz: NonNeg = 25.0
+    min_depth_rate_hz: NonNeg = 5.0
+    rate_restore_s: Positive = 3.0
 
     @model_validator(mode="after")
     def _ordered(self, info: ValidationInfo) -> Self:

@@ -18,6 +18,7 @@ from gcs.errors import SessionError
 from gcs.link import Link
 from gcs.link.codec import mavlink
 from gcs.output import ManualControlOutput, Output, RcOverrideOutput
+from gcs.runtime.streams import RateDefence
 from gcs.vehicle import Vehicle, VehicleError
 
 __all__ = ["Session", "SessionError"]
@@ -61,6 +62,9 @@ class Session:
             f"warning: another ground station (sysid {sysid}, compid {compid}) is sending pilot input "
             "on this link; its commands interleave with ours")
         self._hb_task: asyncio.Task[None] | None = None
+        #: re-requests the streams another station slows down (started by assert_streams)
+        self.defence = RateDefence(self.vehicle, self.note)
+        self._guard_task: asyncio.Task[None] | None = None
         self._opened = False
 
     def note(self, text: str) -> None:
@@ -131,6 +135,14 @@ class Session:
                 continue
             if res != mavlink.MAV_RESULT_ACCEPTED:
                 self.note(f"warning: vehicle refused {hz:g} Hz for message {msg_id} (result {res})")
+        if self._guard_task is None:
+            self._guard_task = asyncio.get_running_loop().create_task(self._guard_streams(), name="stream-guard")
+
+    async def _guard_streams(self) -> None:
+        """Keep the rates asked for above: another station on the link may change them."""
+        while True:
+            await self.clock.sleep(self.defence.PERIOD_S)
+            self.defence.tick(self.clock.now())
 
     async def _gcs_heartbeat(self) -> None:
         """Our HEARTBEAT at 1 Hz (ArduSub's GCS failsafe counts on it), with a TIMESYNC request
@@ -172,9 +184,10 @@ class Session:
         try:
             await self.safe_stop(disarm)
         finally:
-            if self._hb_task is not None:
-                self._hb_task.cancel()
-                with contextlib.suppress(asyncio.CancelledError, Exception):
-                    await self._hb_task
-                self._hb_task = None
+            for task in (self._hb_task, self._guard_task):
+                if task is not None:
+                    task.cancel()
+                    with contextlib.suppress(asyncio.CancelledError, Exception):
+                        await task
+            self._hb_task = self._guard_task = None
             await self.link.close()

@@ -44,7 +44,8 @@ from gcs.control import (
 )
 from gcs.control.estimators import DepthKalman, DepthState, vertical_accel
 from gcs.output import Output
-from gcs.safety import Decision, Supervisor
+from gcs.runtime.streams import other_stations
+from gcs.safety import Decision, RateReading, Supervisor
 from gcs.vehicle import Attitude, Imu, PositionNED, Sample, Vehicle
 
 Vec = npt.NDArray[np.float64]
@@ -73,6 +74,10 @@ class Measurement:
     link_age_s: float  #: see :meth:`gcs.vehicle.Vehicle.link_age`
     latency_s: float  #: the link's one-way latency (TIMESYNC)
     imu: Sample[Imu] | None = None  #: the IMU message the estimator fuses (None when it fuses none)
+    #: arrival rates (Hz, over 2 s) of the attitude and depth messages, once their requested
+    #: interval has had time to show (else empty: not judged), and who may be slowing them
+    rates: tuple[RateReading, ...] = ()
+    rate_cause: str = ""
 
     def _age(self, s: Sample[float] | Sample[Attitude] | Sample[PositionNED] | None) -> float:
         return math.inf if s is None else self.now_s - s.t_rx
@@ -107,10 +112,21 @@ class Telemetry:
 
     def read(self) -> Measurement:
         v = self.vehicle
+        now = v.clock.now()
         imu = v.tm.imu.get(self.imu_source) if self.imu_source else None
-        return Measurement(v.clock.now(), v.depth(self.depth_source), v.tm.attitude,
+        return Measurement(now, v.depth(self.depth_source), v.tm.attitude,
                            v.tm.position_ned if self.flies_xy else None, self.flies_xy, v.link_age(), v.latency_s,
-                           imu)
+                           imu, *self._rates(now))
+
+    def _rates(self, now: float) -> tuple[tuple[RateReading, ...], str]:
+        v = self.vehicle
+        out = []
+        for source, name in (("attitude", "ATTITUDE"), ("depth", self.depth_source.upper())):
+            asked = v.requested.get(name)
+            # a window after the request (and a little): the window no longer holds the old rate
+            if asked is not None and now - asked[1] >= v.rates.window_s + 0.5:
+                out.append(RateReading(source, name, v.rates.rate_hz(name, now)))
+        return tuple(out), other_stations(v.link.stations, now) if out else ""
 
     def servo_and_battery(self) -> tuple[tuple[int | None, ...], float | None]:
         """The vehicle's six servo outputs (us) and battery voltage (V), as last reported."""
@@ -351,8 +367,10 @@ class SupervisorStage:
         lat = m.latency_s
         depth, depth_age = m.depth_m, m.depth_age_s + lat
         pos_age = m.position_age_s
+        flown = {"attitude": bool(self.axis_mask[list(ANGLES)].any()), "depth": bool(self.axis_mask[Z])}
         decision = self.supervisor.check(m.now_s, m.link_age_s, depth_age, m.attitude_age_s + lat, depth,
-                                         position_age_s=None if pos_age is None else pos_age + lat, latency_s=lat)
+                                         position_age_s=None if pos_age is None else pos_age + lat, latency_s=lat,
+                                         rates=[r for r in m.rates if flown[r.source]], rate_cause=m.rate_cause)
         tau = np.where(self.axis_mask & decision.mask, tau_eta, 0.0)
         # the heave envelope judges the depth predicted for when the demand acts
         tau[Z] = self.supervisor.limit_heave(depth, tau[Z], est.eta_dot[Z], depth_age + self.period_s)

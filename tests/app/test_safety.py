@@ -19,12 +19,13 @@ def test_heartbeat_loss_latches_until_reset():
 
 
 def test_stale_depth_neutralises_heave_only():
-    sup = Supervisor(SafetyConfig(depth_stale_s=0.5, depth_frozen_s=math.inf))
+    sup = Supervisor(SafetyConfig(depth_stale_s=0.5, depth_frozen_s=math.inf, stale_enter_periods=1,
+                                  stale_leave_periods=1))  # no hysteresis: one check each
     d = sup.check(0.0, 0.1, 0.6, 0.1, 0.5)
     assert not d.mask[2] and d.mask[5] and d.mask[3] and "depth stale" in d.state
-    d = sup.check(0.0, 0.1, 0.1, 0.7, 0.5)
+    d = sup.check(1.0, 0.1, 0.1, 0.7, 0.5)
     assert d.mask[2] and not d.mask[3] and not d.mask[5] and "attitude" in d.state
-    assert not sup.check(0.0, 0.1, 0.1, 0.1, math.nan).mask[2]
+    assert not sup.check(2.0, 0.1, 0.1, 0.1, math.nan).mask[2]
 
 
 def test_frozen_depth_detected():

@@ -2,6 +2,7 @@
 neutral, reported; the other axes keep working."""
 
 import csv
+import dataclasses
 import math
 
 import numpy as np
@@ -37,7 +38,7 @@ def test_supervisor_frozen_and_stale_depth_closed_form():
     assert all(y for *_, y in masked)  # yaw untouched
     assert not any(m for t, m, *_ in masked if t >= 3.0)
     # stale: 0.5 s is still fresh, a hair more is not; a non-finite depth counts as stale
-    sup = Supervisor(lim)
+    sup = Supervisor(dataclasses.replace(lim, stale_enter_periods=1))  # judged at the first check
     assert sup.check(0.0, 0.1, 0.5, 0.05, 0.3).mask[Z]
     d = sup.check(0.02, 0.1, 0.5 + 1e-6, 0.05, 0.31)
     assert not d.mask[Z] and d.state == "depth stale"
@@ -76,7 +77,8 @@ def _rewriter(kind, frozen_s):
 @pytest.mark.parametrize("kind", ["frozen", "stale"])
 def test_e2e_heave_neutral_and_reported(profile, tmp_path, kind):
     frozen_s = 1.0
-    prof = profile(mission__duration_s=14.0, safety__depth_frozen_s=frozen_s)
+    # (the depth rate check off: a dropped stream would also stop the mission after rate_restore_s)
+    prof = profile(mission__duration_s=14.0, safety__depth_frozen_s=frozen_s, safety__min_depth_rate_hz=0.0)
     period = 1.0 / prof.loop.rate_hz
     limit = frozen_s if kind == "frozen" else prof.safety.depth_stale_s
     fl = fly_sim(prof, rx_hook=_rewriter(kind, frozen_s), out_dir=tmp_path)
