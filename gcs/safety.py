@@ -14,11 +14,11 @@ Pure: it is given ages and values and returns a decision; the control loop appli
 - Abort → neutral, latched.
 - Hysteresis (no flapping): a stale source (depth, attitude, position) is judged stale after
   ``stale_enter_periods`` checks in a row past its limit, and fresh again after
-  ``stale_leave_periods`` fresh checks in a row spanning at least its limit, so samples
-  further apart than the limit never read fresh between two of them.
+  ``stale_leave_periods`` fresh checks in a row and twice its limit since the last stale
+  one, so samples further apart than the limit never read fresh between two of them.
 - Stream rate (another station may slow our streams, see :mod:`gcs.runtime.streams`): the
   attitude or depth message arriving below ``min_attitude_rate_hz`` / ``min_depth_rate_hz``
-  (entered and left with the same counts) holds its axes neutral ("ATTITUDE below 25 Hz",
+  (entered with the same counts, left with them at 1.25 times the minimum) holds its axes neutral ("ATTITUDE below 25 Hz",
   which stands for that source's staleness too); not restored within ``rate_restore_s`` →
   everything neutral, **latched**, with one reason naming the rate and its likely cause.
 
@@ -31,6 +31,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import ClassVar
 
 import numpy as np
 import numpy.typing as npt
@@ -96,6 +97,11 @@ class Supervisor:
     _depth_value: float | None = None
     _depth_since: float = 0.0
     _hyst: dict[str, Hysteresis] = field(default_factory=dict)
+    #: a stale source is fresh again only after this many of its limits without a stale check:
+    #: samples (or bursts of them) further apart than that never read fresh between two
+    HOLD_LIMITS: ClassVar[float] = 2.0
+    #: a slow source is restored only at this multiple of its minimum rate
+    RATE_BAND: ClassVar[float] = 1.25
 
     def _state(self, key: str) -> Hysteresis:
         h = self._hyst.get(key)
@@ -148,7 +154,7 @@ class Supervisor:
         if self.latched_reason is not None:
             return self._decide(t, np.zeros(6, dtype=bool), self.latched_reason, True)
         bad_depth = depth_age_s > lim.depth_stale_s or depth_m is None or not math.isfinite(depth_m)
-        stale = self._state("depth").update(t, bad_depth, lim.depth_stale_s)
+        stale = self._state("depth").update(t, bad_depth, self.HOLD_LIMITS * lim.depth_stale_s)
         if "depth" in slow:
             mask[Z] = False
             reasons.append(slow["depth"])
@@ -157,10 +163,11 @@ class Supervisor:
             # An old sample also repeats its value: say "stale", the root cause, first.
             reasons.append("depth stale" if stale else "depth frozen")
         if position_age_s is not None and self._state("position").update(
-                t, position_age_s > lim.depth_stale_s, lim.depth_stale_s):
+                t, position_age_s > lim.depth_stale_s, self.HOLD_LIMITS * lim.depth_stale_s):
             mask[[X, Y]] = False
             reasons.append("position stale")
-        stale = self._state("attitude").update(t, attitude_age_s > lim.attitude_stale_s, lim.attitude_stale_s)
+        stale = self._state("attitude").update(t, attitude_age_s > lim.attitude_stale_s,
+                                               self.HOLD_LIMITS * lim.attitude_stale_s)
         if "attitude" in slow or stale:
             mask[[ROLL, PITCH, YAW]] = False
             reasons.append(slow.get("attitude", "attitude stale"))
@@ -174,7 +181,8 @@ class Supervisor:
         for r in rates:
             floor = lim.min_attitude_rate_hz if r.source == "attitude" else lim.min_depth_rate_hz
             h = self._state("rate:" + r.source)
-            if not h.update(t, floor > 0 and r.rate_hz < floor):
+            # a band as well as counts: a rate hovering at the floor does not flap
+            if not h.update(t, floor > 0 and r.rate_hz < floor * (self.RATE_BAND if h.bad else 1.0)):
                 continue
             out[r.source] = f"{r.message} below {floor:g} Hz"
             if t - h.since >= lim.rate_restore_s:

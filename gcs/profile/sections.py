@@ -296,7 +296,7 @@ class SafetyConfig(Section):
     stale_enter_periods: Annotated[int, STRICT, Field(ge=1, le=1000), expect("an integer in 1..1000")] = 2
     stale_leave_periods: Annotated[int, STRICT, Field(ge=1, le=1000), expect("an integer in 1..1000")] = 10
     min_attitude_rate_hz: NonNeg = 25.0
-    min_depth_rate_hz: NonNeg = 5.0
+    min_depth_rate_hz: NonNeg = 20.0
     rate_restore_s: Positive = 3.0
 
     @model_validator(mode="after")

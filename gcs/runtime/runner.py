@@ -120,7 +120,11 @@ def compute_metrics(mission: Mission, wall_s: float) -> dict:
     }
     st = mission.vehicle.link.stats
     out["link"] = {"rx": st.rx, "tx": st.tx, "bad_bytes": st.bad_bytes, "foreign": st.foreign,
-                   "other_gcs": sorted(st.other_gcs)}
+                   "other_gcs": sorted(st.other_gcs),
+                   # requested vs seen (mean and lowest of the 2-s rate over the flight), Hz
+                   "rates_hz": mission.stages.telemetry.rates_summary(),
+                   "rate_resends": mission.session.defence.guard.resends,
+                   "stations": [s.describe() for s in mission.vehicle.link.stations.all()]}
     t_start = mission.t_start or 0.0
     out["safety_events"] = [{"t_s": round(t - t_start, 3), "state": s} for t, s in mission.supervisor.events]
     out["wall_s"] = wall_s

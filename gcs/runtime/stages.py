@@ -44,7 +44,7 @@ from gcs.control import (
 )
 from gcs.control.estimators import DepthKalman, DepthState, vertical_accel
 from gcs.output import Output
-from gcs.runtime.streams import other_stations
+from gcs.runtime.streams import other_stations, stream_rates
 from gcs.safety import Decision, RateReading, Supervisor
 from gcs.vehicle import Attitude, Imu, PositionNED, Sample, Vehicle
 
@@ -109,10 +109,26 @@ class Telemetry:
         self.depth_source = depth_source
         self.flies_xy = flies_xy
         self.imu_source = imu_source  #: "raw_imu" / "scaled_imu2" when the estimator fuses one
+        #: per requested message over the flight, sampled every RATE_SAMPLE_S: (requested Hz,
+        #: lowest seen Hz, sum of seen Hz, samples) -- metrics.json's ``link.rates_hz``
+        self.rate_log: dict[str, tuple[float, float, float, int]] = {}
+        self._rate_sampled = -math.inf
+
+    RATE_SAMPLE_S = 0.5
+
+    def rates_summary(self) -> dict[str, dict[str, float]]:
+        """Message -> requested_hz, seen_hz (mean over the flight), min_seen_hz."""
+        return {name: {"requested_hz": asked, "seen_hz": total / n, "min_seen_hz": low}
+                for name, (asked, low, total, n) in sorted(self.rate_log.items())}
 
     def read(self) -> Measurement:
         v = self.vehicle
         now = v.clock.now()
+        if now - self._rate_sampled >= self.RATE_SAMPLE_S:
+            self._rate_sampled = now
+            for r in stream_rates(v, now).values():
+                _, low, total, n = self.rate_log.get(r.name, (0.0, math.inf, 0.0, 0))
+                self.rate_log[r.name] = (r.requested_hz, min(low, r.seen_hz), total + r.seen_hz, n + 1)
         imu = v.tm.imu.get(self.imu_source) if self.imu_source else None
         return Measurement(now, v.depth(self.depth_source), v.tm.attitude,
                            v.tm.position_ned if self.flies_xy else None, self.flies_xy, v.link_age(), v.latency_s,

@@ -98,11 +98,14 @@ class StreamGuard:
     RESEND_EVERY_S = 1.0  #: s, per message
     SETTLE_S = 1.0  #: s after a request before it is judged (the stream ramps up)
     QUIET_S = 3.0  #: s all good that end an episode
+    NOTE_AFTER_S = 0.3  #: s into an episode its note is written: the messages low by then, together
 
     def __init__(self) -> None:
         self._last_resend: dict[str, float] = {}
         self._in_episode = False
         self._good_since: float | None = None
+        self._episode_t0 = 0.0
+        self._to_note: dict[str, tuple[float, float]] | None = None  #: name -> (lowest seen, asked) Hz
         self.resends = 0  #: SET_MESSAGE_INTERVAL re-sent
         self.episodes = 0  #: episodes noted
 
@@ -119,20 +122,32 @@ class StreamGuard:
         for name in resend:
             self._last_resend[name] = now_s
         self.resends += len(resend)
-        note = None
         if low:
             self._good_since = None
             if not self._in_episode:
-                self._in_episode = True
+                self._in_episode, self._episode_t0, self._to_note = True, now_s, {}
                 self.episodes += 1
-                seen = ", ".join(f"{o.name} at {self.seen_hz(o):.0f} Hz (asked {o.requested_hz:g})" for o in low)
-                note = f"stream rates: {seen}: {others}; re-sending SET_MESSAGE_INTERVAL"
-        elif self._in_episode:
+        note = self._collect(now_s, low, others)
+        if not low and self._in_episode:
             if self._good_since is None:
                 self._good_since = now_s
             elif now_s - self._good_since >= self.QUIET_S:
                 self._in_episode = False
         return GuardStep(resend, note)
+
+    def _collect(self, now_s: float, low: Sequence[Observation], others: str) -> str | None:
+        """Gather the messages low early in an episode; the note once :attr:`NOTE_AFTER_S` is up."""
+        pending = self._to_note
+        if pending is None:
+            return None
+        for o in low:
+            seen = self.seen_hz(o)
+            pending[o.name] = (min(seen, pending.get(o.name, (seen, 0.0))[0]), o.requested_hz)
+        if now_s - self._episode_t0 < self.NOTE_AFTER_S:
+            return None
+        self._to_note = None
+        seen_text = ", ".join(f"{name} at {hz:.0f} Hz (asked {asked:g})" for name, (hz, asked) in sorted(pending.items()))
+        return f"stream rates: {seen_text}: {others}; re-sending SET_MESSAGE_INTERVAL"
 
     @classmethod
     def window_s(cls, requested_hz: float) -> float:

@@ -17,6 +17,7 @@ from typing import SupportsFloat
 from gcs.profile import Profile
 from gcs.runtime.mission import Mission
 from gcs.runtime.session import Session
+from gcs.runtime.streams import StreamGuard, stream_rates
 from gcs.tui.edits import CONTROLLER_LABELS, label
 
 X, Y, Z, ROLL, PITCH, YAW = range(6)
@@ -25,8 +26,13 @@ NAN = math.nan
 __all__ = [
     "LinkView", "TelemetryView", "ControllerView", "LoopView", "SafetyView",
     "RateMeter", "link_view", "telemetry_view", "controller_view", "loop_view", "safety_view",
-    "heading_deg", "wrap_deg",
+    "heading_deg", "wrap_deg", "STREAM_LABELS", "stream_low",
 ]
+
+
+def stream_low(seen_hz: float, requested_hz: float) -> bool:
+    """A stream arriving under the guard's fraction of its requested rate (shown in red)."""
+    return seen_hz < StreamGuard.LOW_FRACTION * requested_hz
 
 
 def heading_deg(yaw_rad: float) -> float:
@@ -83,6 +89,9 @@ class LinkView:
     bad_bytes: int = 0
     foreign: int = 0
     other_gcs: int = 0
+    #: (short name, seen Hz, requested Hz) per message the loop asked a rate for
+    streams: tuple[tuple[str, float, float], ...] = ()
+    stations: tuple[str, ...] = ()  #: the other stations heard on the link (their heartbeats)
 
 
 @dataclass(frozen=True)
@@ -135,11 +144,18 @@ class SafetyView:
     text: str = "SAFETY ok"
 
 
+#: short names of the streamed messages, for the Link panel's rates line
+STREAM_LABELS = {"ATTITUDE": "ATT", "SCALED_PRESSURE2": "SP2", "SCALED_PRESSURE": "SP1", "GLOBAL_POSITION_INT": "GPI",
+                 "VFR_HUD": "HUD", "LOCAL_POSITION_NED": "LPOS", "SERVO_OUTPUT_RAW": "SRV", "SYS_STATUS": "SYS",
+                 "SCALED_IMU2": "IMU2", "RAW_IMU": "IMU"}
+
+
 def link_view(session: Session, rx_rate_hz: float, state: str) -> LinkView:
     """The link & vehicle panel from a :class:`gcs.runtime.session.Session`."""
     v = session.vehicle
     tm = v.tm
     st = session.link.stats
+    now = session.clock.now()
     bat = tm.battery.value.voltage_v if tm.battery is not None else NAN
     return LinkView(
         state=state,
@@ -154,6 +170,9 @@ def link_view(session: Session, rx_rate_hz: float, state: str) -> LinkView:
         bad_bytes=st.bad_bytes,
         foreign=st.foreign,
         other_gcs=len(st.other_gcs),
+        streams=tuple((STREAM_LABELS.get(r.name, r.name[:6]), r.seen_hz, r.requested_hz)
+                      for r in stream_rates(v, now).values()),
+        stations=tuple(s.describe() for s in session.link.stations.active(now)),
     )
 
 

@@ -15,7 +15,7 @@ from textual.reactive import reactive
 from textual.widget import Widget
 from textual.widgets import Static
 
-from gcs.tui.views import ControllerView, LinkView, LoopView, SafetyView, TelemetryView
+from gcs.tui.views import ControllerView, LinkView, LoopView, SafetyView, TelemetryView, stream_low
 
 __all__ = ["SafetyBanner", "LinkPanel", "TelemetryPanel", "ControllerPanel", "LoopPanel", "TraceChart",
            "coefficient_bar", "fmt"]
@@ -97,6 +97,12 @@ class LinkPanel(_Panel):
         t.append(f"battery {fmt(v.battery_v, '.1f')} V\n")
         t.append(f"rx {fmt(v.rx_rate_hz, '.0f')} msg/s  tx {v.tx}\n")
         t.append(f"bad bytes {v.bad_bytes}  foreign {v.foreign}")
+        # seen/asked Hz of the streams the loop asked for, three to a line (29 columns)
+        for k, (name, seen, asked) in enumerate(v.streams):
+            t.append("\n" if k % 3 == 0 else " ")
+            t.append(f"{name} {fmt(seen, '.0f')}/{asked:g}", style="bold red" if stream_low(seen, asked) else "")
+        for station in v.stations[:1]:
+            t.append(f"\nalso: {station}"[:30], style="yellow")
         if v.other_gcs:
             t.append(f"\nOTHER GCS sending: {v.other_gcs}", style="bold red")
         return t
