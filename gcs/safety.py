@@ -18,9 +18,10 @@ Pure: it is given ages and values and returns a decision; the control loop appli
   one, so samples further apart than the limit never read fresh between two of them.
 - Stream rate (another station may slow our streams, see :mod:`gcs.runtime.streams`): the
   attitude or depth message arriving below ``min_attitude_rate_hz`` / ``min_depth_rate_hz``
-  (entered with the same counts, left with them at 1.25 times the minimum) holds its axes neutral ("ATTITUDE below 25 Hz",
-  which stands for that source's staleness too); not restored within ``rate_restore_s`` →
-  everything neutral, **latched**, with one reason naming the rate and its likely cause.
+  (entered with the same counts, left with them at 1.25 times the minimum) holds its axes
+  neutral ("ATTITUDE below 25 Hz", which stands for that source's staleness too); not
+  restored within ``rate_restore_s`` → everything neutral, **latched**, with one reason
+  naming the rate and its likely cause.
 
 The limits are the profile's :class:`gcs.profile.SafetyConfig` (one set of defaults, stated
 there).
@@ -185,7 +186,7 @@ class Supervisor:
             if not h.update(t, floor > 0 and r.rate_hz < floor * (self.RATE_BAND if h.bad else 1.0)):
                 continue
             out[r.source] = f"{r.message} below {floor:g} Hz"
-            if t - h.since >= lim.rate_restore_s:
+            if t - h.since >= lim.rate_restore_s - 1e-9:  # (times are sums of periods: rounding)
                 self.abort(t, f"{r.message} at {r.rate_hz:.0f} Hz for {t - h.since:.0f} s, below {floor:g} Hz"
                               + (f": {cause}" if cause else ""))
         return out

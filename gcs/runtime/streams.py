@@ -146,7 +146,8 @@ class StreamGuard:
         if now_s - self._episode_t0 < self.NOTE_AFTER_S:
             return None
         self._to_note = None
-        seen_text = ", ".join(f"{name} at {hz:.0f} Hz (asked {asked:g})" for name, (hz, asked) in sorted(pending.items()))
+        seen_text = ", ".join(f"{name} at {hz:.0f} Hz (asked {asked:g})"
+                              for name, (hz, asked) in sorted(pending.items()))
         return f"stream rates: {seen_text}: {others}; re-sending SET_MESSAGE_INTERVAL"
 
     @classmethod
@@ -175,7 +176,8 @@ class RateDefence:
     def observe(self, now_s: float) -> list[Observation]:
         rates = self.vehicle.rates
         return [Observation(name, hz, at, rates.rate_hz(name, now_s, StreamGuard.window_s(hz)),
-                            rates.gap_s(name, now_s), rates.seen_for_s(name, now_s)) for name, (hz, at) in sorted(self.vehicle.requested.items())]
+                            rates.gap_s(name, now_s), rates.seen_for_s(name, now_s))
+                for name, (hz, at) in sorted(self.vehicle.requested.items())]
 
     def tick(self, now_s: float) -> GuardStep | None:
         v = self.vehicle

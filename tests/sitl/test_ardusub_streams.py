@@ -151,3 +151,67 @@ def test_time_boot_ms_follows_simulated_time(gcs):
     boot_ms = 1000 * gcs.vehicle.boot_elapsed_s  # time_boot_ms counts from power-on
     assert 4900 <= stamps[-1] - boot_ms <= 5000
     assert all(b - a == 100 for a, b in pairwise(stamps))  # 10 Hz in simulated ms
+
+
+# --- another station's REQUEST_DATA_STREAM against our SET_MESSAGE_INTERVAL (issue 13) -----
+
+SCALED_PRESSURE2 = mavlink.MAVLINK_MSG_ID_SCALED_PRESSURE2
+SERVO_OUTPUT_RAW = mavlink.MAVLINK_MSG_ID_SERVO_OUTPUT_RAW
+
+
+def _rate_request(g, stream_id, rate_hz, start=1):
+    g.send(mavlink.MAVLink_request_data_stream_message(1, 1, stream_id, rate_hz, start))
+
+
+def test_request_data_stream_overrides_intervals_of_its_group_only(gcs):
+    """ArduSub: REQUEST_DATA_STREAM re-initialises the intervals of its group's messages, so
+    an earlier SET_MESSAGE_INTERVAL of those messages is lost; other groups keep theirs."""
+    for mid in (ATTITUDE, SCALED_PRESSURE2):
+        assert _set_interval(gcs, mid, 20000) == mavlink.MAV_RESULT_ACCEPTED
+    gcs.run(0.5)
+    c = _counts(gcs, 2.0)
+    assert abs(c["ATTITUDE"] - 100) <= 1 and abs(c["SCALED_PRESSURE2"] - 100) <= 1
+    _rate_request(gcs, mavlink.MAV_DATA_STREAM_EXTRA1, 4)  # ATTITUDE's group
+    gcs.run(0.5)
+    c = _counts(gcs, 5.0)
+    assert abs(c["ATTITUDE"] - 20) <= 1  # 4 Hz: our 50 Hz interval is gone
+    assert abs(c["SCALED_PRESSURE2"] - 250) <= 1  # RAW_SENS untouched: still 50 Hz
+
+
+def test_request_data_stream_all_overrides_every_interval_on_that_link_only(vehicle, new_gcs):
+    g0 = new_gcs(vehicle)
+    g1 = new_gcs(vehicle, link=vehicle.add_link())
+    for g in (g0, g1):
+        assert _set_interval(g, ATTITUDE, 20000) == mavlink.MAV_RESULT_ACCEPTED
+        assert _set_interval(g, SERVO_OUTPUT_RAW, 100000) == mavlink.MAV_RESULT_ACCEPTED
+    _rate_request(g0, mavlink.MAV_DATA_STREAM_ALL, 4)  # MAVProxy's default request, on link 0
+    for g in (g0, g1):
+        g.poll()
+    for _ in range(50):
+        vehicle.advance(0.1)
+    c0 = Counter(m.get_type() for m in g0.poll())
+    c1 = Counter(m.get_type() for m in g1.poll())
+    assert abs(c0["ATTITUDE"] - 20) <= 1 and abs(c0["SERVO_OUTPUT_RAW"] - 20) <= 1
+    assert abs(c1["ATTITUDE"] - 250) <= 1 and abs(c1["SERVO_OUTPUT_RAW"] - 50) <= 1
+
+
+def test_a_later_set_message_interval_wins_back(gcs):
+    _rate_request(gcs, mavlink.MAV_DATA_STREAM_ALL, 4)
+    gcs.run(0.5)
+    assert abs(_counts(gcs, 5.0)["ATTITUDE"] - 20) <= 1
+    assert _set_interval(gcs, ATTITUDE, 20000) == mavlink.MAV_RESULT_ACCEPTED
+    gcs.run(0.5)
+    c = _counts(gcs, 5.0)
+    assert abs(c["ATTITUDE"] - 250) <= 1  # ours again...
+    assert abs(c["SCALED_PRESSURE2"] - 20) <= 1  # ...and only for the message we set
+
+
+def test_streams_off_keeps_the_heartbeat_and_an_interval_restarts_one_message(gcs):
+    _rate_request(gcs, mavlink.MAV_DATA_STREAM_ALL, 0, start=0)
+    gcs.run(0.5)
+    c = _counts(gcs, 3.0)
+    assert set(c) == {"HEARTBEAT"} and abs(c["HEARTBEAT"] - 3) <= 1
+    assert _set_interval(gcs, ATTITUDE, 20000) == mavlink.MAV_RESULT_ACCEPTED
+    gcs.run(0.5)
+    c = _counts(gcs, 2.0)
+    assert abs(c["ATTITUDE"] - 100) <= 1 and c["SCALED_PRESSURE2"] == 0
