@@ -102,7 +102,7 @@ class LinkPanel(_Panel):
             t.append("\n" if k % 3 == 0 else " ")
             t.append(f"{name} {fmt(seen, '.0f')}/{asked:g}", style="bold red" if stream_low(seen, asked) else "")
         for station in v.stations[:1]:
-            t.append(f"\nalso: {station}"[:30], style="yellow")
+            t.append(f"\n+ {station}"[:30], style="yellow")  # another station on the link
         if v.other_gcs:
             t.append(f"\nOTHER GCS sending: {v.other_gcs}", style="bold red")
         return t

@@ -10,8 +10,8 @@ import pytest
 
 from gcs.link.rates import RateMeter
 from gcs.profile import SafetyConfig
-from gcs.safety import Hysteresis, RateReading, Supervisor
 from gcs.runtime.streams import Observation, StreamGuard
+from gcs.safety import Hysteresis, RateReading, Supervisor
 
 OTHERS = "another station is setting stream rates (GCS sysid 255 compid 230)"
 
