@@ -87,6 +87,7 @@ class RateReading:
     source: str  #: "attitude" or "depth"
     message: str  #: e.g. "ATTITUDE", "SCALED_PRESSURE2"
     rate_hz: float
+    cause: str = ""  #: why it may be low (the other stations heard), for the latched reason
 
 
 @dataclass
@@ -129,16 +130,16 @@ class Supervisor:
         position_age_s: float | None = None,
         latency_s: float = 0.0,
         rates: Sequence[RateReading] = (),
-        rate_cause: str = "",
     ) -> Decision:
         """``position_age_s`` (None when x/y are not flown): stale → x and y neutral.
         ``latency_s``: the link's one-way latency; above ``max_latency_s`` every axis is
         neutral (a loop closed through a slow link limit-cycles), until it comes down.
-        ``rates``: the sources whose stream rate is judged; ``rate_cause``: why it may be
-        low, for the latched reason (e.g. the other stations heard)."""
+        ``rates``: the sources whose stream rate is judged (with why each may be low, for
+        the latched reason)."""
         lim = self.limits
         if heartbeat_age_s > lim.heartbeat_timeout_s:
             self.abort(t, f"vehicle heartbeat lost ({heartbeat_age_s:.1f} s)")
+        slow = self._slow(t, rates)  # judged while latched too: an operator's restart sees rates as they are
         if self.latched_reason is not None:
             return self._decide(t, np.zeros(6, dtype=bool), self.latched_reason, True)
         mask = np.ones(6, dtype=bool)
@@ -151,18 +152,13 @@ class Supervisor:
             if depth_m != self._depth_value:
                 self._depth_value, self._depth_since = depth_m, t
             frozen = t - self._depth_since > lim.depth_frozen_s
-        slow = self._slow(t, rates, rate_cause)
-        if self.latched_reason is not None:
-            return self._decide(t, np.zeros(6, dtype=bool), self.latched_reason, True)
         bad_depth = depth_age_s > lim.depth_stale_s or depth_m is None or not math.isfinite(depth_m)
         stale = self._state("depth").update(t, bad_depth, self.HOLD_LIMITS * lim.depth_stale_s)
-        if "depth" in slow:
+        if stale or frozen or "depth" in slow:
             mask[Z] = False
-            reasons.append(slow["depth"])
-        elif stale or frozen:
-            mask[Z] = False
-            # An old sample also repeats its value: say "stale", the root cause, first.
-            reasons.append("depth stale" if stale else "depth frozen")
+            # An old sample also repeats its value: say "stale", the root cause, first; a
+            # slow stream whose samples are still fresh enough is named by its rate.
+            reasons.append("depth stale" if stale else "depth frozen" if frozen else slow["depth"])
         if position_age_s is not None and self._state("position").update(
                 t, position_age_s > lim.depth_stale_s, self.HOLD_LIMITS * lim.depth_stale_s):
             mask[[X, Y]] = False
@@ -171,10 +167,10 @@ class Supervisor:
                                                self.HOLD_LIMITS * lim.attitude_stale_s)
         if "attitude" in slow or stale:
             mask[[ROLL, PITCH, YAW]] = False
-            reasons.append(slow.get("attitude", "attitude stale"))
+            reasons.append("attitude stale" if stale else slow["attitude"])
         return self._decide(t, mask, ", ".join(reasons) or "ok", False)
 
-    def _slow(self, t: float, rates: Sequence[RateReading], cause: str) -> dict[str, str]:
+    def _slow(self, t: float, rates: Sequence[RateReading]) -> dict[str, str]:
         """The sources below their minimum rate now (source -> reason); latches the first one
         not restored within ``rate_restore_s``."""
         lim = self.limits
@@ -188,7 +184,7 @@ class Supervisor:
             out[r.source] = f"{r.message} below {floor:g} Hz"
             if t - h.since >= lim.rate_restore_s - 1e-9:  # (times are sums of periods: rounding)
                 self.abort(t, f"{r.message} at {r.rate_hz:.0f} Hz for {t - h.since:.0f} s, below {floor:g} Hz"
-                              + (f": {cause}" if cause else ""))
+                              + (f": {r.cause}" if r.cause else ""))
         return out
 
     def _decide(self, t: float, mask: BoolVec, state: str, latched: bool) -> Decision:

@@ -77,7 +77,6 @@ class Measurement:
     #: arrival rates (Hz, over 2 s) of the attitude and depth messages, once their requested
     #: interval has had time to show (else empty: not judged), and who may be slowing them
     rates: tuple[RateReading, ...] = ()
-    rate_cause: str = ""
 
     def _age(self, s: Sample[float] | Sample[Attitude] | Sample[PositionNED] | None) -> float:
         return math.inf if s is None else self.now_s - s.t_rx
@@ -132,17 +131,26 @@ class Telemetry:
         imu = v.tm.imu.get(self.imu_source) if self.imu_source else None
         return Measurement(now, v.depth(self.depth_source), v.tm.attitude,
                            v.tm.position_ned if self.flies_xy else None, self.flies_xy, v.link_age(), v.latency_s,
-                           imu, *self._rates(now))
+                           imu, self._rates(now))
 
-    def _rates(self, now: float) -> tuple[tuple[RateReading, ...], str]:
+    def _rates(self, now: float) -> tuple[RateReading, ...]:
         v = self.vehicle
         out = []
         for source, name in (("attitude", "ATTITUDE"), ("depth", self.depth_source.upper())):
             asked = v.requested.get(name)
             # a window after the request (and a little): the window no longer holds the old rate
             if asked is not None and now - asked[1] >= v.rates.window_s + 0.5:
-                out.append(RateReading(source, name, v.rates.rate_hz(name, now)))
-        return tuple(out), other_stations(v.link.stations, now) if out else ""
+                rate = v.rates.rate_hz(name, now)
+                out.append(RateReading(source, name, rate, self._cause(name, now) if rate < asked[0] / 2 else ""))
+        return tuple(out)
+
+    def _cause(self, name: str, now: float) -> str:
+        """Why ``name`` may be slow: another station, when the other streams we asked for are slow
+        too (a REQUEST_DATA_STREAM changes them all); else nothing is guessed (one sensor)."""
+        others = [r for r in stream_rates(self.vehicle, now).values() if r.name != name]
+        if any(r.seen_hz < r.requested_hz / 2 for r in others):
+            return other_stations(self.vehicle.link.stations, now)
+        return ""
 
     def servo_and_battery(self) -> tuple[tuple[int | None, ...], float | None]:
         """The vehicle's six servo outputs (us) and battery voltage (V), as last reported."""
@@ -386,7 +394,7 @@ class SupervisorStage:
         flown = {"attitude": bool(self.axis_mask[list(ANGLES)].any()), "depth": bool(self.axis_mask[Z])}
         decision = self.supervisor.check(m.now_s, m.link_age_s, depth_age, m.attitude_age_s + lat, depth,
                                          position_age_s=None if pos_age is None else pos_age + lat, latency_s=lat,
-                                         rates=[r for r in m.rates if flown[r.source]], rate_cause=m.rate_cause)
+                                         rates=[r for r in m.rates if flown[r.source]])
         tau = np.where(self.axis_mask & decision.mask, tau_eta, 0.0)
         # the heave envelope judges the depth predicted for when the demand acts
         tau[Z] = self.supervisor.limit_heave(depth, tau[Z], est.eta_dot[Z], depth_age + self.period_s)

@@ -119,7 +119,10 @@ def test_kalman_state_is_logged_per_step(paper_profile, tmp_path):
     assert float(rows[-1]["depth_rate_est_mps"]) == pytest.approx(float(rows[-1]["depth_rate_mps"]))
 
 
-def test_the_sample_loop_steps_on_attitude_and_falls_back_when_it_stops(paper_profile, tmp_path):
+def test_the_sample_loop_steps_on_attitude_and_falls_back_when_it_stops(paper_profile, tmp_path, monkeypatch):
+    from gcs.runtime.streams import RateDefence
+
+    monkeypatch.setattr(RateDefence, "tick", lambda self, now_s: None)  # the stream guard would ask for it back
     prof = paper_profile("tuned-smcft-50hz.yaml", mission={"duration_s": 4.0}, controller={"t_b_s": 1.0},
                          loop={"trigger": "sample"})
     stopped = {}

@@ -127,8 +127,7 @@ def rate_run(sup, rates_hz, t0=0.0, dt=0.02, message="ATTITUDE"):
     out = []
     for k, r in enumerate(rates_hz):
         t = t0 + k * dt
-        out.append(sup.check(t, 0.1, 0.05, 0.01, 0.5, rates=[RateReading("attitude", message, r)],
-                             rate_cause=OTHERS))
+        out.append(sup.check(t, 0.1, 0.05, 0.01, 0.5, rates=[RateReading("attitude", message, r, OTHERS)]))
     return out
 
 
