@@ -13,31 +13,22 @@ number}, stored as a 6-tuple in DOF order :data:`AXES`. ``profiles/*.yaml`` docu
 
 from gcs.errors import ProfileError
 from gcs.link.endpoint import Endpoint, parse_endpoint
-from gcs.profile.estimator import EstimatorConfig
 from gcs.profile.models import (
-    ANGLE_AXES,
     AXES,
-    LENGTH_AXES,
     AlongPathRef,
     CircleRef,
     ConstantRef,
     LawnmowerRef,
     MoveRef,
-    PlaneRef,
     SinusoidRef,
     TrajectoryConfig,
-    TrajectoryRef,
     WaypointsRef,
 )
 from gcs.profile.sections import (
-    CONTROLLER_TYPES,
-    DEPTH_SOURCES,
-    MAX_FLEET,
-    MAX_LOOP_RATE_HZ,
     ConnectionConfig,
     ControllerConfig,
     DifferentiatorConfig,
-    FrozenDict,
+    EstimatorConfig,
     LoggingConfig,
     LoopConfig,
     MissionConfig,
@@ -59,10 +50,9 @@ from gcs.profile.yaml_io import (
 )
 
 __all__ = [
-    "AXES", "ANGLE_AXES", "LENGTH_AXES", "CONTROLLER_TYPES", "DEPTH_SOURCES", "MAX_LOOP_RATE_HZ", "MAX_FLEET",
-    "ProfileError", "FrozenDict", "Endpoint", "ConnectionConfig", "OutputConfig", "LoopConfig", "PIDGains",
-    "SMCGains", "TBGConfig", "ControllerConfig", "DifferentiatorConfig", "ConstantRef", "SinusoidRef", "MoveRef",
-    "WaypointsRef", "AlongPathRef", "CircleRef", "LawnmowerRef", "TrajectoryRef", "PlaneRef", "TrajectoryConfig",
-    "MissionConfig", "SafetyConfig", "LoggingConfig", "SimConfig", "Profile", "load_profile", "parse_profile",
-    "profile_to_dict", "dump_profile", "parse_overrides", "parse_endpoint", "fleet_members", "EstimatorConfig",
+    "AXES", "ProfileError", "Endpoint", "parse_endpoint", "ConnectionConfig", "OutputConfig", "LoopConfig",
+    "MissionConfig", "ControllerConfig", "PIDGains", "SMCGains", "TBGConfig", "DifferentiatorConfig",
+    "EstimatorConfig", "TrajectoryConfig", "ConstantRef", "SinusoidRef", "MoveRef", "WaypointsRef", "AlongPathRef",
+    "CircleRef", "LawnmowerRef", "SafetyConfig", "LoggingConfig", "SimConfig", "Profile", "load_profile",
+    "parse_profile", "profile_to_dict", "dump_profile", "parse_overrides", "fleet_members",
 ]

@@ -1,44 +1,43 @@
 """The profile's value types, the :class:`Section` base, and the trajectory section with its references.
 
-A failed check raises one :class:`PydanticCustomError` of type ``"profile"`` (:func:`fail`): the
-whole problem as message, the key path below the checked value in ``ctx["at"]``. Only YAML input
-(``context={"yaml": True, ...}``) has ``_deg`` keys read as degrees, unknown keys refused and
-per-axis values checked against ``controller.axes``; cross-section facts (axes, duration, rate)
-are put in the context by the field that owns them (validation order is field order).
+A failed check raises one :class:`PydanticCustomError` of type ``"profile"`` (:func:`fail`): the whole
+problem as message, the key path below the checked value in ``ctx["at"]``. Only YAML input (context
+``{"yaml": True, ...}``) has ``_deg`` keys read as degrees, unknown keys refused and per-axis values checked
+against ``controller.axes``; cross-section facts (axes, duration, rate) are put in the context by the field
+that owns them (validation order is field order).
 """
 
 from __future__ import annotations
 
 import dataclasses
 import difflib
+import functools
 import math
 from collections.abc import Callable, Iterable, Mapping
-from typing import Annotated, Any, ClassVar, Literal, NoReturn, Self, get_args
+from typing import Annotated, Any, Literal, NoReturn, Self, get_args
 
 from pydantic import (
     AfterValidator,
     BeforeValidator,
     ConfigDict,
     Field,
-    PlainSerializer,
+    GetCoreSchemaHandler,
     TypeAdapter,
     ValidationError,
     ValidationInfo,
     WrapValidator,
-    field_validator,
     model_validator,
 )
 from pydantic.dataclasses import dataclass
-from pydantic_core import ArgsKwargs, PydanticCustomError
+from pydantic_core import ArgsKwargs, CoreSchema, PydanticCustomError, core_schema
 
 from gcs.control import DOF as AXES
 
-LENGTH_AXES, ANGLE_AXES = AXES[:3], AXES[3:]
+ANGLE_AXES = AXES[3:]
 Vec6 = tuple[float, float, float, float, float, float]
 KeyPath = tuple[str | int, ...]
-CONFIG = ConfigDict(extra="forbid", arbitrary_types_allowed=True)  # FrozenDict in Profile.fleet
-DEFAULT_NOTE = " (the default covers z, roll and yaw only)"
 _TWO = "expected at least two [t_s, value] points (use type: constant for one value)"
+CONFIG = ConfigDict(extra="forbid", arbitrary_types_allowed=True)  # FrozenDict in Profile.fleet
 
 
 def show(value: Any) -> str:
@@ -102,7 +101,18 @@ def expect(what: str) -> WrapValidator:
     return WrapValidator(wrap)
 
 
+def remember(key: str) -> AfterValidator:
+    """Put the validated value in the context under ``key`` for the checks that follow (with
+    :data:`CHECK_DEFAULT` so that the fact is there when the key is absent too)."""
+
+    def keep(value: Any, info: ValidationInfo) -> Any:
+        ctx(info)[key] = value
+        return value
+    return AfterValidator(keep)
+
+
 STRICT = Field(strict=True)
+CHECK_DEFAULT = Field(validate_default=True)
 Real = Annotated[float, STRICT, Field(allow_inf_nan=False), expect("a number")]
 Positive = Annotated[float, STRICT, Field(gt=0, allow_inf_nan=False), expect("a positive number")]
 PositiveInf = Annotated[float, STRICT, Field(gt=0), expect("a positive number")]
@@ -115,8 +125,13 @@ XY = Annotated[tuple[Real, Real], expect("[x_m, y_m]")]
 
 
 class Default(dict[str, float]):
-    """A per-axis default as written (``{z: 80, roll: 10, yaw: 10}``), inserted for an absent
-    key so that it is checked against ``controller.axes`` like a written value."""
+    """A per-axis default as written (``{z: 80, roll: 10, yaw: 10}``): validated like a written value
+    (against ``controller.axes``), an error saying it covers those axes only."""
+
+
+def default(**axes: float) -> Any:
+    """The field default of a per-axis value, stated once (:class:`Default`, validated)."""
+    return Field(default_factory=lambda: Default(axes), validate_default=True)
 
 
 def vec(values: Mapping[str, float], fill: float = 0.0) -> Vec6:
@@ -125,72 +140,73 @@ def vec(values: Mapping[str, float], fill: float = 0.0) -> Vec6:
     return (a[0], a[1], a[2], a[3], a[4], a[5])
 
 
-def per_axis(positive: bool, fill: float = 0.0, allow_inf: bool = False, why: str = "",
-             needs: Callable[[dict[str, Any]], bool] = lambda c: True) -> BeforeValidator:
-    """A number (all axes) or {axis: number} -> 6-tuple in DOF order.
+@dataclasses.dataclass(frozen=True)
+class PerAxis:
+    """The one per-axis type, ``Annotated[Vec6, PerAxis(...)]``: a number (all axes) or {axis: number},
+    stored as a 6-tuple in DOF order, written back as one number when all six are equal, else the non-zero
+    axes. A 6-sequence is accepted from Python only.
 
-    ``positive=False`` (gains): each >= 0, missing axes 0, stored 0 on the undriven axes;
-    ``needs(context)`` says whether the driven axes must be > 0. ``positive=True``
-    (limits, rates, widths): each > 0, every driven axis given when ``needs(context)``,
-    the others ``fill``. A 6-sequence is accepted from Python only.
+    ``positive=False`` (gains): each >= 0, missing axes 0, stored 0 on the undriven axes; ``needs(context)``
+    says whether the driven axes must be > 0. ``positive=True`` (limits, rates, widths): each > 0, every
+    driven axis given when ``needs(context)``, the others ``fill``.
     """
-    what = f"{'a positive number' if positive else 'a number >= 0'} or a mapping of axis name to number " \
-           f"({', '.join(AXES)})"
-    scalar = TypeAdapter(PositiveInf if allow_inf else Positive if positive else NonNeg)
+    positive: bool
+    fill: float = 0.0
+    allow_inf: bool = False
+    why: str = ""
+    needs: Callable[[dict[str, Any]], bool] = lambda c: True
 
-    def one(v: Any, at: KeyPath) -> float:
+    def __get_pydantic_core_schema__(self, source: Any, handler: GetCoreSchemaHandler) -> CoreSchema:
+        dump = core_schema.plain_serializer_function_ser_schema(
+            lambda v: v[0] if all(x == v[0] for x in v) else {a: x for a, x in zip(AXES, v, strict=True) if x})
+        return core_schema.with_info_before_validator_function(self.check, handler(source), serialization=dump)
+
+    @functools.cached_property
+    def scalar(self) -> TypeAdapter[float]:
+        return TypeAdapter(PositiveInf if self.allow_inf else Positive if self.positive else NonNeg)
+
+    def one(self, value: Any, at: KeyPath) -> float:
         try:
-            return float(scalar.validate_python(v))
+            return float(self.scalar.validate_python(value))
         except ValidationError as err:
             fail(err.errors()[0]["msg"], *at)
 
-    def check(value: Any, info: ValidationInfo) -> Vec6:
-        note = DEFAULT_NOTE if isinstance(value, Default) else ""
+    def check(self, value: Any, info: ValidationInfo) -> Vec6:
         if isinstance(value, (list, tuple)) and len(value) == 6 and not ctx(info).get("yaml"):
-            return vec({a: one(v, (i,)) for i, (a, v) in enumerate(zip(AXES, value, strict=True))})
+            return vec({a: self.one(v, (i,)) for i, (a, v) in enumerate(zip(AXES, value, strict=True))})
         if isinstance(value, Mapping):
             for key in value:
                 if key not in AXES:
                     fail(f"unknown axis {show(key)} (expected one of: {', '.join(AXES)}){did_you_mean(key, AXES)}",
                          *((key,) if isinstance(key, str) else ()))
-            given = {a: one(value[a], (a,)) for a in value}
+            given = {a: self.one(value[a], (a,)) for a in value}
         elif isinstance(value, bool) or not isinstance(value, (int, float)):
-            fail(f"expected {what}, got {show(value)}")
+            fail(f"expected {'a positive number' if self.positive else 'a number >= 0'} or a mapping of axis name "
+                 f"to number ({', '.join(AXES)}), got {show(value)}")
         else:
-            given = dict.fromkeys(AXES, one(value, ()))
+            given = dict.fromkeys(AXES, self.one(value, ()))
         axes: tuple[str, ...] | None = ctx(info).get("axes")
         if axes is None:
-            return vec(given, fill)
-        for a in axes if needs(ctx(info)) else ():
+            return vec(given, self.fill)
+        for a in axes if self.needs(ctx(info)) else ():
             if a not in given:
-                extra = "" if positive else " (missing axes are 0)"
-                fail(f"missing: {a} is in controller.axes, so it needs a positive value{extra}{why}{note}", a)
+                extra = "" if self.positive else " (missing axes are 0)"
+                note = " (the default covers z, roll and yaw only)" if isinstance(value, Default) else ""
+                fail(f"missing: {a} is in controller.axes, so it needs a positive value{extra}{self.why}{note}", a)
             if not given[a] > 0:
                 at = (a,) if isinstance(value, Mapping) else ()
                 shown = value[a] if isinstance(value, Mapping) else value
-                fail(f"expected a positive number on controlled axis {a}, got {show(shown)}{why}", *at)
-        return vec(given, fill) if positive else vec({a: v for a, v in given.items() if a in axes})
-    return BeforeValidator(check)
+                fail(f"expected a positive number on controlled axis {a}, got {show(shown)}{self.why}", *at)
+        return vec(given, self.fill) if self.positive else vec({a: v for a, v in given.items() if a in axes})
 
 
-#: Back to YAML: one number when all six are equal, else the non-zero axes.
-AXIS_YAML = PlainSerializer(lambda v: v[0] if all(x == v[0] for x in v) else
-                            {a: x for a, x in zip(AXES, v, strict=True) if x != 0.0})
-CHECK_DEFAULT = Field(validate_default=True)
+Gain = Annotated[Vec6, PerAxis(False, needs=lambda c: False)]
 
 
-def remember(key: str) -> AfterValidator:
-    """Put the validated value in the context under ``key`` for the checks that follow (with
-    :data:`CHECK_DEFAULT` so that the fact is there when the key is absent too)."""
-
-    def keep(value: Any, info: ValidationInfo) -> Any:
-        ctx(info)[key] = value
-        return value
-    return AfterValidator(keep)
-
-
-Gain = Annotated[Vec6, per_axis(False, needs=lambda c: False), AXIS_YAML]
-DrivenGain = Annotated[Vec6, per_axis(False), AXIS_YAML]
+def radians(key: str, value: Any) -> tuple[str, Any]:
+    """A YAML item ``(x_deg, degrees)`` as ``(x_rad, radians)`` (a wrong value unchanged, for its error)."""
+    ok = isinstance(value, (int, float)) and not isinstance(value, bool)
+    return key[:-4] + "_rad", math.radians(value) if ok else value
 
 
 def yaml_key(key: str, kind: str | None = None, angle: bool = False) -> str:
@@ -202,16 +218,13 @@ def yaml_key(key: str, kind: str | None = None, angle: bool = False) -> str:
 
 
 class Section:
-    """Base of every profile section: in YAML mode a null section is empty, anything but a
-    mapping is refused, unknown keys get the list of known ones (or a hint), ``*_deg`` keys
-    become ``*_rad`` fields in radians, and :attr:`yaml_defaults` stand in for absent keys."""
-    yaml_hints: ClassVar[dict[str, str]] = {}
-    yaml_defaults: ClassVar[dict[str, Default]] = {}
+    """Base of every profile section: in YAML mode a null section is empty, anything but a mapping
+    is refused, unknown keys get the list of known ones (or a hint), ``*_deg`` keys become ``*_rad``
+    fields in radians (a ``*_rad`` key is told so)."""
 
     @classmethod
     def yaml_keys(cls) -> list[str]:
-        names = [n for n in getattr(cls, "__dataclass_fields__", {}) if n != "source" and not n.startswith("yaml_")]
-        return [yaml_key(n) for n in names]
+        return [yaml_key(n) for n in getattr(cls, "__dataclass_fields__", {}) if n != "source"]
 
     @model_validator(mode="before")
     @classmethod
@@ -224,21 +237,14 @@ class Section:
             fail(f"expected a mapping, got {show(data)}")
         keys = cls.yaml_keys()
         ctx(info)["keys"] = tuple(data)  # as written, for the section's own after-checks
-        out: dict[str, Any] = {}
-        for key, value in data.items():
+        for key in data:
             if not isinstance(key, str):
                 fail(f"keys must be strings, got {show(key)}", str(key))
             if key not in keys:
-                hint = f"; {cls.yaml_hints[key]}" if key in cls.yaml_hints else did_you_mean(key, keys)
+                deg = key[:-4] + "_deg"
+                hint = f"; write {deg} (degrees)" if key.endswith("_rad") and deg in keys else did_you_mean(key, keys)
                 fail(f"unknown key (expected one of: {', '.join(keys)}){hint}", key)
-            if key.endswith("_deg") and key not in getattr(cls, "__dataclass_fields__", {}):
-                ok = isinstance(value, (int, float)) and not isinstance(value, bool)
-                out[key[:-4] + "_rad"] = math.radians(value) if ok else value
-            else:
-                out[key] = value
-        for key, default in cls.yaml_defaults.items():
-            out.setdefault(key, default)
-        return out
+        return dict(radians(k, v) if k.endswith("_deg") else (k, v) for k, v in data.items())
 
 
 def thaw(value: Any) -> Any:
@@ -282,21 +288,19 @@ class SinusoidRef(_Tagged):
     type: Literal["sinusoid"] = "sinusoid"
 
 
+def _within_mission(value: float, info: ValidationInfo) -> float:
+    if value > (total := ctx(info).get("duration_s", math.inf)):
+        fail(f"{value:g} s is longer than mission.duration_s ({total:g} s)")
+    return value
+
+
 @dataclass(frozen=True, config=CONFIG)
 class MoveRef(_Tagged):
     """``{type: move, target | target_deg, duration_s}`` — a smooth move from the pose measured
     when the controller starts to ``target``, over ``duration_s`` (<= mission.duration_s)."""
     target: Real
-    duration_s: Positive
+    duration_s: Annotated[Positive, AfterValidator(_within_mission)]
     type: Literal["move"] = "move"
-
-    @field_validator("duration_s")
-    @classmethod
-    def _fits(cls, value: float, info: ValidationInfo) -> float:
-        total = ctx(info).get("duration_s", math.inf)
-        if value > total:
-            fail(f"{value:g} s is longer than mission.duration_s ({total:g} s)")
-        return value
 
 
 def _increasing(points: tuple[tuple[float, float], ...]) -> tuple[tuple[float, float], ...]:
@@ -368,17 +372,15 @@ def _yaml_ref(raw: Any, axis: str) -> dict[str, Any]:
     angle = axis in ANGLE_AXES
     unit = [k + "_deg" if angle else k for k in UNIT_KEYS[kind]]
     allowed = ["type", *unit, *(k for k in REFERENCES[kind].yaml_keys() if k not in (*UNIT_KEYS[kind], "type"))]
-    out: dict[str, Any] = {}
-    for key, value in raw.items():
+    for key in raw:
         if key not in allowed:
             base = key[:-4] if key.endswith("_deg") else key
             is_ = f"an angle axis: write {base}_deg (degrees)" if angle else f"a length axis: write {base} (metres)"
             hint = f"; {axis} is {is_}" if base in UNIT_KEYS[kind] else ""
             fail(f"unknown key (expected one of: {', '.join(allowed)}){hint}", axis, str(key))
-        out[key[:-4] if key in unit and angle else key] = value
     if kind == "along_path" and axis != "yaw":
         fail("along_path is a heading: only trajectory.yaw can use it", axis, "type")
-    return out
+    return {k[:-4] if k in unit and angle else k: v for k, v in raw.items()}
 
 
 @dataclass(frozen=True, config=CONFIG)
@@ -399,7 +401,6 @@ class TrajectoryConfig(Section):
         if not ctx(info).get("yaml") or not isinstance(data, dict):
             return data
         axes: tuple[str, ...] = ctx(info).get("axes", AXES)
-        out = dict(data)
         if "plane" in data:
             if "x" not in axes or "y" not in axes:
                 fail(f"a plane path drives x and y: put both in controller.axes ({', '.join(axes)})", "plane")
@@ -411,6 +412,7 @@ class TrajectoryConfig(Section):
                 fail(f"expected a mapping with a type ({', '.join(PLANE_TYPES)}), got {show(plane)}",
                      *(("plane", "type") if isinstance(plane, dict) else ("plane",)))
             pick(plane["type"], PLANE_TYPES, "plane", "type")
+        out = dict(data)
         for a in AXES:
             if a in data:
                 if a not in axes:

@@ -6,27 +6,32 @@ import dataclasses
 import math
 from collections.abc import Iterator, Mapping
 from pathlib import Path
-from typing import Annotated, Any, ClassVar, Literal, Self, get_args
+from typing import Annotated, Any, Literal, Self, get_args
 
-from pydantic import AfterValidator, BeforeValidator, Field, ValidationInfo, field_validator, model_validator
+from pydantic import (
+    AfterValidator,
+    BeforeValidator,
+    Field,
+    ValidationInfo,
+    field_serializer,
+    field_validator,
+    model_validator,
+)
 from pydantic.dataclasses import dataclass
 
 from gcs.link.endpoint import Endpoint, parse_endpoint
-from gcs.profile.estimator import EstimatorConfig
 from gcs.profile.models import (
     AXES,
-    AXIS_YAML,
     CHECK_DEFAULT,
     CONFIG,
     STRICT,
     ConstantRef,
-    Default,
-    DrivenGain,
     Flag,
     Gain,
     MoveRef,
     NonEmpty,
     NonNeg,
+    PerAxis,
     Positive,
     PositiveInf,
     Real,
@@ -38,34 +43,28 @@ from gcs.profile.models import (
     Vec6,
     WaypointsRef,
     ctx,
+    default,
     expect,
     fail,
-    per_axis,
     pick,
+    radians,
     remember,
     show,
-    thaw,
-    vec,
 )
-from gcs.profile.simulated import SimConfig
-from sitl.params import BatteryVoltage
+from sitl.params import BatteryVoltage, NonNegative, PositiveOrNone, SensorParams, ThrusterParams, Vec3, VehicleParams
 
 ControllerType = Literal["pid", "asmc", "smcft"]
 DepthSource = Literal["scaled_pressure2", "scaled_pressure", "global_position_int", "vfr_hud", "local_position_ned"]
 CONTROLLER_TYPES: tuple[str, ...] = get_args(ControllerType)
-DEPTH_SOURCES: tuple[str, ...] = get_args(DepthSource)
-MAX_LOOP_RATE_HZ = 100.0
-"""Above this the MAVLink link cannot carry the commands (one MANUAL_CONTROL per tick)."""
-MAX_FLEET = 32
-"""At most this many vehicles in one fleet section."""
+MAX_LOOP_RATE_HZ = 100.0  # above this the MAVLink link cannot carry the commands (one MANUAL_CONTROL per tick)
+MAX_FLEET = 32  # vehicles in one fleet section
 
 
 @dataclass(frozen=True, config=CONFIG)
 class ConnectionConfig(Section):
-    """``connection:`` — ``url`` (``sitl``, ``udpin:HOST:PORT``, ``udpout:HOST:PORT``,
-    ``tcp:HOST:PORT``, ``serial:PATH[:BAUD]``), our ``gcs_sysid`` 1..255 / ``gcs_compid``
-    0..255, ``vehicle_sysid`` 1..255 or None (first submarine heartbeat), and
-    ``heartbeat_timeout_s`` (s) to wait for the first heartbeat."""
+    """``connection:`` — ``url`` (``sitl``, ``udpin:HOST:PORT``, ``udpout:HOST:PORT``, ``tcp:HOST:PORT``,
+    ``serial:PATH[:BAUD]``), our ``gcs_sysid`` 1..255 / ``gcs_compid`` 0..255, ``vehicle_sysid`` 1..255 or
+    None (first submarine heartbeat), and ``heartbeat_timeout_s`` (s) to wait for the first heartbeat."""
     url: str = "sitl"
     gcs_sysid: SysId = 255
     gcs_compid: Annotated[int, STRICT, Field(ge=0, le=255), expect("an integer in 0..255")] = 190
@@ -96,27 +95,26 @@ class ConnectionConfig(Section):
 
 @dataclass(frozen=True, config=CONFIG)
 class OutputConfig(Section):
-    """``output:`` — ``mode`` (MANUAL_CONTROL or RC_CHANNELS_OVERRIDE messages),
-    ``max_thrust_fraction``, a scale in (0, 1] on the axis commands, and ``battery_v``, the
-    battery voltage (V) the allocation's T200 curve assumes (a real vehicle's may differ)."""
+    """``output:`` — ``mode`` (MANUAL_CONTROL or RC_CHANNELS_OVERRIDE messages), ``max_thrust_fraction``,
+    a scale in (0, 1] on the axis commands, and ``battery_v``, the battery voltage (V) the allocation's T200
+    curve assumes (a real vehicle's may differ)."""
     mode: Literal["manual_control", "rc_override"] = "manual_control"
     max_thrust_fraction: Annotated[float, STRICT, Field(gt=0, le=1), expect("a number in (0, 1]")] = 1.0
     battery_v: BatteryVoltage = 14.8
 
 
+def _carried(value: float) -> float:
+    if value > MAX_LOOP_RATE_HZ:
+        fail(f"expected a number in (0, {MAX_LOOP_RATE_HZ:g}], got {show(value)}: the link cannot carry more "
+             f"than {MAX_LOOP_RATE_HZ:g} Hz of commands")
+    return value
+
+
 @dataclass(frozen=True, config=CONFIG)
 class LoopConfig(Section):
     """``loop:`` — ``rate_hz``, the control rate, Hz, in (0, 100] (the paper ran at 10 Hz)."""
-    rate_hz: Annotated[Positive, remember("rate_hz"), CHECK_DEFAULT] = 10.0
+    rate_hz: Annotated[Positive, AfterValidator(_carried), remember("rate_hz"), CHECK_DEFAULT] = 10.0
     trigger: Literal["fixed", "sample"] = "fixed"  # sample: a step on each new ATTITUDE (watchdog: fixed)
-
-    @field_validator("rate_hz")
-    @classmethod
-    def _carried(cls, value: float) -> float:
-        if value > MAX_LOOP_RATE_HZ:
-            fail(f"expected a number in (0, {MAX_LOOP_RATE_HZ:g}], got {show(value)}: the link cannot carry more "
-                 f"than {MAX_LOOP_RATE_HZ:g} Hz of commands")
-        return value
 
     @property
     def period_s(self) -> float:
@@ -126,8 +124,8 @@ class LoopConfig(Section):
 
 @dataclass(frozen=True, config=CONFIG)
 class MissionConfig(Section):
-    """``mission:`` — ``duration_s`` of the controlled run (s, > 0), ``arm`` before and
-    ``disarm_at_end``, and the MAVLink message giving depth (``scaled_pressure2`` = the Bar30)."""
+    """``mission:`` — ``duration_s`` of the controlled run (s, > 0), ``arm`` before and ``disarm_at_end``,
+    and the MAVLink message giving depth (``scaled_pressure2`` = the Bar30)."""
     duration_s: Annotated[Positive, remember("duration_s"), CHECK_DEFAULT] = 60.0
     arm: Flag = True
     disarm_at_end: Flag = True
@@ -137,8 +135,8 @@ class MissionConfig(Section):
 
 @dataclass(frozen=True, config=CONFIG)
 class PIDGains(Section):
-    """``controller.pid:`` — eq. 33, tau = -kp e - ki ∫e dt - kd e_dot; per-axis gains >= 0:
-    N/m, N/(m s), N s/m on x, y, z and N·m/rad, N·m/(rad s), N·m s/rad on the angles."""
+    """``controller.pid:`` — eq. 33, tau = -kp e - ki ∫e dt - kd e_dot; per-axis gains >= 0: N/m, N/(m s),
+    N s/m on x, y, z and N·m/rad, N·m/(rad s), N·m s/rad on the angles."""
     kp: Gain
     ki: Gain
     kd: Gain
@@ -154,16 +152,16 @@ class PIDGains(Section):
 
 @dataclass(frozen=True, config=CONFIG)
 class SMCGains(Section):
-    """``controller.smc:`` — eq. 35-37, shared by the asymptotic SMC and SMC-FT: ``alpha``
-    (eq. 22, 1/s; asmc only), ``kappa`` (eq. 23, 1/s), ``ki`` (eq. 25, units of S per s),
-    ``kd`` (eq. 26, N s/m or N·m s/rad), ``switching`` sign (the paper) or sat with a
-    ``boundary`` width phi in units of S (kept but unused with sign)."""
+    """``controller.smc:`` — eq. 35-37, shared by the asymptotic SMC and SMC-FT: ``alpha`` (eq. 22, 1/s;
+    asmc only), ``kappa`` (eq. 23, 1/s), ``ki`` (eq. 25, units of S per s), ``kd`` (eq. 26, N s/m or
+    N·m s/rad), ``switching`` sign (the paper) or sat with a ``boundary`` width phi in units of S (kept but
+    unused with sign)."""
     ki: Gain
-    kd: Annotated[Vec6, per_axis(False, why="; K_d = 0 gives no output"), AXIS_YAML]
-    alpha: DrivenGain | None = None
-    kappa: Annotated[Vec6, per_axis(True, fill=5.0), AXIS_YAML] = (5.0,) * 6
+    kd: Annotated[Vec6, PerAxis(False, why="; K_d = 0 gives no output")]
+    alpha: Annotated[Vec6, PerAxis(False)] | None = None
+    kappa: Annotated[Vec6, PerAxis(True, fill=5.0)] = (5.0,) * 6
     switching: Literal["sign", "sat"] = "sign"
-    boundary: Annotated[Vec6, per_axis(True, fill=1.0), AXIS_YAML] | None = None
+    boundary: Annotated[Vec6, PerAxis(True, fill=1.0)] | None = None
 
     @model_validator(mode="after")
     def _required(self, info: ValidationInfo) -> Self:
@@ -176,15 +174,14 @@ class SMCGains(Section):
 
 @dataclass(frozen=True, config=CONFIG)
 class TBGConfig(Section):
-    """``controller.tbg:`` — the time-base generator gain alpha(t), eq. 27-29 (NOTES 1):
-    ``alpha0`` > 0 (1 + eps, 0 < eps << 1), ``delta`` in (0, 1) (the paper: 0.001), and
-    ``alpha_c``, the constant alpha after t_b, 1/s (the paper: 10 depth, 5 heading)."""
-    yaml_defaults: ClassVar[dict[str, Default]] = {"alpha_c": Default(z=10.0, roll=10.0, yaw=5.0)}
+    """``controller.tbg:`` — the time-base generator gain alpha(t), eq. 27-29 (NOTES 1): ``alpha0`` > 0
+    (1 + eps, 0 < eps << 1), ``delta`` in (0, 1) (the paper: 0.001), and ``alpha_c``, the constant alpha
+    after t_b, 1/s (the paper: 10 depth, 5 heading)."""
     alpha0: Annotated[float, STRICT, Field(gt=0, allow_inf_nan=False),
                       expect("a positive number (the paper uses 1 + eps, 0 < eps << 1, e.g. 1.005)")] = 1.005
     delta: Annotated[float, STRICT, Field(gt=0, lt=1), expect("a number in (0, 1)")] = 0.001
-    alpha_c: Annotated[Vec6, per_axis(False, needs=lambda c: c.get("type") == "smcft"), AXIS_YAML] = \
-        vec(yaml_defaults["alpha_c"])
+    alpha_c: Annotated[Vec6, PerAxis(False, needs=lambda c: c.get("type") == "smcft")] = \
+        default(z=10.0, roll=10.0, yaw=5.0)
 
 
 def _axes(value: Any, info: ValidationInfo) -> tuple[str, ...]:
@@ -204,19 +201,16 @@ def _axes(value: Any, info: ValidationInfo) -> tuple[str, ...]:
     return axes
 
 
-@dataclass(frozen=True, kw_only=True, config=CONFIG)
+@dataclass(frozen=True, config=CONFIG)  # not kw_only: pydantic would validate the defaults first
 class ControllerConfig(Section):
-    """``controller:`` — the law (pid, asmc, smcft), the DOF it drives (``axes``; the others
-    get zero demand), ``t_b_s`` (SMC-FT convergence time t_b, s after the start; smcft only,
-    >= two loop periods, <= mission.duration_s), ``tau_limit`` (per-axis clamp on tau, N or
-    N·m, may be inf) and the gains of the law."""
-    yaml_defaults: ClassVar[dict[str, Default]] = {"tau_limit": Default(z=80.0, roll=10.0, yaw=10.0)}
+    """``controller:`` — the law (pid, asmc, smcft), the DOF it drives (``axes``; the others get zero
+    demand), ``t_b_s`` (SMC-FT convergence time t_b, s after the start; smcft only, >= two loop periods,
+    <= mission.duration_s), ``tau_limit`` (per-axis clamp on tau, N or N·m, may be inf) and the gains."""
     type: Annotated[ControllerType, remember("type"), CHECK_DEFAULT]
     # first, and checked when defaulted too: the per-axis checks below read it
     axes: Annotated[tuple[str, ...], BeforeValidator(_axes), CHECK_DEFAULT] = ("z", "roll", "yaw")
     t_b_s: Positive | None = None
-    tau_limit: Annotated[Vec6, per_axis(True, fill=math.inf, allow_inf=True), AXIS_YAML] = \
-        vec(yaml_defaults["tau_limit"], math.inf)
+    tau_limit: Annotated[Vec6, PerAxis(True, fill=math.inf, allow_inf=True)] = default(z=80.0, roll=10.0, yaw=10.0)
     pid: PIDGains | None = None
     smc: SMCGains | None = None
     tbg: TBGConfig = TBGConfig()
@@ -253,17 +247,16 @@ class ControllerConfig(Section):
 
 @dataclass(frozen=True, config=CONFIG)
 class DifferentiatorConfig(Section):
-    """``differentiator:`` — how e_dot is estimated: ``levant`` (eq. 38) with ``lambda1`` > 0,
-    ``lambda2`` > 1 (1.5 and 1.1 for L = 1, NOTES 9) scaled by L**0.5 and L, ``lipschitz`` L
-    per axis (bound on |f''|, m/s^2 or rad/s^2); or ``euler`` (backward difference) with a
-    first-order low-pass ``lowpass_tau_s`` (s). ``init``: first_sample or zero (the paper)."""
-    yaml_defaults: ClassVar[dict[str, Default]] = {"lipschitz": Default(z=1.0, roll=5.0, yaw=5.0)}
+    """``differentiator:`` — how e_dot is estimated: ``levant`` (eq. 38) with ``lambda1`` > 0, ``lambda2`` > 1
+    (1.5 and 1.1 for L = 1, NOTES 9) scaled by L**0.5 and L, ``lipschitz`` L per axis (bound on |f''|, m/s^2
+    or rad/s^2); or ``euler`` (backward difference) with a first-order low-pass ``lowpass_tau_s`` (s).
+    ``init``: first_sample or zero (the paper)."""
     type: Annotated[Literal["levant", "euler"], remember("dtype"), CHECK_DEFAULT] = "levant"
     lambda1: Positive = 1.5
     lambda2: Annotated[float, STRICT, Field(gt=1, allow_inf_nan=False),
                        expect("a number > 1 (j1 must outrun a signal whose derivative is L-Lipschitz)")] = 1.1
-    lipschitz: Annotated[Vec6, per_axis(True, fill=1.0, needs=lambda c: c.get("dtype") == "levant"), AXIS_YAML] = \
-        vec(yaml_defaults["lipschitz"], 1.0)
+    lipschitz: Annotated[Vec6, PerAxis(True, fill=1.0, needs=lambda c: c.get("dtype") == "levant")] = \
+        default(z=1.0, roll=5.0, yaw=5.0)
     init: Literal["first_sample", "zero"] = "first_sample"
     lowpass_tau_s: NonNeg = 0.0
 
@@ -272,6 +265,30 @@ class DifferentiatorConfig(Section):
         if self.lowpass_tau_s > 0 and self.type != "euler":
             fail(f"only used by differentiator.type euler, not {self.type} (set it to 0)", "lowpass_tau_s")
         return self
+
+
+@dataclass(frozen=True, config=CONFIG)
+class EstimatorConfig(Section):
+    """``estimator:`` — how the loop estimates depth, heave rate and heading rate. ``depth``: the
+    differentiators of ``differentiator:`` (paper eq. 38, what the app always did) or kalman
+    (:class:`gcs.control.estimators.DepthKalman`, the depth source fused with the IMU's vertical specific
+    force); ``yaw_rate``: differentiator or gyro (ATTITUDE.yawspeed, rad/s); for the Kalman filter: ``imu``,
+    the accelerometer message fused (none: a constant-velocity model), ``accel_noise`` (m/s^2, white-noise
+    sigma of the vertical acceleration input per IMU sample: an assumption, ~10x a MEMS accelerometer's noise
+    at 100 Hz to cover vibration and attitude error), ``accel_noise_no_imu`` (m/s^2, the spread of the
+    unmodelled heave acceleration while no IMU sample comes: an assumption, ~2x the largest the thrusters
+    give, 80 N / ~17 kg with added mass ~ 4.7 m/s^2), ``bias_walk`` (m/s^3, random walk of the accelerometer
+    bias; 0 = no bias state), ``depth_noise_m`` (m, sigma of one depth reading) and ``depth_delay_s`` (s, age
+    of a depth reading when it is stamped; null = the source's default,
+    :data:`gcs.control.estimators.DEFAULT_DELAY_S`)."""
+    depth: Literal["differentiator", "kalman"] = "differentiator"
+    yaw_rate: Literal["differentiator", "gyro"] = "differentiator"
+    imu: Literal["none", "raw_imu", "scaled_imu2"] = "scaled_imu2"
+    accel_noise: Positive = 0.5
+    accel_noise_no_imu: Positive = 10.0
+    bias_walk: NonNeg = 0.0
+    depth_noise_m: Positive = 0.003
+    depth_delay_s: Annotated[float | None, STRICT, Field(ge=0, le=1), expect("a number in [0, 1] or null")] = None
 
 
 @dataclass(frozen=True, config=CONFIG)
@@ -299,20 +316,74 @@ class SafetyConfig(Section):
 
 @dataclass(frozen=True, config=CONFIG)
 class LoggingConfig(Section):
-    """``logging:`` — ``dir`` the run directories go under (relative to the working
-    directory of the run) and ``tlog``: also record a MAVLink telemetry log."""
+    """``logging:`` — ``dir`` the run directories go under (relative to the working directory of the run)
+    and ``tlog``: also record a MAVLink telemetry log."""
     dir: NonEmpty = "runs"
     tlog: Flag = True
 
 
+#: simulator parameters written as the ``sim`` keys named here instead
+_SET_ABOVE = {"depth_noise_sigma_m": "sim.depth_noise_m", "battery_voltage_v": "sim.battery_v"}
+
+
+@dataclass(frozen=True, config=CONFIG)
+class SimConfig(Section):
+    """``sim:`` — the simulated world of dry runs (``connection.url: sitl``): ``seed`` of every random stream,
+    start depth (m) and heading (rad, written ``initial_yaw_deg``), battery (V), floor depth (m, or None: open
+    water), constant current (m/s, NED) and its Gauss-Markov sigma (m/s), depth noise sigma (m), ``vehicle``,
+    ``sensors`` and ``thrusters`` (the simulator's own :class:`sitl.params.VehicleParams`, ``SensorParams``
+    and ``ThrusterParams``, validated by them; the battery and the depth noise are the keys above),
+    ``positioning`` (a DVL: LOCAL_POSITION_NED is sent only then; a stock BlueROV2 has none) and
+    ``boot_elapsed_s`` (how long the vehicle has been powered on at the start: 0 = it boots like the
+    firmware, EKF start and compass alignment included)."""
+    seed: Annotated[int, STRICT, Field(ge=0), expect("an integer >= 0")] = 0
+    initial_depth_m: Real = 0.2
+    initial_yaw_rad: Real = math.radians(240.0)
+    battery_v: BatteryVoltage = 14.8
+    floor_depth_m: PositiveOrNone = None
+    current_ned_mps: Vec3 = (0.0, 0.0, 0.0)
+    current_sigma_mps: NonNegative = 0.0
+    depth_noise_m: NonNegative = 0.001
+    vehicle: VehicleParams = VehicleParams()
+    sensors: SensorParams = SensorParams()
+    thrusters: ThrusterParams = ThrusterParams()
+    positioning: Flag = False
+    boot_elapsed_s: NonNegative = 0.0
+
+    @field_validator("vehicle", "sensors", "thrusters", mode="before")
+    @classmethod
+    def _simulator_params(cls, value: Any, info: ValidationInfo) -> Any:
+        if value is not None and not isinstance(value, (dict, VehicleParams, SensorParams, ThrusterParams)):
+            fail(f"expected a mapping of simulator {info.field_name} parameters, got {show(value)}")
+        for key, instead in _SET_ABOVE.items():
+            if isinstance(value, dict) and key in value:  # one key for one thing
+                fail(f"write {instead} instead", key)
+        if isinstance(value, dict):  # the profile's rule: *_deg in YAML is *_rad in radians
+            value = dict(radians(k, v) if k.endswith("_deg") else (k, v) for k, v in value.items())
+        return {} if value is None else value
+
+    @field_serializer("sensors", "thrusters")
+    def _without_keys_set_above(self, value: SensorParams | ThrusterParams) -> dict[str, Any]:
+        return {k: v for k, v in dataclasses.asdict(value).items() if k not in _SET_ABOVE}
+
+    @model_validator(mode="after")
+    def _above_floor(self) -> Self:
+        if self.floor_depth_m is not None and self.initial_depth_m > self.floor_depth_m:
+            fail(f"{self.initial_depth_m:g} m is below sim.floor_depth_m ({self.floor_depth_m:g} m)", "initial_depth_m")
+        # the simulator's parameters hold what it is really given (frozen: set once, here)
+        object.__setattr__(self, "sensors", dataclasses.replace(self.sensors, depth_noise_sigma_m=self.depth_noise_m))
+        object.__setattr__(self, "thrusters", dataclasses.replace(self.thrusters, battery_voltage_v=self.battery_v))
+        return self
+
+
 class FrozenDict(Mapping[str, Any]):
-    """An immutable, hashable, picklable mapping (nested values frozen too): a fleet member's
-    free-form overrides. :meth:`to_dict` gives back plain dicts and lists."""
+    """An immutable, hashable, picklable mapping (nested values frozen too): a fleet member's free-form
+    overrides (:func:`thaw` gives back plain dicts and lists)."""
     __slots__ = ("_data",)
     _data: dict[str, Any]
 
-    def __init__(self, data: Mapping[str, Any] | None = None) -> None:
-        object.__setattr__(self, "_data", {k: freeze(v) for k, v in (data or {}).items()})
+    def __init__(self, data: Mapping[str, Any]) -> None:
+        object.__setattr__(self, "_data", {k: freeze(v) for k, v in data.items()})
 
     def __getitem__(self, key: str) -> Any:
         return self._data[key]
@@ -328,10 +399,6 @@ class FrozenDict(Mapping[str, Any]):
 
     def __repr__(self) -> str:
         return f"FrozenDict({self._data!r})"
-
-    def to_dict(self) -> dict[str, Any]:
-        """Plain, mutable deep copy (dicts and lists)."""
-        return {k: thaw(v) for k, v in self._data.items()}
 
 
 def freeze(value: Any) -> Any:
@@ -364,9 +431,9 @@ def _fleet(value: Any) -> tuple[FrozenDict, ...] | None:
 
 @dataclass(frozen=True, kw_only=True, config=CONFIG)
 class Profile(Section):
-    """A whole validated mission profile: ``name`` defaults to the file's stem; ``fleet`` holds
-    per-vehicle override mappings (:func:`gcs.profile.fleet_members`); ``source`` is where it was
-    read from (not part of equality, not written out)."""
+    """A whole validated mission profile: ``name`` defaults to the file's stem; ``fleet`` holds per-vehicle
+    override mappings (:func:`gcs.profile.fleet_members`); ``source`` is where it was read from (not part of
+    equality, not written out)."""
     # Field order is validation order: loop and mission before the controller (t_b_s needs
     # them), the controller before the sections that depend on its axes.
     name: Annotated[NonEmpty, AfterValidator(_name)]
@@ -388,9 +455,9 @@ class Profile(Section):
     @model_validator(mode="before")
     @classmethod
     def _implicit(cls, data: Any, info: ValidationInfo) -> Any:
-        """YAML mode: the name defaults to the file's stem; the sections whose values other
-        checks use are validated from {} when absent (an absent trajectory then reports every
-        driven axis as lacking its reference)."""
+        """YAML mode: the name defaults to the file's stem; the sections whose values other checks use
+        are validated from {} when absent (an absent trajectory then reports every driven axis as lacking
+        its reference)."""
         if not ctx(info).get("yaml") or not isinstance(data, dict):
             return data
         stem = Path(ctx(info).get("source", "")).stem.strip("<>")

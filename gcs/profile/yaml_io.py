@@ -80,7 +80,7 @@ def _validate(data: Any, source: str) -> Profile:
     base = {k: v for k, v in data.items() if k != "fleet"}
     for i, member in enumerate(profile.fleet or ()):  # each member must make a valid profile
         try:
-            _validate(_deep_merge(base, member.to_dict()), source)
+            _validate(_deep_merge(base, thaw(member)), source)
         except _Invalid as err:
             raise _Invalid(("fleet", i, *err.path), err.problem) from None
     return profile
@@ -329,7 +329,7 @@ def profile_to_dict(p: Profile) -> dict[str, Any]:
 def fleet_members(p: Profile) -> list[Profile]:
     """The profiles of a fleet section's vehicles (just ``[p]`` when it has none)."""
     base = {k: v for k, v in profile_to_dict(p).items() if k != "fleet"}
-    return [parse_profile(_deep_merge(base, m.to_dict()), p.source) for m in p.fleet] if p.fleet else [p]
+    return [parse_profile(_deep_merge(base, thaw(m)), p.source) for m in p.fleet] if p.fleet else [p]
 
 
 def dump_profile(p: Profile) -> str:
