@@ -1,10 +1,10 @@
 """The profile's value types, the :class:`Section` base, and the trajectory section with its references.
 
-A failed check raises one :class:`PydanticCustomError` of type ``"profile"`` (:func:`fail`): the whole
-problem as message, the key path below the checked value in ``ctx["at"]``. Only YAML input (context
-``{"yaml": True, ...}``) has ``_deg`` keys read as degrees, unknown keys refused and per-axis values checked
-against ``controller.axes``; cross-section facts (axes, duration, rate) are put in the context by the field
-that owns them (validation order is field order).
+A failed check raises one :class:`PydanticCustomError` of type ``"profile"`` (:func:`fail`): the whole problem as
+message, the key path below the checked value in ``ctx["at"]``. Only YAML input (context ``{"yaml": True, ...}``)
+has ``_deg`` keys read as degrees, unknown keys refused and per-axis values checked against ``controller.axes``;
+cross-section facts (axes, duration, rate) are put in the context by the field that owns them (validation order is
+field order).
 """
 
 from __future__ import annotations
@@ -88,8 +88,8 @@ def ctx(info: ValidationInfo) -> dict[str, Any]:
 
 
 def expect(what: str) -> WrapValidator:
-    """pydantic's check of the type under it (strict: no bool for a number, no str for a bool),
-    a failure worded "expected <what>, got <value>" unless all are worded already (items')."""
+    """pydantic's check of the type under it (strict: no bool for a number, no str for a bool), a failure worded
+    "expected <what>, got <value>" unless all are worded already (items')."""
 
     def wrap(value: Any, handler: Callable[[Any], Any]) -> Any:
         try:
@@ -102,8 +102,8 @@ def expect(what: str) -> WrapValidator:
 
 
 def remember(key: str) -> AfterValidator:
-    """Put the validated value in the context under ``key`` for the checks that follow (with
-    :data:`CHECK_DEFAULT` so that the fact is there when the key is absent too)."""
+    """Put the validated value in the context under ``key`` for the checks that follow (with :data:`CHECK_DEFAULT`
+    so that the fact is there when the key is absent too)."""
 
     def keep(value: Any, info: ValidationInfo) -> Any:
         ctx(info)[key] = value
@@ -125,8 +125,8 @@ XY = Annotated[tuple[Real, Real], expect("[x_m, y_m]")]
 
 
 class Default(dict[str, float]):
-    """A per-axis default as written (``{z: 80, roll: 10, yaw: 10}``): validated like a written value
-    (against ``controller.axes``), an error saying it covers those axes only."""
+    """A per-axis default as written (``{z: 80, roll: 10, yaw: 10}``): validated like a written value (against
+    ``controller.axes``), an error saying it covers those axes only."""
 
 
 def default(**axes: float) -> Any:
@@ -142,13 +142,13 @@ def vec(values: Mapping[str, float], fill: float = 0.0) -> Vec6:
 
 @dataclasses.dataclass(frozen=True)
 class PerAxis:
-    """The one per-axis type, ``Annotated[Vec6, PerAxis(...)]``: a number (all axes) or {axis: number},
-    stored as a 6-tuple in DOF order, written back as one number when all six are equal, else the non-zero
-    axes. A 6-sequence is accepted from Python only.
+    """The one per-axis type, ``Annotated[Vec6, PerAxis(...)]``: a number (all axes) or {axis: number}, stored as a
+    6-tuple in DOF order, written back as one number when all six are equal, else the non-zero axes. A 6-sequence is
+    accepted from Python only.
 
-    ``positive=False`` (gains): each >= 0, missing axes 0, stored 0 on the undriven axes; ``needs(context)``
-    says whether the driven axes must be > 0. ``positive=True`` (limits, rates, widths): each > 0, every
-    driven axis given when ``needs(context)``, the others ``fill``.
+    ``positive=False`` (gains): each >= 0, missing axes 0, stored 0 on the undriven axes; ``needs(context)`` says
+    whether the driven axes must be > 0. ``positive=True`` (limits, rates, widths): each > 0, every driven axis
+    given when ``needs(context)``, the others ``fill``.
     """
     positive: bool
     fill: float = 0.0
@@ -210,17 +210,17 @@ def radians(key: str, value: Any) -> tuple[str, Any]:
 
 
 def yaml_key(key: str, kind: str | None = None, angle: bool = False) -> str:
-    """A stored key as YAML writes it: ``*_rad`` as ``*_deg``, and on an angle axis a
-    reference's values (:data:`UNIT_KEYS` of its ``kind``) with ``_deg`` too."""
+    """A stored key as YAML writes it: ``*_rad`` as ``*_deg``, and on an angle axis a reference's values
+    (:data:`UNIT_KEYS` of its ``kind``) with ``_deg`` too."""
     if key.endswith("_rad"):
         return key[:-4] + "_deg"
     return key + "_deg" if angle and key in UNIT_KEYS.get(str(kind), ()) else key
 
 
 class Section:
-    """Base of every profile section: in YAML mode a null section is empty, anything but a mapping
-    is refused, unknown keys get the list of known ones (or a hint), ``*_deg`` keys become ``*_rad``
-    fields in radians (a ``*_rad`` key is told so)."""
+    """Base of every profile section: in YAML mode a null section is empty, anything but a mapping is refused,
+    unknown keys get the list of known ones (or a hint), ``*_deg`` keys become ``*_rad`` fields in radians (a
+    ``*_rad`` key is told so)."""
 
     @classmethod
     def yaml_keys(cls) -> list[str]:
@@ -279,8 +279,8 @@ class ConstantRef(_Tagged):
 
 @dataclass(frozen=True, config=CONFIG)
 class SinusoidRef(_Tagged):
-    """``{type: sinusoid, ...}`` — eq. 31: offset + amplitude sin(2 pi t / period_s + phase_rad);
-    amplitude >= 0, period T > 0 s (NOTES 4: omega = 2 pi / T), phase written ``phase_deg``."""
+    """``{type: sinusoid, ...}`` — eq. 31: offset + amplitude sin(2 pi t / period_s + phase_rad); amplitude >= 0,
+    period T > 0 s (NOTES 4: omega = 2 pi / T), phase written ``phase_deg``."""
     offset: Real
     amplitude: NonNeg
     period_s: Positive
@@ -296,8 +296,8 @@ def _within_mission(value: float, info: ValidationInfo) -> float:
 
 @dataclass(frozen=True, config=CONFIG)
 class MoveRef(_Tagged):
-    """``{type: move, target | target_deg, duration_s}`` — a smooth move from the pose measured
-    when the controller starts to ``target``, over ``duration_s`` (<= mission.duration_s)."""
+    """``{type: move, target | target_deg, duration_s}`` — a smooth move from the pose measured when the controller
+    starts to ``target``, over ``duration_s`` (<= mission.duration_s)."""
     target: Real
     duration_s: Annotated[Positive, AfterValidator(_within_mission)]
     type: Literal["move"] = "move"
@@ -312,8 +312,8 @@ def _increasing(points: tuple[tuple[float, float], ...]) -> tuple[tuple[float, f
 
 @dataclass(frozen=True, config=CONFIG)
 class WaypointsRef(_Tagged):
-    """``{type: waypoints, points | points_deg: [[t_s, value], ...]}`` — at least two points,
-    times >= 0 s after the controller starts, strictly increasing."""
+    """``{type: waypoints, points | points_deg: [[t_s, value], ...]}`` — at least two points, times >= 0 s after the
+    controller starts, strictly increasing."""
     points: Annotated[tuple[Annotated[tuple[NonNeg, Real], expect("a [t_s, value] pair")], ...],
                       expect("a list of [t_s, value] pairs"), AfterValidator(_increasing),
                       BeforeValidator(lambda v: fail(_TWO) if isinstance(v, (list, tuple)) and len(v) < 2 else v)]
@@ -322,17 +322,16 @@ class WaypointsRef(_Tagged):
 
 @dataclass(frozen=True, config=CONFIG)
 class AlongPathRef(_Tagged):
-    """``yaw: {type: along_path, offset_deg}`` — heading along the ``plane`` path's tangent
-    plus ``offset_rad`` (pi flies it backwards); yaw only, with a plane."""
+    """``yaw: {type: along_path, offset_deg}`` — heading along the ``plane`` path's tangent plus ``offset_rad`` (pi
+    flies it backwards); yaw only, with a plane."""
     offset_rad: Real = 0.0
     type: Literal["along_path"] = "along_path"
 
 
 @dataclass(frozen=True, config=CONFIG)
 class CircleRef(_Tagged):
-    """``plane: {type: circle, center: [x, y], radius, period_s, clockwise, start_deg}``: NED
-    centre (m), radius (m) and one lap (s) > 0, clockwise seen from above, start bearing from
-    the centre (0 = north)."""
+    """``plane: {type: circle, center: [x, y], radius, period_s, clockwise, start_deg}``: NED centre (m), radius (m)
+    and one lap (s) > 0, clockwise seen from above, start bearing from the centre (0 = north)."""
     radius: Positive
     period_s: Positive
     center: XY = (0.0, 0.0)
@@ -343,9 +342,9 @@ class CircleRef(_Tagged):
 
 @dataclass(frozen=True, config=CONFIG)
 class LawnmowerRef(_Tagged):
-    """``plane: {type: lawnmower, origin, length, spacing, legs, speed_mps, turn_s}`` — legs
-    along x of ``length`` m, alternately +x and -x, ``spacing`` m apart in +y, at ``speed_mps``;
-    the vehicle stops and turns at each corner for ``turn_s`` s."""
+    """``plane: {type: lawnmower, origin, length, spacing, legs, speed_mps, turn_s}`` — legs along x of ``length``
+    m, alternately +x and -x, ``spacing`` m apart in +y, at ``speed_mps``; the vehicle stops and turns at each
+    corner for ``turn_s`` s."""
     length: Positive
     spacing: Positive
     legs: Annotated[int, STRICT, Field(ge=1, le=1000), expect("an integer in 1..1000")]
@@ -362,13 +361,18 @@ REFERENCES: dict[str, type[Section]] = {c.type: c for c in get_args(Reference)}
 TRAJECTORY_TYPES, PLANE_TYPES = tuple(REFERENCES), (CircleRef.type, LawnmowerRef.type)
 
 
+def _tag(raw: Any, types: tuple[str, ...], at: str) -> str:
+    """The ``type`` of a reference or a path as written at ``at``."""
+    if not isinstance(raw, dict):
+        fail(f"expected a mapping with a type ({', '.join(types)}), got {show(raw)}", at)
+    if "type" not in raw:
+        fail(f"required key is missing (one of {', '.join(types)})", at, "type")
+    return pick(raw["type"], types, at, "type")
+
+
 def _yaml_ref(raw: Any, axis: str) -> dict[str, Any]:
     """Check a reference's keys as written for ``axis``; angle-unit keys lose ``_deg``."""
-    if not isinstance(raw, dict):
-        fail(f"expected a mapping with a type ({', '.join(TRAJECTORY_TYPES)}), got {show(raw)}", axis)
-    if "type" not in raw:
-        fail(f"required key is missing (one of {', '.join(TRAJECTORY_TYPES)})", axis, "type")
-    kind = pick(raw["type"], TRAJECTORY_TYPES, axis, "type")
+    kind = _tag(raw, TRAJECTORY_TYPES, axis)
     angle = axis in ANGLE_AXES
     unit = [k + "_deg" if angle else k for k in UNIT_KEYS[kind]]
     allowed = ["type", *unit, *(k for k in REFERENCES[kind].yaml_keys() if k not in (*UNIT_KEYS[kind], "type"))]
@@ -385,8 +389,8 @@ def _yaml_ref(raw: Any, axis: str) -> dict[str, Any]:
 
 @dataclass(frozen=True, config=CONFIG)
 class TrajectoryConfig(Section):
-    """``trajectory:`` — a reference for every axis in ``controller.axes`` (None elsewhere);
-    with ``plane`` (circle, lawnmower) the path gives x and y together."""
+    """``trajectory:`` — a reference for every axis in ``controller.axes`` (None elsewhere); with ``plane`` (circle,
+    lawnmower) the path gives x and y together."""
     x: TrajectoryRef | None = None
     y: TrajectoryRef | None = None
     z: TrajectoryRef | None = None
@@ -407,11 +411,7 @@ class TrajectoryConfig(Section):
             for a in ("x", "y"):
                 if a in data:
                     fail("give either trajectory.plane or trajectory.x / trajectory.y, not both", a)
-            plane = data["plane"]
-            if not isinstance(plane, dict) or "type" not in plane:
-                fail(f"expected a mapping with a type ({', '.join(PLANE_TYPES)}), got {show(plane)}",
-                     *(("plane", "type") if isinstance(plane, dict) else ("plane",)))
-            pick(plane["type"], PLANE_TYPES, "plane", "type")
+            _tag(data["plane"], PLANE_TYPES, "plane")
         out = dict(data)
         for a in AXES:
             if a in data:

@@ -13,7 +13,6 @@ from pydantic import (
     BeforeValidator,
     Field,
     ValidationInfo,
-    field_serializer,
     field_validator,
     model_validator,
 )
@@ -47,11 +46,11 @@ from gcs.profile.models import (
     expect,
     fail,
     pick,
-    radians,
     remember,
     show,
 )
-from sitl.params import BatteryVoltage, NonNegative, PositiveOrNone, SensorParams, ThrusterParams, Vec3, VehicleParams
+from gcs.profile.simulated import SimConfig
+from sitl.params import BatteryVoltage
 
 ControllerType = Literal["pid", "asmc", "smcft"]
 DepthSource = Literal["scaled_pressure2", "scaled_pressure", "global_position_int", "vfr_hud", "local_position_ned"]
@@ -63,8 +62,8 @@ MAX_FLEET = 32  # vehicles in one fleet section
 @dataclass(frozen=True, config=CONFIG)
 class ConnectionConfig(Section):
     """``connection:`` — ``url`` (``sitl``, ``udpin:HOST:PORT``, ``udpout:HOST:PORT``, ``tcp:HOST:PORT``,
-    ``serial:PATH[:BAUD]``), our ``gcs_sysid`` 1..255 / ``gcs_compid`` 0..255, ``vehicle_sysid`` 1..255 or
-    None (first submarine heartbeat), and ``heartbeat_timeout_s`` (s) to wait for the first heartbeat."""
+    ``serial:PATH[:BAUD]``), our ``gcs_sysid`` 1..255 / ``gcs_compid`` 0..255, ``vehicle_sysid`` 1..255 or None
+    (first submarine heartbeat), and ``heartbeat_timeout_s`` (s) to wait for the first heartbeat."""
     url: str = "sitl"
     gcs_sysid: SysId = 255
     gcs_compid: Annotated[int, STRICT, Field(ge=0, le=255), expect("an integer in 0..255")] = 190
@@ -95,9 +94,9 @@ class ConnectionConfig(Section):
 
 @dataclass(frozen=True, config=CONFIG)
 class OutputConfig(Section):
-    """``output:`` — ``mode`` (MANUAL_CONTROL or RC_CHANNELS_OVERRIDE messages), ``max_thrust_fraction``,
-    a scale in (0, 1] on the axis commands, and ``battery_v``, the battery voltage (V) the allocation's T200
-    curve assumes (a real vehicle's may differ)."""
+    """``output:`` — ``mode`` (MANUAL_CONTROL or RC_CHANNELS_OVERRIDE messages), ``max_thrust_fraction``, a scale in
+    (0, 1] on the axis commands, and ``battery_v``, the battery voltage (V) the allocation's T200 curve assumes (a
+    real vehicle's may differ)."""
     mode: Literal["manual_control", "rc_override"] = "manual_control"
     max_thrust_fraction: Annotated[float, STRICT, Field(gt=0, le=1), expect("a number in (0, 1]")] = 1.0
     battery_v: BatteryVoltage = 14.8
@@ -124,8 +123,8 @@ class LoopConfig(Section):
 
 @dataclass(frozen=True, config=CONFIG)
 class MissionConfig(Section):
-    """``mission:`` — ``duration_s`` of the controlled run (s, > 0), ``arm`` before and ``disarm_at_end``,
-    and the MAVLink message giving depth (``scaled_pressure2`` = the Bar30)."""
+    """``mission:`` — ``duration_s`` of the controlled run (s, > 0), ``arm`` before and ``disarm_at_end``, and the
+    MAVLink message giving depth (``scaled_pressure2`` = the Bar30)."""
     duration_s: Annotated[Positive, remember("duration_s"), CHECK_DEFAULT] = 60.0
     arm: Flag = True
     disarm_at_end: Flag = True
@@ -135,8 +134,8 @@ class MissionConfig(Section):
 
 @dataclass(frozen=True, config=CONFIG)
 class PIDGains(Section):
-    """``controller.pid:`` — eq. 33, tau = -kp e - ki ∫e dt - kd e_dot; per-axis gains >= 0: N/m, N/(m s),
-    N s/m on x, y, z and N·m/rad, N·m/(rad s), N·m s/rad on the angles."""
+    """``controller.pid:`` — eq. 33, tau = -kp e - ki ∫e dt - kd e_dot; per-axis gains >= 0: N/m, N/(m s), N s/m on
+    x, y, z and N·m/rad, N·m/(rad s), N·m s/rad on the angles."""
     kp: Gain
     ki: Gain
     kd: Gain
@@ -152,10 +151,9 @@ class PIDGains(Section):
 
 @dataclass(frozen=True, config=CONFIG)
 class SMCGains(Section):
-    """``controller.smc:`` — eq. 35-37, shared by the asymptotic SMC and SMC-FT: ``alpha`` (eq. 22, 1/s;
-    asmc only), ``kappa`` (eq. 23, 1/s), ``ki`` (eq. 25, units of S per s), ``kd`` (eq. 26, N s/m or
-    N·m s/rad), ``switching`` sign (the paper) or sat with a ``boundary`` width phi in units of S (kept but
-    unused with sign)."""
+    """``controller.smc:`` — eq. 35-37, shared by the asymptotic SMC and SMC-FT: ``alpha`` (eq. 22, 1/s; asmc only),
+    ``kappa`` (eq. 23, 1/s), ``ki`` (eq. 25, units of S per s), ``kd`` (eq. 26, N s/m or N·m s/rad), ``switching``
+    sign (the paper) or sat with a ``boundary`` width phi in units of S (kept but unused with sign)."""
     ki: Gain
     kd: Annotated[Vec6, PerAxis(False, why="; K_d = 0 gives no output")]
     alpha: Annotated[Vec6, PerAxis(False)] | None = None
@@ -174,9 +172,9 @@ class SMCGains(Section):
 
 @dataclass(frozen=True, config=CONFIG)
 class TBGConfig(Section):
-    """``controller.tbg:`` — the time-base generator gain alpha(t), eq. 27-29 (NOTES 1): ``alpha0`` > 0
-    (1 + eps, 0 < eps << 1), ``delta`` in (0, 1) (the paper: 0.001), and ``alpha_c``, the constant alpha
-    after t_b, 1/s (the paper: 10 depth, 5 heading)."""
+    """``controller.tbg:`` — the time-base generator gain alpha(t), eq. 27-29 (NOTES 1): ``alpha0`` > 0 (1 + eps, 0
+    < eps << 1), ``delta`` in (0, 1) (the paper: 0.001), and ``alpha_c``, the constant alpha after t_b, 1/s (the
+    paper: 10 depth, 5 heading)."""
     alpha0: Annotated[float, STRICT, Field(gt=0, allow_inf_nan=False),
                       expect("a positive number (the paper uses 1 + eps, 0 < eps << 1, e.g. 1.005)")] = 1.005
     delta: Annotated[float, STRICT, Field(gt=0, lt=1), expect("a number in (0, 1)")] = 0.001
@@ -203,9 +201,9 @@ def _axes(value: Any, info: ValidationInfo) -> tuple[str, ...]:
 
 @dataclass(frozen=True, config=CONFIG)  # not kw_only: pydantic would validate the defaults first
 class ControllerConfig(Section):
-    """``controller:`` — the law (pid, asmc, smcft), the DOF it drives (``axes``; the others get zero
-    demand), ``t_b_s`` (SMC-FT convergence time t_b, s after the start; smcft only, >= two loop periods,
-    <= mission.duration_s), ``tau_limit`` (per-axis clamp on tau, N or N·m, may be inf) and the gains."""
+    """``controller:`` — the law (pid, asmc, smcft), the DOF it drives (``axes``; the others get zero demand),
+    ``t_b_s`` (SMC-FT convergence time t_b, s after the start; smcft only, >= two loop periods, <=
+    mission.duration_s), ``tau_limit`` (per-axis clamp on tau, N or N·m, may be inf) and the gains."""
     type: Annotated[ControllerType, remember("type"), CHECK_DEFAULT]
     # first, and checked when defaulted too: the per-axis checks below read it
     axes: Annotated[tuple[str, ...], BeforeValidator(_axes), CHECK_DEFAULT] = ("z", "roll", "yaw")
@@ -247,10 +245,10 @@ class ControllerConfig(Section):
 
 @dataclass(frozen=True, config=CONFIG)
 class DifferentiatorConfig(Section):
-    """``differentiator:`` — how e_dot is estimated: ``levant`` (eq. 38) with ``lambda1`` > 0, ``lambda2`` > 1
-    (1.5 and 1.1 for L = 1, NOTES 9) scaled by L**0.5 and L, ``lipschitz`` L per axis (bound on |f''|, m/s^2
-    or rad/s^2); or ``euler`` (backward difference) with a first-order low-pass ``lowpass_tau_s`` (s).
-    ``init``: first_sample or zero (the paper)."""
+    """``differentiator:`` — how e_dot is estimated: ``levant`` (eq. 38) with ``lambda1`` > 0, ``lambda2`` > 1 (1.5
+    and 1.1 for L = 1, NOTES 9) scaled by L**0.5 and L, ``lipschitz`` L per axis (bound on |f''|, m/s^2 or rad/s^2);
+    or ``euler`` (backward difference) with a first-order low-pass ``lowpass_tau_s`` (s). ``init``: first_sample or
+    zero (the paper)."""
     type: Annotated[Literal["levant", "euler"], remember("dtype"), CHECK_DEFAULT] = "levant"
     lambda1: Positive = 1.5
     lambda2: Annotated[float, STRICT, Field(gt=1, allow_inf_nan=False),
@@ -269,18 +267,17 @@ class DifferentiatorConfig(Section):
 
 @dataclass(frozen=True, config=CONFIG)
 class EstimatorConfig(Section):
-    """``estimator:`` — how the loop estimates depth, heave rate and heading rate. ``depth``: the
-    differentiators of ``differentiator:`` (paper eq. 38, what the app always did) or kalman
-    (:class:`gcs.control.estimators.DepthKalman`, the depth source fused with the IMU's vertical specific
-    force); ``yaw_rate``: differentiator or gyro (ATTITUDE.yawspeed, rad/s); for the Kalman filter: ``imu``,
-    the accelerometer message fused (none: a constant-velocity model), ``accel_noise`` (m/s^2, white-noise
-    sigma of the vertical acceleration input per IMU sample: an assumption, ~10x a MEMS accelerometer's noise
-    at 100 Hz to cover vibration and attitude error), ``accel_noise_no_imu`` (m/s^2, the spread of the
-    unmodelled heave acceleration while no IMU sample comes: an assumption, ~2x the largest the thrusters
-    give, 80 N / ~17 kg with added mass ~ 4.7 m/s^2), ``bias_walk`` (m/s^3, random walk of the accelerometer
-    bias; 0 = no bias state), ``depth_noise_m`` (m, sigma of one depth reading) and ``depth_delay_s`` (s, age
-    of a depth reading when it is stamped; null = the source's default,
-    :data:`gcs.control.estimators.DEFAULT_DELAY_S`)."""
+    """``estimator:`` — how the loop estimates depth, heave rate and heading rate. ``depth``: the differentiators of
+    ``differentiator:`` (paper eq. 38, what the app always did) or kalman
+    (:class:`gcs.control.estimators.DepthKalman`, the depth source fused with the IMU's vertical specific force);
+    ``yaw_rate``: differentiator or gyro (ATTITUDE.yawspeed, rad/s); for the Kalman filter: ``imu``, the
+    accelerometer message fused (none: a constant-velocity model), ``accel_noise`` (m/s^2, white-noise sigma of the
+    vertical acceleration input per IMU sample: an assumption, ~10x a MEMS accelerometer's noise at 100 Hz to cover
+    vibration and attitude error), ``accel_noise_no_imu`` (m/s^2, the spread of the unmodelled heave acceleration
+    while no IMU sample comes: an assumption, ~2x the largest the thrusters give, 80 N / ~17 kg with added mass ~
+    4.7 m/s^2), ``bias_walk`` (m/s^3, random walk of the accelerometer bias; 0 = no bias state), ``depth_noise_m``
+    (m, sigma of one depth reading) and ``depth_delay_s`` (s, age of a depth reading when it is stamped; null = the
+    source's default, :data:`gcs.control.estimators.DEFAULT_DELAY_S`)."""
     depth: Literal["differentiator", "kalman"] = "differentiator"
     yaw_rate: Literal["differentiator", "gyro"] = "differentiator"
     imu: Literal["none", "raw_imu", "scaled_imu2"] = "scaled_imu2"
@@ -316,69 +313,15 @@ class SafetyConfig(Section):
 
 @dataclass(frozen=True, config=CONFIG)
 class LoggingConfig(Section):
-    """``logging:`` — ``dir`` the run directories go under (relative to the working directory of the run)
-    and ``tlog``: also record a MAVLink telemetry log."""
+    """``logging:`` — ``dir`` the run directories go under (relative to the working directory of the run) and
+    ``tlog``: also record a MAVLink telemetry log."""
     dir: NonEmpty = "runs"
     tlog: Flag = True
 
 
-#: simulator parameters written as the ``sim`` keys named here instead
-_SET_ABOVE = {"depth_noise_sigma_m": "sim.depth_noise_m", "battery_voltage_v": "sim.battery_v"}
-
-
-@dataclass(frozen=True, config=CONFIG)
-class SimConfig(Section):
-    """``sim:`` — the simulated world of dry runs (``connection.url: sitl``): ``seed`` of every random stream,
-    start depth (m) and heading (rad, written ``initial_yaw_deg``), battery (V), floor depth (m, or None: open
-    water), constant current (m/s, NED) and its Gauss-Markov sigma (m/s), depth noise sigma (m), ``vehicle``,
-    ``sensors`` and ``thrusters`` (the simulator's own :class:`sitl.params.VehicleParams`, ``SensorParams``
-    and ``ThrusterParams``, validated by them; the battery and the depth noise are the keys above),
-    ``positioning`` (a DVL: LOCAL_POSITION_NED is sent only then; a stock BlueROV2 has none) and
-    ``boot_elapsed_s`` (how long the vehicle has been powered on at the start: 0 = it boots like the
-    firmware, EKF start and compass alignment included)."""
-    seed: Annotated[int, STRICT, Field(ge=0), expect("an integer >= 0")] = 0
-    initial_depth_m: Real = 0.2
-    initial_yaw_rad: Real = math.radians(240.0)
-    battery_v: BatteryVoltage = 14.8
-    floor_depth_m: PositiveOrNone = None
-    current_ned_mps: Vec3 = (0.0, 0.0, 0.0)
-    current_sigma_mps: NonNegative = 0.0
-    depth_noise_m: NonNegative = 0.001
-    vehicle: VehicleParams = VehicleParams()
-    sensors: SensorParams = SensorParams()
-    thrusters: ThrusterParams = ThrusterParams()
-    positioning: Flag = False
-    boot_elapsed_s: NonNegative = 0.0
-
-    @field_validator("vehicle", "sensors", "thrusters", mode="before")
-    @classmethod
-    def _simulator_params(cls, value: Any, info: ValidationInfo) -> Any:
-        if value is not None and not isinstance(value, (dict, VehicleParams, SensorParams, ThrusterParams)):
-            fail(f"expected a mapping of simulator {info.field_name} parameters, got {show(value)}")
-        for key, instead in _SET_ABOVE.items():
-            if isinstance(value, dict) and key in value:  # one key for one thing
-                fail(f"write {instead} instead", key)
-        if isinstance(value, dict):  # the profile's rule: *_deg in YAML is *_rad in radians
-            value = dict(radians(k, v) if k.endswith("_deg") else (k, v) for k, v in value.items())
-        return {} if value is None else value
-
-    @field_serializer("sensors", "thrusters")
-    def _without_keys_set_above(self, value: SensorParams | ThrusterParams) -> dict[str, Any]:
-        return {k: v for k, v in dataclasses.asdict(value).items() if k not in _SET_ABOVE}
-
-    @model_validator(mode="after")
-    def _above_floor(self) -> Self:
-        if self.floor_depth_m is not None and self.initial_depth_m > self.floor_depth_m:
-            fail(f"{self.initial_depth_m:g} m is below sim.floor_depth_m ({self.floor_depth_m:g} m)", "initial_depth_m")
-        # the simulator's parameters hold what it is really given (frozen: set once, here)
-        object.__setattr__(self, "sensors", dataclasses.replace(self.sensors, depth_noise_sigma_m=self.depth_noise_m))
-        object.__setattr__(self, "thrusters", dataclasses.replace(self.thrusters, battery_voltage_v=self.battery_v))
-        return self
-
-
 class FrozenDict(Mapping[str, Any]):
-    """An immutable, hashable, picklable mapping (nested values frozen too): a fleet member's free-form
-    overrides (:func:`thaw` gives back plain dicts and lists)."""
+    """An immutable, hashable, picklable mapping (nested values frozen too): a fleet member's free-form overrides
+    (:func:`thaw` gives back plain dicts and lists)."""
     __slots__ = ("_data",)
     _data: dict[str, Any]
 
@@ -431,9 +374,9 @@ def _fleet(value: Any) -> tuple[FrozenDict, ...] | None:
 
 @dataclass(frozen=True, kw_only=True, config=CONFIG)
 class Profile(Section):
-    """A whole validated mission profile: ``name`` defaults to the file's stem; ``fleet`` holds per-vehicle
-    override mappings (:func:`gcs.profile.fleet_members`); ``source`` is where it was read from (not part of
-    equality, not written out)."""
+    """A whole validated mission profile: ``name`` defaults to the file's stem; ``fleet`` holds per-vehicle override
+    mappings (:func:`gcs.profile.fleet_members`); ``source`` is where it was read from (not part of equality, not
+    written out)."""
     # Field order is validation order: loop and mission before the controller (t_b_s needs
     # them), the controller before the sections that depend on its axes.
     name: Annotated[NonEmpty, AfterValidator(_name)]
@@ -455,9 +398,8 @@ class Profile(Section):
     @model_validator(mode="before")
     @classmethod
     def _implicit(cls, data: Any, info: ValidationInfo) -> Any:
-        """YAML mode: the name defaults to the file's stem; the sections whose values other checks use
-        are validated from {} when absent (an absent trajectory then reports every driven axis as lacking
-        its reference)."""
+        """YAML mode: the name defaults to the file's stem; the sections whose values other checks use are validated
+        from {} when absent (an absent trajectory then reports every driven axis as lacking its reference)."""
         if not ctx(info).get("yaml") or not isinstance(data, dict):
             return data
         stem = Path(ctx(info).get("source", "")).stem.strip("<>")

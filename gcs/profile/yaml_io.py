@@ -1,6 +1,6 @@
-"""Profiles from and to YAML: reading (line per key, duplicate keys, size and alias limits),
-overrides, validation with one-line errors, and the "profile as run" written back. No I/O except
-:func:`load_profile` reading the one file; no clock."""
+"""Profiles from and to YAML: reading (line per key, duplicate keys, size and alias limits), overrides, validation
+with one-line errors, and the "profile as run" written back. No I/O except :func:`load_profile` reading the one
+file; no clock."""
 
 from __future__ import annotations
 
@@ -32,15 +32,12 @@ class _Invalid(Exception):
 
 
 def _format_path(path: Iterable[str | int]) -> str:
-    out = ""
-    for part in path:
-        out += f"[{part}]" if isinstance(part, int) else ("." if out else "") + str(part)
-    return out
+    return "".join(f"[{part}]" if isinstance(part, int) else f".{part}" for part in path).removeprefix(".")
 
 
 def _yaml_path(err: ErrorDetails) -> KeyPath:
-    """pydantic's error location as the YAML key path: without the union's tag, and with
-    the ``_deg`` names the user wrote for fields stored in radians."""
+    """pydantic's error location as the YAML key path: without the union's tag, and with the ``_deg`` names the user
+    wrote for fields stored in radians."""
     path: list[str | int] = []
     tag, loc = None, tuple(err["loc"])
     for n, part in enumerate(error_location(err)):
@@ -96,9 +93,9 @@ def _deep_merge(base: Mapping[str, Any], over: Mapping[str, Any]) -> dict[str, A
 
 
 def parse_profile(data: Mapping[str, Any], source: str = "<profile>") -> Profile:
-    """Validate profile data (as YAML gives it) into a :class:`Profile`; ``source`` names it
-    in errors and gives the default ``name`` (its stem). Raises :class:`ProfileError`,
-    ``"<source>: <key.path>: <what was expected>, got <value>"``."""
+    """Validate profile data (as YAML gives it) into a :class:`Profile`; ``source`` names it in errors and gives the
+    default ``name`` (its stem). Raises :class:`ProfileError`, ``"<source>: <key.path>: <what was expected>, got
+    <value>"``."""
     try:
         return _validate(data, source)
     except _Invalid as err:
@@ -115,19 +112,17 @@ _Loader.add_implicit_resolver("tag:yaml.org,2002:float",
 
 
 def _line(node_or_mark: Any) -> int | None:
-    mark = getattr(node_or_mark, "start_mark", node_or_mark)
-    return None if mark is None else mark.line + 1
+    return None if (mark := getattr(node_or_mark, "start_mark", node_or_mark)) is None else mark.line + 1
 
 
 def _yaml_problem_text(err: yaml.YAMLError) -> str:
-    problem = getattr(err, "problem", None) or str(err)
-    context = getattr(err, "context", None)
+    problem, context = getattr(err, "problem", None) or str(err), getattr(err, "context", None)
     return f"invalid YAML: {one_line(f'{context}, {problem}' if context else problem)}"
 
 
 class _Builder:
-    """Plain data from a composed node tree, recording each key's line; refuses recursive
-    aliases and more than ``_MAX_NODES`` nodes (an alias bomb)."""
+    """Plain data from a composed node tree, recording each key's line; refuses recursive aliases and more than
+    ``_MAX_NODES`` nodes (an alias bomb)."""
     def __init__(self) -> None:
         self.lines: dict[KeyPath, int] = {}
         self.constructor, self.count, self.stack = _Loader(""), 0, set[int]()
@@ -247,9 +242,9 @@ def _apply_overrides(data: dict[str, Any], overrides: Mapping[str, Any], file: s
 
 
 def parse_overrides(items: Iterable[str]) -> dict[str, Any]:
-    """``["controller.t_b_s=3", "loop.rate_hz=50"]`` -> ``{"controller.t_b_s": 3, ...}``; each
-    value read as a YAML scalar or flow collection (``{z: 1}``, ``null``). ``ValueError`` for
-    an item without ``=`` or with an unreadable value."""
+    """``["controller.t_b_s=3", "loop.rate_hz=50"]`` -> ``{"controller.t_b_s": 3, ...}``; each value read as a YAML
+    scalar or flow collection (``{z: 1}``, ``null``). ``ValueError`` for an item without ``=`` or with an unreadable
+    value."""
     out: dict[str, Any] = {}
     for item in items:
         key, sep, text = str(item).partition("=")
@@ -267,11 +262,10 @@ def parse_overrides(items: Iterable[str]) -> dict[str, Any]:
 def load_profile(path: str | Path, overrides: Mapping[str, Any] | None = None) -> Profile:
     """Read, validate and freeze a YAML mission profile.
 
-    ``overrides`` (nested and/or dotted keys, YAML's kinds, degrees on ``_deg`` keys) are set
-    before validation: a mapping merges key by key, anything else replaces; an error they
-    cause says "(from overrides)" instead of the line. Raises :class:`ProfileError` (one
-    line, ``"<file>: <key.path>: <problem> (line N)"``) for an unreadable file, malformed
-    YAML, an unknown key, a bad value or a contradiction.
+    ``overrides`` (nested and/or dotted keys, YAML's kinds, degrees on ``_deg`` keys) are set before validation: a
+    mapping merges key by key, anything else replaces; an error they cause says "(from overrides)" instead of the
+    line. Raises :class:`ProfileError` (one line, ``"<file>: <key.path>: <problem> (line N)"``) for an unreadable
+    file, malformed YAML, an unknown key, a bad value or a contradiction.
     """
     file = str(path)
     try:
@@ -292,8 +286,8 @@ def load_profile(path: str | Path, overrides: Mapping[str, Any] | None = None) -
 
 
 def shortest_degrees(rad: float) -> float:
-    """Degrees that convert back to exactly ``rad`` when possible, shortest decimal first
-    (30.0 rather than 29.999999999999996), so dump/load round trips are exact."""
+    """Degrees that convert back to exactly ``rad`` when possible, shortest decimal first (30.0 rather than
+    29.999999999999996), so dump/load round trips are exact."""
     d = math.degrees(rad)
     near = [round(d, digits) for digits in range(16)] if math.isfinite(d) else []
     lo = hi = d
@@ -318,9 +312,9 @@ def _as_written(value: Any, angle: bool = False) -> Any:
 
 
 def profile_to_dict(p: Profile) -> dict[str, Any]:
-    """Plain data for a profile, every value explicit; ``parse_profile`` of it equals ``p``: the
-    "profile as run" saved with a run's logs, angles in degrees on ``_deg`` keys, per-axis values
-    one number when all six are equal else the non-zero axes, absent (None) members left out."""
+    """Plain data for a profile, every value explicit; ``parse_profile`` of it equals ``p``: the "profile as run"
+    saved with a run's logs, angles in degrees on ``_deg`` keys, per-axis values one number when all six are equal
+    else the non-zero axes, absent (None) members left out."""
     d: dict[str, Any] = thaw(_as_written(_ADAPTER.dump_python(p, exclude_none=True)))
     del d["source"]
     return d
