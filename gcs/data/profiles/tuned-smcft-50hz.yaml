@@ -72,7 +72,7 @@ estimator:
                                # the depth integral cannot remove (it is in the estimate)
   yaw_rate: gyro               # ATTITUDE.yawspeed instead of differentiating the heading
   # depth_noise_m, depth_delay_s, accel_noise: the estimator's defaults (the Bar30's ~40 ms
-  # conversion-and-stream age; see gcs/profile/estimator.py)
+  # conversion-and-stream age; see EstimatorConfig in gcs/profile/sections.py)
 
 differentiator:                # still used for roll (and for depth/heading rate if the
                                # estimator above is set back to differentiator)
