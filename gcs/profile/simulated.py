@@ -4,21 +4,13 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from typing import Annotated, Any, ClassVar, Self
+from typing import Annotated, Any, Self
 
 from pydantic import Field, ValidationInfo, field_serializer, field_validator, model_validator
 from pydantic.dataclasses import dataclass
 
-from gcs.profile.models import CONFIG, STRICT, Flag, Real, Section, expect, fail, show
+from gcs.profile.models import CONFIG, STRICT, Flag, Real, Section, expect, fail, radians, show
 from sitl.params import BatteryVoltage, NonNegative, PositiveOrNone, SensorParams, ThrusterParams, Vec3, VehicleParams
-
-
-def _radians(key: str, value: Any) -> tuple[str, Any]:
-    """``(x_deg, degrees)`` as ``(x_rad, radians)``; other items as they are."""
-    if key.endswith("_deg") and isinstance(value, (int, float)) and not isinstance(value, bool):
-        return key[:-4] + "_rad", math.radians(value)
-    return key, value
-
 
 #: simulator parameters written as the ``sim`` keys named here instead
 _SET_ABOVE = {"depth_noise_sigma_m": "sim.depth_noise_m", "battery_voltage_v": "sim.battery_v"}
@@ -26,16 +18,14 @@ _SET_ABOVE = {"depth_noise_sigma_m": "sim.depth_noise_m", "battery_voltage_v": "
 
 @dataclass(frozen=True, config=CONFIG)
 class SimConfig(Section):
-    """``sim:`` — the simulated world of dry runs (``connection.url: sitl``): ``seed`` of every
-    random stream, start depth (m) and heading (rad, written ``initial_yaw_deg``), battery (V),
-    floor depth (m, or None: open water), constant current (m/s, NED) and its Gauss-Markov
-    sigma (m/s), depth noise sigma (m), ``vehicle``, ``sensors`` and ``thrusters`` (the
-    simulator's own :class:`sitl.params.VehicleParams`, ``SensorParams`` and ``ThrusterParams``,
-    validated by them; the battery and the depth noise are the keys above), ``positioning`` (a
-    DVL: LOCAL_POSITION_NED is sent only then; a stock BlueROV2 has none) and
-    ``boot_elapsed_s`` (how long the vehicle has been powered on at the start: 0 = it boots
-    like the firmware, EKF start and compass alignment included)."""
-    yaml_hints: ClassVar[dict[str, str]] = {"initial_yaw_rad": "write initial_yaw_deg (degrees)"}
+    """``sim:`` — the simulated world of dry runs (``connection.url: sitl``): ``seed`` of every random stream, start
+    depth (m) and heading (rad, written ``initial_yaw_deg``), battery (V), floor depth (m, or None: open water),
+    constant current (m/s, NED) and its Gauss-Markov sigma (m/s), depth noise sigma (m), ``vehicle``, ``sensors``
+    and ``thrusters`` (the simulator's own :class:`sitl.params.VehicleParams`, ``SensorParams`` and
+    ``ThrusterParams``, validated by them; the battery and the depth noise are the keys above), ``positioning`` (a
+    DVL: LOCAL_POSITION_NED is sent only then; a stock BlueROV2 has none) and ``boot_elapsed_s`` (how long the
+    vehicle has been powered on at the start: 0 = it boots like the firmware, EKF start and compass alignment
+    included)."""
     seed: Annotated[int, STRICT, Field(ge=0), expect("an integer >= 0")] = 0
     initial_depth_m: Real = 0.2
     initial_yaw_rad: Real = math.radians(240.0)
@@ -59,7 +49,7 @@ class SimConfig(Section):
             if isinstance(value, dict) and key in value:  # one key for one thing
                 fail(f"write {instead} instead", key)
         if isinstance(value, dict):  # the profile's rule: *_deg in YAML is *_rad in radians
-            value = dict(_radians(k, v) for k, v in value.items())
+            value = dict(radians(k, v) if k.endswith("_deg") else (k, v) for k, v in value.items())
         return {} if value is None else value
 
     @field_serializer("sensors", "thrusters")
