@@ -4,6 +4,7 @@ Commands:
   gcs dry-run PROFILE     the mission against the in-process simulator, faster than real time
   gcs run PROFILE         the mission against a vehicle or SITL (--connect URL), in real time
   gcs check PROFILE       validate a profile and exit
+  gcs preflight           check a vehicle against a profile before the dive (changes nothing)
   gcs sitl ...            the standalone ArduSub-like simulator (python -m sitl)
   gcs tui                 the operator's terminal UI
   gcs compare PROFILE...  batch comparison (t_b sweep, seeds) with a report
@@ -91,7 +92,19 @@ def _parser() -> argparse.ArgumentParser:
     r = sub.add_parser("run", help="fly a profile against a vehicle or SITL in real time")
     r.add_argument("profile")
     r.add_argument("--connect", default=None, help="connection URL (default: the profile's connection.url)")
+    r.add_argument("--skip-preflight", action="store_true",
+                   help="arm without the preflight's fail-level checks (logged in events.log)")
     _flight_args(r)
+
+    pf = sub.add_parser("preflight", help="check the vehicle against a profile before the dive (changes nothing)")
+    pf.add_argument("--connect", default=None,
+                    help="connection URL (default: the profile's connection.url; sitl: the in-process simulator)")
+    pf.add_argument("--profile", default=None, help="the profile to check against (default: the TUI's)")
+    pf.add_argument("--json", action="store_true", help="the checklist as JSON, for scripts")
+    pf.add_argument("--key-file", default=None, help="MAVLink 2 signing key file (32 bytes, or hex)")
+    pf.add_argument("--passphrase-env", default=None, metavar="VAR",
+                    help="take the signing passphrase from this environment variable (key = SHA-256)")
+    pf.set_defaults(faults=None, fault_seed=0, setup_signing=False)
 
     c = sub.add_parser("check", help="validate a profile")
     c.add_argument("profile", nargs="+")
@@ -233,11 +246,24 @@ def _cmd_run(args: argparse.Namespace) -> int:
                          "or pass --connect URL")
     out = args.out if args.out is not None else profile.logging.dir
     res = run_live(profile, url, out_dir=out, progress=None if args.quiet else _progress_line,
-                   opts=_link_options(args))
+                   opts=_link_options(args), preflight=not args.skip_preflight)
     if not args.quiet:
         sys.stderr.write("\n")
     print(_summary(res))
     return 0 if res.reason in ("mission complete", "stopped by operator") else 1
+
+
+def _cmd_preflight(args: argparse.Namespace) -> int:
+    from gcs.preflight.command import main as preflight_main
+
+    if args.profile is not None:
+        profile = _load(args.profile)
+    else:
+        from gcs.tui.defaults import default_profile
+
+        profile = default_profile()
+    url = _connect_url(args.connect) if args.connect else profile.connection.url
+    return preflight_main(profile, url, _link_options(args), as_json_output=args.json)
 
 
 def _cmd_check(args: argparse.Namespace) -> int:
@@ -348,6 +374,7 @@ def main(argv: list[str] | None = None) -> int:
         print(__version__)
         return 0
     handlers: dict[str, Handler] = {"dry-run": _cmd_dry_run, "run": _cmd_run, "check": _cmd_check,
+                                    "preflight": _cmd_preflight,
                                     "sitl": _cmd_sitl, "tui": _cmd_tui, "compare": _cmd_compare,
                                     "report": _cmd_report, "fleet": _cmd_fleet}
     if args.cmd is None:

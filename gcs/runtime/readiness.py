@@ -64,6 +64,12 @@ def _boot_text_missing(texts: Sequence[tuple[float, int, str]]) -> str | None:
     return None
 
 
+def boot_missing(texts: Sequence[tuple[float, int, str]]) -> str | None:
+    """What the boot STATUSTEXTs (t_rx, severity, text) say is still missing, or None:
+    the attitude from the DCM fallback, or the EKF started without its yaw alignment."""
+    return _boot_text_missing(texts)
+
+
 def not_ready(tm: Telemetry, since_rx_s: float = float("-inf")) -> str | None:
     """None when the vehicle's estimates are valid, else what is missing (a short phrase).
 

@@ -26,6 +26,7 @@ from gcs.control import YAW, Z, metrics
 from gcs.dryrun import RealTimeSimClock, SimClock, SimTransport, sim_params
 from gcs.link import Link, TlogWriter, parse_url
 from gcs.link.transport import Transport
+from gcs.preflight import notes, require
 from gcs.profile import Profile, dump_profile
 from gcs.runlog import RunLog, new_run_dir
 from gcs.runtime.build import build_plan
@@ -265,7 +266,8 @@ def dry_run(profile: Profile, out_dir: str | Path | None = None, seed: int | Non
 
 
 async def run_live_async(profile: Profile, url: str, out_dir: str | Path | None = None,
-                         progress: MissionCallback | None = None, opts: LinkOptions | None = None) -> RunResult:
+                         progress: MissionCallback | None = None, opts: LinkOptions | None = None, *,
+                         preflight: bool = True) -> RunResult:
     if url != profile.connection.url:  # the profile as run names the link actually flown
         profile = dataclasses.replace(profile, connection=dataclasses.replace(profile.connection, url=url))
     session = live_session(profile, url, opts)
@@ -283,13 +285,24 @@ async def run_live_async(profile: Profile, url: str, out_dir: str | Path | None 
         with contextlib.suppress(NotImplementedError, RuntimeError):  # not on this platform
             loop.add_signal_handler(sig, _abort)
     with frozen_gc():
-        return await execute(profile, session, out_dir, progress, mission_ref.append)
+        # the preflight's fail-level checks refuse before arming (gcs.preflight); its warnings,
+        # or that it was skipped, go to the mission's events.log
+        checks = await require(session, profile) if preflight else None
+
+        def on_mission(m: Mission) -> None:
+            mission_ref.append(m)
+            for line in notes(checks):
+                m.note(line)
+
+        return await execute(profile, session, out_dir, progress, on_mission)
 
 
 def run_live(profile: Profile, url: str, out_dir: str | Path | None = None,
-             progress: MissionCallback | None = None, opts: LinkOptions | None = None) -> RunResult:
-    """The mission against a real vehicle or SITL at ``url``, in real time."""
-    return asyncio.run(run_live_async(profile, url, out_dir, progress, opts))
+             progress: MissionCallback | None = None, opts: LinkOptions | None = None, *,
+             preflight: bool = True) -> RunResult:
+    """The mission against a real vehicle or SITL at ``url``, in real time (after the
+    preflight's fail-level checks unless ``preflight`` is False)."""
+    return asyncio.run(run_live_async(profile, url, out_dir, progress, opts, preflight=preflight))
 
 
 __all__ = ["RunResult", "LinkOptions", "dry_run", "dry_run_async", "run_live", "run_live_async", "execute", "fly",

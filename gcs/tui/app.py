@@ -28,7 +28,6 @@ import signal
 import sys
 from collections import deque
 from collections.abc import Callable, Iterable, Iterator
-from importlib import resources
 from pathlib import Path
 from typing import Any
 
@@ -39,12 +38,13 @@ from textual.css.query import NoMatches
 from textual.screen import Screen
 from textual.widgets import Footer, Input, Label, Static
 
-from gcs.profile import Profile, ProfileError, load_profile
+from gcs.profile import Profile, ProfileError
 from gcs.runtime.mission import Mission
 from gcs.runtime.operator import CommandRefused, Operator
 from gcs.runtime.process import frozen_gc
 from gcs.runtime.runner import RunResult, live_session, sim_session
 from gcs.runtime.session import Session
+from gcs.tui.defaults import DEFAULT_PROFILE, default_profile
 from gcs.tui.editing import EditingApp, EditValidator
 from gcs.tui.edits import (
     CONTROLLER_LABELS,
@@ -69,26 +69,8 @@ __all__ = ["GcsApp", "run_tui", "default_profile", "logging_into", "DEFAULT_PROF
 
 #: ``factory(profile) -> (session, simulator or None)``
 SessionFactory = Callable[[Profile], tuple[Session, Any]]
-#: The profile the TUI starts from when none is given: shipped in the package
-#: (gcs/data/profiles; ``profiles/tuned-smcft-50hz.yaml`` in the source tree links to it).
-DEFAULT_PROFILE = "tuned-smcft-50hz.yaml"
 #: Panel refresh period, wall seconds.
 REFRESH_S = 0.25
-
-
-def default_profile(path: str | Path | None = None) -> Profile:
-    """``path``, else the shipped :data:`DEFAULT_PROFILE` (package data, whatever the cwd).
-
-    Raises
-    ------
-    ProfileError
-        The given file is not a valid profile.
-    """
-    if path is not None:
-        return load_profile(path)
-    shipped = resources.files("gcs").joinpath("data", "profiles", DEFAULT_PROFILE)
-    with resources.as_file(shipped) as file:
-        return load_profile(file)
 
 
 class GcsApp(EditingApp):
