@@ -180,7 +180,11 @@ def _start(obs: Observation, profile: Profile, axis: str, i: int, now: float) ->
     if f.feasible:
         return Check(name, "ok", f"{seen}: {f.message}")
     why, _, hint = f.message.partition(": choose ")
-    return Check(name, "fail", f"{seen}: {why}", f"choose {hint}" if hint else "choose a larger controller.t_b_s")
+    if not hint:  # the reference alone is more than the clamp allows, whatever t_b
+        key = "z" if axis == "z" else "yaw"
+        return Check(name, "fail", f"{seen}: {why}",
+                     f"raise controller.tau_limit.{key} or give the trajectory a smaller amplitude or a longer period")
+    return Check(name, "fail", f"{seen}: {why}", f"choose {hint}")
 
 
 def start_depth(obs: Observation, profile: Profile) -> Check:

@@ -28,9 +28,14 @@ class Battery:
         Current drawn (A).
     """
 
-    def __init__(self) -> None:
+    def __init__(self, full_v: float = _V_FULL) -> None:
+        """``full_v``: open-circuit voltage (V) of the full pack; the curve scales with it (the
+        same per-cell discharge; a 12 V pack is what a profile's ``sim.battery_v`` 12 gives
+        the thrusters, and SYS_STATUS must report the same pack)."""
         self.energy_j = 0.0
-        self.voltage_v = _V_FULL
+        self._v_full = float(full_v)
+        self._v_empty = _V_EMPTY * self._v_full / _V_FULL
+        self.voltage_v = self._v_full
         self.current_a = 0.0
 
     def update(self, thruster_power_w: float, dt_s: float) -> None:
@@ -38,7 +43,7 @@ class Battery:
         power = thruster_power_w + _HOTEL_LOAD_W
         self.energy_j += power * dt_s
         frac = min(1.0, self.energy_j / CAPACITY_J)
-        v_oc = _V_FULL - (_V_FULL - _V_EMPTY) * frac
+        v_oc = self._v_full - (self._v_full - self._v_empty) * frac
         self.current_a = power / v_oc
         self.voltage_v = v_oc - _R_OHM * self.current_a
 

@@ -151,7 +151,7 @@ class ArduSubVehicle:
         self._rc = RcInput(self.params)
         self._failsafes = Failsafes(self.params)
         self._gain = PilotGain(self.params)
-        self._battery = Battery()
+        self._battery = Battery(sim.thruster_params.battery_voltage_v)  # the pack the thrusters see
         # ArduSub calibrates the ground pressure at boot; the simulator calibrates as if
         # that happened at the surface before the vehicle was put at its initial depth.
         ground_pa = ground_pressure_pa(sim)
