@@ -259,7 +259,7 @@ def _cmd_preflight(args: argparse.Namespace) -> int:
     if args.profile is not None:
         profile = _load(args.profile)
     else:
-        from gcs.tui.defaults import default_profile
+        from gcs.tui.startup import default_profile
 
         profile = default_profile()
     url = _connect_url(args.connect) if args.connect else profile.connection.url

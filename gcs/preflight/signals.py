@@ -24,6 +24,8 @@ OK_SHARE = 0.85
 DEPTH_RATE_HZ = 50.0
 #: the IMU the depth filter fuses is asked at this rate (gcs.runtime.build.IMU_RATE_HZ)
 IMU_RATE_HZ = 100.0
+#: the IMU messages estimator.imu can name
+IMU_MESSAGES = ("RAW_IMU", "SCALED_IMU2")
 
 
 @dataclass(frozen=True)
@@ -65,10 +67,13 @@ def needs(profile: Profile) -> list[Need]:
 
 
 def probe_rates(profile: Profile) -> dict[str, float]:
-    """Message name -> Hz to ask for during the check: the needs, and every depth source."""
+    """Message name -> Hz to ask for during the check: the needs, every depth source and both
+    IMUs (the alternatives, and what another profile checked on the same observation needs)."""
     rates = {n.name: n.asked_hz for n in needs(profile)}
     for src in DEPTH_SOURCES:
         rates.setdefault(_source_message(src), DEPTH_RATE_HZ)
+    for imu in IMU_MESSAGES:
+        rates.setdefault(imu, IMU_RATE_HZ)
     return rates
 
 

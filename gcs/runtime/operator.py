@@ -12,6 +12,10 @@ Two guarantees live here rather than in a UI:
   MANUAL_CONTROL goes out every :data:`KEEPALIVE_S` seconds: ArduSub disarms
   FS_PILOT_TIMEOUT (3 s) after the last pilot input. It is the keep-alive a joystick GCS
   gives, never a demand.
+* **Preflight before a start.** :meth:`Operator.connect` with a profile runs the pre-dive
+  check (:mod:`gcs.preflight`) before the session's own connect, and :meth:`Operator.start`
+  refuses while it runs or while a check fails for the profile being started (the
+  observation is re-checked against that profile: editing t_b needs no new connection).
 * **Neutral on every exit.** :meth:`Operator.abort` sends neutral at once, then releases
   the overrides and disarms; :meth:`Operator.shutdown` (quit, SIGHUP/SIGTERM, an exception
   in the front end) aborts a flying mission, waits for it to leave the vehicle neutral, then
@@ -35,6 +39,7 @@ from pathlib import Path
 from typing import Any
 
 from gcs.errors import MissionError
+from gcs.preflight import Check, Observation, failures, preflight, refusal, run_checks, summary
 from gcs.profile import Profile
 from gcs.runtime.mission import Mission
 from gcs.runtime.runner import RunResult, fly
@@ -119,6 +124,10 @@ class Operator:
         self._keepalive_task: asyncio.Task[None] | None = None
         self._tasks: set[asyncio.Task[None]] = set()
         self._clock_started = False
+        #: the last pre-dive check: what it saw, and its lines for the profile it ran with
+        self.preflight_obs: Observation | None = None
+        self.preflight_checks: list[Check] | None = None
+        self._checking = False
         session.note_listeners.append(self._on_session_note)
         session.vehicle.statustext_listeners.append(self._on_statustext)
 
@@ -219,20 +228,59 @@ class Operator:
             await self.session.clock.sleep(self.keepalive_s)
 
     # -- commands: connection and vehicle ----------------------------------------------------
-    def connect(self, heartbeat_timeout_s: float) -> str:
-        """Wait for the vehicle's heartbeat (s) and check it obeys us, in the background."""
+    def connect(self, heartbeat_timeout_s: float, profile: Profile | None = None) -> str:
+        """Wait for the vehicle's heartbeat (s) and check it obeys us, in the background; with
+        a ``profile``, the pre-dive check first (its lines, then the session's connect)."""
         self._running("connect")
         if self.session.connected:
             raise CommandRefused("connect", "already connected")
         if self._connect_task is not None and not self._connect_task.done():
             raise CommandRefused("connect", "already connecting")
-        self._connect_task = self._spawn(self._connect(heartbeat_timeout_s), "connect")
-        return "connecting"
+        self._connect_task = self._spawn(self._connect(heartbeat_timeout_s, profile), "connect")
+        return "connecting" + (": preflight checks first" if profile is not None else "")
 
-    async def _connect(self, heartbeat_timeout_s: float) -> None:
+    def preflight_running(self) -> bool:
+        return self._checking
+
+    def checks_for(self, profile: Profile) -> list[Check] | None:
+        """The last pre-dive check's lines for ``profile`` (None before one ran)."""
+        return None if self.preflight_obs is None else run_checks(self.preflight_obs, profile)
+
+    def rerun_preflight(self, profile: Profile) -> str:
+        """Run the pre-dive check again (the vehicle may have finished booting, been turned...)."""
+        self._running("preflight")
+        if self.mission_active():
+            raise CommandRefused("preflight", "a mission is running: the checks are for before it")
+        if self.preflight_running() or self.state is OperatorState.CONNECTING:
+            raise CommandRefused("preflight", "already checking")
+        self._checking = True  # from now: a start must not slip in before the task runs
+        self._spawn(self._rerun(profile), "preflight")
+        return "preflight: checking the vehicle"
+
+    async def _rerun(self, profile: Profile) -> None:
+        await self._preflight(profile)
+
+    async def _preflight(self, profile: Profile) -> Observation:
+        self._checking = True
+        try:
+            obs, checks = await preflight(self.session, profile)
+        finally:
+            self._checking = False
+        self.preflight_obs, self.preflight_checks = obs, checks
+        self.say(f"preflight: {summary(checks)}" + (" — start is blocked" if failures(checks) else ""))
+        for c in checks:
+            if c.level != "ok":
+                self.say(f"preflight: {c.line()}")
+        return obs
+
+    async def _connect(self, heartbeat_timeout_s: float, profile: Profile | None = None) -> None:
         self._connect_failed = False
         try:
             await self.session.open()
+            if profile is not None:
+                obs = await self._preflight(profile)
+                if obs.error is not None:
+                    raise MissionError(obs.error)
             await self.session.connect(heartbeat_timeout_s)
         except Exception as exc:  # any failure is shown; connecting again is allowed
             self._connect_failed = True
@@ -292,6 +340,12 @@ class Operator:
         self._running("start")
         if self.mission_active():
             raise CommandRefused("start", "a mission is already running")
+        if self.preflight_running():
+            raise CommandRefused("start", "the preflight checks are still running")
+        checks = self.checks_for(profile)
+        reason = None if checks is None else refusal(checks)
+        if reason is not None:
+            raise CommandRefused("start", f"{reason} (k: the checklist, r in it re-runs)")
         self.abort_reason = None
         self.end_reason = None
         self.mission = None

@@ -22,12 +22,11 @@ from __future__ import annotations
 
 import asyncio
 import contextlib
-import logging
 import math
 import signal
 import sys
 from collections import deque
-from collections.abc import Callable, Iterable, Iterator
+from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import Any
 
@@ -44,7 +43,6 @@ from gcs.runtime.operator import CommandRefused, Operator
 from gcs.runtime.process import frozen_gc
 from gcs.runtime.runner import RunResult, live_session, sim_session
 from gcs.runtime.session import Session
-from gcs.tui.defaults import DEFAULT_PROFILE, default_profile
 from gcs.tui.editing import EditingApp, EditValidator
 from gcs.tui.edits import (
     CONTROLLER_LABELS,
@@ -52,7 +50,8 @@ from gcs.tui.edits import (
     with_assignments,
     with_tb,
 )
-from gcs.tui.screens import ConfirmQuit, HelpScreen
+from gcs.tui.screens import ChecklistScreen, ConfirmQuit, HelpScreen, preflight_line
+from gcs.tui.startup import DEFAULT_PROFILE, default_profile, logging_into
 from gcs.tui.views import (
     RateMeter,
     controller_view,
@@ -107,6 +106,7 @@ class GcsApp(EditingApp):
         Binding("g", "edit('set')", "Gains"),
         Binding("p", "edit('profile')", "Profile", show=False),
         Binding("c", "connect", "Connect", show=False),
+        Binding("k", "checklist", "Checks"),
         Binding("question_mark", "help", "Help"),
         Binding("q", "quit", "Quit"),
         Binding("ctrl+q", "quit", "Quit", show=False, priority=True),
@@ -122,6 +122,7 @@ class GcsApp(EditingApp):
         self._rx_meter = RateMeter(2.0)
         self._step_meter = RateMeter(2.0)
         self._hist_i = 0
+        self._shown_obs: object = None  # the preflight observation whose failure opened the checklist
         self.operator.message_listeners.append(self.say)
 
     # -- the operator's state, as the panels and the tests read it ---------------------------
@@ -150,6 +151,7 @@ class GcsApp(EditingApp):
         p = self.profile
         yield SafetyBanner(id="banner")
         yield Static("", id="ended")
+        yield Static("", id="preflight")
         with Horizontal(id="top"):
             yield LinkPanel(id="link")
             yield TelemetryPanel(id="telemetry")
@@ -212,6 +214,7 @@ class GcsApp(EditingApp):
         step_rate = self._step_meter.update(now, m.stats.steps) if m is not None and op.flying() else math.nan
         self._w("#banner", SafetyBanner).view = safety_view(s, m, p.safety.heartbeat_timeout_s, op.abort_reason)
         self._show_end_reason()
+        self._show_preflight()
         link = "no link (c retries)" if op.link_state == "no link" else op.link_state
         self._w("#link", LinkPanel).view = link_view(s, rx_rate, link)
         self._w("#telemetry", TelemetryPanel).view = telemetry_view(s, m, p)
@@ -237,6 +240,20 @@ class GcsApp(EditingApp):
         ended.update(f"MISSION ENDED — {reason}   (x dismisses)")
         ended.display = True
 
+    def _show_preflight(self) -> None:
+        """The preflight's line: a failing check stays in view (it blocks start) until fixed.
+        The checklist opens by itself once when a check has just failed."""
+        op = self.operator
+        checks = op.checks_for(self.profile)
+        text, bad = preflight_line(checks, op.preflight_running())
+        line = self._w("#preflight", Static)
+        line.update(text)
+        line.display = bool(text)
+        line.set_class(bad, "-bad")
+        if bad and op.preflight_obs is not self._shown_obs and self.screen is self._main_screen:
+            self._shown_obs = op.preflight_obs
+            self.action_checklist()
+
     def _feed_charts(self, m: Mission) -> None:
         h = m.history
         n = len(h["t"])
@@ -256,7 +273,14 @@ class GcsApp(EditingApp):
 
     # -- commands: vehicle and mission (the operator decides; the app shows) -----------------
     def action_connect(self) -> None:
-        self._command(lambda: self.operator.connect(self.profile.connection.heartbeat_timeout_s))
+        self._command(lambda: self.operator.connect(self.profile.connection.heartbeat_timeout_s, self.profile))
+
+    def action_checklist(self) -> None:
+        """The preflight checklist for the current profile; r in it runs the checks again."""
+        if not isinstance(self.screen, ChecklistScreen):
+            op = self.operator
+            self.push_screen(ChecklistScreen(lambda: (op.checks_for(self.profile), op.preflight_running()),
+                                             lambda: self._command(lambda: op.rerun_preflight(self.profile))))
 
     def action_arm(self) -> None:
         self._command(self.operator.arm)
@@ -339,39 +363,7 @@ class GcsApp(EditingApp):
         yield SystemCommand("Set gains", "Type key=value settings (g)", lambda: self.action_edit("set"))
         yield SystemCommand("Load profile", "Type a profile path (p)", lambda: self.action_edit("profile"))
         yield SystemCommand("Connect", "Connect to the vehicle again (c)", self.action_connect)
-
-
-
-class _ToApp(logging.Handler):
-    """Log records go to the app's status line instead of the terminal the TUI draws on."""
-
-    def __init__(self, sink: deque[str]) -> None:
-        super().__init__(logging.WARNING)
-        self.sink = sink
-
-    def emit(self, record: logging.LogRecord) -> None:
-        # a deque append: safe from any thread; the 4 Hz refresh shows it
-        self.sink.append(f"{record.levelname.lower()}: {record.getMessage()}")
-
-
-@contextlib.contextmanager
-def logging_into(sink: deque[str]) -> Iterator[None]:
-    """WARNING+ records of the app's loggers (``gcs.*``) go to ``sink`` while the TUI runs.
-
-    One handler on the app's own ``gcs`` logger, which stops passing records up to the root
-    (whose stderr handler would write over the screen) and is restored afterwards; the root
-    logger's handlers are never touched.
-    """
-    app_log = logging.getLogger("gcs")
-    handler = _ToApp(sink)
-    propagate = app_log.propagate
-    app_log.addHandler(handler)
-    app_log.propagate = False
-    try:
-        yield
-    finally:
-        app_log.removeHandler(handler)
-        app_log.propagate = propagate
+        yield SystemCommand("Preflight checklist", "The pre-dive checks; r runs them again (k)", self.action_checklist)
 
 
 def _on_signal(app: GcsApp, name: str) -> None:

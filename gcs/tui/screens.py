@@ -1,17 +1,22 @@
-"""Modal screens: confirm quitting while armed, and the key help.
+"""Modal screens: confirm quitting while armed, the key help, and the preflight checklist.
 
-ABORT stays live on top of both (it is an App-level priority binding).
+ABORT stays live on top of all of them (it is an App-level priority binding).
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
+
+from rich.text import Text
 from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal, Vertical
 from textual.screen import ModalScreen
 from textual.widgets import Button, Static
 
-__all__ = ["ConfirmQuit", "HelpScreen", "KEYS"]
+from gcs.preflight import Check, summary
+
+__all__ = ["ConfirmQuit", "HelpScreen", "ChecklistScreen", "KEYS", "checklist_text", "preflight_line"]
 
 #: (key, what it does) — the help screen, and the README's key table.
 KEYS: tuple[tuple[str, str], ...] = (
@@ -28,6 +33,7 @@ KEYS: tuple[tuple[str, str], ...] = (
     ("g", "type gains or settings: smc.kd.z=150 pid.kp=100 mission.duration_s=30"),
     ("p", "type a profile path to load, Enter loads (between missions)"),
     ("c", "connect again (if the vehicle was not found)"),
+    ("k", "the preflight checklist (r in it runs the checks again); a failing check blocks s"),
     ("?", "this help"),
     ("Ctrl+P", "command palette (every command above by name)"),
     ("q / Ctrl+Q / Ctrl+C", "quit; asks while armed; always leaves the vehicle neutral and disarmed"),
@@ -75,6 +81,72 @@ class HelpScreen(ModalScreen[None]):
         with Vertical(id="help-box"):
             yield Static("Keys  (close: ? q Enter)", id="help-title")
             yield Static(rows, id="help-keys")
+
+    def action_close(self) -> None:
+        self.dismiss(None)
+
+
+_STYLE = {"ok": "bold green", "warn": "bold yellow", "fail": "bold white on red"}
+
+
+def checklist_text(checks: Sequence[Check] | None, running: bool) -> Text:
+    """One row per check: level, name, what was seen; the action under it (no markup parsed)."""
+    if checks is None:
+        return Text("checking the vehicle..." if running else "not checked yet (it runs on connect; r runs it)")
+    out = Text()
+    for c in checks:
+        out.append(f"{c.level.upper():<4}", style=_STYLE[c.level])
+        out.append(f" {c.name}: {c.seen}\n")
+        if c.action:
+            out.append(f"      -> {c.action}\n", style="italic")
+    out.append(summary(checks) + (" (checking again...)" if running else ""), style="bold")
+    return out
+
+
+def preflight_line(checks: Sequence[Check] | None, running: bool) -> tuple[str, bool]:
+    """The main screen's preflight line, and whether it is an alarm (a failing check)."""
+    if running:
+        return "preflight: checking the vehicle...", False
+    if checks is None:
+        return "", False
+    bad = [c for c in checks if c.level == "fail"]
+    if bad:
+        return f"PREFLIGHT FAIL — {bad[0].name}: {bad[0].seen} -> {bad[0].action}   (k: checklist)", True
+    return f"preflight: {summary(checks)}   (k: checklist)", False
+
+
+class ChecklistScreen(ModalScreen[None]):
+    """The preflight checklist, kept current from ``source()`` -> (checks, running); ``r``
+    calls ``rerun()``. Close with k, q or Enter (Esc is ABORT everywhere)."""
+
+    BINDINGS = [
+        Binding("r", "rerun", "Run again"),
+        Binding("k", "close", "Close"),
+        Binding("q", "close", "Close", show=False),
+        Binding("enter", "close", "Close", show=False),
+    ]
+
+    def __init__(self, source: Callable[[], tuple[Sequence[Check] | None, bool]], rerun: Callable[[], object]) -> None:
+        super().__init__()
+        self._source = source
+        self._rerun = rerun
+
+    def compose(self) -> ComposeResult:
+        with Vertical(id="checklist-box"):
+            yield Static("Preflight checklist  (r: run again; close: k q Enter)", id="checklist-title")
+            yield Static("", id="checklist-rows")
+
+    def on_mount(self) -> None:
+        self.refresh_rows()
+        self.set_interval(0.25, self.refresh_rows)
+
+    def refresh_rows(self) -> None:
+        checks, running = self._source()
+        self.query_one("#checklist-rows", Static).update(checklist_text(checks, running))
+
+    def action_rerun(self) -> None:
+        self._rerun()
+        self.refresh_rows()
 
     def action_close(self) -> None:
         self.dismiss(None)

@@ -36,13 +36,13 @@ async def test_the_201st_and_250th_messages_reach_the_screen(tuned_profile, make
 
 
 async def test_why_the_mission_ended_stays_until_the_operator_dismisses_it(tuned_profile, make_app):
-    # no LOCAL_POSITION_NED from the vehicle: a mission asking for depth from it refuses to fly, as seen
-    # on a real ArduSub. The tuned profile now takes depth from SCALED_PRESSURE2 (which a stock vehicle
-    # sends), so the refusal is provoked explicitly with the old depth source.
+    # a mission that refuses to fly: the freshly booted vehicle's EKF is not ready within the
+    # profile's (tiny) ready timeout. (A missing depth source no longer gets that far: the
+    # preflight on connect fails and blocks the start, tests/tui/test_preflight_screen.py.)
     from dataclasses import replace
 
-    profile = replace(tuned_profile, sim=replace(tuned_profile.sim, positioning=False),
-                      mission=replace(tuned_profile.mission, depth_source="local_position_ned"))
+    assert tuned_profile.sim.boot_elapsed_s == 0.0
+    profile = replace(tuned_profile, mission=replace(tuned_profile.mission, ready_timeout_s=0.2))
     app = make_app(profile)
     async with app.run_test(size=SIZE) as pilot:
         await connected(pilot, app)
@@ -50,12 +50,12 @@ async def test_why_the_mission_ended_stays_until_the_operator_dismisses_it(tuned
         assert not ended.display
         await press(app, "s")
         await until(pilot, lambda: ended.display, "the end reason")
-        assert "mission failed: no depth from local_position_ned" in str(ended.render())
+        assert "mission failed: the vehicle's EKF is not ready after 0.2 s" in str(ended.render())
         for i in range(20):
             app.session.link.feed(statustext(f"Disarming motors {i}"))
         await until(pilot, lambda: "Disarming motors 19" in status_line(app), "the vehicle's messages")
         app.refresh_panels()
-        assert ended.display and "no depth from local_position_ned" in str(ended.render())
+        assert ended.display and "EKF is not ready after 0.2 s" in str(ended.render())
         await press(app, "x")
         await until(pilot, lambda: not ended.display, "the dismiss key to clear it")
         app.refresh_panels()
