@@ -17,8 +17,8 @@ from gcs.link.rates import Station
 from gcs.runtime.readiness import boot_missing, not_ready
 from gcs.vehicle import Telemetry
 
-__all__ = ["Check", "Level", "Observation", "Probe", "Signing", "LEVELS", "identity", "gcs_sysid", "signing",
-           "ekf", "boot", "stations", "version_text"]
+__all__ = ["Check", "Level", "Observation", "Probe", "Signing", "LEVELS", "same_interval", "identity", "gcs_sysid",
+           "signing", "ekf", "boot", "stations", "version_text"]
 
 Level = Literal["ok", "warn", "fail"]
 LEVELS: tuple[Level, ...] = ("ok", "warn", "fail")
@@ -65,20 +65,21 @@ class Probe:
     @property
     def changed_under_us(self) -> bool:
         """The vehicle took our interval and later had another one: another station set it."""
-        took = _same_interval(self.probe_us, self.asked_us)
-        return took and self.end_us is not None and not _same_interval(self.end_us, self.asked_us)
+        took = same_interval(self.probe_us, self.asked_us)
+        return took and self.end_us is not None and not same_interval(self.end_us, self.asked_us)
 
     @property
     def restored(self) -> bool:
-        return self.before_us is None or _same_interval(self.restored_us, self.before_us)
+        return self.before_us is None or same_interval(self.restored_us, self.before_us)
 
 
-def _same_interval(a: int | None, b: int | None) -> bool:
-    """Two MESSAGE_INTERVAL values agree (within 10 %; all non-positive values alike)."""
+def same_interval(a: int | None, b: int | None) -> bool:
+    """Two MESSAGE_INTERVAL values (us) agree: within 10 %, or both "not streamed" (-1
+    disabled, 0 not available); an unanswered read (None) agrees with nothing."""
     if a is None or b is None:
         return False
     if a <= 0 or b <= 0:
-        return (a <= 0) == (b <= 0) and (a == b or min(a, b) < 0)
+        return a <= 0 and b <= 0
     return abs(a - b) <= 0.1 * max(a, b)
 
 

@@ -23,7 +23,7 @@ from typing import Any
 
 from gcs.errors import GcsError
 from gcs.link.codec import mavlink
-from gcs.preflight.checks import Observation, Probe, Signing
+from gcs.preflight.checks import Observation, Probe, Signing, same_interval
 from gcs.preflight.signals import probe_rates
 from gcs.profile import Profile
 from gcs.runtime.session import Session
@@ -105,7 +105,8 @@ class _Prober:
         return {mid: got.get(mid) for mid in ids}
 
     def set_intervals(self, wanted_us: dict[int, float]) -> None:
-        """MAV_CMD_SET_MESSAGE_INTERVAL for each (us; -1 off, 0 the default); read back to confirm."""
+        """MAV_CMD_SET_MESSAGE_INTERVAL for each (us; -1 off, 0 the default), all at once; the
+        ACKs are not awaited: the MESSAGE_INTERVAL read that follows says what took."""
         for mid, us in wanted_us.items():
             self._command(mavlink.MAV_CMD_SET_MESSAGE_INTERVAL, mid, us)
 
@@ -156,8 +157,7 @@ async def _probe(pr: _Prober, rates: dict[str, float], window_s: float,
     # the default first: if that was the state before, nothing of ours is left behind
     pr.set_intervals(dict.fromkeys(probed.values(), 0.0))
     restored = await pr.intervals(list(probed.values()))
-    exact = {mid: float(before[mid] or 0) for mid in probed.values()
-             if restored[mid] != before[mid] and before[mid] is not None}
+    exact = {mid: float(before[mid] or 0) for mid in probed.values() if not same_interval(restored[mid], before[mid])}
     if exact:
         pr.set_intervals(exact)
         restored.update(await pr.intervals(list(exact)))

@@ -23,7 +23,12 @@ async def test_a_failing_check_blocks_start_until_the_vehicle_is_fixed(tuned_pro
     async with app.run_test(size=SIZE) as pilot:
         await connected(pilot, app)
         await until(pilot, lambda: isinstance(app.screen, ChecklistScreen), "the checklist to open by itself")
-        rows = str(app.screen.query_one("#checklist-rows").render())
+
+        def rows() -> str:
+            found = app.screen.query("#checklist-rows")  # empty until the screen has composed
+            return str(found.first().render()) if found else ""
+        await until(pilot, lambda: "FAIL" in rows(), "the checklist's rows")
+        rows = rows()
         assert "FAIL signal LOCAL_POSITION_NED: no LOCAL_POSITION_NED (stock vehicle, no DVL" in rows
         assert "-> set mission.depth_source:" in rows and "OK   vehicle: ArduSub 4.7.0-dev" in rows
         await press(app, "k")
