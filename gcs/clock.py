@@ -26,6 +26,10 @@ class Clock(Protocol):
     def wall_epoch_s(self) -> float:
         """Unix time (s) corresponding to ``now() == 0``, for tlog timestamps."""
 
+    def wake(self) -> None:
+        """A task became runnable outside a clock sleep (a callback resolved its future): a
+        lock-step clock lets it run before time moves on; real clocks need nothing."""
+
 
 class WallClock:
     """Real time. ``now()`` is ``time.monotonic()`` minus the construction instant."""
@@ -49,3 +53,6 @@ class WallClock:
 
     def wall_epoch_s(self) -> float:
         return self._epoch
+
+    def wake(self) -> None:
+        pass  # the event loop runs woken tasks as soon as the callback returns

@@ -125,9 +125,13 @@ class SimClock(_Vehicles):
         self._waiters: list[tuple[float, int, asyncio.Future]] = []
         self._seq = 0
         self._driver: asyncio.Task | None = None
+        self._woken = False
 
     def now(self) -> float:
         return self._t
+
+    def wake(self) -> None:
+        self._woken = True  # the driver stops at the end of this slice and lets the task run
 
     def wall_epoch_s(self) -> float:
         return self._epoch
@@ -164,7 +168,8 @@ class SimClock(_Vehicles):
                 heapq.heappop(self._waiters)
                 continue
             t_wake = self._waiters[0][0]
-            while self._t < t_wake - 1e-12:
+            self._woken = False
+            while self._t < t_wake - 1e-12 and not self._woken:
                 dt = min(self.step_s, t_wake - self._t)
                 self._advance(dt)
                 self._t += dt
@@ -206,6 +211,9 @@ class RealTimeSimClock(_Vehicles):
 
     def wall_epoch_s(self) -> float:
         return self._epoch
+
+    def wake(self) -> None:
+        pass  # real time: the event loop runs woken tasks as soon as the callback returns
 
     async def sleep_until(self, t: float) -> None:
         delay = (t - self.now()) / self.speedup

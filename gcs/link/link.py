@@ -116,6 +116,9 @@ class Link:
         self.stations = StationTable()
         self.tlog: TlogWriter | None = None
         self._handlers: list[Handler] = []
+        #: called as listener() after each batch of bytes is handled (the sample loop steps
+        #: there: every message the batch carried is in by then)
+        self.batch_listeners: list[Callable[[], None]] = []
         self.closed = False
         self._verifier: Verifier | None = None
         self.accept_unsigned = True
@@ -263,6 +266,9 @@ class Link:
             self.stats.rx += 1
             for handler in list(self._handlers):
                 handler(msg, t)
+        if msgs:
+            for listener in list(self.batch_listeners):
+                listener()
 
     def send(self, msg: mavlink.MAVLink_message) -> bytes:
         """Encode and send one message; returns the frame (as written to the tlog).

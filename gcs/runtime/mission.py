@@ -36,6 +36,7 @@ from gcs.runtime.record import (
     StepRecord,
     StepSnapshot,
 )
+from gcs.runtime.sample_loop import SampleLoop
 from gcs.runtime.session import Session, SessionError
 from gcs.runtime.stages import Restart, Tracking
 from gcs.vehicle import VehicleError
@@ -270,70 +271,18 @@ class Mission:
             self.step(t_m, now)
             k += 1
 
-    #: lock-step clocks deliver samples only when someone sleeps: look this often (s) for one
-    SAMPLE_POLL_S = 0.005
     #: a sample arriving sooner than this fraction of a period after the last step waits
     MIN_SPACING = 0.5
     #: no new attitude for this many periods: step on the fixed schedule (and let the
     #: supervisor's staleness limits judge the samples, as in the fixed-rate loop)
     WATCHDOG_PERIODS = 2.0
 
-    async def _next_attitude(self, after_rx: float | None, deadline: float) -> bool:
-        """Wait for an ATTITUDE received after ``after_rx`` (clock s) until ``deadline``
-        (clock s). True when one came. Real-time clocks wake on its arrival (the vehicle's
-        attitude listener); the lock-step clock advances in slices of :attr:`SAMPLE_POLL_S`."""
-        def fresh() -> bool:
-            a = self.vehicle.tm.attitude
-            return a is not None and a.t_rx != after_rx
-
-        loop = asyncio.get_running_loop()
-        while not fresh():
-            now = self.clock.now()
-            if now >= deadline - 1e-9:  # (a lock-step clock wakes within 1e-12 s of a deadline)
-                return False
-            arrived = loop.create_future()
-
-            def wake(t_rx: float, fut: asyncio.Future[None] = arrived) -> None:
-                if not fut.done():
-                    fut.set_result(None)
-
-            self.vehicle.attitude_listeners.append(wake)
-            sleeper = loop.create_task(self.clock.sleep_until(min(deadline, now + self.SAMPLE_POLL_S)))
-            try:
-                await asyncio.wait((arrived, sleeper), return_when=asyncio.FIRST_COMPLETED)
-            finally:
-                self.vehicle.attitude_listeners.remove(wake)
-                if not sleeper.done():
-                    sleeper.cancel()
-        return True
-
     async def _fly_on_samples(self, period: float) -> str:
-        """The sample-synchronous loop: a step per new ATTITUDE (depth is the estimator's
-        latest), at most one per :attr:`MIN_SPACING` periods; a watchdog steps on the fixed
-        schedule while no attitude has come for :attr:`WATCHDOG_PERIODS` periods."""
-        assert self.t_start is not None
-        last_step = self.clock.now() - period  # the first sample steps at once
-        seen: float | None = None
-        watchdog = False
-        while True:
-            earliest = last_step + self.MIN_SPACING * period
-            if self.clock.now() < earliest:
-                await self.clock.sleep_until(earliest)
-            limit = last_step + (period if watchdog else self.WATCHDOG_PERIODS * period)
-            got = await self._next_attitude(seen, limit)
-            now = self.clock.now()
-            if got:
-                a = self.vehicle.tm.attitude
-                seen = None if a is None else a.t_rx
-            if got == watchdog:  # a change of regime: say so
-                watchdog = not got
-                self.note("loop: no attitude sample; on the fixed schedule" if watchdog
-                          else "loop: on attitude samples again")
-            t_m = now - self.t_start
-            if (end := self._end_reason(t_m, now)) is not None:
-                return end
-            self.step(t_m, now, trigger="watchdog" if watchdog else "sample")
-            last_step = now
+        """The sample-synchronous loop (:mod:`gcs.runtime.sample_loop`): a step per new
+        ATTITUDE, in the callback that read it (depth is the estimator's latest), at most one
+        per :attr:`MIN_SPACING` periods; a watchdog steps on the fixed schedule while no
+        attitude has come for :attr:`WATCHDOG_PERIODS` periods."""
+        return await SampleLoop(self, period).run()
 
     def _end_reason(self, t_m: float, now: float) -> str | None:
         """Why the loop ends before the step at mission time ``t_m`` (s), or None to go on."""

@@ -1,0 +1,113 @@
+"""The sample-synchronous loop: a control step in the same callback that read the attitude.
+
+Each new ATTITUDE marks a sample pending (the vehicle's attitude listener); when the link
+has handled the bytes that carried it (the link's batch listener: the depth and IMU sent in
+the same vehicle tick are in by then), the step runs at once, inside the transport's data
+callback, so the command is written before anything else is read. A supervising task only
+keeps time: it steps on the fixed schedule when no attitude has come for
+``Mission.WATCHDOG_PERIODS`` periods (the supervisor's staleness limits then judge the
+samples, as in the fixed-rate loop), defers a sample that came sooner than
+``Mission.MIN_SPACING`` periods after the last step to that instant, and ends the loop.
+"""
+
+from __future__ import annotations
+
+import asyncio
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from gcs.runtime.mission import Mission
+
+
+class SampleLoop:
+    """One run of the sample-synchronous loop of ``mission`` at ``period`` (s)."""
+
+    def __init__(self, mission: Mission, period: float) -> None:
+        self.m = mission
+        self.period = period
+        self.clock = mission.clock
+        self.last_step = self.clock.now() - period  # the first sample steps at once
+        self.watchdog = False
+        self._pending = False  # an attitude came that no step has used yet
+        self._deferred = False  # a step is scheduled for the end of the spacing
+        self._busy = False
+        self._done: asyncio.Future[str] = asyncio.get_running_loop().create_future()
+
+    # -- in the transport's callback ---------------------------------------------------------
+    def on_attitude(self, t_rx: float) -> None:
+        self._pending = True
+
+    def on_batch(self) -> None:
+        """The link has handled a batch of bytes: step if an attitude came in it."""
+        if not self._pending or self._busy or self._done.done():
+            return
+        now = self.clock.now()
+        if now < self.last_step + self.m.MIN_SPACING * self.period - 1e-9:
+            if not self._deferred:  # too soon after the last step: step at the end of the spacing
+                self._deferred = True
+                asyncio.get_running_loop().create_task(self._deferred_step(), name="sample-step")
+            return
+        self._step(now, "sample")
+
+    async def _deferred_step(self) -> None:
+        await self.clock.sleep_until(self.last_step + self.m.MIN_SPACING * self.period)
+        self._deferred = False
+        if self._pending and not self._done.done():
+            self._step(self.clock.now(), "sample")
+
+    # -- the step, from either side ----------------------------------------------------------
+    def _step(self, now: float, trigger: str) -> None:
+        m = self.m
+        self._busy = True
+        try:
+            got = trigger == "sample"
+            self._pending = False
+            if got == self.watchdog:  # a change of regime: say so
+                self.watchdog = not got
+                m.note("loop: no attitude sample; on the fixed schedule" if self.watchdog
+                       else "loop: on attitude samples again")
+            assert m.t_start is not None
+            t_m = now - m.t_start
+            if (end := m._end_reason(t_m, now)) is not None:
+                self._finish(end)
+                return
+            m.step(t_m, now, trigger=trigger)
+            self.last_step = now
+        except Exception as exc:  # never into the transport's callback: the loop task raises it
+            if not self._done.done():
+                self._done.set_exception(exc)
+                self.clock.wake()
+        finally:
+            self._busy = False
+
+    def _finish(self, reason: str) -> None:
+        if not self._done.done():
+            self._done.set_result(reason)
+            self.clock.wake()  # a lock-step clock lets the loop task see it before time moves
+
+    # -- the supervising task ----------------------------------------------------------------
+    async def run(self) -> str:
+        """Supervise until the mission ends; returns the end reason."""
+        v = self.m.vehicle
+        v.attitude_listeners.append(self.on_attitude)
+        v.link.batch_listeners.append(self.on_batch)
+        try:
+            if v.tm.attitude is not None:  # a sample from before the start steps at once
+                self._pending = True
+                self.on_batch()
+            while not self._done.done():
+                limit = self.last_step + (1.0 if self.watchdog else self.m.WATCHDOG_PERIODS) * self.period
+                if self.clock.now() < limit - 1e-9:  # (a lock-step clock wakes within 1e-12 s of a deadline)
+                    sleeper = asyncio.ensure_future(self.clock.sleep_until(limit))
+                    try:
+                        await asyncio.wait((self._done, sleeper), return_when=asyncio.FIRST_COMPLETED)
+                    finally:
+                        if not sleeper.done():
+                            sleeper.cancel()
+                    continue  # a step may have moved the limit
+                if not self._busy:
+                    self._step(self.clock.now(), "watchdog")
+            return self._done.result()
+        finally:
+            v.attitude_listeners.remove(self.on_attitude)
+            v.link.batch_listeners.remove(self.on_batch)
