@@ -30,7 +30,6 @@ import numpy as np
 import numpy.typing as npt
 
 Vec = npt.NDArray[np.float64]
-Mat = npt.NDArray[np.float64]
 
 #: Standard gravity (m/s^2), ArduPilot's GRAVITY_MSS.
 GRAVITY_MPS2 = 9.80665
@@ -76,12 +75,18 @@ class DepthState:
     depth_var_m2: float
 
 
+#: a state vector (length n) and a covariance (n x n, row-major) as plain floats: on 2-3
+#: states numpy's per-call overhead is most of the cost, and the filter runs every step
+_X = tuple[float, ...]
+_P = tuple[float, ...]
+
+
 @dataclass(slots=True)
 class _Node:
     t_s: float
     a_mps2: float  #: input held from t_s on
-    x: Vec
-    p: Mat
+    x: _X
+    p: _P
 
 
 class DepthKalman:
@@ -110,9 +115,8 @@ class DepthKalman:
         self.bias_walk = bias_walk
         self.n = 3 if bias_walk > 0 else 2
         self.history_s = history_s
-        self._p0 = np.diag([self.r, rate_var0, bias_var0][: self.n])
-        self._h = np.zeros(self.n)
-        self._h[0] = 1.0
+        p0 = [self.r, rate_var0, bias_var0][: self.n]
+        self._p0: _P = tuple(p0[i] if i == j else 0.0 for i in range(self.n) for j in range(self.n))
         self._nodes: list[_Node] = []  # in time order; the last is the newest state
         self._times: list[float] = []
         self._pending_a = 0.0  # input given before the first reading
@@ -123,28 +127,42 @@ class DepthKalman:
         return bool(self._nodes)
 
     # -- model ---------------------------------------------------------------------------
-    def _step(self, x: Vec, p: Mat, a: float, dt: float) -> tuple[Vec, Mat]:
+    def _step(self, x: _X, p: _P, a: float, dt: float) -> tuple[_X, _P]:
+        """Predict over ``dt`` (s) with the input ``a`` held: ``F x + u a``, ``F P F^T + Q``,
+        ``F = I + dt e0 e1^T (- h2 e0 e2^T - dt e1 e2^T with the bias)``, ``u = [h2, dt(, 0)]``."""
         if dt <= 0.0:
             return x, p
         h2 = 0.5 * dt * dt
-        f = np.eye(self.n)
-        f[0, 1] = dt
-        u = np.zeros(self.n)
-        u[0], u[1] = h2, dt
-        if self.n == 3:  # the input is a - b
-            f[0, 2], f[1, 2] = -h2, -dt
-        x2 = f @ x + u * a
-        q = np.outer(u, u) * self.sigma_a**2
-        if self.n == 3:
-            q[2, 2] = self.bias_walk**2 * dt
-        return x2, f @ p @ f.T + q
+        qa = self.sigma_a**2
+        if self.n == 2:
+            x0, x1 = x
+            p00, p01, p10, p11 = p
+            # A = F P (rows), then A F^T (columns)
+            a00, a01 = p00 + dt * p10, p01 + dt * p11
+            return ((x0 + dt * x1 + h2 * a, x1 + dt * a),
+                    (a00 + dt * a01 + h2 * h2 * qa, a01 + h2 * dt * qa,
+                     p10 + dt * p11 + dt * h2 * qa, p11 + dt * dt * qa))
+        x0, x1, x2 = x
+        p00, p01, p02, p10, p11, p12, p20, p21, p22 = p
+        a00, a01, a02 = p00 + dt * p10 - h2 * p20, p01 + dt * p11 - h2 * p21, p02 + dt * p12 - h2 * p22
+        a10, a11, a12 = p10 - dt * p20, p11 - dt * p21, p12 - dt * p22
+        return ((x0 + dt * x1 - h2 * x2 + h2 * a, x1 - dt * x2 + dt * a, x2),
+                (a00 + dt * a01 - h2 * a02 + h2 * h2 * qa, a01 - dt * a02 + h2 * dt * qa, a02,
+                 a10 + dt * a11 - h2 * a12 + dt * h2 * qa, a11 - dt * a12 + dt * dt * qa, a12,
+                 p20 + dt * p21 - h2 * p22, p21 - dt * p22, p22 + self.bias_walk**2 * dt))
 
-    def _correct(self, x: Vec, p: Mat, z: float) -> tuple[Vec, Mat]:
-        s = float(p[0, 0]) + self.r
-        k = p[:, 0] / s
-        x2 = x + k * (z - float(x[0]))
-        ikh = np.eye(self.n) - np.outer(k, self._h)
-        return x2, ikh @ p @ ikh.T + self.r * np.outer(k, k)  # Joseph form: stays symmetric PSD
+    def _correct(self, x: _X, p: _P, z: float) -> tuple[_X, _P]:
+        n, r = self.n, self.r
+        s = p[0] + r
+        k = [p[i * n] / s for i in range(n)]
+        innov = z - x[0]
+        x2 = tuple(x[i] + k[i] * innov for i in range(n))
+        # Joseph form (I - K H) P (I - K H)^T + r K K^T: stays symmetric PSD. I - K H is
+        # the identity with its first column 1 - k0, -k1, -k2.
+        ikh = [[(1.0 if i == j else 0.0) - (k[i] if j == 0 else 0.0) for j in range(n)] for i in range(n)]
+        m = [[sum(ikh[i][q] * p[q * n + j] for q in range(n)) for j in range(n)] for i in range(n)]
+        return x2, tuple(sum(m[i][q] * ikh[j][q] for q in range(n)) + r * k[i] * k[j]
+                         for i in range(n) for j in range(n))
 
     # -- inputs ----------------------------------------------------------------------------
     def predict(self, t_s: float, a_mps2: float) -> None:
@@ -163,9 +181,8 @@ class DepthKalman:
         """A depth reading (m) describing the vehicle at ``t_meas_s`` (s; its stamp minus its
         delay). Returns False when it is older than the history (dropped)."""
         if not self._nodes:
-            x0 = np.zeros(self.n)
-            x0[0] = depth_m
-            self._push(_Node(t_meas_s, self._pending_a, x0, self._p0.copy()))
+            x0 = (depth_m,) + (0.0,) * (self.n - 1)
+            self._push(_Node(t_meas_s, self._pending_a, x0, self._p0))
             return True
         newest = self._nodes[-1].t_s
         if t_meas_s < newest - self.history_s or t_meas_s < self._nodes[0].t_s:
@@ -202,10 +219,10 @@ class DepthKalman:
             return None
         last = self._nodes[-1]
         x, p = self._step(last.x, last.p, last.a_mps2, t_s - last.t_s)
-        return DepthState(float(x[0]), float(x[1]), float(x[2]) if self.n == 3 else 0.0, float(p[0, 0]))
+        return DepthState(x[0], x[1], x[2] if self.n == 3 else 0.0, p[0])
 
     @property
     def gain(self) -> Vec:
         """The Kalman gain the next reading at the newest state's time would get (diagnostics)."""
         p = self._nodes[-1].p if self._nodes else self._p0
-        return np.asarray(p[:, 0] / (float(p[0, 0]) + self.r))
+        return np.asarray([p[i * self.n] for i in range(self.n)]) / (p[0] + self.r)

@@ -14,6 +14,7 @@ measurement noise at the ends of the 12 V table, so that the inverse is well def
 
 from __future__ import annotations
 
+import bisect
 import csv
 import io
 from functools import cache
@@ -69,6 +70,10 @@ class T200Curve:
         self._force = f
         self._power = p
         self._inv_f, self._inv_c = self._inverse_table()
+        # the same tables as lists, for one coefficient at a time (np.interp costs ~1.5 us a call)
+        self._coef_l: list[float] = self._coef.tolist()
+        self._force_l: list[float] = f.tolist()
+        self._power_l: list[float] = p.tolist()
 
     def _inverse_table(self) -> tuple[FloatArray, FloatArray]:
         """One strictly increasing (force, coef) table for np.interp realising the inverse.
@@ -136,6 +141,8 @@ class T200Curve:
 
     def thrust_n(self, coef: ArrayLike) -> float | FloatArray:
         """Thrust (N) for coefficient(s) ``coef`` (clipped to [-1, 1]); dead band included."""
+        if isinstance(coef, float):
+            return _interp1(min(max(coef, -1.0), 1.0), self._coef_l, self._force_l)
         c = np.clip(coef, -1.0, 1.0)
         out = np.interp(c, self._coef, self._force)
         return float(out) if np.ndim(out) == 0 else out
@@ -149,6 +156,8 @@ class T200Curve:
 
     def power_w(self, coef: ArrayLike) -> float | FloatArray:
         """Electrical power (W) for coefficient(s) ``coef`` (clipped to [-1, 1])."""
+        if isinstance(coef, float):  # one coefficient (np.float64 too): the same numbers as np.interp
+            return _interp1(min(max(coef, -1.0), 1.0), self._coef_l, self._power_l)
         out = np.interp(np.clip(coef, -1.0, 1.0), self._coef, self._power)
         return float(out) if np.ndim(out) == 0 else out
 
@@ -166,3 +175,23 @@ class T200Curve:
         (or at the start of a flat top)."""
         out = np.interp(np.asarray(force_n, dtype=float), self._inv_f, self._inv_c)
         return float(out) if np.ndim(out) == 0 else out
+
+
+def _interp1(x: float, xp: list[float], fp: list[float]) -> float:
+    """``np.interp(x, xp, fp)`` for one float and a strictly increasing ``xp``, computed the
+    way numpy's C loop does (numpy/_core/src/multiarray/compiled_base.c, arr_interp), so the
+    result is the same float."""
+    if x != x:  # NaN in, NaN out
+        return x
+    j = bisect.bisect_right(xp, x) - 1
+    if j < 0:
+        return fp[0]
+    if j >= len(xp) - 1 or xp[j] == x:
+        return fp[j]
+    slope = (fp[j + 1] - fp[j]) / (xp[j + 1] - xp[j])
+    res = slope * (x - xp[j]) + fp[j]
+    if res != res:
+        res = slope * (x - xp[j + 1]) + fp[j + 1]
+        if res != res and fp[j] == fp[j + 1]:
+            res = fp[j]
+    return res

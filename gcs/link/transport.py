@@ -127,72 +127,91 @@ class UdpTransport(Transport):
 
 
 class TcpTransport(Transport):
-    """TCP client, redialled with exponential back-off (0.25 s doubling to 4 s)."""
+    """TCP client, redialled with exponential back-off (0.25 s doubling to 4 s).
+
+    Bytes are handed on in the protocol's ``data_received``, in the event loop's callback
+    for the socket, with no task in between: the sample loop's command leaves in the same
+    callback that read the attitude.
+    """
 
     def __init__(self, host: str, port: int, reconnect: bool = True) -> None:
         super().__init__()
         self.host, self.port, self.reconnect = host, port, reconnect
         self.description = f"tcp:{host}:{port}"
-        self._writer: asyncio.StreamWriter | None = None
-        self._task: asyncio.Task | None = None
+        self._transport: asyncio.Transport | None = None
+        self._on_data: OnData | None = None
+        self._task: asyncio.Task | None = None  # the redial, while the link is down
         self._closing = False
 
+    async def _dial(self) -> None:
+        loop = asyncio.get_running_loop()
+        transport, _ = await loop.create_connection(lambda: _Stream(self), self.host, self.port)
+        self._transport = transport
+        self.connected = True
+
     async def open(self, on_data: OnData) -> None:
+        self._on_data = on_data
         try:
-            reader, self._writer = await asyncio.open_connection(self.host, self.port)
+            await self._dial()
         except OSError as exc:
             raise LinkError(f"{self.description}: {exc.strerror or exc}") from None
-        self.connected = True
-        self._task = asyncio.create_task(self._pump(reader, on_data), name=self.description)
 
-    async def _pump(self, reader: asyncio.StreamReader, on_data: OnData) -> None:
+    def _received(self, data: bytes) -> None:
+        if data and self._on_data is not None:
+            self._on_data(data)
+
+    def _lost(self) -> None:
+        """EOF or error: the link dropped."""
+        self.connected = False
+        self._transport = None
+        if self._closing:
+            return
+        if self.on_disconnect:
+            self.on_disconnect()
+        if self.reconnect and not self._closing:
+            self._task = asyncio.get_running_loop().create_task(self._redial(), name=self.description)
+
+    async def _redial(self) -> None:
         backoff = 0.25
         while not self._closing:
+            await asyncio.sleep(backoff)
             try:
-                data = await reader.read(65536)
-            except (OSError, asyncio.IncompleteReadError):
-                data = b""
-            if data:
-                on_data(data)
+                await self._dial()
+            except OSError:
+                backoff = min(backoff * 2, 4.0)
                 continue
-            # EOF or error: the link dropped.
-            self.connected = False
-            self._writer = None
-            if self.on_disconnect:
-                self.on_disconnect()
-            if not self.reconnect or self._closing:
-                return
-            while not self._closing:
-                await asyncio.sleep(backoff)
-                try:
-                    reader, self._writer = await asyncio.open_connection(self.host, self.port)
-                except OSError:
-                    backoff = min(backoff * 2, 4.0)
-                    continue
-                self.connected = True
-                self.reconnects += 1
-                backoff = 0.25
-                if self.on_reconnect:
-                    self.on_reconnect()
-                break
+            self.reconnects += 1
+            if self.on_reconnect:
+                self.on_reconnect()
+            return
 
     def write(self, data: bytes) -> None:
-        if self._writer is None or self._writer.is_closing():
+        if self._transport is None or self._transport.is_closing():
             self.dropped_writes += 1
             return
-        self._writer.write(data)
+        self._transport.write(data)
 
     async def close(self) -> None:
         self._closing = True
-        if self._writer is not None:
-            self._writer.close()
-            with contextlib.suppress(Exception):
-                await self._writer.wait_closed()
+        if self._transport is not None:
+            self._transport.close()
+            self._transport = None
         if self._task is not None:
             self._task.cancel()
             with contextlib.suppress(asyncio.CancelledError, Exception):
                 await self._task
         await super().close()
+
+
+class _Stream(asyncio.Protocol):
+    def __init__(self, owner: TcpTransport) -> None:
+        self.owner = owner
+
+    def data_received(self, data: bytes) -> None:
+        self.owner._received(data)
+
+    def connection_lost(self, exc: Exception | None) -> None:
+        self.owner._lost()
 
 
 class SerialTransport(Transport):
