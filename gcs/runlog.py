@@ -11,7 +11,7 @@ import csv
 import json
 import math
 import time
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from datetime import datetime
 from pathlib import Path
 from typing import Any, BinaryIO, TextIO
@@ -87,7 +87,14 @@ class RunLog:
         self._events_fh.flush()
 
     def row(self, values: Mapping[str, object]) -> None:
-        self._csv.writerow([_fmt(values.get(c)) for c in CSV_COLUMNS])
+        """One row from column name -> value (a missing column is empty)."""
+        self.row_values([values.get(c) for c in CSV_COLUMNS])
+
+    def row_values(self, values: Sequence[object]) -> None:
+        """One row from the values in :data:`CSV_COLUMNS` order."""
+        if len(values) != len(CSV_COLUMNS):
+            raise ValueError(f"a telemetry row has {len(CSV_COLUMNS)} values, got {len(values)}")
+        self._csv.writerow([_fmt(v) for v in values])
         self.rows += 1
         now = time.monotonic()
         if now - self._last_flush >= FLUSH_EVERY_S:

@@ -150,40 +150,20 @@ class RunLogObserver:
         self.runlog = runlog
 
     def __call__(self, rec: StepRecord) -> None:
+        # the values in CSV_COLUMNS order (a dict per row cost as much as the formatting)
         eta, eta_d, rate, c, tau = rec.eta, rec.eta_d, rec.eta_dot, rec.control, rec.tau_eta
-        row: dict[str, object] = {
-            "t_s": rec.t_s,
-            "depth_m": rec.depth_m,
-            "depth_d_m": eta_d[Z],
-            "yaw_deg": math.degrees(eta[YAW]) % 360.0,
-            "yaw_d_deg": math.degrees(eta_d[YAW]) % 360.0,
-            "roll_deg": math.degrees(eta[ROLL]),
-            "roll_d_deg": math.degrees(eta_d[ROLL]),
-            "depth_rate_mps": rate[Z],
-            "yaw_rate_dps": math.degrees(rate[YAW]),
-            "roll_rate_dps": math.degrees(rate[ROLL]),
-            "xi": c.xi,
-            "alpha_depth": c.alpha[Z],
-            "alpha_yaw": c.alpha[YAW],
-            "s_r_depth": c.s_r[Z],
-            "s_r_yaw": c.s_r[YAW],
-            "tau_z_n": tau[Z],
-            "tau_roll_nm": tau[ROLL],
-            "tau_yaw_nm": tau[YAW],
-            "power_w": rec.power_w,
-            "latency_ms": rec.latency_ms,
-            "compute_ms": rec.compute_ms,
-            "safety": rec.decision.state,
-            "saturated": int(rec.saturated),
-            "battery_v": rec.battery_v,
-            "phase": rec.phase,
-            "trigger": rec.trigger,
-        }
+        deg = math.degrees
+        coef, pwm = rec.coefficients, rec.pwm_us
         ds = rec.depth_state
-        if ds is not None:
-            row.update(depth_est_m=ds.depth_m, depth_rate_est_mps=ds.rate_mps, accel_bias_mps2=ds.bias_mps2,
-                       depth_var_m2=ds.depth_var_m2)
-        for i in range(6):
-            row[f"u{i + 1}"] = float(rec.coefficients[i])
-            row[f"pwm{i + 1}"] = rec.pwm_us[i]
-        self.runlog.row(row)
+        self.runlog.row_values([
+            rec.t_s, rec.depth_m, eta_d[Z], deg(eta[YAW]) % 360.0, deg(eta_d[YAW]) % 360.0,
+            deg(eta[ROLL]), deg(eta_d[ROLL]), rate[Z], deg(rate[YAW]), deg(rate[ROLL]),
+            c.xi, c.alpha[Z], c.alpha[YAW], c.s_r[Z], c.s_r[YAW], tau[Z], tau[ROLL], tau[YAW],
+            float(coef[0]), float(coef[1]), float(coef[2]), float(coef[3]), float(coef[4]), float(coef[5]),
+            pwm[0], pwm[1], pwm[2], pwm[3], pwm[4], pwm[5],
+            rec.power_w, rec.latency_ms, rec.compute_ms, rec.decision.state, int(rec.saturated),
+            rec.battery_v, rec.phase,
+            None if ds is None else ds.depth_m, None if ds is None else ds.rate_mps,
+            None if ds is None else ds.bias_mps2, None if ds is None else ds.depth_var_m2,
+            rec.trigger,
+        ])

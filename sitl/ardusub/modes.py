@@ -160,6 +160,8 @@ class Motors:
         if demand is None:
             self.demand = NEUTRAL_DEMAND
             pwm = [PWM_NEUTRAL] * 6
+        elif demand == self.demand:  # the sticks held since the last tick (most ticks): same mix
+            return
         else:
             self.demand = demand
             pwm = [int(round(x)) for x in outputs_to_pwm(ardusub_mix(*demand))]
