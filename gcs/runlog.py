@@ -94,7 +94,9 @@ class RunLog:
         """One row from the values in :data:`CSV_COLUMNS` order."""
         if len(values) != len(CSV_COLUMNS):
             raise ValueError(f"a telemetry row has {len(CSV_COLUMNS)} values, got {len(values)}")
-        self._csv.writerow([_fmt(v) for v in values])
+        # _fmt inlined (42 calls per row): floats as %.6g, NaN and None empty, others str()
+        self._csv.writerow([("" if v != v else f"{v:.6g}") if isinstance(v, float)
+                            else ("" if v is None else str(v)) for v in values])
         self.rows += 1
         now = time.monotonic()
         if now - self._last_flush >= FLUSH_EVERY_S:

@@ -157,12 +157,18 @@ class DepthKalman:
         k = [p[i * n] / s for i in range(n)]
         innov = z - x[0]
         x2 = tuple(x[i] + k[i] * innov for i in range(n))
-        # Joseph form (I - K H) P (I - K H)^T + r K K^T: stays symmetric PSD. I - K H is
-        # the identity with its first column 1 - k0, -k1, -k2.
-        ikh = [[(1.0 if i == j else 0.0) - (k[i] if j == 0 else 0.0) for j in range(n)] for i in range(n)]
-        m = [[sum(ikh[i][q] * p[q * n + j] for q in range(n)) for j in range(n)] for i in range(n)]
-        return x2, tuple(sum(m[i][q] * ikh[j][q] for q in range(n)) + r * k[i] * k[j]
-                         for i in range(n) for j in range(n))
+        # Joseph form (I - K H) P (I - K H)^T + r K K^T: stays symmetric PSD. I - K H is the
+        # identity with its first column 1 - k0, -k1, -k2, so each product touches that column only
+        k0 = 1.0 - k[0]
+        m = [k0 * p[j] for j in range(n)]
+        for i in range(1, n):
+            m.extend(p[i * n + j] - k[i] * p[j] for j in range(n))
+        out = []
+        for i in range(n):
+            mi0 = m[i * n]
+            out.append(mi0 * k0 + r * (k[i] * k[0]))
+            out.extend(m[i * n + j] - mi0 * k[j] + r * (k[i] * k[j]) for j in range(1, n))
+        return x2, tuple(out)
 
     # -- inputs ----------------------------------------------------------------------------
     def predict(self, t_s: float, a_mps2: float) -> None:
