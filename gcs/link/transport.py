@@ -142,6 +142,7 @@ class TcpTransport(Transport):
         self._on_data: OnData | None = None
         self._task: asyncio.Task | None = None  # the redial, while the link is down
         self._closing = False
+        self._gone: asyncio.Future[None] | None = None  # set when a close has finished
 
     async def _dial(self) -> None:
         loop = asyncio.get_running_loop()
@@ -161,9 +162,11 @@ class TcpTransport(Transport):
             self._on_data(data)
 
     def _lost(self) -> None:
-        """EOF or error: the link dropped."""
+        """EOF or error: the link dropped (or our close finished)."""
         self.connected = False
         self._transport = None
+        if self._gone is not None and not self._gone.done():
+            self._gone.set_result(None)
         if self._closing:
             return
         if self.on_disconnect:
@@ -194,8 +197,13 @@ class TcpTransport(Transport):
     async def close(self) -> None:
         self._closing = True
         if self._transport is not None:
-            self._transport.close()
-            self._transport = None
+            self._gone = asyncio.get_running_loop().create_future()
+            self._transport.close()  # flushes what is queued, then connection_lost
+            with contextlib.suppress(asyncio.TimeoutError):
+                await asyncio.wait_for(asyncio.shield(self._gone), 1.0)
+            if self._transport is not None:
+                self._transport.abort()
+                self._transport = None
         if self._task is not None:
             self._task.cancel()
             with contextlib.suppress(asyncio.CancelledError, Exception):
