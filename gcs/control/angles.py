@@ -87,9 +87,13 @@ class Unwrapper:
 
     def update(self, a: ArrayLike) -> float | FloatArray:
         """Continuous angle (rad) for raw angle sample ``a`` (rad, any range)."""
-        arr = np.array(a, dtype=float)
-        scalar = arr.ndim == 0
-        raw: float | FloatArray = float(arr) if scalar else arr
+        raw: float | FloatArray
+        if isinstance(a, float | int):  # the loop's case: no array round trip
+            raw, scalar = float(a), True
+        else:
+            arr = np.array(a, dtype=float)
+            scalar = arr.ndim == 0
+            raw = float(arr) if scalar else arr
         if self._raw is None or self._out is None:
             self._out = raw
         else:
