@@ -22,6 +22,9 @@ For each profile, in the same process and one after the other:
   - ``logging``: the observers (CSV row, snapshot, loop statistics) and the tlog;
   - ``event loop``: everything else (asyncio, the lock-step clock, the mission's waits).
 
+  On a shared machine the wall figure moves with the load; the CPU figure (this process's
+  CPU time) much less, so compare builds by it when other work is running.
+
   The timers cost a little (about 0.3 us per timed call), so the breakdown's total is a bit
   above the clean run's; the parts are shown as ms per mission second and as shares.
 """
@@ -109,15 +112,15 @@ def _timed(ledger: _Ledger) -> Iterator[None]:
         ledger.close()
 
 
-def _one(profile: Any) -> tuple[float, float]:
-    """(wall s, mission s) of one dry run of ``profile``."""
+def _one(profile: Any) -> tuple[float, float, float]:
+    """(wall s, CPU s of this process, mission s) of one dry run of ``profile``."""
     from gcs.runtime.runner import dry_run
 
     with tempfile.TemporaryDirectory() as tmp:
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         res = dry_run(profile, out_dir=tmp)
-        wall = time.perf_counter() - t0
-    return wall, float(res.metrics["duration_s"])
+        wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+    return wall, cpu, float(res.metrics["duration_s"])
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -131,12 +134,15 @@ def main(argv: list[str] | None = None) -> int:
     for path in args.profiles:
         profile = load_profile(path)
         _one(profile)  # warm-up: imports, caches
-        wall, mission_s = min(_one(profile) for _ in range(max(1, args.repeat)))
+        runs = [_one(profile) for _ in range(max(1, args.repeat))]
+        wall, mission_s = min(r[0] for r in runs), runs[0][2]
+        cpu = min(r[1] for r in runs)
         ledger = _Ledger()
         with _timed(ledger):
-            t_wall, _ = _one(profile)
-        print(f"{path}: {mission_s:g} s mission in {wall:.3f} s wall: {mission_s / wall:.1f}x real time "
-              f"(best of {args.repeat}); timed run {t_wall:.3f} s")
+            t_wall, _, _ = _one(profile)
+        print(f"{path}: {mission_s:g} s mission in {wall:.3f} s wall: {mission_s / wall:.1f}x real time; "
+              f"{cpu:.3f} s CPU: {mission_s / cpu:.1f}x per CPU second (best of {args.repeat}); "
+              f"timed run {t_wall:.3f} s wall")
         total = sum(ledger.s.values())
         for part in PARTS:
             s = ledger.s[part]
