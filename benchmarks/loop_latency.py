@@ -59,7 +59,10 @@ def _peer(port_q: mp.Queue, out_q: mp.Queue, clients: int, profile_path: str) ->
         while True:
             r, _, _ = select.select([conn], [], [], max(0.0, next_tick - time.perf_counter()))
             if r:
-                data = conn.recv(65536)
+                try:
+                    data = conn.recv(65536)
+                except ConnectionResetError:  # a client closing with our telemetry unread resets
+                    data = b""
                 t = time.perf_counter()
                 if not data:
                     break
@@ -74,19 +77,22 @@ def _peer(port_q: mp.Queue, out_q: mp.Queue, clients: int, profile_path: str) ->
                 t_last, next_tick = now, now + TICK_S
                 out = vehicle.read_outgoing(link)
                 if out:
-                    rest = b""
-                    for m in tx.decode(out):
-                        frame = bytes(m.get_msgbuf())
-                        if m.get_type() == "ATTITUDE":
-                            if rest:
-                                conn.sendall(rest)
-                                rest = b""
-                            sent_att = time.perf_counter()
-                            conn.sendall(frame)
-                        else:
-                            rest += frame
-                    if rest:
-                        conn.sendall(rest)
+                    try:
+                        rest = b""
+                        for m in tx.decode(out):
+                            frame = bytes(m.get_msgbuf())
+                            if m.get_type() == "ATTITUDE":
+                                if rest:
+                                    conn.sendall(rest)
+                                    rest = b""
+                                sent_att = time.perf_counter()
+                                conn.sendall(frame)
+                            else:
+                                rest += frame
+                        if rest:
+                            conn.sendall(rest)
+                    except (BrokenPipeError, ConnectionResetError):  # the client has gone
+                        break
         conn.close()
         out_q.put(lat)
     srv.close()
