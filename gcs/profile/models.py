@@ -37,7 +37,7 @@ ANGLE_AXES = AXES[3:]
 Vec6 = tuple[float, float, float, float, float, float]
 KeyPath = tuple[str | int, ...]
 _TWO = "expected at least two [t_s, value] points (use type: constant for one value)"
-CONFIG = ConfigDict(extra="forbid", arbitrary_types_allowed=True)  # FrozenDict in Profile.fleet
+CONFIG = ConfigDict(extra="forbid")
 
 
 def show(value: Any) -> str:

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Iterator, Mapping
 from pathlib import Path
 from typing import Annotated, Any, Literal, Self, get_args
 
@@ -330,48 +329,17 @@ class LoggingConfig(Section):
     tlog: Flag = True
 
 
-class FrozenDict(Mapping[str, Any]):
-    """An immutable, hashable, picklable mapping (nested values frozen too): a fleet member's free-form overrides
-    (:func:`thaw` gives back plain dicts and lists)."""
-    __slots__ = ("_data",)
-    _data: dict[str, Any]
-
-    def __init__(self, data: Mapping[str, Any]) -> None:
-        object.__setattr__(self, "_data", {k: freeze(v) for k, v in data.items()})
-
-    def __getitem__(self, key: str) -> Any:
-        return self._data[key]
-
-    def __iter__(self) -> Iterator[str]:
-        return iter(self._data)
-
-    def __len__(self) -> int:
-        return len(self._data)
-
-    def __hash__(self) -> int:
-        return hash(frozenset(self._data.items()))
-
-    def __repr__(self) -> str:
-        return f"FrozenDict({self._data!r})"
-
-
-def freeze(value: Any) -> Any:
-    if isinstance(value, Mapping):
-        return value if isinstance(value, FrozenDict) else FrozenDict(value)
-    return tuple(freeze(v) for v in value) if isinstance(value, (list, tuple)) else value
-
-
 def _name(name: str) -> str:
     if any(c in name for c in "/\\") or any(ord(c) < 32 for c in name):
         fail(f"expected a name without slashes or control characters, got {show(name)}")
     return name
 
 
-def _fleet(value: Any) -> tuple[FrozenDict, ...] | None:
+def _fleet(value: Any) -> tuple[dict[str, Any], ...] | None:
     """The members' overrides, shape only (:func:`gcs.profile.parse_profile` validates each as a profile)."""
-    if value is None or (isinstance(value, tuple) and all(isinstance(m, FrozenDict) for m in value)):
+    if value is None:
         return value
-    if not isinstance(value, list) or not value:
+    if not isinstance(value, (list, tuple)) or not value:
         fail(f"expected a non-empty list of per-vehicle overrides, got {show(value)}")
     if len(value) > MAX_FLEET:
         fail(f"at most {MAX_FLEET} vehicles, got {len(value)}")
@@ -380,7 +348,7 @@ def _fleet(value: Any) -> tuple[FrozenDict, ...] | None:
             fail(f"expected a mapping of profile keys to override, got {show(member)}", i)
         if "fleet" in member:
             fail("a fleet member cannot have a fleet of its own", i, "fleet")
-    return tuple(freeze(m) for m in value)
+    return tuple(value)
 
 
 @dataclass(frozen=True, kw_only=True, config=CONFIG)
@@ -403,7 +371,7 @@ class Profile(Section):
     safety: SafetyConfig = SafetyConfig()
     logging: LoggingConfig = LoggingConfig()
     sim: SimConfig = SimConfig()
-    fleet: Annotated[tuple[FrozenDict, ...] | None, BeforeValidator(_fleet)] = None
+    fleet: Annotated[tuple[dict[str, Any], ...] | None, BeforeValidator(_fleet)] = None
     source: str = dataclasses.field(default="<profile>", compare=False)
 
     @model_validator(mode="before")
