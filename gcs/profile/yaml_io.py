@@ -102,15 +102,6 @@ def parse_profile(data: Mapping[str, Any], source: str = "<profile>") -> Profile
         raise ProfileError(source, _format_path(err.path) or None, err.problem) from None
 
 
-class _Loader(yaml.SafeLoader):
-    """SafeLoader that also reads YAML 1.2 floats such as ``1e-3`` (PyYAML reads a string)."""
-
-
-_Loader.add_implicit_resolver("tag:yaml.org,2002:float",
-                              re.compile(r"^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?|\.[0-9_]+)[eE][-+]?[0-9]+$"),
-                              list("-+0123456789."))
-
-
 def _line(node_or_mark: Any) -> int | None:
     return None if (mark := getattr(node_or_mark, "start_mark", node_or_mark)) is None else mark.line + 1
 
@@ -120,59 +111,55 @@ def _yaml_problem_text(err: yaml.YAMLError) -> str:
     return f"invalid YAML: {one_line(f'{context}, {problem}' if context else problem)}"
 
 
-class _Builder:
-    """Plain data from a composed node tree, recording each key's line; refuses recursive aliases and more than
-    ``_MAX_NODES`` nodes (an alias bomb)."""
-    def __init__(self) -> None:
-        self.lines: dict[KeyPath, int] = {}
-        self.constructor, self.count, self.stack = _Loader(""), 0, set[int]()
+class _Loader(yaml.SafeLoader):
+    """SafeLoader that also reads YAML 1.2 floats such as ``1e-3`` (PyYAML reads a string), records each key's line
+    under its key path, and refuses duplicate keys, keys that are not scalars, tags on collections, recursive
+    aliases and more than ``_MAX_NODES`` nodes with aliases expanded (an alias bomb)."""
 
-    def build(self, node: yaml.Node, path: KeyPath) -> Any:
+    def __init__(self, stream: str) -> None:
+        super().__init__(stream)
+        self.lines: dict[KeyPath, int | None] = {}
+        self.path: KeyPath = ()
+        self.count = 0
+
+    def construct_object(self, node: yaml.Node, deep: bool = False) -> Any:
         self.count += 1
         if self.count > _MAX_NODES:
             raise _Invalid((), f"too many YAML nodes (more than {_MAX_NODES}; alias bomb?)", _line(node))
-        if id(node) in self.stack:
-            raise _Invalid(path, "recursive YAML alias", _line(node))
-        if isinstance(node, yaml.ScalarNode):
-            try:
-                return self.constructor.construct_object(node, deep=True)
-            except yaml.YAMLError as err:
-                raise _Invalid(path, _yaml_problem_text(err), _line(node)) from None
-        if node.tag not in ("tag:yaml.org,2002:map", "tag:yaml.org,2002:seq"):
-            raise _Invalid(path, f"invalid YAML: unsupported tag {node.tag}", _line(node))
-        self.stack.add(id(node))
-        try:
-            if isinstance(node, yaml.MappingNode):
-                return self._mapping(node, path)
-            return [self.build(item, (*path, i)) for i, item in enumerate(node.value)]
-        finally:
-            self.stack.discard(id(node))
+        if node in self.recursive_objects:
+            raise _Invalid(self.path, "recursive YAML alias", _line(node))
+        if not isinstance(node, yaml.ScalarNode) and node.tag not in ("tag:yaml.org,2002:map", "tag:yaml.org,2002:seq"):
+            raise _Invalid(self.path, f"invalid YAML: unsupported tag {node.tag}", _line(node))
+        self.constructed_objects.pop(node, None)  # an alias is built (and counted) again: no shared values
+        return super().construct_object(node, deep=True)
 
-    def _mapping(self, node: yaml.MappingNode, path: KeyPath) -> dict[Any, Any]:
-        out: dict[Any, Any] = {}
-        merged: dict[Any, Any] = {}
+    def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> dict[Any, Any]:
+        path, out, merged = self.path, dict[Any, Any](), dict[Any, Any]()
         for key_node, value_node in node.value:
-            if key_node.tag == _MERGE_TAG:
+            if key_node.tag == _MERGE_TAG:  # explicit keys win over merged ones, the first merged over the next
                 for src in value_node.value if isinstance(value_node, yaml.SequenceNode) else [value_node]:
-                    value = self.build(src, path)
-                    if not isinstance(value, dict):
+                    if not isinstance(value := self.construct_object(src), dict):
                         raise _Invalid(path, "a merge key (<<) needs a mapping", _line(src))
-                    for k, v in value.items():
-                        merged.setdefault(k, v)
+                    merged = {**value, **merged}
                 continue
-            key = self.build(key_node, path) if isinstance(key_node, yaml.ScalarNode) else None
+            key = self.construct_object(key_node) if isinstance(key_node, yaml.ScalarNode) else None
             if key is None or isinstance(key, (list, dict)):
                 raise _Invalid(path, "mapping keys must be plain strings", _line(key_node))
-            line = _line(key_node)
             if key in out:
-                raise _Invalid((*path, key), f"duplicate key (first at line {self.lines.get((*path, key))})", line)
-            if line is not None:
-                self.lines[(*path, key)] = line
-            out[key] = self.build(value_node, (*path, key))
-        return {**merged, **out}  # explicit keys win over merged ones, as in YAML's merge
+                first = self.lines.get((*path, key))
+                raise _Invalid((*path, key), f"duplicate key (first at line {first})", _line(key_node))
+            self.lines[(*path, key)], self.path = _line(key_node), (*path, key)
+            out[key] = self.construct_object(value_node)
+            self.path = path
+        return {**merged, **out}
 
 
-def _read_yaml(raw: bytes, file: str) -> tuple[Any, dict[KeyPath, int]]:
+_Loader.add_implicit_resolver("tag:yaml.org,2002:float",
+                              re.compile(r"^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?|\.[0-9_]+)[eE][-+]?[0-9]+$"),
+                              list("-+0123456789."))
+
+
+def _read_yaml(raw: bytes, file: str) -> tuple[Any, dict[KeyPath, int | None]]:
     """Bytes -> (plain data, {key path: line}); raises ProfileError on malformed input."""
     if len(raw) > _MAX_FILE_BYTES:
         raise ProfileError(file, None, f"file is too large for a profile ({len(raw)} bytes)", line=1)
@@ -183,21 +170,21 @@ def _read_yaml(raw: bytes, file: str) -> tuple[Any, dict[KeyPath, int]]:
     except UnicodeDecodeError as err:
         raise ProfileError(file, None, f"not UTF-8 text (invalid byte 0x{raw[err.start]:02x}); binary file?",
                            line=raw.count(b"\n", 0, err.start) + 1) from None
+    loader = None
     try:
-        node = yaml.compose(text, Loader=_Loader)
-    except yaml.MarkedYAMLError as err:
-        raise ProfileError(file, None, _yaml_problem_text(err), line=_line(err.problem_mark or err.context_mark)) \
-            from None
+        loader = _Loader(text)
+        node = loader.get_single_node()
+        if node is None:
+            raise ProfileError(file, None, "empty profile (expected a mapping of profile keys)", line=1)
+        if not isinstance(node, yaml.MappingNode):
+            kind = "a list" if isinstance(node, yaml.SequenceNode) else "a single value"
+            raise ProfileError(file, None, f"the top level must be a mapping of profile keys, got {kind}",
+                               line=_line(node))
+        return loader.construct_document(node), loader.lines
     except yaml.YAMLError as err:
-        raise ProfileError(file, None, _yaml_problem_text(err), line=1) from None
-    if node is None:
-        raise ProfileError(file, None, "empty profile (expected a mapping of profile keys)", line=1)
-    if not isinstance(node, yaml.MappingNode):
-        kind = "a list" if isinstance(node, yaml.SequenceNode) else "a single value"
-        raise ProfileError(file, None, f"the top level must be a mapping of profile keys, got {kind}", line=_line(node))
-    builder = _Builder()
-    try:
-        return builder.build(node, ()), builder.lines
+        mark = getattr(err, "problem_mark", None) or getattr(err, "context_mark", None)
+        raise ProfileError(file, _format_path(loader.path if loader else ()) or None, _yaml_problem_text(err),
+                           line=_line(mark) or 1) from None
     except _Invalid as err:
         raise ProfileError(file, _format_path(err.path) or None, err.problem, line=err.line) from None
 
@@ -254,8 +241,9 @@ def parse_overrides(items: Iterable[str]) -> dict[str, Any]:
         _split_override_key(key)
         try:
             out[key] = yaml.load(text, Loader=_Loader) if text.strip() else None
-        except yaml.YAMLError as err:
-            raise ValueError(f"{key}: cannot read value {text!r}: {_yaml_problem_text(err)}") from None
+        except (yaml.YAMLError, _Invalid) as err:
+            problem = err.problem if isinstance(err, _Invalid) else _yaml_problem_text(err)
+            raise ValueError(f"{key}: cannot read value {text!r}: {problem}") from None
     return out
 
 
