@@ -1,10 +1,8 @@
 """The profile's value types, the :class:`Section` base, and the trajectory section with its references.
 
-A failed check raises one :class:`PydanticCustomError` of type ``"profile"`` (:func:`fail`): the whole problem as
-message, the key path below the checked value in ``ctx["at"]``. Only YAML input (context ``{"yaml": True, ...}``)
-has ``_deg`` keys read as degrees, unknown keys refused and per-axis values checked against ``controller.axes``;
-cross-section facts (axes, duration, rate) are put in the context by the field that owns them (validation order is
-field order).
+A failed check raises a :class:`PydanticCustomError` of type ``"profile"`` (:func:`fail`), the key path below the
+checked value in ``ctx["at"]``. Only YAML input (context ``{"yaml": True}``) reads ``_deg`` keys, refuses unknown
+keys and checks per-axis values against ``controller.axes``, a fact its field puts in the context (field order).
 """
 
 from __future__ import annotations
@@ -88,8 +86,7 @@ def ctx(info: ValidationInfo) -> dict[str, Any]:
 
 
 def expect(what: str) -> WrapValidator:
-    """pydantic's check of the type under it (strict: no bool for a number, no str for a bool), a failure worded
-    "expected <what>, got <value>" unless all are worded already (items')."""
+    """pydantic's (strict) check of the type under it, worded "expected <what>, got <value>" unless worded already."""
 
     def wrap(value: Any, handler: Callable[[Any], Any]) -> Any:
         try:
@@ -102,8 +99,7 @@ def expect(what: str) -> WrapValidator:
 
 
 def remember(key: str) -> AfterValidator:
-    """Put the validated value in the context under ``key`` for the checks that follow (with :data:`CHECK_DEFAULT`
-    so that the fact is there when the key is absent too)."""
+    """Put the value in the context under ``key`` for later checks (with :data:`CHECK_DEFAULT`: absent keys too)."""
 
     def keep(value: Any, info: ValidationInfo) -> Any:
         ctx(info)[key] = value
@@ -125,12 +121,11 @@ XY = Annotated[tuple[Real, Real], expect("[x_m, y_m]")]
 
 
 class Default(dict[str, float]):
-    """A per-axis default as written (``{z: 80, roll: 10, yaw: 10}``): validated like a written value (against
-    ``controller.axes``), an error saying it covers those axes only."""
+    """A per-axis default as written (``{z: 80, roll: 10, yaw: 10}``), validated against ``controller.axes``."""
 
 
 def default(**axes: float) -> Any:
-    """The field default of a per-axis value, stated once (:class:`Default`, validated)."""
+    """A per-axis field's default, stated once."""
     return Field(default_factory=lambda: Default(axes), validate_default=True)
 
 
@@ -142,14 +137,10 @@ def vec(values: Mapping[str, float], fill: float = 0.0) -> Vec6:
 
 @dataclasses.dataclass(frozen=True)
 class PerAxis:
-    """The one per-axis type, ``Annotated[Vec6, PerAxis(...)]``: a number (all axes) or {axis: number}, stored as a
-    6-tuple in DOF order, written back as one number when all six are equal, else the non-zero axes. A 6-sequence is
-    accepted from Python only.
-
-    ``positive=False`` (gains): each >= 0, missing axes 0, stored 0 on the undriven axes; ``needs(context)`` says
-    whether the driven axes must be > 0. ``positive=True`` (limits, rates, widths): each > 0, every driven axis
-    given when ``needs(context)``, the others ``fill``.
-    """
+    """The per-axis type, ``Annotated[Vec6, PerAxis(...)]``: a number or {axis: number} (a 6-sequence from Python),
+    stored in DOF order, written as one number when all six are equal, else the non-zero axes. ``positive=False``
+    (gains): >= 0, missing and undriven axes 0, > 0 on the driven axes if ``needs(context)``. ``positive=True``
+    (limits, rates, widths): > 0, every driven axis given if ``needs(context)``, the others ``fill``."""
     positive: bool
     fill: float = 0.0
     allow_inf: bool = False
@@ -204,23 +195,21 @@ Gain = Annotated[Vec6, PerAxis(False, needs=lambda c: False)]
 
 
 def radians(key: str, value: Any) -> tuple[str, Any]:
-    """A YAML item ``(x_deg, degrees)`` as ``(x_rad, radians)`` (a wrong value unchanged, for its error)."""
+    """``(x_deg, degrees)`` as ``(x_rad, radians)`` (a wrong value unchanged, for its error)."""
     ok = isinstance(value, (int, float)) and not isinstance(value, bool)
     return key[:-4] + "_rad", math.radians(value) if ok else value
 
 
 def yaml_key(key: str, kind: str | None = None, angle: bool = False) -> str:
-    """A stored key as YAML writes it: ``*_rad`` as ``*_deg``, and on an angle axis a reference's values
-    (:data:`UNIT_KEYS` of its ``kind``) with ``_deg`` too."""
+    """A stored key as YAML writes it: ``*_rad`` as ``*_deg``, on an angle axis the :data:`UNIT_KEYS` too."""
     if key.endswith("_rad"):
         return key[:-4] + "_deg"
     return key + "_deg" if angle and key in UNIT_KEYS.get(str(kind), ()) else key
 
 
 class Section:
-    """Base of every profile section: in YAML mode a null section is empty, anything but a mapping is refused,
-    unknown keys get the list of known ones (or a hint), ``*_deg`` keys become ``*_rad`` fields in radians (a
-    ``*_rad`` key is told so)."""
+    """Base of every section: in YAML mode null is empty, a non-mapping or an unknown key refused (with the known
+    ones), ``*_deg`` keys become ``*_rad`` fields in radians."""
 
     @classmethod
     def yaml_keys(cls) -> list[str]:
@@ -266,7 +255,7 @@ class _Tagged(Section):
 
     @property
     def kind(self) -> str:
-        """The ``type`` tag (``"constant"``, ...), the name the control code uses."""
+        """The ``type`` tag, the name the control code uses."""
         return self.type
 
 
@@ -279,8 +268,7 @@ class ConstantRef(_Tagged):
 
 @dataclass(frozen=True, config=CONFIG)
 class SinusoidRef(_Tagged):
-    """``{type: sinusoid, ...}`` — eq. 31: offset + amplitude sin(2 pi t / period_s + phase_rad); amplitude >= 0,
-    period T > 0 s (NOTES 4: omega = 2 pi / T), phase written ``phase_deg``."""
+    """Eq. 31: offset + amplitude sin(2 pi t / period_s + phase_rad) (NOTES 4: omega = 2 pi / T)."""
     offset: Real
     amplitude: NonNeg
     period_s: Positive
@@ -296,8 +284,7 @@ def _within_mission(value: float, info: ValidationInfo) -> float:
 
 @dataclass(frozen=True, config=CONFIG)
 class MoveRef(_Tagged):
-    """``{type: move, target | target_deg, duration_s}`` — a smooth move from the pose measured when the controller
-    starts to ``target``, over ``duration_s`` (<= mission.duration_s)."""
+    """A smooth move from the pose measured when the controller starts to ``target`` over ``duration_s``."""
     target: Real
     duration_s: Annotated[Positive, AfterValidator(_within_mission)]
     type: Literal["move"] = "move"
@@ -312,8 +299,7 @@ def _increasing(points: tuple[tuple[float, float], ...]) -> tuple[tuple[float, f
 
 @dataclass(frozen=True, config=CONFIG)
 class WaypointsRef(_Tagged):
-    """``{type: waypoints, points | points_deg: [[t_s, value], ...]}`` — at least two points, times >= 0 s after the
-    controller starts, strictly increasing."""
+    """``points: [[t_s, value], ...]``, t_s after the controller starts."""
     points: Annotated[tuple[Annotated[tuple[NonNeg, Real], expect("a [t_s, value] pair")], ...],
                       expect("a list of [t_s, value] pairs"), AfterValidator(_increasing),
                       BeforeValidator(lambda v: fail(_TWO) if isinstance(v, (list, tuple)) and len(v) < 2 else v)]
@@ -322,16 +308,15 @@ class WaypointsRef(_Tagged):
 
 @dataclass(frozen=True, config=CONFIG)
 class AlongPathRef(_Tagged):
-    """``yaw: {type: along_path, offset_deg}`` — heading along the ``plane`` path's tangent plus ``offset_rad`` (pi
-    flies it backwards); yaw only, with a plane."""
+    """Yaw only: heading along the ``plane`` path's tangent plus ``offset_rad`` (pi flies it backwards)."""
     offset_rad: Real = 0.0
     type: Literal["along_path"] = "along_path"
 
 
 @dataclass(frozen=True, config=CONFIG)
 class CircleRef(_Tagged):
-    """``plane: {type: circle, center: [x, y], radius, period_s, clockwise, start_deg}``: NED centre (m), radius (m)
-    and one lap (s) > 0, clockwise seen from above, start bearing from the centre (0 = north)."""
+    """NED ``center`` (m), ``radius`` (m), one lap ``period_s``, ``clockwise`` seen from above, start bearing from
+    the centre (0 = north)."""
     radius: Positive
     period_s: Positive
     center: XY = (0.0, 0.0)
@@ -342,9 +327,8 @@ class CircleRef(_Tagged):
 
 @dataclass(frozen=True, config=CONFIG)
 class LawnmowerRef(_Tagged):
-    """``plane: {type: lawnmower, origin, length, spacing, legs, speed_mps, turn_s}`` — legs along x of ``length``
-    m, alternately +x and -x, ``spacing`` m apart in +y, at ``speed_mps``; the vehicle stops and turns at each
-    corner for ``turn_s`` s."""
+    """Legs along x of ``length`` m, alternately +x and -x, ``spacing`` m apart in +y, at ``speed_mps``; stops and
+    turns ``turn_s`` s at each corner."""
     length: Positive
     spacing: Positive
     legs: Annotated[int, STRICT, Field(ge=1, le=1000), expect("an integer in 1..1000")]
@@ -389,8 +373,7 @@ def _yaml_ref(raw: Any, axis: str) -> dict[str, Any]:
 
 @dataclass(frozen=True, config=CONFIG)
 class TrajectoryConfig(Section):
-    """``trajectory:`` — a reference for every axis in ``controller.axes`` (None elsewhere); with ``plane`` (circle,
-    lawnmower) the path gives x and y together."""
+    """``trajectory:`` — a reference per axis in ``controller.axes`` (None elsewhere); a ``plane`` path gives x, y."""
     x: TrajectoryRef | None = None
     y: TrajectoryRef | None = None
     z: TrajectoryRef | None = None
@@ -435,9 +418,9 @@ class TrajectoryConfig(Section):
         return self
 
     def items(self) -> list[tuple[str, Reference]]:
-        """(axis name, reference) for the axes that have one, in DOF order."""
+        """(axis name, reference) in DOF order, the axes that have one."""
         return [(a, getattr(self, a)) for a in AXES if getattr(self, a) is not None]
 
     def by_index(self) -> dict[int, Reference]:
-        """{DOF index 0..5: reference} for the axes that have one."""
+        """{DOF index 0..5: reference}."""
         return {AXES.index(a): ref for a, ref in self.items()}

@@ -8,7 +8,6 @@ from pathlib import Path
 from typing import Annotated, Any, Literal, Self, get_args
 
 from pydantic import (
-    AfterValidator,
     BeforeValidator,
     Field,
     ValidationInfo,
@@ -54,15 +53,14 @@ from sitl.params import BatteryVoltage
 ControllerType = Literal["pid", "asmc", "smcft"]
 DepthSource = Literal["scaled_pressure2", "scaled_pressure", "global_position_int", "vfr_hud", "local_position_ned"]
 CONTROLLER_TYPES: tuple[str, ...] = get_args(ControllerType)
-MAX_LOOP_RATE_HZ = 100.0  # above this the MAVLink link cannot carry the commands (one MANUAL_CONTROL per tick)
+MAX_RATE_HZ = 100.0  # above this the MAVLink link cannot carry the commands (one MANUAL_CONTROL per tick)
 MAX_FLEET = 32  # vehicles in one fleet section
 
 
 @dataclass(frozen=True, config=CONFIG)
 class ConnectionConfig(Section):
-    """``connection:`` — ``url`` (``sitl``, ``udpin:HOST:PORT``, ``udpout:HOST:PORT``, ``tcp:HOST:PORT``,
-    ``serial:PATH[:BAUD]``), our ``gcs_sysid`` 1..255 / ``gcs_compid`` 0..255, ``vehicle_sysid`` 1..255 or None
-    (first submarine heartbeat), and ``heartbeat_timeout_s`` (s) to wait for the first heartbeat."""
+    """``connection:`` — ``url`` (sitl, udpin:/udpout:/tcp:HOST:PORT, serial:PATH[:BAUD]), our ids, the vehicle's
+    (None: the first submarine heartbeat's) and how long to wait for that heartbeat (s)."""
     url: str = "sitl"
     gcs_sysid: SysId = 255
     gcs_compid: Annotated[int, STRICT, Field(ge=0, le=255), expect("an integer in 0..255")] = 190
@@ -93,25 +91,19 @@ class ConnectionConfig(Section):
 
 @dataclass(frozen=True, config=CONFIG)
 class OutputConfig(Section):
-    """``output:`` — ``mode`` (MANUAL_CONTROL or RC_CHANNELS_OVERRIDE messages), ``max_thrust_fraction``, a scale in
-    (0, 1] on the axis commands, and ``battery_v``, the battery voltage (V) the allocation's T200 curve assumes (a
-    real vehicle's may differ)."""
+    """``output:`` — MANUAL_CONTROL or RC_CHANNELS_OVERRIDE, a scale on the axis commands, and the battery voltage
+    (V) the allocation's T200 curve assumes."""
     mode: Literal["manual_control", "rc_override"] = "manual_control"
     max_thrust_fraction: Annotated[float, STRICT, Field(gt=0, le=1), expect("a number in (0, 1]")] = 1.0
     battery_v: BatteryVoltage = 14.8
 
 
-def _carried(value: float) -> float:
-    if value > MAX_LOOP_RATE_HZ:
-        fail(f"expected a number in (0, {MAX_LOOP_RATE_HZ:g}], got {show(value)}: the link cannot carry more "
-             f"than {MAX_LOOP_RATE_HZ:g} Hz of commands")
-    return value
-
-
 @dataclass(frozen=True, config=CONFIG)
 class LoopConfig(Section):
-    """``loop:`` — ``rate_hz``, the control rate, Hz, in (0, 100] (the paper ran at 10 Hz)."""
-    rate_hz: Annotated[Positive, AfterValidator(_carried), remember("rate_hz"), CHECK_DEFAULT] = 10.0
+    """``loop:`` — the control rate, Hz (the paper ran at 10 Hz)."""
+    rate_hz: Annotated[Positive, Field(le=MAX_RATE_HZ), remember("rate_hz"), CHECK_DEFAULT,
+                       expect(f"a number in (0, {MAX_RATE_HZ:g}] (the link cannot carry more than {MAX_RATE_HZ:g} "
+                              "Hz of commands)")] = 10.0
     trigger: Literal["fixed", "sample"] = "fixed"  # sample: a step on each new ATTITUDE (watchdog: fixed)
 
     @property
@@ -122,8 +114,8 @@ class LoopConfig(Section):
 
 @dataclass(frozen=True, config=CONFIG)
 class MissionConfig(Section):
-    """``mission:`` — ``duration_s`` of the controlled run (s, > 0), ``arm`` before and ``disarm_at_end``, and the
-    MAVLink message giving depth (``scaled_pressure2`` = the Bar30)."""
+    """``mission:`` — how long the controlled run lasts (s), arming, and the message giving depth (the Bar30:
+    scaled_pressure2)."""
     duration_s: Annotated[Positive, remember("duration_s"), CHECK_DEFAULT] = 60.0
     arm: Flag = True
     disarm_at_end: Flag = True
@@ -133,8 +125,7 @@ class MissionConfig(Section):
 
 @dataclass(frozen=True, config=CONFIG)
 class PIDGains(Section):
-    """``controller.pid:`` — eq. 33, tau = -kp e - ki ∫e dt - kd e_dot; per-axis gains >= 0: N/m, N/(m s), N s/m on
-    x, y, z and N·m/rad, N·m/(rad s), N·m s/rad on the angles."""
+    """Eq. 33, tau = -kp e - ki ∫e dt - kd e_dot: N/m, N/(m s), N s/m (angles: N·m/rad, ...)."""
     kp: Gain
     ki: Gain
     kd: Gain
@@ -150,9 +141,8 @@ class PIDGains(Section):
 
 @dataclass(frozen=True, config=CONFIG)
 class SMCGains(Section):
-    """``controller.smc:`` — eq. 35-37, shared by the asymptotic SMC and SMC-FT: ``alpha`` (eq. 22, 1/s; asmc only),
-    ``kappa`` (eq. 23, 1/s), ``ki`` (eq. 25, units of S per s), ``kd`` (eq. 26, N s/m or N·m s/rad), ``switching``
-    sign (the paper) or sat with a ``boundary`` width phi in units of S (kept but unused with sign)."""
+    """Eq. 35-37 (asmc and smcft): alpha (eq. 22, 1/s; asmc), kappa (eq. 23, 1/s), ki (eq. 25, S per s), kd (eq. 26,
+    N s/m or N·m s/rad), sign (the paper) or sat switching with a boundary width in units of S."""
     ki: Gain
     kd: Annotated[Vec6, PerAxis(False, why="; K_d = 0 gives no output")]
     alpha: Annotated[Vec6, PerAxis(False)] | None = None
@@ -171,9 +161,7 @@ class SMCGains(Section):
 
 @dataclass(frozen=True, config=CONFIG)
 class TBGConfig(Section):
-    """``controller.tbg:`` — the time-base generator gain alpha(t), eq. 27-29 (NOTES 1): ``alpha0`` > 0 (1 + eps, 0
-    < eps << 1), ``delta`` in (0, 1) (the paper: 0.001), and ``alpha_c``, the constant alpha after t_b, 1/s (the
-    paper: 10 depth, 5 heading)."""
+    """The time-base generator gain alpha(t), eq. 27-29 (NOTES 1); ``alpha_c``: alpha after t_b, 1/s."""
     alpha0: Annotated[float, STRICT, Field(gt=0, allow_inf_nan=False),
                       expect("a positive number (the paper uses 1 + eps, 0 < eps << 1, e.g. 1.005)")] = 1.005
     delta: Annotated[float, STRICT, Field(gt=0, lt=1), expect("a number in (0, 1)")] = 0.001
@@ -200,9 +188,8 @@ def _axes(value: Any, info: ValidationInfo) -> tuple[str, ...]:
 
 @dataclass(frozen=True, config=CONFIG)  # not kw_only: pydantic would validate the defaults first
 class ControllerConfig(Section):
-    """``controller:`` — the law (pid, asmc, smcft), the DOF it drives (``axes``; the others get zero demand),
-    ``t_b_s`` (SMC-FT convergence time t_b, s after the start; smcft only, >= two loop periods, <=
-    mission.duration_s), ``tau_limit`` (per-axis clamp on tau, N or N·m, may be inf) and the gains."""
+    """``controller:`` — the law, the DOF it drives (the others get zero demand), SMC-FT's convergence time t_b (s
+    after the start), the clamp on tau (N or N·m) and the gains."""
     type: Annotated[ControllerType, remember("type"), CHECK_DEFAULT]
     # first, and checked when defaulted too: the per-axis checks below read it
     axes: Annotated[tuple[str, ...], BeforeValidator(_axes), CHECK_DEFAULT] = ("z", "roll", "yaw")
@@ -244,10 +231,8 @@ class ControllerConfig(Section):
 
 @dataclass(frozen=True, config=CONFIG)
 class DifferentiatorConfig(Section):
-    """``differentiator:`` — how e_dot is estimated: ``levant`` (eq. 38) with ``lambda1`` > 0, ``lambda2`` > 1 (1.5
-    and 1.1 for L = 1, NOTES 9) scaled by L**0.5 and L, ``lipschitz`` L per axis (bound on |f''|, m/s^2 or rad/s^2);
-    or ``euler`` (backward difference) with a first-order low-pass ``lowpass_tau_s`` (s). ``init``: first_sample or
-    zero (the paper)."""
+    """``differentiator:`` — e_dot by levant (eq. 38; lambdas for L = 1, NOTES 9, scaled by L**0.5 and L; L bounds
+    |f''|, m/s^2 or rad/s^2) or euler (backward difference, then a first-order low-pass, s)."""
     type: Annotated[Literal["levant", "euler"], remember("dtype"), CHECK_DEFAULT] = "levant"
     lambda1: Positive = 1.5
     lambda2: Annotated[float, STRICT, Field(gt=1, allow_inf_nan=False),
@@ -266,33 +251,24 @@ class DifferentiatorConfig(Section):
 
 @dataclass(frozen=True, config=CONFIG)
 class EstimatorConfig(Section):
-    """``estimator:`` — how the loop estimates depth, heave rate and heading rate. ``depth``: the differentiators of
-    ``differentiator:`` (paper eq. 38, what the app always did) or kalman
-    (:class:`gcs.control.estimators.DepthKalman`, the depth source fused with the IMU's vertical specific force);
-    ``yaw_rate``: differentiator or gyro (ATTITUDE.yawspeed, rad/s); for the Kalman filter: ``imu``, the
-    accelerometer message fused (none: a constant-velocity model), ``accel_noise`` (m/s^2, white-noise sigma of the
-    vertical acceleration input per IMU sample: an assumption, ~10x a MEMS accelerometer's noise at 100 Hz to cover
-    vibration and attitude error), ``accel_noise_no_imu`` (m/s^2, the spread of the unmodelled heave acceleration
-    while no IMU sample comes: an assumption, ~2x the largest the thrusters give, 80 N / ~17 kg with added mass ~
-    4.7 m/s^2), ``bias_walk`` (m/s^3, random walk of the accelerometer bias; 0 = no bias state), ``depth_noise_m``
-    (m, sigma of one depth reading) and ``depth_delay_s`` (s, age of a depth reading when it is stamped; null = the
-    source's default, :data:`gcs.control.estimators.DEFAULT_DELAY_S`)."""
+    """``estimator:`` — depth and heave rate by the differentiators (eq. 38) or
+    :class:`gcs.control.estimators.DepthKalman` (depth fused with the IMU's vertical specific force; imu none: a
+    constant-velocity model); heading rate differentiated or ATTITUDE.yawspeed (rad/s)."""
     depth: Literal["differentiator", "kalman"] = "differentiator"
     yaw_rate: Literal["differentiator", "gyro"] = "differentiator"
     imu: Literal["none", "raw_imu", "scaled_imu2"] = "scaled_imu2"
-    accel_noise: Positive = 0.5
-    accel_noise_no_imu: Positive = 10.0
-    bias_walk: NonNeg = 0.0
-    depth_noise_m: Positive = 0.003
+    accel_noise: Positive = 0.5  # m/s^2 per IMU sample: assumed, ~10x a MEMS accelerometer's (vibration, attitude)
+    accel_noise_no_imu: Positive = 10.0  # m/s^2 without IMU samples: ~2x the thrusters' 80 N / ~17 kg (added mass)
+    bias_walk: NonNeg = 0.0  # m/s^3, random walk of the accelerometer bias; 0 = no bias state
+    depth_noise_m: Positive = 0.003  # sigma of one depth reading
     depth_delay_s: Annotated[float | None, STRICT, Field(ge=0, le=1), expect("a number in [0, 1] or null")] = None
+    # age of a depth reading when stamped; null: the source's (gcs.control.estimators.DEFAULT_DELAY_S)
 
 
 @dataclass(frozen=True, config=CONFIG)
 class SafetyConfig(Section):
-    """``safety:`` — when to stop (s, > 0): vehicle heartbeat silence, depth / attitude age,
-    ``depth_frozen_s`` of identical depth readings (a stuck sensor; .inf = off), one-way link
-    latency ``max_latency_s`` (half the TIMESYNC round trip); and the depth envelope, m
-    (positive down), min < max, that depth references must stay inside."""
+    """``safety:`` — when to stop (s): heartbeat silence, depth / attitude age, identical depth readings (a stuck
+    sensor; .inf = off), one-way latency (half the TIMESYNC round trip); the depth envelope (m, positive down)."""
     heartbeat_timeout_s: Positive = 2.0
     depth_stale_s: Positive = 0.5
     attitude_stale_s: Positive = 0.5
@@ -300,12 +276,9 @@ class SafetyConfig(Section):
     max_latency_s: PositiveInf = 0.15
     min_depth_m: Real = -0.2
     max_depth_m: Real = 10.0
-    # Hysteresis and stream rates (another station on the link may change them, see the
-    # README "Alongside QGroundControl, MAVProxy and BlueOS"): a stale or slow source is
-    # judged bad after ``stale_enter_periods`` control periods in a row and good again after
-    # ``stale_leave_periods``; a source arriving below its minimum rate (Hz, measured over
-    # 2 s on the vehicle's clock; 0 = not judged) holds its axes neutral, and stops the
-    # mission if not restored within ``rate_restore_s``.
+    # A stale or slow source is bad after ``stale_enter_periods`` control periods in a row, good after
+    # ``stale_leave_periods``; below its minimum rate (Hz over 2 s of the vehicle's clock; 0 = not judged: another
+    # station may change rates, README) it holds its axes neutral, and stops the mission after ``rate_restore_s``.
     stale_enter_periods: Annotated[int, STRICT, Field(ge=1, le=1000), expect("an integer in 1..1000")] = 2
     stale_leave_periods: Annotated[int, STRICT, Field(ge=1, le=1000), expect("an integer in 1..1000")] = 10
     min_attitude_rate_hz: NonNeg = 25.0
@@ -323,16 +296,9 @@ class SafetyConfig(Section):
 
 @dataclass(frozen=True, config=CONFIG)
 class LoggingConfig(Section):
-    """``logging:`` — ``dir`` the run directories go under (relative to the working directory of the run) and
-    ``tlog``: also record a MAVLink telemetry log."""
+    """``logging:`` — where run directories go (relative to the working directory) and whether to write a tlog."""
     dir: NonEmpty = "runs"
     tlog: Flag = True
-
-
-def _name(name: str) -> str:
-    if any(c in name for c in "/\\") or any(ord(c) < 32 for c in name):
-        fail(f"expected a name without slashes or control characters, got {show(name)}")
-    return name
 
 
 def _fleet(value: Any) -> tuple[dict[str, Any], ...] | None:
@@ -353,12 +319,12 @@ def _fleet(value: Any) -> tuple[dict[str, Any], ...] | None:
 
 @dataclass(frozen=True, kw_only=True, config=CONFIG)
 class Profile(Section):
-    """A whole validated mission profile: ``name`` defaults to the file's stem; ``fleet`` holds per-vehicle override
-    mappings (:func:`gcs.profile.fleet_members`); ``source`` is where it was read from (not part of equality, not
-    written out)."""
-    # Field order is validation order: loop and mission before the controller (t_b_s needs
-    # them), the controller before the sections that depend on its axes.
-    name: Annotated[NonEmpty, AfterValidator(_name)]
+    """A whole validated mission profile: ``fleet`` holds per-vehicle overrides (:func:`gcs.profile.fleet_members`);
+    ``source`` is where it was read from (not compared, not written out)."""
+    # Field order is validation order: loop and mission before the controller (t_b_s needs them), the controller
+    # before the sections that depend on its axes. A name: some non-space character, no slash, no control character.
+    name: Annotated[Text, Field(pattern=r"^[^/\\\x00-\x1f]*[^/\\\s\x00-\x1f][^/\\\x00-\x1f]*$"),
+                    expect("a non-empty name without slashes or control characters")]
     description: Text = ""
     connection: ConnectionConfig = ConnectionConfig()
     output: OutputConfig = OutputConfig()
@@ -377,8 +343,7 @@ class Profile(Section):
     @model_validator(mode="before")
     @classmethod
     def _implicit(cls, data: Any, info: ValidationInfo) -> Any:
-        """YAML mode: the name defaults to the file's stem; the sections whose values other checks use are validated
-        from {} when absent (an absent trajectory then reports every driven axis as lacking its reference)."""
+        """YAML mode: the name defaults to the file's stem; absent sections other checks need are validated from {}."""
         if not ctx(info).get("yaml") or not isinstance(data, dict):
             return data
         stem = Path(ctx(info).get("source", "")).stem.strip("<>")
