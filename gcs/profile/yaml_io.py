@@ -1,6 +1,5 @@
-"""Profiles from and to YAML: reading (line per key, duplicate keys, size and alias limits), overrides, validation
-with one-line errors, and the "profile as run" written back. No I/O except :func:`load_profile` reading the one
-file; no clock."""
+"""Profiles from and to YAML: reading (lines, limits), overrides, validation with one-line errors, and the "profile
+as run" written back. No I/O but :func:`load_profile` reading the file."""
 
 from __future__ import annotations
 
@@ -36,8 +35,7 @@ def _format_path(path: Iterable[str | int]) -> str:
 
 
 def _yaml_path(err: ErrorDetails) -> KeyPath:
-    """pydantic's error location as the YAML key path: without the union's tag, and with the ``_deg`` names the user
-    wrote for fields stored in radians."""
+    """pydantic's error location as the YAML key path: no union tag, ``_deg`` names as written."""
     path: list[str | int] = []
     tag, loc = None, tuple(err["loc"])
     for n, part in enumerate(error_location(err)):
@@ -93,9 +91,7 @@ def _deep_merge(base: Mapping[str, Any], over: Mapping[str, Any]) -> dict[str, A
 
 
 def parse_profile(data: Mapping[str, Any], source: str = "<profile>") -> Profile:
-    """Validate profile data (as YAML gives it) into a :class:`Profile`; ``source`` names it in errors and gives the
-    default ``name`` (its stem). Raises :class:`ProfileError`, ``"<source>: <key.path>: <what was expected>, got
-    <value>"``."""
+    """Validate data as YAML gives it; ``source`` names it in errors (its stem: the default ``name``)."""
     try:
         return _validate(data, source)
     except _Invalid as err:
@@ -229,9 +225,8 @@ def _apply_overrides(data: dict[str, Any], overrides: Mapping[str, Any], file: s
 
 
 def parse_overrides(items: Iterable[str]) -> dict[str, Any]:
-    """``["controller.t_b_s=3", "loop.rate_hz=50"]`` -> ``{"controller.t_b_s": 3, ...}``; each value read as a YAML
-    scalar or flow collection (``{z: 1}``, ``null``). ``ValueError`` for an item without ``=`` or with an unreadable
-    value."""
+    """``["controller.t_b_s=3", "smc.kd={z: 1}"]`` -> ``{"controller.t_b_s": 3, ...}``, values read as YAML;
+    ``ValueError`` for an item without ``=`` or with an unreadable value."""
     out: dict[str, Any] = {}
     for item in items:
         key, sep, text = str(item).partition("=")
@@ -248,13 +243,8 @@ def parse_overrides(items: Iterable[str]) -> dict[str, Any]:
 
 
 def load_profile(path: str | Path, overrides: Mapping[str, Any] | None = None) -> Profile:
-    """Read, validate and freeze a YAML mission profile.
-
-    ``overrides`` (nested and/or dotted keys, YAML's kinds, degrees on ``_deg`` keys) are set before validation: a
-    mapping merges key by key, anything else replaces; an error they cause says "(from overrides)" instead of the
-    line. Raises :class:`ProfileError` (one line, ``"<file>: <key.path>: <problem> (line N)"``) for an unreadable
-    file, malformed YAML, an unknown key, a bad value or a contradiction.
-    """
+    """Read and validate a YAML mission profile, ``overrides`` (nested or dotted keys) set first: a mapping merges
+    key by key, anything else replaces; their errors say "(from overrides)" instead of the line."""
     file = str(path)
     try:
         raw = Path(path).read_bytes()
@@ -274,8 +264,7 @@ def load_profile(path: str | Path, overrides: Mapping[str, Any] | None = None) -
 
 
 def shortest_degrees(rad: float) -> float:
-    """Degrees that convert back to exactly ``rad`` when possible, shortest decimal first (30.0 rather than
-    29.999999999999996), so dump/load round trips are exact."""
+    """Degrees that convert back to exactly ``rad``, shortest first (30.0, not 29.999999999999996)."""
     d = math.degrees(rad)
     near = [round(d, digits) for digits in range(16)] if math.isfinite(d) else []
     lo = hi = d
@@ -300,9 +289,7 @@ def _as_written(value: Any, angle: bool = False) -> Any:
 
 
 def profile_to_dict(p: Profile) -> dict[str, Any]:
-    """Plain data for a profile, every value explicit; ``parse_profile`` of it equals ``p``: the "profile as run"
-    saved with a run's logs, angles in degrees on ``_deg`` keys, per-axis values one number when all six are equal
-    else the non-zero axes, absent (None) members left out."""
+    """The "profile as run", every value explicit (None left out); ``parse_profile`` of it equals ``p``."""
     d: dict[str, Any] = thaw(_as_written(_ADAPTER.dump_python(p, exclude_none=True)))
     del d["source"]
     return d
