@@ -24,6 +24,7 @@ from pydantic import (
     ValidationError,
     ValidationInfo,
     WrapValidator,
+    field_validator,
     model_validator,
 )
 from pydantic.dataclasses import dataclass
@@ -209,11 +210,8 @@ def yaml_key(key: str, kind: str | None = None, angle: bool = False) -> str:
 
 class Section:
     """Base of every section: in YAML mode null is empty, a non-mapping or an unknown key refused (with the known
-    ones), ``*_deg`` keys become ``*_rad`` fields in radians."""
-
-    @classmethod
-    def yaml_keys(cls) -> list[str]:
-        return [yaml_key(n) for n in getattr(cls, "__dataclass_fields__", {}) if n != "source"]
+    ones), ``*_deg`` keys become ``*_rad`` fields in radians (a reference's :data:`UNIT_KEYS` on an angle axis, the
+    context's ``axis``: the plain name, in degrees until :class:`TrajectoryConfig` converts them)."""
 
     @model_validator(mode="before")
     @classmethod
@@ -224,16 +222,21 @@ class Section:
             data = {}
         if not isinstance(data, Mapping):
             fail(f"expected a mapping, got {show(data)}")
-        keys = cls.yaml_keys()
+        kind, axis = getattr(cls, "type", None), ctx(info).get("axis", "")
+        names = sorted((n for n in getattr(cls, "__dataclass_fields__", {}) if n != "source"), key="type".__ne__)
+        keys = {yaml_key(n, kind, axis in ANGLE_AXES): n for n in names}  # {as written: field}, the tag first
         ctx(info)["keys"] = tuple(data)  # as written, for the section's own after-checks
         for key in data:
             if not isinstance(key, str):
                 fail(f"keys must be strings, got {show(key)}", str(key))
             if key not in keys:
-                deg = key[:-4] + "_deg"
+                deg, base = key[:-4] + "_deg", key.removesuffix("_deg")
                 hint = f"; write {deg} (degrees)" if key.endswith("_rad") and deg in keys else did_you_mean(key, keys)
+                if base in UNIT_KEYS.get(str(kind), ()):
+                    hint = (f"; {axis} is an angle axis: write {base}_deg (degrees)" if axis in ANGLE_AXES
+                            else f"; {axis} is a length axis: write {base} (metres)")
                 fail(f"unknown key (expected one of: {', '.join(keys)}){hint}", key)
-        return dict(radians(k, v) if k.endswith("_deg") else (k, v) for k, v in data.items())
+        return dict(radians(k, v) if keys[k].endswith("_rad") else (keys[k], v) for k, v in data.items())
 
 
 def thaw(value: Any) -> Any:
@@ -312,6 +315,12 @@ class AlongPathRef(_Tagged):
     offset_rad: Real = 0.0
     type: Literal["along_path"] = "along_path"
 
+    @model_validator(mode="after")
+    def _heading(self, info: ValidationInfo) -> Self:
+        if ctx(info).get("axis", "yaw") != "yaw":
+            fail("along_path is a heading: only trajectory.yaw can use it", "type")
+        return self
+
 
 @dataclass(frozen=True, config=CONFIG)
 class CircleRef(_Tagged):
@@ -341,34 +350,8 @@ class LawnmowerRef(_Tagged):
 Reference = ConstantRef | SinusoidRef | MoveRef | WaypointsRef | AlongPathRef
 TrajectoryRef = Annotated[Reference, Field(discriminator="type")]
 PlaneRef = Annotated[CircleRef | LawnmowerRef, Field(discriminator="type")]
-REFERENCES: dict[str, type[Section]] = {c.type: c for c in get_args(Reference)}
-TRAJECTORY_TYPES, PLANE_TYPES = tuple(REFERENCES), (CircleRef.type, LawnmowerRef.type)
-
-
-def _tag(raw: Any, types: tuple[str, ...], at: str) -> str:
-    """The ``type`` of a reference or a path as written at ``at``."""
-    if not isinstance(raw, dict):
-        fail(f"expected a mapping with a type ({', '.join(types)}), got {show(raw)}", at)
-    if "type" not in raw:
-        fail(f"required key is missing (one of {', '.join(types)})", at, "type")
-    return pick(raw["type"], types, at, "type")
-
-
-def _yaml_ref(raw: Any, axis: str) -> dict[str, Any]:
-    """Check a reference's keys as written for ``axis``; angle-unit keys lose ``_deg``."""
-    kind = _tag(raw, TRAJECTORY_TYPES, axis)
-    angle = axis in ANGLE_AXES
-    unit = [k + "_deg" if angle else k for k in UNIT_KEYS[kind]]
-    allowed = ["type", *unit, *(k for k in REFERENCES[kind].yaml_keys() if k not in (*UNIT_KEYS[kind], "type"))]
-    for key in raw:
-        if key not in allowed:
-            base = key[:-4] if key.endswith("_deg") else key
-            is_ = f"an angle axis: write {base}_deg (degrees)" if angle else f"a length axis: write {base} (metres)"
-            hint = f"; {axis} is {is_}" if base in UNIT_KEYS[kind] else ""
-            fail(f"unknown key (expected one of: {', '.join(allowed)}){hint}", axis, str(key))
-    if kind == "along_path" and axis != "yaw":
-        fail("along_path is a heading: only trajectory.yaw can use it", axis, "type")
-    return {k[:-4] if k in unit and angle else k: v for k, v in raw.items()}
+TRAJECTORY_TYPES: tuple[str, ...] = tuple(c.type for c in get_args(Reference))
+PLANE_TYPES = (CircleRef.type, LawnmowerRef.type)
 
 
 @dataclass(frozen=True, config=CONFIG)
@@ -394,14 +377,16 @@ class TrajectoryConfig(Section):
             for a in ("x", "y"):
                 if a in data:
                     fail("give either trajectory.plane or trajectory.x / trajectory.y, not both", a)
-            _tag(data["plane"], PLANE_TYPES, "plane")
-        out = dict(data)
         for a in AXES:
-            if a in data:
-                if a not in axes:
-                    fail(f"axis {a} is not in controller.axes ({', '.join(axes)}): nothing would follow it", a)
-                out[a] = _yaml_ref(data[a], a)
-        return out
+            if a in data and a not in axes:
+                fail(f"axis {a} is not in controller.axes ({', '.join(axes)}): nothing would follow it", a)
+        return data
+
+    @field_validator(*AXES, mode="before")
+    @classmethod
+    def _axis(cls, value: Any, info: ValidationInfo) -> Any:
+        ctx(info)["axis"] = info.field_name  # for the reference's keys (in the axis's unit)
+        return value
 
     @model_validator(mode="after")
     def _complete(self, info: ValidationInfo) -> Self:

@@ -45,7 +45,7 @@ def _yaml_path(err: ErrorDetails) -> KeyPath:
         if n < len(loc) and isinstance(part, str):  # a field's name, not a key as written
             part = yaml_key(part, tag, len(path) == 2 and path[1] in ANGLE_AXES)
         path.append(part)
-    return tuple(path)
+    return (*path, "type") if err["type"].startswith("union_tag") else tuple(path)
 
 
 def _problem(err: ErrorDetails) -> str:
@@ -57,6 +57,13 @@ def _problem(err: ErrorDetails) -> str:
         return f"expected {c['what']}, got {show(err['input'])}"
     if kind == "literal_error":  # a Literal's choices, from pydantic's "'a', 'b' or 'c'"
         return not_one_of(err["input"], re.findall(r"'([^']*)'", c["expected"]))
+    if kind in ("union_tag_invalid", "union_tag_not_found", "model_attributes_type"):  # a reference's type
+        types = ", ".join(PLANE_TYPES if err["loc"][-1] == "plane" else TRAJECTORY_TYPES)
+        if kind == "union_tag_invalid":
+            return not_one_of(err["input"]["type"], types.split(", "))
+        if kind == "union_tag_not_found":
+            return f"required key is missing (one of {types})"
+        return f"expected a mapping with a type ({types}), got {show(err['input'])}"
     if kind == "missing":
         last = err["loc"][-1] if err["loc"] else ""
         return "required key is missing" + (f" (one of {', '.join(CONTROLLER_TYPES)})" if last == "type" else "")
