@@ -202,7 +202,11 @@ def _apply_overrides(data: dict[str, Any], overrides: Mapping[str, Any], file: s
     """Merge overrides into ``data`` in place; returns the key paths they set."""
     touched: set[KeyPath] = set()
 
-    def put(path: tuple[str, ...], value: Any) -> None:
+    def put(prefix: tuple[str, ...], key: Any, value: Any) -> None:
+        try:
+            path = prefix + _split_override_key(key)
+        except ValueError as err:
+            raise ProfileError(file, None, str(err), note="from overrides") from None
         node = data
         for i, part in enumerate(path[:-1]):
             child = node.get(part)
@@ -217,17 +221,13 @@ def _apply_overrides(data: dict[str, Any], overrides: Mapping[str, Any], file: s
             if not isinstance(node.get(path[-1]), dict):
                 node[path[-1]] = {}
             for k, v in value.items():
-                put(path + _split_override_key(k), v)
+                put(path, k, v)
         else:
             node[path[-1]] = list(value) if isinstance(value, tuple) else value
         touched.add(path)
 
     for key, value in overrides.items():
-        try:
-            path = _split_override_key(key)
-        except ValueError as err:
-            raise ProfileError(file, None, str(err), note="from overrides") from None
-        put(path, value)
+        put((), key, value)
     return touched
 
 
@@ -273,11 +273,7 @@ def load_profile(path: str | Path, overrides: Mapping[str, Any] | None = None) -
 def shortest_degrees(rad: float) -> float:
     """Degrees that convert back to exactly ``rad``, shortest first (30.0, not 29.999999999999996)."""
     d = math.degrees(rad)
-    near = [round(d, digits) for digits in range(16)] if math.isfinite(d) else []
-    lo = hi = d
-    for _ in range(8):
-        lo, hi = math.nextafter(lo, -math.inf), math.nextafter(hi, math.inf)
-        near += [lo, hi]
+    near = [round(d, n) for n in range(16)] + [d + k * math.ulp(d) for k in sorted(range(-8, 9), key=abs)]
     return next((c for c in near if math.radians(c) == rad), d)
 
 
