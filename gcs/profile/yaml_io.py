@@ -263,10 +263,8 @@ def load_profile(path: str | Path, overrides: Mapping[str, Any] | None = None) -
         return _validate(data, file)
     except _Invalid as err:
         overridden = any(err.path[: len(t)] == t or t[: len(err.path)] == err.path for t in touched if err.path)
-        p = err.path
-        while p and p not in lines:
-            p = p[:-1]
-        raise ProfileError(file, _format_path(err.path) or None, err.problem, line=None if overridden else lines.get(p),
+        line = next((lines[p] for n in range(len(err.path), 0, -1) if (p := err.path[:n]) in lines), None)
+        raise ProfileError(file, _format_path(err.path) or None, err.problem, line=None if overridden else line,
                            note="from overrides" if overridden else None) from None
 
 
