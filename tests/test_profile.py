@@ -466,6 +466,8 @@ def test_parse_overrides_reads_yaml_scalars():
     for bad in ["controller.t_b_s", "=3", "a..b=1", "x=[1,"]:
         with pytest.raises(ValueError):
             parse_overrides([bad])
+    with pytest.raises(ValueError, match=r"^controller\.smc\.kd: cannot read value .*: duplicate key"):
+        parse_overrides(["controller.smc.kd={z: 1, z: 2}"])  # read by the profile's own loader
 
 
 # ----------------------------------------------------------------------------- misc

@@ -127,6 +127,7 @@ CASES = [
     case("trajectory.heave", ("trajectory.heave", {"type": "constant", "value": 0}),
          match="unknown key"),
     case("trajectory.z.freq", ("trajectory.z.freq", 1), match="unknown key"),
+    case("trajectory.z.amplitud", ("trajectory.z.amplitud", 1), match="did you mean 'amplitude'"),
     case("mission.repeat", ("mission.repeat", 2), match="unknown key"),
     case("safety.max_roll_deg", ("safety.max_roll_deg", 30), match="unknown key"),
     case("logging.level", ("logging.level", "debug"), match="unknown key"),

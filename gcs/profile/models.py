@@ -382,7 +382,7 @@ class TrajectoryConfig(Section):
                 fail(f"axis {a} is not in controller.axes ({', '.join(axes)}): nothing would follow it", a)
         return data
 
-    @field_validator(*AXES, mode="before")
+    @field_validator(*AXES, "plane", mode="before")
     @classmethod
     def _axis(cls, value: Any, info: ValidationInfo) -> Any:
         ctx(info)["axis"] = info.field_name  # for the reference's keys (in the axis's unit)
