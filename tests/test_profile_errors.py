@@ -111,6 +111,8 @@ CASES = [
         + "".join(f"{n}: &{n} [" + ", ".join([f"*{p}"] * 10) + "]\n" for p, n in zip("abcdef", "bcdefg", strict=True)),
         "line 1", "too many YAML nodes", cid="alias-bomb"),
     raw("? [a, b]\n: 1\n", "line 1", "keys must be plain strings", cid="list-key"),
+    raw(BASE_TEXT + "fleet:\n- {sim: {seed: 1}}\n- sim:\n    seed: -1\n", "fleet[1].sim.seed",
+        rf"got -1 \(line {BASE_TEXT.count(chr(10)) + 4}\)", cid="fleet-item-line"),  # a list item's own line
     raw("1: one\n", "1", "keys must be strings", cid="int-key"),
     # --- unknown keys at every level ---------------------------------------------------
     case("bogus", ("bogus", 1), match="unknown key"),

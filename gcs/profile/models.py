@@ -386,6 +386,9 @@ class TrajectoryConfig(Section):
     @classmethod
     def _axis(cls, value: Any, info: ValidationInfo) -> Any:
         ctx(info)["axis"] = info.field_name  # for the reference's keys (in the axis's unit)
+        if ctx(info).get("yaml") and not isinstance(value, dict):  # null too: written, so meant
+            types = PLANE_TYPES if info.field_name == "plane" else TRAJECTORY_TYPES
+            fail(f"expected a mapping with a type ({', '.join(types)}), got {show(value)}")
         return value
 
     @model_validator(mode="after")

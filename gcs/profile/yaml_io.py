@@ -57,13 +57,11 @@ def _problem(err: ErrorDetails) -> str:
         return f"expected {c['what']}, got {show(err['input'])}"
     if kind == "literal_error":  # a Literal's choices, from pydantic's "'a', 'b' or 'c'"
         return not_one_of(err["input"], re.findall(r"'([^']*)'", c["expected"]))
-    if kind in ("union_tag_invalid", "union_tag_not_found", "model_attributes_type"):  # a reference's type
-        types = ", ".join(PLANE_TYPES if err["loc"][-1] == "plane" else TRAJECTORY_TYPES)
+    if kind.startswith("union_tag"):  # a reference's type
+        types = PLANE_TYPES if err["loc"][-1] == "plane" else TRAJECTORY_TYPES
         if kind == "union_tag_invalid":
-            return not_one_of(err["input"]["type"], types.split(", "))
-        if kind == "union_tag_not_found":
-            return f"required key is missing (one of {types})"
-        return f"expected a mapping with a type ({types}), got {show(err['input'])}"
+            return not_one_of(err["input"]["type"], types)
+        return f"required key is missing (one of {', '.join(types)})"
     if kind == "missing":
         last = err["loc"][-1] if err["loc"] else ""
         return "required key is missing" + (f" (one of {', '.join(CONTROLLER_TYPES)})" if last == "type" else "")
@@ -135,6 +133,14 @@ class _Loader(yaml.SafeLoader):
             raise _Invalid(self.path, f"invalid YAML: unsupported tag {node.tag}", _line(node))
         self.constructed_objects.pop(node, None)  # an alias is built (and counted) again: no shared values
         return super().construct_object(node, deep=True)
+
+    def construct_sequence(self, node: yaml.SequenceNode, deep: bool = False) -> list[Any]:
+        path, out = self.path, []
+        for i, item in enumerate(node.value):  # an item's keys have their lines under its index
+            self.path = (*path, i)
+            out.append(self.construct_object(item))
+        self.path = path
+        return out
 
     def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> dict[Any, Any]:
         path, out, merged = self.path, dict[Any, Any](), dict[Any, Any]()
