@@ -1,6 +1,5 @@
-"""Profiles from and to YAML: reading (line per key, duplicate keys, size and alias limits), overrides, validation
-with one-line errors, and the "profile as run" written back. No I/O except :func:`load_profile` reading the one
-file; no clock."""
+"""Profiles from and to YAML: reading (lines, limits), overrides, validation with one-line errors, and the "profile
+as run" written back. No I/O but :func:`load_profile` reading the file."""
 
 from __future__ import annotations
 
@@ -36,8 +35,7 @@ def _format_path(path: Iterable[str | int]) -> str:
 
 
 def _yaml_path(err: ErrorDetails) -> KeyPath:
-    """pydantic's error location as the YAML key path: without the union's tag, and with the ``_deg`` names the user
-    wrote for fields stored in radians."""
+    """pydantic's error location as the YAML key path: no union tag, ``_deg`` names as written."""
     path: list[str | int] = []
     tag, loc = None, tuple(err["loc"])
     for n, part in enumerate(error_location(err)):
@@ -47,7 +45,7 @@ def _yaml_path(err: ErrorDetails) -> KeyPath:
         if n < len(loc) and isinstance(part, str):  # a field's name, not a key as written
             part = yaml_key(part, tag, len(path) == 2 and path[1] in ANGLE_AXES)
         path.append(part)
-    return tuple(path)
+    return (*path, "type") if err["type"].startswith("union_tag") else tuple(path)
 
 
 def _problem(err: ErrorDetails) -> str:
@@ -59,6 +57,11 @@ def _problem(err: ErrorDetails) -> str:
         return f"expected {c['what']}, got {show(err['input'])}"
     if kind == "literal_error":  # a Literal's choices, from pydantic's "'a', 'b' or 'c'"
         return not_one_of(err["input"], re.findall(r"'([^']*)'", c["expected"]))
+    if kind.startswith("union_tag"):  # a reference's type
+        types = PLANE_TYPES if err["loc"][-1] == "plane" else TRAJECTORY_TYPES
+        if kind == "union_tag_invalid":
+            return not_one_of(err["input"]["type"], types)
+        return f"required key is missing (one of {', '.join(types)})"
     if kind == "missing":
         last = err["loc"][-1] if err["loc"] else ""
         return "required key is missing" + (f" (one of {', '.join(CONTROLLER_TYPES)})" if last == "type" else "")
@@ -93,22 +96,11 @@ def _deep_merge(base: Mapping[str, Any], over: Mapping[str, Any]) -> dict[str, A
 
 
 def parse_profile(data: Mapping[str, Any], source: str = "<profile>") -> Profile:
-    """Validate profile data (as YAML gives it) into a :class:`Profile`; ``source`` names it in errors and gives the
-    default ``name`` (its stem). Raises :class:`ProfileError`, ``"<source>: <key.path>: <what was expected>, got
-    <value>"``."""
+    """Validate data as YAML gives it; ``source`` names it in errors (its stem: the default ``name``)."""
     try:
         return _validate(data, source)
     except _Invalid as err:
         raise ProfileError(source, _format_path(err.path) or None, err.problem) from None
-
-
-class _Loader(yaml.SafeLoader):
-    """SafeLoader that also reads YAML 1.2 floats such as ``1e-3`` (PyYAML reads a string)."""
-
-
-_Loader.add_implicit_resolver("tag:yaml.org,2002:float",
-                              re.compile(r"^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?|\.[0-9_]+)[eE][-+]?[0-9]+$"),
-                              list("-+0123456789."))
 
 
 def _line(node_or_mark: Any) -> int | None:
@@ -120,59 +112,63 @@ def _yaml_problem_text(err: yaml.YAMLError) -> str:
     return f"invalid YAML: {one_line(f'{context}, {problem}' if context else problem)}"
 
 
-class _Builder:
-    """Plain data from a composed node tree, recording each key's line; refuses recursive aliases and more than
-    ``_MAX_NODES`` nodes (an alias bomb)."""
-    def __init__(self) -> None:
-        self.lines: dict[KeyPath, int] = {}
-        self.constructor, self.count, self.stack = _Loader(""), 0, set[int]()
+class _Loader(yaml.SafeLoader):
+    """SafeLoader that also reads YAML 1.2 floats such as ``1e-3`` (PyYAML reads a string), records each key's line
+    under its key path, and refuses duplicate keys, keys that are not scalars, tags on collections, recursive
+    aliases and more than ``_MAX_NODES`` nodes with aliases expanded (an alias bomb)."""
 
-    def build(self, node: yaml.Node, path: KeyPath) -> Any:
+    def __init__(self, stream: str) -> None:
+        super().__init__(stream)
+        self.lines: dict[KeyPath, int | None] = {}
+        self.path: KeyPath = ()
+        self.count = 0
+
+    def construct_object(self, node: yaml.Node, deep: bool = False) -> Any:
         self.count += 1
         if self.count > _MAX_NODES:
             raise _Invalid((), f"too many YAML nodes (more than {_MAX_NODES}; alias bomb?)", _line(node))
-        if id(node) in self.stack:
-            raise _Invalid(path, "recursive YAML alias", _line(node))
-        if isinstance(node, yaml.ScalarNode):
-            try:
-                return self.constructor.construct_object(node, deep=True)
-            except yaml.YAMLError as err:
-                raise _Invalid(path, _yaml_problem_text(err), _line(node)) from None
-        if node.tag not in ("tag:yaml.org,2002:map", "tag:yaml.org,2002:seq"):
-            raise _Invalid(path, f"invalid YAML: unsupported tag {node.tag}", _line(node))
-        self.stack.add(id(node))
-        try:
-            if isinstance(node, yaml.MappingNode):
-                return self._mapping(node, path)
-            return [self.build(item, (*path, i)) for i, item in enumerate(node.value)]
-        finally:
-            self.stack.discard(id(node))
+        if node in self.recursive_objects:
+            raise _Invalid(self.path, "recursive YAML alias", _line(node))
+        if not isinstance(node, yaml.ScalarNode) and node.tag not in ("tag:yaml.org,2002:map", "tag:yaml.org,2002:seq"):
+            raise _Invalid(self.path, f"invalid YAML: unsupported tag {node.tag}", _line(node))
+        self.constructed_objects.pop(node, None)  # an alias is built (and counted) again: no shared values
+        return super().construct_object(node, deep=True)
 
-    def _mapping(self, node: yaml.MappingNode, path: KeyPath) -> dict[Any, Any]:
-        out: dict[Any, Any] = {}
-        merged: dict[Any, Any] = {}
+    def construct_sequence(self, node: yaml.SequenceNode, deep: bool = False) -> list[Any]:
+        path, out = self.path, []
+        for i, item in enumerate(node.value):  # an item's keys have their lines under its index
+            self.path = (*path, i)
+            out.append(self.construct_object(item))
+        self.path = path
+        return out
+
+    def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> dict[Any, Any]:
+        path, out, merged = self.path, dict[Any, Any](), dict[Any, Any]()
         for key_node, value_node in node.value:
-            if key_node.tag == _MERGE_TAG:
+            if key_node.tag == _MERGE_TAG:  # explicit keys win over merged ones, the first merged over the next
                 for src in value_node.value if isinstance(value_node, yaml.SequenceNode) else [value_node]:
-                    value = self.build(src, path)
-                    if not isinstance(value, dict):
+                    if not isinstance(value := self.construct_object(src), dict):
                         raise _Invalid(path, "a merge key (<<) needs a mapping", _line(src))
-                    for k, v in value.items():
-                        merged.setdefault(k, v)
+                    merged = {**value, **merged}
                 continue
-            key = self.build(key_node, path) if isinstance(key_node, yaml.ScalarNode) else None
+            key = self.construct_object(key_node) if isinstance(key_node, yaml.ScalarNode) else None
             if key is None or isinstance(key, (list, dict)):
                 raise _Invalid(path, "mapping keys must be plain strings", _line(key_node))
-            line = _line(key_node)
             if key in out:
-                raise _Invalid((*path, key), f"duplicate key (first at line {self.lines.get((*path, key))})", line)
-            if line is not None:
-                self.lines[(*path, key)] = line
-            out[key] = self.build(value_node, (*path, key))
-        return {**merged, **out}  # explicit keys win over merged ones, as in YAML's merge
+                first = self.lines.get((*path, key))
+                raise _Invalid((*path, key), f"duplicate key (first at line {first})", _line(key_node))
+            self.lines[(*path, key)], self.path = _line(key_node), (*path, key)
+            out[key] = self.construct_object(value_node)
+            self.path = path
+        return {**merged, **out}
 
 
-def _read_yaml(raw: bytes, file: str) -> tuple[Any, dict[KeyPath, int]]:
+_Loader.add_implicit_resolver("tag:yaml.org,2002:float",
+                              re.compile(r"^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?|\.[0-9_]+)[eE][-+]?[0-9]+$"),
+                              list("-+0123456789."))
+
+
+def _read_yaml(raw: bytes, file: str) -> tuple[Any, dict[KeyPath, int | None]]:
     """Bytes -> (plain data, {key path: line}); raises ProfileError on malformed input."""
     if len(raw) > _MAX_FILE_BYTES:
         raise ProfileError(file, None, f"file is too large for a profile ({len(raw)} bytes)", line=1)
@@ -183,21 +179,21 @@ def _read_yaml(raw: bytes, file: str) -> tuple[Any, dict[KeyPath, int]]:
     except UnicodeDecodeError as err:
         raise ProfileError(file, None, f"not UTF-8 text (invalid byte 0x{raw[err.start]:02x}); binary file?",
                            line=raw.count(b"\n", 0, err.start) + 1) from None
+    loader = None
     try:
-        node = yaml.compose(text, Loader=_Loader)
-    except yaml.MarkedYAMLError as err:
-        raise ProfileError(file, None, _yaml_problem_text(err), line=_line(err.problem_mark or err.context_mark)) \
-            from None
+        loader = _Loader(text)
+        node = loader.get_single_node()
+        if node is None:
+            raise ProfileError(file, None, "empty profile (expected a mapping of profile keys)", line=1)
+        if not isinstance(node, yaml.MappingNode):
+            kind = "a list" if isinstance(node, yaml.SequenceNode) else "a single value"
+            raise ProfileError(file, None, f"the top level must be a mapping of profile keys, got {kind}",
+                               line=_line(node))
+        return loader.construct_document(node), loader.lines
     except yaml.YAMLError as err:
-        raise ProfileError(file, None, _yaml_problem_text(err), line=1) from None
-    if node is None:
-        raise ProfileError(file, None, "empty profile (expected a mapping of profile keys)", line=1)
-    if not isinstance(node, yaml.MappingNode):
-        kind = "a list" if isinstance(node, yaml.SequenceNode) else "a single value"
-        raise ProfileError(file, None, f"the top level must be a mapping of profile keys, got {kind}", line=_line(node))
-    builder = _Builder()
-    try:
-        return builder.build(node, ()), builder.lines
+        mark = getattr(err, "problem_mark", None) or getattr(err, "context_mark", None)
+        raise ProfileError(file, _format_path(loader.path if loader else ()) or None, _yaml_problem_text(err),
+                           line=_line(mark) or 1) from None
     except _Invalid as err:
         raise ProfileError(file, _format_path(err.path) or None, err.problem, line=err.line) from None
 
@@ -212,7 +208,11 @@ def _apply_overrides(data: dict[str, Any], overrides: Mapping[str, Any], file: s
     """Merge overrides into ``data`` in place; returns the key paths they set."""
     touched: set[KeyPath] = set()
 
-    def put(path: tuple[str, ...], value: Any) -> None:
+    def put(prefix: tuple[str, ...], key: Any, value: Any) -> None:
+        try:
+            path = prefix + _split_override_key(key)
+        except ValueError as err:
+            raise ProfileError(file, None, str(err), note="from overrides") from None
         node = data
         for i, part in enumerate(path[:-1]):
             child = node.get(part)
@@ -227,24 +227,19 @@ def _apply_overrides(data: dict[str, Any], overrides: Mapping[str, Any], file: s
             if not isinstance(node.get(path[-1]), dict):
                 node[path[-1]] = {}
             for k, v in value.items():
-                put(path + _split_override_key(k), v)
+                put(path, k, v)
         else:
             node[path[-1]] = list(value) if isinstance(value, tuple) else value
         touched.add(path)
 
     for key, value in overrides.items():
-        try:
-            path = _split_override_key(key)
-        except ValueError as err:
-            raise ProfileError(file, None, str(err), note="from overrides") from None
-        put(path, value)
+        put((), key, value)
     return touched
 
 
 def parse_overrides(items: Iterable[str]) -> dict[str, Any]:
-    """``["controller.t_b_s=3", "loop.rate_hz=50"]`` -> ``{"controller.t_b_s": 3, ...}``; each value read as a YAML
-    scalar or flow collection (``{z: 1}``, ``null``). ``ValueError`` for an item without ``=`` or with an unreadable
-    value."""
+    """``["controller.t_b_s=3", "smc.kd={z: 1}"]`` -> ``{"controller.t_b_s": 3, ...}``, values read as YAML;
+    ``ValueError`` for an item without ``=`` or with an unreadable value."""
     out: dict[str, Any] = {}
     for item in items:
         key, sep, text = str(item).partition("=")
@@ -254,19 +249,15 @@ def parse_overrides(items: Iterable[str]) -> dict[str, Any]:
         _split_override_key(key)
         try:
             out[key] = yaml.load(text, Loader=_Loader) if text.strip() else None
-        except yaml.YAMLError as err:
-            raise ValueError(f"{key}: cannot read value {text!r}: {_yaml_problem_text(err)}") from None
+        except (yaml.YAMLError, _Invalid) as err:
+            problem = err.problem if isinstance(err, _Invalid) else _yaml_problem_text(err)
+            raise ValueError(f"{key}: cannot read value {text!r}: {problem}") from None
     return out
 
 
 def load_profile(path: str | Path, overrides: Mapping[str, Any] | None = None) -> Profile:
-    """Read, validate and freeze a YAML mission profile.
-
-    ``overrides`` (nested and/or dotted keys, YAML's kinds, degrees on ``_deg`` keys) are set before validation: a
-    mapping merges key by key, anything else replaces; an error they cause says "(from overrides)" instead of the
-    line. Raises :class:`ProfileError` (one line, ``"<file>: <key.path>: <problem> (line N)"``) for an unreadable
-    file, malformed YAML, an unknown key, a bad value or a contradiction.
-    """
+    """Read and validate a YAML mission profile, ``overrides`` (nested or dotted keys) set first: a mapping merges
+    key by key, anything else replaces; their errors say "(from overrides)" instead of the line."""
     file = str(path)
     try:
         raw = Path(path).read_bytes()
@@ -278,22 +269,15 @@ def load_profile(path: str | Path, overrides: Mapping[str, Any] | None = None) -
         return _validate(data, file)
     except _Invalid as err:
         overridden = any(err.path[: len(t)] == t or t[: len(err.path)] == err.path for t in touched if err.path)
-        p = err.path
-        while p and p not in lines:
-            p = p[:-1]
-        raise ProfileError(file, _format_path(err.path) or None, err.problem, line=None if overridden else lines.get(p),
+        line = next((lines[p] for n in range(len(err.path), 0, -1) if (p := err.path[:n]) in lines), None)
+        raise ProfileError(file, _format_path(err.path) or None, err.problem, line=None if overridden else line,
                            note="from overrides" if overridden else None) from None
 
 
 def shortest_degrees(rad: float) -> float:
-    """Degrees that convert back to exactly ``rad`` when possible, shortest decimal first (30.0 rather than
-    29.999999999999996), so dump/load round trips are exact."""
+    """Degrees that convert back to exactly ``rad``, shortest first (30.0, not 29.999999999999996)."""
     d = math.degrees(rad)
-    near = [round(d, digits) for digits in range(16)] if math.isfinite(d) else []
-    lo = hi = d
-    for _ in range(8):
-        lo, hi = math.nextafter(lo, -math.inf), math.nextafter(hi, math.inf)
-        near += [lo, hi]
+    near = [round(d, n) for n in range(16)] + [d + k * math.ulp(d) for k in sorted(range(-8, 9), key=abs)]
     return next((c for c in near if math.radians(c) == rad), d)
 
 
@@ -312,9 +296,7 @@ def _as_written(value: Any, angle: bool = False) -> Any:
 
 
 def profile_to_dict(p: Profile) -> dict[str, Any]:
-    """Plain data for a profile, every value explicit; ``parse_profile`` of it equals ``p``: the "profile as run"
-    saved with a run's logs, angles in degrees on ``_deg`` keys, per-axis values one number when all six are equal
-    else the non-zero axes, absent (None) members left out."""
+    """The "profile as run", every value explicit (None left out); ``parse_profile`` of it equals ``p``."""
     d: dict[str, Any] = thaw(_as_written(_ADAPTER.dump_python(p, exclude_none=True)))
     del d["source"]
     return d
