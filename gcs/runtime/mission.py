@@ -84,6 +84,7 @@ class Mission:
             self.observers.append(RunLogObserver(runlog))
         self.last: StepRecord | None = None  #: the last step's record
         self._stop_reason: str | None = None
+        self._latched_at_s: float | None = None  #: mission time (s) the supervisor latched
         self._command: Restart | None = None
         self._reboots_at_start = 0
         self._was_armed = False
@@ -223,6 +224,8 @@ class Mission:
         return reason
 
     #: why a mission stops when the vehicle disarms under it
+    #: a latched supervisor ends the mission after this long (s) of neutral
+    LATCH_END_S = 1.0
     DISARMED = "vehicle disarmed (its own failsafe or another station)"
     #: after that stop, how long to look for the proof that the disarm was a reboot (s).
     #: ArduSub sends only HEARTBEATs (disarmed) for ~1.75 s after a reboot (its 4.7 tlogs),
@@ -289,8 +292,18 @@ class Mission:
         self._check_vehicle(now)
         if self._stop_reason is not None:
             return self._stop_reason
+        latched = self.supervisor.latched_reason
+        if latched is None:
+            self._latched_at_s = None  # (an operator's reset clears the latch)
+        else:
+            # Latched: neutral until the operator resets, which a flying mission cannot do; so
+            # after LATCH_END_S of neutral the mission ends with the reason (exit 1), instead of
+            # idling neutral to the end of its duration.
+            if self._latched_at_s is None:
+                self._latched_at_s = t_m
+            elif t_m - self._latched_at_s >= self.LATCH_END_S - 1e-9:
+                return f"stopped: {latched}"
         if t_m > self.plan.duration_s + 1e-9:
-            latched = self.supervisor.latched_reason
             return "mission complete" if latched is None else f"stopped: {latched}"
         return None
 

@@ -22,12 +22,17 @@ if TYPE_CHECKING:
 class SampleLoop:
     """One run of the sample-synchronous loop of ``mission`` at ``period`` (s)."""
 
+    #: samples steady this long (s) after the last watchdog step before "on samples again" is said
+    RESUME_SAY_S = 1.0
+
     def __init__(self, mission: Mission, period: float) -> None:
         self.m = mission
         self.period = period
         self.clock = mission.clock
         self.last_step = self.clock.now() - period  # the first sample steps at once
         self.watchdog = False
+        self._said_watchdog = False  # the operator was told the loop is on the fixed schedule
+        self._last_watchdog_s = -float("inf")  # clock s of the last watchdog step
         self._pending = False  # an attitude came that no step has used yet
         self._deferred = False  # a step is scheduled for the end of the spacing
         self._busy = False
@@ -62,10 +67,18 @@ class SampleLoop:
         try:
             got = trigger == "sample"
             self._pending = False
-            if got == self.watchdog:  # a change of regime: say so
+            if got == self.watchdog:  # a change of regime
                 self.watchdog = not got
-                m.note("loop: no attitude sample; on the fixed schedule" if self.watchdog
-                       else "loop: on attitude samples again")
+            # Said with hysteresis: a slowed stream (another station at 4 Hz) flips the regime at
+            # every sample, and one note per flip would bury the operator's log.
+            if self.watchdog:
+                self._last_watchdog_s = now
+                if not self._said_watchdog:
+                    self._said_watchdog = True
+                    m.note("loop: no attitude sample; on the fixed schedule")
+            elif self._said_watchdog and now - self._last_watchdog_s >= self.RESUME_SAY_S:
+                self._said_watchdog = False
+                m.note("loop: on attitude samples again")
             assert m.t_start is not None
             t_m = now - m.t_start
             if (end := m._end_reason(t_m, now)) is not None:

@@ -91,3 +91,8 @@ def test_a_station_that_keeps_resetting_stops_the_mission_once(tmp_path, monkeyp
     assert len([e for e in events if "stream rates:" in e]) == 1
     assert m["link"]["rate_resends"] >= 3 * 4
     assert [e for e in events if "safety: " in e][-1].endswith(latched[0]["state"])
+    # the mission ends Mission.LATCH_END_S after the latch, not at its 12 s duration
+    assert m["duration_s"] == pytest.approx(latched[0]["t_s"] + 1.0, abs=0.05), (m["duration_s"], latched)
+    # the loop's regime is said with hysteresis: at 4 Hz it flips at every sample, the note does not
+    assert len([e for e in events if "loop: no attitude sample" in e]) <= 2, events
+    assert len([e for e in events if "loop: on attitude samples again" in e]) <= 1, events
