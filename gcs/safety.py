@@ -94,6 +94,9 @@ class RateReading:
 class Supervisor:
     limits: SafetyConfig = field(default_factory=SafetyConfig)
     latched_reason: str | None = None
+    #: the latch ends the mission (a rate not restored: nothing the operator can reset in flight
+    #: brings it back); a heartbeat-loss latch keeps the mission neutral until a restart
+    ends_mission: bool = False
     events: list[tuple[float, str]] = field(default_factory=list)
     _last_state: str = "ok"
     _depth_value: float | None = None
@@ -111,14 +114,16 @@ class Supervisor:
             h = self._hyst[key] = Hysteresis(self.limits.stale_enter_periods, self.limits.stale_leave_periods)
         return h
 
-    def abort(self, t: float, why: str = "abort") -> None:
+    def abort(self, t: float, why: str = "abort", ends_mission: bool = False) -> None:
         if self.latched_reason is None:
             self.latched_reason = self._last_state = why
+            self.ends_mission = ends_mission
             self.events.append((t, why))
 
     def reset(self) -> None:
         """The operator's restart after a latched stop."""
         self.latched_reason = None
+        self.ends_mission = False
 
     def check(
         self,
@@ -184,7 +189,7 @@ class Supervisor:
             out[r.source] = f"{r.message} below {floor:g} Hz"
             if t - h.since >= lim.rate_restore_s - 1e-9:  # (times are sums of periods: rounding)
                 self.abort(t, f"{r.message} at {r.rate_hz:.0f} Hz for {t - h.since:.0f} s, below {floor:g} Hz"
-                              + (f": {r.cause}" if r.cause else ""))
+                              + (f": {r.cause}" if r.cause else ""), ends_mission=True)
         return out
 
     def _decide(self, t: float, mask: BoolVec, state: str, latched: bool) -> Decision:

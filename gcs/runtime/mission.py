@@ -224,7 +224,7 @@ class Mission:
         return reason
 
     #: why a mission stops when the vehicle disarms under it
-    #: a latched supervisor ends the mission after this long (s) of neutral
+    #: a supervisor latch that ends the mission does so after this long (s) of neutral
     LATCH_END_S = 1.0
     DISARMED = "vehicle disarmed (its own failsafe or another station)"
     #: after that stop, how long to look for the proof that the disarm was a reboot (s).
@@ -293,12 +293,13 @@ class Mission:
         if self._stop_reason is not None:
             return self._stop_reason
         latched = self.supervisor.latched_reason
-        if latched is None:
+        if latched is None or not self.supervisor.ends_mission:
             self._latched_at_s = None  # (an operator's reset clears the latch)
         else:
-            # Latched: neutral until the operator resets, which a flying mission cannot do; so
-            # after LATCH_END_S of neutral the mission ends with the reason (exit 1), instead of
-            # idling neutral to the end of its duration.
+            # A latch that ends the mission (a stream rate not restored): after LATCH_END_S of
+            # neutral the mission ends with the reason (exit 1) instead of idling neutral to the
+            # end of its duration. A heartbeat-loss latch stays: our neutral keeps the vehicle
+            # armed and still until the operator restarts.
             if self._latched_at_s is None:
                 self._latched_at_s = t_m
             elif t_m - self._latched_at_s >= self.LATCH_END_S - 1e-9:

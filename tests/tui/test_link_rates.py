@@ -33,7 +33,8 @@ async def test_link_panel_shows_rates_and_the_station_slowing_them(tuned_profile
             seen, asked = _rate(link, "ATT")
             assert asked == 50 and seen >= 45, link
             assert _rate(link, "SP2")[1] == 50 and "+ GCS sysid 255 compid 230" in link
-            await until(pilot, lambda: app.mission.snapshot.t_s >= 10.0, "t = 10 s")
+            # 2 s into the tug of war: slowed, not yet stopped (the rate stop comes rate_restore_s later)
+            await until(pilot, lambda: app.mission.snapshot.t_s >= 8.0, "t = 8 s")
             app.refresh_panels()
             link = app.query_one("#link").plain
             seen, asked = _rate(link, "ATT")
