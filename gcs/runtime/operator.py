@@ -123,6 +123,7 @@ class Operator:
         self._connect_task: asyncio.Task[None] | None = None
         self._keepalive_task: asyncio.Task[None] | None = None
         self._tasks: set[asyncio.Task[None]] = set()
+        self._shutdown_task: asyncio.Future[None] | None = None
         self._clock_started = False
         #: the last pre-dive check: what it saw, and its lines for the profile it ran with
         self.preflight_obs: Observation | None = None
@@ -410,10 +411,15 @@ class Operator:
 
     # -- the end -----------------------------------------------------------------------------
     async def shutdown(self, reason: str = "operator quit") -> None:
-        """Abort a mission, neutral x3, release, disarm, stop heartbeat and clock, close. Once; never raises."""
-        if self.closed:
-            return
-        self.closed = True
+        """Abort a mission, neutral x3, release, disarm, stop heartbeat and clock, close. Once; never
+        raises. A second call (a SIGHUP during a quit) waits for the first one to finish, and a
+        caller cancelled while waiting leaves it running."""
+        if self._shutdown_task is None:
+            self.closed = True  # from now every command is refused
+            self._shutdown_task = asyncio.ensure_future(self._shutdown(reason))
+        await asyncio.shield(self._shutdown_task)
+
+    async def _shutdown(self, reason: str) -> None:
         self.hold_neutral = False
         task = self._mission_task
         if self.mission is not None and task is not None and not task.done():

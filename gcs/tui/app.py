@@ -10,7 +10,9 @@ listeners as they happen; why the last mission ended stays in its own line until
 
 Whatever way the app ends (quit, an exception, Ctrl-C, SIGHUP/SIGTERM),
 :meth:`GcsApp.shutdown_vehicle` runs :meth:`Operator.shutdown`: neutral x3, release
-overrides, disarm, stop our heartbeat, close the link.
+overrides, disarm, stop our heartbeat, close the link. On SIGHUP/SIGTERM it runs before the
+app is asked to exit, and a terminal that hung up is first pointed at /dev/null
+(:func:`gcs.tui.startup.on_hangup`): nothing in Textual's teardown can keep the vehicle armed.
 
 Launch: ``gcs tui --sitl`` (embedded simulator in real time) or ``gcs tui --connect URL``,
 optionally ``--profile FILE`` (default: the shipped ``tuned-smcft-50hz.yaml``, package
@@ -51,7 +53,7 @@ from gcs.tui.edits import (
     with_tb,
 )
 from gcs.tui.screens import ChecklistScreen, ConfirmQuit, HelpScreen, preflight_line
-from gcs.tui.startup import DEFAULT_PROFILE, default_profile, logging_into
+from gcs.tui.startup import DEFAULT_PROFILE, default_profile, logging_into, on_hangup
 from gcs.tui.views import (
     RateMeter,
     controller_view,
@@ -122,6 +124,7 @@ class GcsApp(EditingApp):
         self._rx_meter = RateMeter(2.0)
         self._step_meter = RateMeter(2.0)
         self._hist_i = 0
+        self._texts: dict[str, str] = {}  # what each status line shows (see _set_text)
         self._shown_obs: object = None  # the preflight observation whose failure opened the checklist
         self.operator.message_listeners.append(self.say)
 
@@ -224,11 +227,18 @@ class GcsApp(EditingApp):
         if m is not None:
             self._feed_charts(m)
             if m.runlog is not None:
-                logs.update(f"logs: {m.runlog.dir}")
+                self._set_text(logs, f"logs: {m.runlog.dir}")
         else:
-            logs.update(f"logs: a run directory under {p.logging.dir}/ at start")
+            self._set_text(logs, f"logs: a run directory under {p.logging.dir}/ at start")
         while self.log_records:
             self.say(self.log_records.popleft())
+
+    def _set_text(self, line: Static, text: str) -> None:
+        """``line.update(text)`` only if the text changed: every update lays the screen out and
+        repaints it, and these lines are set 4 times a second."""
+        if self._texts.get(str(line.id)) != text:
+            self._texts[str(line.id)] = text
+            line.update(text)
 
     def _show_end_reason(self) -> None:
         """Why the last mission ended, in a line of its own that no later message replaces."""
@@ -237,7 +247,7 @@ class GcsApp(EditingApp):
         if reason is None:
             ended.display = False
             return
-        ended.update(f"MISSION ENDED — {reason}   (x dismisses)")
+        self._set_text(ended, f"MISSION ENDED — {reason}   (x dismisses)")
         ended.display = True
 
     def _show_preflight(self) -> None:
@@ -247,7 +257,7 @@ class GcsApp(EditingApp):
         checks = op.checks_for(self.profile)
         text, bad = preflight_line(checks, op.preflight_running())
         line = self._w("#preflight", Static)
-        line.update(text)
+        self._set_text(line, text)
         line.display = bool(text)
         line.set_class(bad, "-bad")
         if bad and op.preflight_obs is not self._shown_obs and self.screen is self._main_screen:
@@ -341,6 +351,19 @@ class GcsApp(EditingApp):
         await self.shutdown_vehicle("operator quit")
         self.exit(0)
 
+    def leave_on_signal(self, name: str) -> None:
+        """SIGHUP/SIGTERM: abort (neutral now), the whole shutdown (release, disarm, close), and
+        only then exit with code 1 — the vehicle does not wait on Textual's teardown."""
+        self.say(f"{name}: leaving the vehicle neutral and disarmed")
+        with contextlib.suppress(CommandRefused):
+            self.operator.abort(name)
+
+        async def leave() -> None:
+            await self.shutdown_vehicle(name)
+            self.exit(return_code=1)
+
+        self.run_worker(leave(), group="signal")
+
     async def shutdown_vehicle(self, reason: str = "operator quit") -> None:
         """Abort any mission, neutral x3, release, disarm, close (:meth:`Operator.shutdown`). Once; never raises."""
         await self.operator.shutdown(reason)
@@ -364,14 +387,6 @@ class GcsApp(EditingApp):
         yield SystemCommand("Load profile", "Type a profile path (p)", lambda: self.action_edit("profile"))
         yield SystemCommand("Connect", "Connect to the vehicle again (c)", self.action_connect)
         yield SystemCommand("Preflight checklist", "The pre-dive checks; r runs them again (k)", self.action_checklist)
-
-
-def _on_signal(app: GcsApp, name: str) -> None:
-    """SIGHUP/SIGTERM: abort (neutral now, release, disarm), then leave the app; shutdown follows."""
-    app.say(f"{name}: leaving the vehicle neutral and disarmed")
-    with contextlib.suppress(CommandRefused):
-        app.operator.abort(name)
-    app.exit(return_code=1)
 
 
 def run_tui(connect: str | None = None, sitl: bool = False, profile_path: str | None = None) -> int:
@@ -402,13 +417,12 @@ def run_tui(connect: str | None = None, sitl: bool = False, profile_path: str | 
 
     async def main() -> int | None:
         loop = asyncio.get_running_loop()
-        for sig in (signal.SIGHUP, signal.SIGTERM):  # the tether's SSH session dropped, or kill
-            with contextlib.suppress(NotImplementedError, RuntimeError, ValueError):
-                loop.add_signal_handler(sig, _on_signal, app, sig.name)
-        try:
-            return await app.run_async()
-        finally:
-            await app.shutdown_vehicle("the operator UI ended")  # also after an exception or SIGINT
+        loop.add_signal_handler(signal.SIGTERM, app.leave_on_signal, "SIGTERM")  # kill
+        with on_hangup(loop, app.leave_on_signal):  # the tether's SSH session dropped
+            try:
+                return await app.run_async()
+            finally:
+                await app.shutdown_vehicle("the operator UI ended")  # also after an exception or SIGINT
 
     # setup's objects out of the collector's way for the whole session (missions do not freeze)
     with logging_into(app.log_records), frozen_gc():
