@@ -9,8 +9,10 @@ Needs tmux (Debian: ``apt-get install -y tmux``).
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
@@ -20,9 +22,57 @@ from pathlib import Path
 
 __all__ = ["tmux_available", "capture_tui"]
 
+#: How long the app has to exit after its terminal went away (it aborts, waits up to
+#: MISSION_EXIT_WAIT_S = 10 s for the mission, disarms) before it is killed, wall seconds.
+EXIT_AFTER_HANGUP_S = 15.0
+
 
 def tmux_available() -> bool:
     return shutil.which("tmux") is not None
+
+
+def _processes_under(pid: int) -> dict[int, str]:
+    """``pid`` and its descendants now, each with its /proc start time (a reused pid differs).
+    Empty without /proc."""
+    parents: dict[int, list[int]] = {}
+    started: dict[int, str] = {}
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except (OSError, IndexError):
+            continue  # gone meanwhile
+        child = int(stat.parent.name)
+        parents.setdefault(int(fields[1]), []).append(child)
+        started[child] = fields[19]
+    found: dict[int, str] = {}
+    todo = [pid]
+    while todo:
+        p = todo.pop()
+        if p in started and p not in found:
+            found[p] = started[p]
+            todo.extend(parents.get(p, []))
+    return found
+
+
+def _alive(pid: int, started: str) -> bool:
+    """The same process (not a reused pid) exists and is not a zombie."""
+    try:
+        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    except (OSError, IndexError):
+        return False
+    return fields[19] == started and fields[0] != "Z"
+
+
+def _reap(procs: dict[int, str], wait_s: float) -> list[int]:
+    """Give ``procs`` ``wait_s`` to exit, then SIGKILL the ones left; the pids killed."""
+    deadline = time.monotonic() + wait_s
+    while time.monotonic() < deadline and any(_alive(p, t) for p, t in procs.items()):
+        time.sleep(0.1)
+    left = [p for p, t in procs.items() if _alive(p, t)]
+    for p in left:
+        with contextlib.suppress(OSError):
+            os.kill(p, signal.SIGKILL)
+    return left
 
 
 def _tmux(socket: str, *args: str, check: bool = False) -> subprocess.CompletedProcess:
@@ -56,6 +106,7 @@ def capture_tui(
     cmd = f"env -u COLUMNS -u LINES {sys.executable} -m gcs tui {' '.join(extra_args)}; sleep 30"
     where = ["-c", str(cwd)] if cwd else []
     _tmux(sock, "new-session", "-d", "-s", name, "-x", str(width), "-y", str(height), *where, cmd, check=True)
+    pane = _tmux(sock, "display-message", "-p", "-t", name, "#{pane_pid}").stdout.strip()
     try:
         _tmux(sock, "set-option", "-t", name, "escape-time", "50")
         deadline = time.monotonic() + guard_s
@@ -90,7 +141,14 @@ def capture_tui(
             time.sleep(0.2)
         return screen, exited
     finally:
+        # the pane's shell and the app under it, noted while the server still holds them
+        procs = _processes_under(int(pane)) if pane.isdigit() else {}
         _tmux(sock, "kill-server")  # the server on our own socket, nothing else
+        # SIGHUP ends the app (neutral, disarm, exit); one that does not must not outlive us
+        killed = _reap(procs, EXIT_AFTER_HANGUP_S)
+        if killed:
+            print(f"capture: killed {killed}, still running {EXIT_AFTER_HANGUP_S:g} s after the hangup",
+                  file=sys.stderr)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -4,6 +4,7 @@ State is asserted on the app (selected controller, t_b, the mission) and, for sa
 the SIMULATOR itself (armed flag, thruster PWMs), never on the app's belief alone.
 """
 
+import asyncio
 import math
 import re
 from pathlib import Path
@@ -287,3 +288,64 @@ async def test_an_exception_in_the_ui_still_leaves_the_vehicle_disarmed(tuned_pr
             await until(pilot, lambda: not app.is_running, "the app to die", wall_s=10.0)
     assert app.simulator.armed is False
     assert_array_equal(np.asarray(app.simulator.sim.pwm_us), 1500.0)
+
+
+def _exits_seen(app) -> list[tuple[int | None, bool, bool]]:
+    """Each ``app.exit`` call as (return code, simulator armed, thrusters neutral) at the call."""
+    seen: list[tuple[int | None, bool, bool]] = []
+    exit_ = app.exit
+
+    def exit(result=None, return_code=0, message=None):
+        pwm = np.asarray(app.simulator.sim.pwm_us)
+        seen.append((return_code, bool(app.simulator.armed), bool(np.all(pwm == 1500.0))))
+        exit_(result, return_code, message)
+
+    app.exit = exit
+    return seen
+
+
+async def test_a_signal_mid_mission_disarms_before_the_app_exits_with_1(tuned_profile, make_app):
+    """SIGHUP/SIGTERM: the vehicle's whole shutdown runs before the app is asked to exit, so
+    nothing in Textual's teardown (which a hung-up terminal can block) stands before it."""
+    app = make_app(tuned_profile)
+    seen = _exits_seen(app)
+    async with app.run_test(size=SIZE) as pilot:
+        await connected(pilot, app)
+        await press(app, "s")
+        await until(pilot, lambda: app.mission is not None and app.mission.snapshot.t_s >= 2.0, "t = 2 s")
+        assert app.simulator.armed is True
+        app.leave_on_signal("SIGTERM")  # as the loop's signal handler calls it
+        await until(pilot, lambda: bool(seen), "the app to be asked to exit")
+    assert seen[0] == (1, False, True)
+    assert app.mission.supervisor.latched_reason == "SIGTERM"
+
+
+async def test_a_signal_during_a_quit_waits_for_its_disarm(tuned_profile, make_app):
+    """The second shutdown (the signal's) waits for the first (the quit's) instead of returning
+    at once and letting the app exit with the disarm still on its way."""
+    app = make_app(tuned_profile)
+    seen = _exits_seen(app)
+    at_signal: list[tuple[bool, bool]] = []
+    shutdown = app.shutdown_vehicle
+
+    async def quit_then_signal(reason: str = "operator quit") -> None:
+        if reason != "operator quit":
+            return await shutdown(reason)
+        first = asyncio.ensure_future(shutdown(reason))
+        await asyncio.sleep(0)  # the quit's shutdown has begun
+        at_signal.append((app.operator.closed, bool(app.simulator.armed)))
+        app.leave_on_signal("SIGHUP")
+        await first
+
+    app.shutdown_vehicle = quit_then_signal
+    async with app.run_test(size=SIZE) as pilot:
+        await connected(pilot, app)
+        await press(app, "s")
+        await until(pilot, lambda: app.mission is not None and app.mission.snapshot.t_s >= 2.0, "t = 2 s")
+        await press(app, "ctrl+q")
+        await until(pilot, lambda: isinstance(app.screen, ConfirmQuit), "the quit dialog")
+        await press(app, "y")
+        await until(pilot, lambda: len(seen) == 2, "both to ask the app to exit")
+    assert at_signal == [(True, True)]  # the signal came while the quit was disarming
+    assert sorted(code for code, _, _ in seen) == [0, 1]
+    assert all(not armed and neutral for _, armed, neutral in seen), seen
