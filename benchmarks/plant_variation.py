@@ -47,11 +47,11 @@ from typing import Any
 
 import numpy as np
 
+from gcs.study.limitcycle import OSC_RMS, PEAK_SHARE, oscillation
+
 ROOT = Path(__file__).resolve().parents[1]
 DEFAULT_PROFILES = ("profiles/tuned-smcft-50hz.yaml", "profiles/tuned-smcft-10hz.yaml")
 BOUND = 2.0  #: a variation's mean depth RMSE may be at most this times the nominal's
-OSC_RMS = {"depth": 0.005, "yaw": math.radians(0.5)}  #: m, rad: oscillation RMS to call a cycle
-PEAK_SHARE = 0.3  #: share of the oscillation's power in one +-0.1 Hz line to call it periodic
 SAT_SHARE = 0.05  #: share of steps after t_b at the torque limit to call it a saturated cycle
 BAND = {"depth": 0.02, "yaw": math.radians(2.0)}  #: m, rad: the "on the trajectory" bands
 Z, YAW = 2, 5
@@ -72,22 +72,9 @@ VARIATIONS: tuple[tuple[str, dict[str, Any]], ...] = (
 
 
 def _oscillation(t: np.ndarray, err: np.ndarray, dt: float) -> tuple[float, float, float]:
-    """(RMS, peak frequency Hz, the peak line's share of power) of err minus its 2 s moving mean."""
-    n = max(1, int(round(2.0 / dt)))
-    if err.size < 4 * n:
-        return 0.0, 0.0, 0.0
-    kernel = np.ones(n) / n
-    osc = (err - np.convolve(err, kernel, mode="same"))[n:-n]  # edges: the mean is one-sided
-    rms = float(np.sqrt(np.mean(osc * osc)))
-    power = np.abs(np.fft.rfft(osc * np.hanning(osc.size))) ** 2
-    freq = np.fft.rfftfreq(osc.size, dt)
-    power[freq < 0.3] = 0.0  # what the 2 s mean leaves of slow content
-    total = float(power.sum())
-    if total <= 0.0:
-        return rms, 0.0, 0.0
-    k = int(np.argmax(power))
-    line = float(power[np.abs(freq - freq[k]) <= 0.1].sum())
-    return rms, float(freq[k]), line / total
+    """(RMS, peak frequency Hz, the peak line's share of power): the app's one detector."""
+    o = oscillation(err, dt)
+    return o.rms, o.freq_hz, o.share
 
 
 def fly(path: str, overrides: dict[str, Any], seed: int) -> dict[str, Any]:

@@ -9,6 +9,8 @@ Commands:
   gcs compare PROFILE...  batch comparison (t_b sweep, seeds) with a report
   gcs report RUN_DIR...   the report from existing run directories
   gcs fleet PROFILE...    several vehicles from one process, started at one common t0
+  gcs sweep PROFILE...    profiles x --vary grid x seeds, locally or on a Dask cluster
+  gcs tune PROFILE        search the controller's gains (Optuna), robust over --vary variants
 
 Exit codes: 0 done, 1 the mission failed (vehicle refused, link lost), 2 bad input.
 """
@@ -24,6 +26,7 @@ from collections.abc import Callable
 from typing import TYPE_CHECKING, Protocol
 
 from gcs.errors import GcsError, ProfileError, ReportError, UsageError
+from gcs.study import commands as study_commands
 
 if TYPE_CHECKING:  # annotations only: importing these at run time would slow `gcs --version`
     import numpy as np
@@ -122,6 +125,8 @@ def _parser() -> argparse.ArgumentParser:
                     help="the fleet directory goes here (default: the first profile's logging.dir)")
     fl.add_argument("--realtime", action="store_true", help="embedded simulator in real time instead of lock step")
     fl.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override in every profile")
+
+    study_commands.add_parsers(sub)  # sweep, tune
 
     t = sub.add_parser("tui", help="the operator's terminal UI")
     t.add_argument("--connect", default=None, help="vehicle or SITL connection URL")
@@ -339,6 +344,7 @@ def main(argv: list[str] | None = None) -> int:
         return int(sitl_main(argv[1:]) or 0)
     parser = _parser()
     args = parser.parse_args(argv)
+    args.argv = argv  # the exact command, for the headers of what sweep and tune write
     if args.cmd != "tui":  # the TUI shows log records in its own pane: stderr would write over the screen
         logging.basicConfig(level=logging.DEBUG if args.debug else logging.WARNING,
                             format="%(levelname)s %(name)s: %(message)s")
@@ -349,7 +355,8 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     handlers: dict[str, Handler] = {"dry-run": _cmd_dry_run, "run": _cmd_run, "check": _cmd_check,
                                     "sitl": _cmd_sitl, "tui": _cmd_tui, "compare": _cmd_compare,
-                                    "report": _cmd_report, "fleet": _cmd_fleet}
+                                    "report": _cmd_report, "fleet": _cmd_fleet,
+                                    "sweep": study_commands.cmd_sweep, "tune": study_commands.cmd_tune}
     if args.cmd is None:
         parser.print_help()
         return 2

@@ -1,7 +1,8 @@
 """``report.md``, ``summary.json`` and the figures for a set of runs; the ``gcs report`` command.
 
-Runs are grouped by (profile, controller, t_b, loop rate); each group's numbers are the mean
-and sample standard deviation over its runs (seeds). Every number is recomputed from the
+Runs are grouped by every profile value that differs between them, the seed aside
+(:mod:`gcs.report.grouping`); each group's numbers are the mean and sample standard
+deviation over its runs (seeds). Every number is recomputed from the
 runs' samples (:mod:`gcs.report.metrics`), from ``telemetry.csv`` or, when it is missing,
 from ``mission.tlog``; the report says which.
 """
@@ -12,70 +13,19 @@ import json
 import math
 import sys
 from collections.abc import Callable, Iterable, Sequence
-from dataclasses import dataclass, field
 from datetime import datetime
 from pathlib import Path
 from typing import Any
 
 from gcs.report import paper
-from gcs.report.metrics import DEPTH_BAND_M, YAW_BAND_DEG, MeanStd, mean_std, run_metrics
+from gcs.report.grouping import Group, group_runs
+from gcs.report.metrics import DEPTH_BAND_M, YAW_BAND_DEG, MeanStd, mean_std
 from gcs.report.runs import RunData, find_run_dirs, load_run
 
 __all__ = ["Group", "group_runs", "build_report", "write_report", "headline_text", "report_from_dirs",
            "stamp_dir", "render_markdown", "summary_dict"]
 
-_ORDER = {"pid": 0, "asmc": 1, "smcft": 2}
 _NAMES = {"pid": "PID", "asmc": "asymptotic SMC", "smcft": "SMC-FT"}
-
-
-@dataclass
-class Group:
-    """Runs of one configuration (profile, controller, t_b, rate) over seeds."""
-
-    profile_name: str
-    controller: str
-    t_b_s: float | None
-    rate_hz: float
-    runs: list[RunData] = field(default_factory=list)
-    metrics: list[dict[str, Any]] = field(default_factory=list)  #: run_metrics of each run
-
-    @property
-    def key(self) -> str:
-        tb = "" if self.t_b_s is None else f" t_b={self.t_b_s:g}s"
-        return f"{self.profile_name}{tb} @{self.rate_hz:g}Hz"
-
-    @property
-    def label(self) -> str:
-        return paper.gain_label(self.runs[0].profile.controller)
-
-    @property
-    def paper_gains(self) -> bool:
-        return paper.uses_paper_gains(self.runs[0].profile.controller)
-
-    @property
-    def representative(self) -> RunData:
-        """The run with the lowest seed (drawn in the per-controller figures)."""
-        return min(self.runs, key=lambda r: (r.seed, str(r.run_dir)))
-
-    def stat(self, name: str, axis: str | None = None) -> MeanStd:
-        if axis is None:
-            return mean_std([m[name] for m in self.metrics])
-        return mean_std([m[axis][name] for m in self.metrics])
-
-
-def group_runs(runs: list[RunData]) -> list[Group]:
-    """Groups of runs sharing profile name, controller, t_b and rate, in table order
-    (PID, asymptotic SMC, SMC-FT; then profile name; then t_b)."""
-    groups: dict[tuple[str, str, float | None, float], Group] = {}
-    for r in runs:
-        tb = r.t_b_s if r.controller == "smcft" else None
-        k = (r.profile.name, r.controller, None if tb is None else round(tb, 9), round(r.rate_hz, 9))
-        if k not in groups:
-            groups[k] = Group(r.profile.name, r.controller, tb, r.rate_hz)
-        groups[k].runs.append(r)
-        groups[k].metrics.append(run_metrics(r))
-    return sorted(groups.values(), key=lambda g: (_ORDER.get(g.controller, 9), g.profile_name,
-                                                   -1.0 if g.t_b_s is None else g.t_b_s, g.rate_hz))
 
 
 # -- formatting -----------------------------------------------------------------------------
@@ -307,6 +257,7 @@ def summary_dict(groups: list[Group], failures: list[str] | None = None,
             "t_b_s": g.t_b_s,
             "rate_hz": g.rate_hz,
             "label": g.label,
+            "distinct": {k: json.loads(v) for k, v in g.distinct},
             "paper_gains": g.paper_gains,
             "n_runs": len(g.runs),
             "seeds": [r.seed for r in g.runs],
@@ -328,13 +279,13 @@ def summary_dict(groups: list[Group], failures: list[str] | None = None,
             "figures": [p for p, _ in (figures or [])]}
 
 
-def _json_safe(o: Any) -> Any:
+def json_safe(o: Any) -> Any:
     if isinstance(o, float) and not math.isfinite(o):
         return None
     if isinstance(o, dict):
-        return {k: _json_safe(v) for k, v in o.items()}
+        return {k: json_safe(v) for k, v in o.items()}
     if isinstance(o, (list, tuple)):
-        return [_json_safe(v) for v in o]
+        return [json_safe(v) for v in o]
     return o
 
 
@@ -370,7 +321,7 @@ def write_report(groups: list[Group], out_dir: str | Path, *, plots: bool = True
             figures = [(str(Path(p).relative_to(out)), cap) for p, cap in figures]
     md = render_markdown(groups, figures, note, title or "Comparison report", command, failures, base=out)
     (out / "report.md").write_text(md, encoding="utf-8")
-    summary = _json_safe(summary_dict(groups, failures, figures))
+    summary = json_safe(summary_dict(groups, failures, figures))
     (out / "summary.json").write_text(json.dumps(summary, indent=2, allow_nan=False) + "\n", encoding="utf-8")
     return out / "report.md"
 

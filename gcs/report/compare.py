@@ -17,43 +17,19 @@ import os
 import shutil
 import sys
 import time
-from concurrent.futures import ProcessPoolExecutor, as_completed
-from dataclasses import dataclass, field
+from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 from typing import Any
 
 from gcs.errors import ReportError
 from gcs.report.build import Group, group_runs, stamp_dir, write_report
 from gcs.report.runs import load_run
+from gcs.study.flight import Job, JobResult, fly_job
+from gcs.study.pool import TaskPool
 
 __all__ = ["Job", "JobResult", "CompareOptions", "CompareResult", "parse_tb_list", "plan_jobs", "run_jobs",
            "run_compare"]
-
-
-@dataclass(frozen=True)
-class Job:
-    """One dry run: a profile file and the overrides (dotted keys) to load it with."""
-
-    profile_path: str
-    overrides: dict[str, Any] = field(default_factory=dict, hash=False)  #: dotted key -> value
-    name: str = ""
-    controller: str = ""
-    t_b_s: float | None = None
-    seed: int = 0
-
-    @property
-    def dir_name(self) -> str:
-        tb = "" if self.t_b_s is None else f"_tb{self.t_b_s:g}"
-        return f"{self.name}{tb}_seed{self.seed}"
-
-
-@dataclass
-class JobResult:
-    job: Job
-    run_dir: str | None
-    reason: str | None
-    error: str | None
-    wall_s: float
 
 
 def parse_tb_list(text: str | None) -> list[float] | None:
@@ -109,66 +85,22 @@ def plan_jobs(profiles: list[str], tbs: list[float] | None = None, seeds: int = 
                 ov["sim.seed"] = seed
                 if tb is not None and p.controller.type == "smcft":
                     ov["controller.t_b_s"] = tb
-                load_profile(path, overrides=ov)  # validate this combination before any process starts
-                jobs.append(Job(str(path), ov, p.name, p.controller.type, tb, seed))
+                # validated here, before any process starts; the worker gets the profile itself
+                prof = load_profile(path, overrides=ov)
+                label = p.name if tb is None else f"{p.name}_tb{tb:g}"
+                jobs.append(Job(prof, seed, (), label, tb))
     return jobs
 
 
-def _run_job(job: Job, runs_dir: str) -> JobResult:
-    """Worker: one dry run into ``runs_dir/<job.dir_name>`` (never raises)."""
-    t0 = time.perf_counter()
-    try:
-        from gcs.profile import load_profile
-        from gcs.runtime.runner import dry_run
-
-        profile = load_profile(job.profile_path, overrides=job.overrides)
-        res = dry_run(profile, out_dir=runs_dir)
-        run_dir = res.run_dir
-        target = Path(runs_dir) / job.dir_name
-        if run_dir is not None and not target.exists():
-            run_dir.rename(target)  # a name that says which combination it is
-            run_dir = target
-        return JobResult(job, None if run_dir is None else str(run_dir), res.reason, None,
-                         time.perf_counter() - t0)
-    except Exception as exc:  # any failure of one run is reported, the others go on
-        msg = " ".join(f"{type(exc).__name__}: {exc}".split())
-        return JobResult(job, None, None, msg, time.perf_counter() - t0)
-
-
-def _bar(done: int, total: int, t0: float, width: int = 30) -> str:
-    filled = int(width * done / total) if total else width
-    return f"\r[{'#' * filled}{'.' * (width - filled)}] {done}/{total} runs  {time.perf_counter() - t0:6.1f} s"
-
-
-def run_jobs(jobs: list[Job], runs_dir: str | Path, n_jobs: int | None = None,
-             progress: bool = True) -> list[JobResult]:
-    """Run ``jobs`` in ``n_jobs`` processes (default: the CPU count; 1 = serially in this
-    process), with a text progress bar on stderr. Results in the order of ``jobs``."""
-    runs_path = Path(runs_dir)
-    runs_path.mkdir(parents=True, exist_ok=True)
-    n = max(1, min(n_jobs or os.cpu_count() or 1, len(jobs) or 1))
-    t0 = time.perf_counter()
-    results: dict[int, JobResult] = {}
-
-    def tick() -> None:
-        if progress:
-            sys.stderr.write(_bar(len(results), len(jobs), t0))
-            sys.stderr.flush()
-
-    tick()
-    if n == 1:
-        for i, job in enumerate(jobs):
-            results[i] = _run_job(job, str(runs_dir))
-            tick()
-    else:
-        with ProcessPoolExecutor(max_workers=n) as pool:
-            futs = {pool.submit(_run_job, job, str(runs_dir)): i for i, job in enumerate(jobs)}
-            for fut in as_completed(futs):
-                results[futs[fut]] = fut.result()
-                tick()
-    if progress:
-        sys.stderr.write("\n")
-    return [results[i] for i in range(len(jobs))]
+def run_jobs(jobs: list[Job], runs_dir: str | Path, n_jobs: int | None = None, progress: bool = True,
+             scheduler: str | None = None) -> list[JobResult]:
+    """Fly ``jobs`` into ``runs_dir`` with the one job runner (:class:`gcs.study.pool.TaskPool`):
+    ``n_jobs`` local processes (default: the CPU count; 1 = serially in this process) or a
+    Dask ``scheduler``; a progress bar on stderr. Results in the order of ``jobs``."""
+    Path(runs_dir).mkdir(parents=True, exist_ok=True)
+    n = None if scheduler else max(1, min(n_jobs or os.cpu_count() or 1, len(jobs) or 1))
+    with TaskPool(n, scheduler) as pool:
+        return pool.map(partial(fly_job, runs_dir=str(runs_dir)), jobs, progress=progress)
 
 
 @dataclass(frozen=True)

@@ -23,7 +23,7 @@ if TYPE_CHECKING:  # annotations only: build imports this module when it draws
 
     from gcs.report.build import Group
 
-__all__ = ["available", "draw_all"]
+__all__ = ["available", "draw_all", "fig_sweep", "fig_convergence"]
 
 _NAMES = {"pid": "PID", "asmc": "asymptotic SMC", "smcft": "SMC-FT"}
 _DPI = 110
@@ -277,3 +277,54 @@ def draw_all(groups: list[Group], fig_dir: str | Path) -> list[tuple[str, str]]:
         if cap is not None:
             out.append((str(d / name), cap))
     return out
+
+
+def fig_sweep(labels: list[str], groups: list[dict], path: Path) -> bool:
+    """``gcs sweep``: depth RMSE (cm), heading RMSE (deg) and u_rms per combination, mean with
+    +-1 sd bars over seeds (``groups`` as :func:`gcs.study.sweep.group_rows` makes them)."""
+    if not groups:
+        return False
+    plt = _plt()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig, axes = plt.subplots(3, 1, figsize=(max(6.0, 0.5 * len(groups) + 3), 8), sharex=True)
+    x = np.arange(len(groups))
+    for ax, (key, name, scale) in zip(axes, (("depth_rmse_m", "depth RMSE (cm)", 100.0),
+                                             ("yaw_rmse_deg", "heading RMSE (deg)", 1.0),
+                                             ("u_rms", "u_rms", 1.0)), strict=True):
+        mean = [np.nan if g[key]["mean"] is None else g[key]["mean"] * scale for g in groups]
+        sd = [0.0 if g[key]["std"] is None else g[key]["std"] * scale for g in groups]
+        ax.bar(x, mean, yerr=sd, color="C0", capsize=3)
+        ax.set_ylabel(name)
+        ax.grid(True, axis="y", alpha=0.3)
+    axes[-1].set_xticks(x, labels, rotation=30, ha="right", fontsize=7)
+    _save(fig, path)
+    return True
+
+
+def fig_convergence(values: list[float | None], worst: float, path: Path, title: str) -> bool:
+    """``gcs tune``: each trial's objective (dots; worst-scored trials at the top, hollow)
+    and the best so far (line), against the trial number."""
+    if not values:
+        return False
+    plt = _plt()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig, ax = plt.subplots(figsize=(7, 3.6))
+    n = np.arange(len(values))
+    v = np.array([np.nan if x is None else x for x in values], dtype=float)
+    bad = ~np.isfinite(v) | (v >= worst)
+    ok = ~bad
+    best = np.fmin.accumulate(np.where(ok, v, np.inf))
+    ax.plot(n[ok], v[ok], "o", ms=4, color="C0", label="trial")
+    if bad.any():
+        top = float(np.nanmax(v[ok])) * 1.1 if ok.any() else 1.0
+        ax.plot(n[bad], np.full(int(bad.sum()), top), "o", ms=4, mfc="none", color="C3",
+                label="worst (safety, limit cycle, failed)")
+    fin = np.isfinite(best)
+    ax.step(n[fin], best[fin], where="post", color="k", lw=1.2, label="best so far")
+    ax.set_xlabel("trial")
+    ax.set_ylabel("objective")
+    ax.set_title(title, fontsize=9)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=7)
+    _save(fig, path)
+    return True
