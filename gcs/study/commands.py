@@ -96,7 +96,8 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
 def cmd_tune(args: argparse.Namespace) -> int:
     from gcs.report.build import stamp_dir
-    from gcs.study.tune import TuneOptions, parse_objective, run_tune
+    from gcs.study.space import parse_objective
+    from gcs.study.tune import TuneOptions, run_tune
 
     sets, varies = _common(args)
     if args.trials is None or args.trials < 1:

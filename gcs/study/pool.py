@@ -127,10 +127,11 @@ class TaskPool:
 
             futs = self._client.map(fn, list(items), pure=False)
             index = {f.key: i for i, f in enumerate(futs)}
-            for fut in dask_completed(futs):
-                out[index[fut.key]] = fut.result()
-                done += 1
-                tick()
+            with self._client.as_current():  # not the process-wide default client: ours
+                for fut in dask_completed(futs):
+                    out[index[fut.key]] = fut.result()
+                    done += 1
+                    tick()
         elif self._workers == 1 or total <= 1:
             for i, item in enumerate(items):
                 out[i] = fn(item)
