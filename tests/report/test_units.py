@@ -35,18 +35,18 @@ def test_full_comparison_is_18_runs_with_the_sweep_on_smcft_only():
     assert sorted({(j.controller, j.t_b_s) for j in jobs}, key=str) == sorted(
         {("pid", None), ("asmc", None), ("smcft", 2.5), ("smcft", 5), ("smcft", 10), ("smcft", 20)}, key=str)
     assert {j.seed for j in jobs} == {0, 1, 2}
-    assert all("controller.t_b_s" not in j.overrides for j in jobs if j.controller != "smcft")
+    assert all(j.profile.controller.t_b_s is None for j in jobs if j.controller != "smcft")
     assert len({j.dir_name for j in jobs}) == 18
-    # the overrides reach the profile the worker loads
+    # the worker gets the profile as it will fly, overrides applied
     j = next(j for j in jobs if j.t_b_s == 10 and j.seed == 2)
-    p = load_profile(j.profile_path, overrides=j.overrides)
-    assert p.controller.t_b_s == 10 and p.sim.seed == 2
+    assert j.profile.controller.t_b_s == 10 and j.profile.sim.seed == 2
+    assert j.profile == load_profile(PAPER[2], overrides={"controller.t_b_s": 10, "sim.seed": 2})
 
 
 def test_rate_and_duration_overrides_and_no_sweep_keeps_the_profile_tb():
     jobs = plan_jobs([PAPER[2]], None, seeds=1, rate_hz=20, duration_s=30)
     assert len(jobs) == 1 and jobs[0].t_b_s == 5.0
-    p = load_profile(jobs[0].profile_path, overrides=jobs[0].overrides)
+    p = jobs[0].profile
     assert p.loop.rate_hz == 20 and p.mission.duration_s == 30
 
 
