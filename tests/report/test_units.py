@@ -120,9 +120,15 @@ def test_find_run_dirs(tmp_path):
         find_run_dirs([tmp_path / "nope"])
 
 
-def test_a_failing_run_is_reported_not_raised(tmp_path):
-    from gcs.report.compare import Job, _run_job
+def test_a_failing_run_is_reported_not_raised(tmp_path, monkeypatch):
+    import gcs.runtime.runner
+    from gcs.study.flight import Job, fly_job
 
-    r = _run_job(Job(str(tmp_path / "gone.yaml"), {}, "gone", "pid", None, 0), str(tmp_path))
+    def boom(*a, **k):
+        raise RuntimeError("the simulator\nfell over")
+
+    monkeypatch.setattr(gcs.runtime.runner, "dry_run", boom)
+    r = fly_job(Job(load_profile(PAPER[0])), str(tmp_path))
     assert r.run_dir is None and r.reason is None
-    assert "gone.yaml" in r.error and "\n" not in r.error
+    assert r.error == "RuntimeError: the simulator fell over"
+    assert r.row["error"] == r.error and r.row["depth_rmse_m"] is None and r.row["end_reason"] is None
