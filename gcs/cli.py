@@ -111,6 +111,7 @@ def _parser() -> argparse.ArgumentParser:
     cp.add_argument("--duration", type=float, default=None, help="override the mission duration (s)")
     cp.add_argument("--out", default="reports", help="the report directory goes under here")
     cp.add_argument("--jobs", type=int, default=None, help="parallel processes (default: CPU count)")
+    cp.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT", help="run on a Dask cluster instead")
     cp.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
 
     rp = sub.add_parser("report", help="the same report from existing run directories")
@@ -278,7 +279,7 @@ def _cmd_compare(args: argparse.Namespace) -> int:
             raise UsageError(f"{flag} must be a positive number, got {v:g}")
     opts = CompareOptions(profiles=tuple(args.profiles), tbs=None if tbs is None else tuple(tbs), seeds=args.seeds,
                           rate_hz=args.rate, duration_s=args.duration, out_dir=args.out, jobs=args.jobs,
-                          plots=not args.no_plots)
+                          plots=not args.no_plots, scheduler=args.scheduler)
     res = run_compare(opts)
     n = len(res.results)
     print(headline_text(res.groups))

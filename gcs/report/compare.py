@@ -121,6 +121,8 @@ class CompareOptions:
         The ``compare-<time>`` directory goes under here.
     jobs : int or None
         Parallel processes (None: the CPU count).
+    scheduler : str or None
+        A Dask scheduler (``tcp://HOST:PORT``) to run on instead of local processes.
     plots : bool
         Draw the PNG figures.
     """
@@ -133,6 +135,7 @@ class CompareOptions:
     out_dir: str = "reports"
     jobs: int | None = None
     plots: bool = True
+    scheduler: str | None = None
 
     @property
     def command(self) -> str:
@@ -142,7 +145,8 @@ class CompareOptions:
             parts.append("--tb " + ",".join(f"{v:g}" for v in self.tbs))
         if self.seeds != 1:
             parts.append(f"--seeds {self.seeds}")
-        for flag, v in (("--rate", self.rate_hz), ("--duration", self.duration_s), ("--jobs", self.jobs)):
+        for flag, v in (("--rate", self.rate_hz), ("--duration", self.duration_s), ("--jobs", self.jobs),
+                        ("--scheduler", self.scheduler)):
             if v is not None:
                 parts.append(f"{flag} {v:g}" if isinstance(v, float) else f"{flag} {v}")
         if not self.plots:
@@ -182,7 +186,7 @@ def run_compare(opts: CompareOptions, progress: bool = True) -> CompareResult:
         print("gcs: note: --tb applies to smcft profiles only, and none was given", file=sys.stderr)
     out = stamp_dir(Path(opts.out_dir), "compare")
     t0 = time.perf_counter()
-    results = run_jobs(jobs, out / "runs", opts.jobs, progress)
+    results = run_jobs(jobs, out / "runs", opts.jobs, progress, opts.scheduler)
     wall = time.perf_counter() - t0
     failures = []
     runs = []

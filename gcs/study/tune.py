@@ -8,7 +8,7 @@ Trials are asked in batches of ``ceil(slots / runs per trial)`` (slots: the pool
 runs), every run of the batch (trial x ``--vary`` variant x seed) goes to the one job runner
 (:class:`gcs.study.pool.TaskPool`, local or Dask), and the trials are told in trial order.
 Trial 0 is the start profile's own gains. Before each batch the sampler is seeded from
-``--seed`` and the batch's first trial number, so:
+``--seed`` and the number of trials completed, so:
 
 * reproducible: the same profile, options, ``--seed`` and batch size give the same trials
   and values, whichever and however many workers ran them (every run is deterministic);
@@ -102,8 +102,8 @@ def _optuna() -> Any:
     return optuna
 
 
-def _sampler(optuna: Any, kind: str, seed: int, first_trial: int, space: Sequence[Gain], n_trials: int) -> Any:
-    s = (seed * 1_000_003 + first_trial) % (2**32)  # a batch's draws depend on nothing but these
+def _sampler(optuna: Any, kind: str, seed: int, done: int, space: Sequence[Gain], n_trials: int) -> Any:
+    s = (seed * 1_000_003 + done) % (2**32)  # a batch's draws depend on these and the trials so far
     if kind == "cmaes":
         x0 = {g.name: g.start for g in space}
         return optuna.samplers.CmaEsSampler(x0=x0, sigma0=1.0, seed=s, n_startup_trials=1)
@@ -185,8 +185,8 @@ def run_tune(opts: TuneOptions, progress: bool = True) -> TuneResult:
     study.set_user_attr("setup", setup)
     dists = {g.name: optuna.distributions.FloatDistribution(g.low, g.high, log=True) for g in space}
     state = optuna.trial.TrialState
-    for t in study.get_trials(deepcopy=False, states=(state.RUNNING,)):  # left by a stopped tune
-        study.tell(t.number, state=state.FAIL)
+    # Trials left RUNNING by a tune stopped mid-batch stay so (another process sharing the
+    # study may be flying them); only COMPLETE trials count towards --trials.
     if not study.trials:
         study.enqueue_trial({g.name: g.start for g in space})
     per_trial = len(variants) * opts.seeds
@@ -194,7 +194,7 @@ def run_tune(opts: TuneOptions, progress: bool = True) -> TuneResult:
         batch = max(1, math.ceil(pool.slots / per_trial))
         while (done := len(study.get_trials(deepcopy=False, states=(state.COMPLETE,)))) < opts.trials:
             n = min(batch, opts.trials - done)
-            study.sampler = _sampler(optuna, opts.sampler, opts.seed, len(study.trials), space, opts.trials)
+            study.sampler = _sampler(optuna, opts.sampler, opts.seed, done, space, opts.trials)
             asked = [study.ask(dists) for _ in range(n)]
             jobs = [j for tr in asked for j in _trial_jobs(opts.profile, base, opts.sets, tr.params, variants,
                                                             opts.seeds, tr.number)]
