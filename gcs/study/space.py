@@ -138,7 +138,7 @@ class Objective:
     def text(self) -> str:
         return (f"depth_rmse_m / {self.depth_norm_m:g} + yaw_rmse_deg / {self.yaw_norm_deg:g} + "
                 f"{self.u_weight:g} * u_rms; a run that trips safety, ends early, fails or limit-cycles "
-                f"scores {WORST:g}; mean over the runs")
+                f"scores {WORST:g} + that; mean over the runs")
 
 
 def parse_objective(text: str | None) -> Objective:
