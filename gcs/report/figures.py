@@ -302,8 +302,8 @@ def fig_sweep(labels: list[str], groups: list[dict], path: Path) -> bool:
 
 
 def fig_convergence(values: list[float | None], worst: float, path: Path, title: str) -> bool:
-    """``gcs tune``: each trial's objective (dots; worst-scored trials at the top, hollow)
-    and the best so far (line), against the trial number."""
+    """``gcs tune``: each trial's objective (dots; hollow red: scored worst, i.e. >= ``worst``)
+    and the best so far (line), against the trial number, on a log axis."""
     if not values:
         return False
     plt = _plt()
@@ -311,18 +311,17 @@ def fig_convergence(values: list[float | None], worst: float, path: Path, title:
     fig, ax = plt.subplots(figsize=(7, 3.6))
     n = np.arange(len(values))
     v = np.array([np.nan if x is None else x for x in values], dtype=float)
-    bad = ~np.isfinite(v) | (v >= worst)
-    ok = ~bad
-    best = np.fmin.accumulate(np.where(ok, v, np.inf))
+    bad = np.isfinite(v) & (v >= worst)
+    ok = np.isfinite(v) & ~bad
     ax.plot(n[ok], v[ok], "o", ms=4, color="C0", label="trial")
     if bad.any():
-        top = float(np.nanmax(v[ok])) * 1.1 if ok.any() else 1.0
-        ax.plot(n[bad], np.full(int(bad.sum()), top), "o", ms=4, mfc="none", color="C3",
-                label="worst (safety, limit cycle, failed)")
+        ax.plot(n[bad], v[bad], "o", ms=4, mfc="none", color="C3", label="scored worst (safety, limit cycle, failed)")
+    best = np.fmin.accumulate(np.where(np.isfinite(v), v, np.inf))
     fin = np.isfinite(best)
     ax.step(n[fin], best[fin], where="post", color="k", lw=1.2, label="best so far")
+    ax.set_yscale("log")
     ax.set_xlabel("trial")
-    ax.set_ylabel("objective")
+    ax.set_ylabel("objective (log)")
     ax.set_title(title, fontsize=9)
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=7)
