@@ -111,31 +111,39 @@ class ManualControlOutput(_Output):
         super().__init__(link)
         self.gain_source = gain_source
         self.thr_gain = thr_gain
+        self._msg: Any = None
 
     def fields(self, axes: Axes) -> tuple[dict[str, int], bool]:
         """The MANUAL_CONTROL fields for ``axes``; and whether any was clamped."""
+        (x, y, z, r, s, t), saturated = self._values(axes)
+        return {"x": x, "y": y, "z": z, "r": r, "s": s, "t": t}, saturated
+
+    def _values(self, axes: Axes) -> tuple[tuple[int, int, int, int, int, int], bool]:
+        """(x, y, z, r, s, t) for ``axes``, and whether any was clamped (the step's path: plain
+        floats, no dict)."""
         g = _clamp(float(self.gain_source()), 0.05, 1.0)
-        a = [0.0 if not math.isfinite(v) else _clamp(v, -1.0, 1.0) for v in axes]
-        saturated = any(abs(v) >= 1.0 for v in a) or any(not math.isfinite(v) for v in axes)
+        raw = axes.tolist() if isinstance(axes, np.ndarray) else list(axes)
+        isfinite = math.isfinite
+        a = [_clamp(v, -1.0, 1.0) if isfinite(v) else 0.0 for v in raw]
+        saturated = any(abs(v) >= 1.0 for v in a) or not all(isfinite(v) for v in raw)
         z = 500.0 + 500.0 * a[THROTTLE] / (g * self.thr_gain)
         r = 1000.0 * a[YAW] / g
         x = 1000.0 * a[FORWARD] / g
         y = 1000.0 * a[LATERAL] / g
-        out = {
-            "x": int(round(_clamp(x, -_INT16, _INT16))),
-            "y": int(round(_clamp(y, -_INT16, _INT16))),
-            "z": int(round(_clamp(z, -_INT16, _INT16))),
-            "r": int(round(_clamp(r, -_INT16, _INT16))),
-            "s": int(round(400.0 * a[PITCH])),
-            "t": int(round(400.0 * a[ROLL])),
-        }
-        return out, saturated
+        return (int(round(_clamp(x, -_INT16, _INT16))), int(round(_clamp(y, -_INT16, _INT16))),
+                int(round(_clamp(z, -_INT16, _INT16))), int(round(_clamp(r, -_INT16, _INT16))),
+                int(round(400.0 * a[PITCH])), int(round(400.0 * a[ROLL]))), saturated
 
     def _message(self, axes: Axes) -> tuple[Any, bool]:
-        f, sat = self.fields(axes)
-        tsys, _ = self.link.target
-        msg = mavlink.MAVLink_manual_control_message(
-            tsys, f["x"], f["y"], f["z"], f["r"], 0, 0, _EXT_S_T, f["s"], f["t"])
+        (x, y, z, r, s, t), sat = self._values(axes)
+        # one message object, its fields set per send: constructing a pymavlink message costs
+        # more than setting six attributes, and pack() reads the fields it is given (the bytes
+        # are those of a new message)
+        msg = self._msg
+        if msg is None:
+            msg = self._msg = mavlink.MAVLink_manual_control_message(0, 0, 0, 0, 0, 0, 0, _EXT_S_T, 0, 0)
+        msg.target, _ = self.link.target
+        msg.x, msg.y, msg.z, msg.r, msg.s, msg.t = x, y, z, r, s, t
         return msg, sat
 
     def release(self) -> None:

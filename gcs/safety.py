@@ -142,10 +142,10 @@ class Supervisor:
         slow = self._slow(t, rates)  # judged while latched too: an operator's restart sees rates as they are
         if self.latched_reason is not None:
             return self._decide(t, np.zeros(6, dtype=bool), self.latched_reason, True)
-        mask = np.ones(6, dtype=bool)
+        mask = [True] * 6  # plain bools, one array at the end: cheaper than numpy's indexing at n = 6
         reasons: list[str] = []
         if latency_s > lim.max_latency_s:
-            mask[:] = False
+            mask = [False] * 6
             reasons.append(f"link latency {latency_s * 1e3:.0f} ms")
         frozen = False
         if depth_m is not None and math.isfinite(depth_m):
@@ -161,14 +161,14 @@ class Supervisor:
             reasons.append("depth stale" if stale else "depth frozen" if frozen else slow["depth"])
         if position_age_s is not None and self._state("position").update(
                 t, position_age_s > lim.depth_stale_s, self.HOLD_LIMITS * lim.depth_stale_s):
-            mask[[X, Y]] = False
+            mask[X] = mask[Y] = False
             reasons.append("position stale")
         stale = self._state("attitude").update(t, attitude_age_s > lim.attitude_stale_s,
                                                self.HOLD_LIMITS * lim.attitude_stale_s)
         if "attitude" in slow or stale:
-            mask[[ROLL, PITCH, YAW]] = False
+            mask[ROLL] = mask[PITCH] = mask[YAW] = False
             reasons.append("attitude stale" if stale else slow["attitude"])
-        return self._decide(t, mask, ", ".join(reasons) or "ok", False)
+        return self._decide(t, np.array(mask), ", ".join(reasons) or "ok", False)
 
     def _slow(self, t: float, rates: Sequence[RateReading]) -> dict[str, str]:
         """The sources below their minimum rate now (source -> reason); latches the first one

@@ -136,9 +136,10 @@ def axis_commands(coefficients: ArrayLike) -> FloatArray:
     (1, 1, 1, 1, 0, 0) (all horizontal thrusters the same way) cannot be commanded and is
     dropped. Pitch is always 0 (the frame has no pitch authority, its factor column is 0).
     """
-    a = _FACTORS_PINV @ np.asarray(coefficients, dtype=float)
+    a = (_FACTORS_PINV @ np.asarray(coefficients, dtype=float)).tolist()
     a[1] = 0.0  # already ~0: the pitch column of the factors is zero
-    return np.minimum(np.maximum(a, -1.0), 1.0)
+    # the clip of np.minimum(np.maximum(a, -1), 1) on floats (NaN passes), cheaper at n = 6
+    return np.array([-1.0 if v < -1.0 else 1.0 if v > 1.0 else v for v in a])
 
 
 @dataclass(frozen=True, slots=True)
@@ -204,6 +205,17 @@ class Allocator:
 
     def allocate(self, tau_body: ArrayLike) -> Allocation:
         """Allocate a body wrench ``tau_body`` (6,) (N, N·m) to the thrusters."""
+        forces, coefs, worst = self._solve(tau_body)
+        return Allocation(forces_n=forces, coefficients=coefs, saturated=worst > 1.0,
+                          scale=1.0 / worst if worst > 1.0 else 1.0, achieved_wrench=self.B @ forces)
+
+    def coefficients(self, tau_body: ArrayLike) -> tuple[FloatArray, bool]:
+        """:meth:`allocate`'s (coefficients, saturated) alone (the control step's path)."""
+        _, coefs, worst = self._solve(tau_body)
+        return coefs, worst > 1.0
+
+    def _solve(self, tau_body: ArrayLike) -> tuple[FloatArray, FloatArray, float]:
+        """(forces, coefficients, the largest |force| / limit before scaling)."""
         tau = np.asarray(tau_body, dtype=float)
         if tau.shape != (6,):
             raise ValueError(f"tau_body must have shape (6,), got {tau.shape}")
@@ -211,12 +223,9 @@ class Allocator:
         # largest |force| / limit with plain floats: cheaper than np.where on 6 values
         fwd, rev = self.max_forward_n, self.max_reverse_n
         worst = max((f / fwd if f >= 0.0 else -f / rev) for f in forces.tolist())
-        scale = 1.0
         if worst > 1.0:
-            scale = 1.0 / worst
-            forces = forces * scale
+            forces = forces * (1.0 / worst)
         coefs = self.curve.coef_for_thrust(forces)
         if self.max_coef < 1.0:
             coefs = np.minimum(np.maximum(coefs, -self.max_coef), self.max_coef)
-        return Allocation(forces_n=forces, coefficients=coefs, saturated=worst > 1.0,
-                          scale=scale, achieved_wrench=self.B @ forces)
+        return forces, coefs, worst

@@ -9,6 +9,7 @@ returned. The first call initialises.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -25,6 +26,12 @@ def _vec(f: ArrayLike, n: int) -> FloatArray:
             return arr.reshape(1)
         raise ValueError(f"sample must have shape ({n},), got {arr.shape}")
     return arr
+
+
+def _floats(f: Sequence[float], n: int) -> list[float]:
+    if len(f) != n:
+        raise ValueError(f"sample must have {n} values, got {len(f)}")
+    return [float(x) for x in f]
 
 
 class EulerDifferentiator:
@@ -50,27 +57,37 @@ class EulerDifferentiator:
         if (tau < 0).any() or np.isnan(tau).any():
             raise ValueError(f"tau_lp_s must be >= 0, got {np.asarray(tau_lp_s).tolist()}")
         self.tau_lp_s = tau
+        self._taul: list[float] = tau.tolist()
         self.reset()
 
     def reset(self) -> None:
         """Forget the history; the next call initialises."""
         self._t: float | None = None
-        self._f = np.zeros(self.n)
-        self._d = np.zeros(self.n)
+        self._fl: list[float] = [0.0] * self.n
+        self._dl: list[float] = [0.0] * self.n
 
     def update(self, t: float, f: ArrayLike) -> tuple[FloatArray, FloatArray]:
         """Feed sample ``f`` (shape (n,)) taken at time ``t`` (s); return (value, derivative)."""
-        v = _vec(f, self.n)
+        self._advance(t, _vec(f, self.n).tolist())
+        return np.array(self._fl), np.array(self._dl)
+
+    def derivative(self, t: float, f: Sequence[float]) -> list[float]:
+        """:meth:`update`'s derivative for a sample of ``n`` floats, as a list not to be modified
+        (the loop's path: numpy's per-call overhead is most of the cost at n <= 3)."""
+        self._advance(t, _floats(f, self.n))
+        return self._dl
+
+    def _advance(self, t: float, fl: list[float]) -> None:
         if self._t is None:
-            self._t, self._f, self._d = float(t), v, np.zeros(self.n)
-            return v.copy(), self._d.copy()
+            self._t, self._fl, self._dl = float(t), fl, [0.0] * self.n
+            return
         dt = float(t) - self._t
         if dt <= 0.0:
-            return self._f.copy(), self._d.copy()
-        raw = (v - self._f) / dt
-        self._d = self._d + (dt / (self.tau_lp_s + dt)) * (raw - self._d)
-        self._t, self._f = float(t), v
-        return v.copy(), self._d.copy()
+            return
+        f0, d0, tau = self._fl, self._dl, self._taul
+        # the same IEEE operations, in the same order, as the array form (f - f0) / dt ...
+        self._dl = [d0[i] + (dt / (tau[i] + dt)) * ((fl[i] - f0[i]) / dt - d0[i]) for i in range(self.n)]
+        self._t, self._fl = float(t), fl
 
 
 class LevantDifferentiator:
@@ -142,18 +159,26 @@ class LevantDifferentiator:
 
     def update(self, t: float, f: ArrayLike) -> tuple[FloatArray, FloatArray]:
         """Feed sample ``f`` (shape (n,)) at time ``t`` (s); return (j0, j1) ~ (f, f_dot)."""
-        v = _vec(f, self.n)
+        self._advance(t, _vec(f, self.n).tolist())
+        return self.state
+
+    def derivative(self, t: float, f: Sequence[float]) -> list[float]:
+        """:meth:`update`'s j1 (~ f_dot) for a sample of ``n`` floats, as a list not to be modified
+        (the loop's path)."""
+        self._advance(t, _floats(f, self.n))
+        return self._j1l
+
+    def _advance(self, t: float, fl: list[float]) -> None:
         if self._t is None:
             self._t = float(t)
-            self._j0l = v.tolist() if self.init == "first_sample" else [0.0] * self.n
+            self._j0l = fl if self.init == "first_sample" else [0.0] * self.n
             self._j1l = [0.0] * self.n
-            return self.state
+            return
         dt = float(t) - self._t
         if dt <= 0.0:
-            return self.state
+            return
         self._t = float(t)
         # Plain Python floats per channel: cheaper than numpy's per-call overhead at n = 6.
-        fl: list[float] = v.tolist()
         j0l, j1l = self._j0l, self._j1l
         l1, l2 = self._l1l, self._l2l
         j0n: list[float] = []
@@ -174,4 +199,3 @@ class LevantDifferentiator:
                 j0n.append(fl[i])
                 j1n.append(j1l[i])
         self._j0l, self._j1l = j0n, j1n
-        return np.array(j0n), np.array(j1n)

@@ -65,12 +65,14 @@ def body_wrench(eta: VectorLike, tau_eta: VectorLike) -> FloatArray:
     ndarray, shape (6,)
         (X, Y, Z, K, M, N) in N and N·m, body frame.
     """
+    if isinstance(eta, np.ndarray):  # tolist: the same floats, without a numpy scalar per value
+        eta = eta.tolist()
     phi, theta, psi = float(eta[3]), float(eta[4]), float(eta[5])
     cf, sf = math.cos(phi), math.sin(phi)
     ct, st = math.cos(theta), math.sin(theta)
     cp, sp = math.cos(psi), math.sin(psi)
     tt = st / ct
-    f0, f1, f2, m0, m1, m2 = (float(v) for v in tau_eta)
+    f0, f1, f2, m0, m1, m2 = tau_eta.tolist() if isinstance(tau_eta, np.ndarray) else (float(v) for v in tau_eta)
     # Written out (J1^T f, J2^T m) because building and multiplying a 6x6 array costs
     # more than the arithmetic at 10-100 Hz loop rates (see benchmarks/control_step.py).
     return np.array([

@@ -2,9 +2,9 @@
 
     telemetry -> estimator -> reference -> controller -> supervisor -> allocator -> output
 
-:class:`Telemetry` reads the newest samples from the vehicle facade; :class:`Estimator`
-turns them into the pose ``eta`` and its rate ``eta_dot`` (the differentiators, paper
-eq. 38, the repeated-reading hold and the yaw unwrapper); :class:`ReferenceStage` gives
+:class:`Telemetry` (:mod:`gcs.runtime.telemetry`) reads the newest samples from the vehicle
+facade; :class:`Estimator` turns them into the pose ``eta`` and its rate ``eta_dot`` (the
+differentiators, paper eq. 38, the repeated-reading hold and the yaw unwrapper); :class:`ReferenceStage` gives
 ``eta_d`` (eq. 31-32), anchored at the first measurement, and the tracking error;
 :class:`ControllerStage` runs the control law (eq. 22-29, 33) and owns its (re)start and
 the current t_b; :class:`SupervisorStage` masks what may not be commanded now;
@@ -44,9 +44,13 @@ from gcs.control import (
 )
 from gcs.control.estimators import DepthKalman, DepthState, vertical_accel
 from gcs.output import Output
-from gcs.runtime.streams import other_stations, stream_rates
-from gcs.safety import Decision, RateReading, Supervisor
-from gcs.vehicle import Attitude, Imu, PositionNED, Sample, Vehicle
+from gcs.runtime.telemetry import Measurement, Telemetry
+from gcs.safety import Decision, Supervisor
+from gcs.vehicle import Attitude, Sample
+
+__all__ = ["Differentiator", "Measurement", "Telemetry", "Estimate", "DepthFilter", "euler_yaw_rate", "Estimator",
+           "Tracking", "ReferenceStage", "Restart", "ControllerStage", "Verdict", "SupervisorStage", "Command",
+           "AllocatorStage", "Sent", "OutputStage"]
 
 Vec = npt.NDArray[np.float64]
 BoolVec = npt.NDArray[np.bool_]
@@ -60,103 +64,9 @@ class Differentiator(Protocol):
         """Feed the sample ``f`` taken at ``t`` (s); return (value, derivative per s)."""
         ...
 
-
-# -- telemetry ------------------------------------------------------------------------------
-@dataclass(frozen=True, slots=True)
-class Measurement:
-    """The newest samples at one step and how old they are (s, clock time)."""
-
-    now_s: float
-    depth: Sample[float] | None
-    attitude: Sample[Attitude] | None
-    position: Sample[PositionNED] | None  #: None also when x/y are not flown
-    flies_xy: bool
-    link_age_s: float  #: see :meth:`gcs.vehicle.Vehicle.link_age`
-    latency_s: float  #: the link's one-way latency (TIMESYNC)
-    imu: Sample[Imu] | None = None  #: the IMU message the estimator fuses (None when it fuses none)
-    #: arrival rates (Hz, over 2 s) of the attitude and depth messages, once their requested
-    #: interval has had time to show (else empty: not judged), and who may be slowing them
-    rates: tuple[RateReading, ...] = ()
-
-    def _age(self, s: Sample[float] | Sample[Attitude] | Sample[PositionNED] | None) -> float:
-        return math.inf if s is None else self.now_s - s.t_rx
-
-    @property
-    def depth_age_s(self) -> float:
-        return self._age(self.depth)
-
-    @property
-    def attitude_age_s(self) -> float:
-        return self._age(self.attitude)
-
-    @property
-    def position_age_s(self) -> float | None:
-        """None when x/y are not flown (then position is not judged)."""
-        return self._age(self.position) if self.flies_xy else None
-
-    @property
-    def depth_m(self) -> float | None:
-        d = self.depth
-        return float(d.value) if d is not None and math.isfinite(d.value) else None
-
-
-class Telemetry:
-    """Reads the vehicle facade: the profile's depth source, attitude, position (x/y only)."""
-
-    def __init__(self, vehicle: Vehicle, depth_source: str, flies_xy: bool, imu_source: str | None = None) -> None:
-        self.vehicle = vehicle
-        self.depth_source = depth_source
-        self.flies_xy = flies_xy
-        self.imu_source = imu_source  #: "raw_imu" / "scaled_imu2" when the estimator fuses one
-        #: per requested message over the flight, sampled every RATE_SAMPLE_S: (requested Hz,
-        #: lowest seen Hz, sum of seen Hz, samples) -- metrics.json's ``link.rates_hz``
-        self.rate_log: dict[str, tuple[float, float, float, int]] = {}
-        self._rate_sampled = -math.inf
-
-    RATE_SAMPLE_S = 0.5
-
-    def rates_summary(self) -> dict[str, dict[str, float]]:
-        """Message -> requested_hz, seen_hz (mean over the flight), min_seen_hz."""
-        return {name: {"requested_hz": asked, "seen_hz": total / n, "min_seen_hz": low}
-                for name, (asked, low, total, n) in sorted(self.rate_log.items())}
-
-    def read(self) -> Measurement:
-        v = self.vehicle
-        now = v.clock.now()
-        if now - self._rate_sampled >= self.RATE_SAMPLE_S:
-            self._rate_sampled = now
-            for r in stream_rates(v, now).values():
-                _, low, total, n = self.rate_log.get(r.name, (0.0, math.inf, 0.0, 0))
-                self.rate_log[r.name] = (r.requested_hz, min(low, r.seen_hz), total + r.seen_hz, n + 1)
-        imu = v.tm.imu.get(self.imu_source) if self.imu_source else None
-        return Measurement(now, v.depth(self.depth_source), v.tm.attitude,
-                           v.tm.position_ned if self.flies_xy else None, self.flies_xy, v.link_age(), v.latency_s,
-                           imu, self._rates(now))
-
-    def _rates(self, now: float) -> tuple[RateReading, ...]:
-        v = self.vehicle
-        out = []
-        for source, name in (("attitude", "ATTITUDE"), ("depth", self.depth_source.upper())):
-            asked = v.requested.get(name)
-            # a window after the request (and a little): the window no longer holds the old rate
-            if asked is not None and now - asked[1] >= v.rates.window_s + 0.5:
-                rate = v.rates.rate_hz(name, now)
-                out.append(RateReading(source, name, rate, self._cause(name, now) if rate < asked[0] / 2 else ""))
-        return tuple(out)
-
-    def _cause(self, name: str, now: float) -> str:
-        """Why ``name`` may be slow: another station, when the other streams we asked for are slow
-        too (a REQUEST_DATA_STREAM changes them all); else nothing is guessed (one sensor)."""
-        others = [r for r in stream_rates(self.vehicle, now).values() if r.name != name]
-        if any(r.seen_hz < r.requested_hz / 2 for r in others):
-            return other_stations(self.vehicle.link.stations, now)
-        return ""
-
-    def servo_and_battery(self) -> tuple[tuple[int | None, ...], float | None]:
-        """The vehicle's six servo outputs (us) and battery voltage (V), as last reported."""
-        tm = self.vehicle.tm
-        pwm: tuple[int | None, ...] = tm.servo_pwm.value if tm.servo_pwm else (None,) * 6
-        return pwm, (tm.battery.value.voltage_v if tm.battery else None)
+    def derivative(self, t: float, f: Sequence[float]) -> list[float]:
+        """:meth:`update`'s derivative (per s) as floats, not to be modified (the loop's path)."""
+        ...
 
 
 # -- estimator ------------------------------------------------------------------------------
@@ -236,8 +146,10 @@ class Estimator:
         self.depth_filter = depth_filter
         #: the heading rate from the gyro (ATTITUDE's body rates) instead of the differentiator
         self.yaw_rate_gyro = yaw_rate_gyro
-        self._eta = np.full(6, np.nan)
-        self._eta_dot = np.zeros(6)
+        # plain floats (nan: never measured): numpy's per-call overhead on 6 values is most
+        # of the cost of a step; the arrays are built once, for the estimate
+        self._eta = [math.nan] * 6
+        self._eta_dot = [0.0] * 6
         self._depth_seen: float | None = None
         self._att_seen: float | None = None
         self._pos_seen: float | None = None
@@ -246,40 +158,43 @@ class Estimator:
 
     def update(self, m: Measurement) -> Estimate:
         d, a, pos = m.depth, m.attitude, m.position
-        depth = m.depth_m
+        eta, eta_dot = self._eta, self._eta_dot
         kf = self.depth_filter
         if kf is not None:
             kf.predict(m)
-        if d is not None and depth is not None and d.t_rx != self._depth_seen:
+        if d is not None and d.t_rx != self._depth_seen and math.isfinite(d.value):  # (m.depth_m, inlined)
+            depth = float(d.value)
             self._depth_seen = d.t_rx
-            self._eta[Z] = depth
+            eta[Z] = depth
             if depth != self._depth_fed or d.t_vehicle_s - self._depth_fed_t >= self.REPEAT_HOLD_S:
                 self._depth_fed, self._depth_fed_t = depth, d.t_vehicle_s
                 if kf is not None:
                     kf.correct(d, depth)
                 else:
-                    _, rate = self.diff_depth.update(d.t_vehicle_s, [depth])
-                    self._eta_dot[Z] = rate[0]
+                    eta_dot[Z] = self.diff_depth.derivative(d.t_vehicle_s, [depth])[0]
         if a is not None and a.t_rx != self._att_seen:
             self._att_seen = a.t_rx
             att = a.value
             yaw_c = self.yaw_unwrapper.update(att.yaw_rad)
-            self._eta[ROLL], self._eta[PITCH], self._eta[YAW] = att.roll_rad, att.pitch_rad, att.yaw_rad
-            _, rates = self.diff_att.update(a.t_vehicle_s, [att.roll_rad, att.pitch_rad, yaw_c])
-            self._eta_dot[ROLL], self._eta_dot[PITCH], self._eta_dot[YAW] = rates
+            eta[ROLL], eta[PITCH], eta[YAW] = att.roll_rad, att.pitch_rad, att.yaw_rad
+            eta_dot[ROLL], eta_dot[PITCH], eta_dot[YAW] = self.diff_att.derivative(
+                a.t_vehicle_s, [att.roll_rad, att.pitch_rad, yaw_c])
             if self.yaw_rate_gyro:
-                self._eta_dot[YAW] = euler_yaw_rate(att)
+                eta_dot[YAW] = euler_yaw_rate(att)
         if pos is not None and pos.t_rx != self._pos_seen:
             self._pos_seen = pos.t_rx
-            self._eta[X], self._eta[Y] = pos.value.x_m, pos.value.y_m
-            _, rates = self.diff_pos.update(pos.t_vehicle_s, [pos.value.x_m, pos.value.y_m])
-            self._eta_dot[X], self._eta_dot[Y] = rates
-        newest = max(x for x in (self._depth_seen, self._att_seen, -math.inf) if x is not None)
+            eta[X], eta[Y] = pos.value.x_m, pos.value.y_m
+            eta_dot[X], eta_dot[Y] = self.diff_pos.derivative(pos.t_vehicle_s, [pos.value.x_m, pos.value.y_m])
+        newest = -math.inf
+        for seen in (self._depth_seen, self._att_seen):
+            if seen is not None and seen > newest:
+                newest = seen
         state = kf.output(m) if kf is not None else None
         if state is not None:
-            self._eta[Z], self._eta_dot[Z] = state.depth_m, state.rate_mps
-        measured = np.isfinite(self._eta)
-        return Estimate(np.where(measured, self._eta, 0.0), self._eta_dot.copy(), measured, newest, state)
+            eta[Z], eta_dot[Z] = state.depth_m, state.rate_mps
+        measured = [math.isfinite(x) for x in eta]
+        return Estimate(np.array([x if ok else 0.0 for x, ok in zip(eta, measured, strict=True)]),
+                        np.array(eta_dot), np.array(measured), newest, state)
 
 
 # -- reference ------------------------------------------------------------------------------
@@ -327,12 +242,13 @@ class ReferenceStage:
     def track(self, t_s: float, est: Estimate) -> Tracking:
         ref = self._anchored_reference(est) if self._waiting or self.reference is None else self.reference
         eta_d, eta_d_dot, _ = ref.sample(t_s)
-        eta = est.eta
-        e = eta - eta_d
-        for i in ANGLES:
-            e[i] = angle_error(eta[i], eta_d[i])
-        e_dot = est.eta_dot - eta_d_dot
-        return Tracking(eta_d, eta_d_dot, np.where(self.axis_mask, e, 0.0), np.where(self.axis_mask, e_dot, 0.0))
+        # plain floats: the same subtractions (angles wrapped) as on the arrays, cheaper at n = 6
+        mask = self.axis_mask.tolist()
+        eta, d = est.eta.tolist(), eta_d.tolist()
+        eta_dot, d_dot = est.eta_dot.tolist(), eta_d_dot.tolist()
+        e = [0.0 if not mask[i] else angle_error(eta[i], d[i]) if i in ANGLES else eta[i] - d[i] for i in range(6)]
+        e_dot = [eta_dot[i] - d_dot[i] if mask[i] else 0.0 for i in range(6)]
+        return Tracking(eta_d, eta_d_dot, np.array(e), np.array(e_dot))
 
 
 # -- controller -----------------------------------------------------------------------------
@@ -391,16 +307,18 @@ class SupervisorStage:
         lat = m.latency_s
         depth, depth_age = m.depth_m, m.depth_age_s + lat
         pos_age = m.position_age_s
-        flown = {"attitude": bool(self.axis_mask[list(ANGLES)].any()), "depth": bool(self.axis_mask[Z])}
+        mask = self.axis_mask.tolist()
+        flown = {"attitude": mask[ROLL] or mask[PITCH] or mask[YAW], "depth": mask[Z]}
         decision = self.supervisor.check(m.now_s, m.link_age_s, depth_age, m.attitude_age_s + lat, depth,
                                          position_age_s=None if pos_age is None else pos_age + lat, latency_s=lat,
                                          rates=[r for r in m.rates if flown[r.source]])
-        tau = np.where(self.axis_mask & decision.mask, tau_eta, 0.0)
+        allowed, demand = decision.mask.tolist(), tau_eta.tolist()
+        tau = [demand[i] if mask[i] and allowed[i] else 0.0 for i in range(6)]
         # the heave envelope judges the depth predicted for when the demand acts
-        tau[Z] = self.supervisor.limit_heave(depth, tau[Z], est.eta_dot[Z], depth_age + self.period_s)
+        tau[Z] = self.supervisor.limit_heave(depth, tau[Z], float(est.eta_dot[Z]), depth_age + self.period_s)
         changed = decision.state != self.state
         self.state = decision.state
-        return Verdict(decision, tau, changed)
+        return Verdict(decision, np.array(tau), changed)
 
 
 # -- allocator and output -------------------------------------------------------------------
@@ -418,9 +336,8 @@ class AllocatorStage:
         self.allocator = allocator
 
     def allocate(self, eta: Vec, tau_eta: Vec) -> Command:
-        alloc = self.allocator.allocate(body_wrench(eta, tau_eta))
-        coef = np.array(alloc.coefficients, dtype=float)
-        return Command(coef, axis_commands(coef), bool(alloc.saturated))
+        coef, saturated = self.allocator.coefficients(body_wrench(eta, tau_eta))  # (a fresh array)
+        return Command(coef, axis_commands(coef), saturated)
 
 
 @dataclass(frozen=True, slots=True)
@@ -444,5 +361,5 @@ class OutputStage:
         else:
             self.output.send(cmd.axes)
             coef = cmd.coefficients
-        power = float(sum(self.curve.power_w(c) for c in coef))
+        power = float(sum(self.curve.power_w(c) for c in coef.tolist()))
         return Sent(coef, self.output.status.saturated, power)
