@@ -14,6 +14,7 @@ share the link (sysid, compid, MAV_TYPE), to name who is changing rates.
 
 from __future__ import annotations
 
+import bisect
 import math
 from collections import deque
 from dataclasses import dataclass
@@ -40,6 +41,9 @@ class RateMeter:
         self.window_s = window_s
         self._stamps: dict[str, deque[float]] = {}
         self._first: dict[str, float] = {}
+        #: types that ever got a stamp older than their newest (reordered): counted by a scan,
+        #: the others by bisection (the same count; rate_hz runs every control step)
+        self._unsorted: set[str] = set()
         self._anchor: tuple[float, float] | None = None  #: (vehicle s, rx s) of the newest stamped message
 
     def vehicle_now(self, now_rx_s: float) -> float | None:
@@ -63,6 +67,8 @@ class RateMeter:
         if q is None:
             q = self._stamps[name] = deque()
             self._first[name] = t
+        if q and not t >= q[-1]:
+            self._unsorted.add(name)
         q.append(t)
         lo = t - self.window_s
         while q and q[0] <= lo:
@@ -82,7 +88,7 @@ class RateMeter:
         if now is None:
             now = q[-1]
         lo = now - w
-        n = sum(1 for s in q if s > lo)
+        n = sum(1 for s in q if s > lo) if name in self._unsorted else len(q) - bisect.bisect_right(q, lo)
         span = min(w, max(now - self._first[name], 1e-9))
         # A stream seen for less than a window: its rate over the time it has been seen,
         # counting from the first sample (n - 1 intervals), once there are two samples.
@@ -113,6 +119,7 @@ class RateMeter:
     def reset(self) -> None:
         self._stamps.clear()
         self._first.clear()
+        self._unsorted.clear()
         self._anchor = None
 
 

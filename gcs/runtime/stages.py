@@ -4,8 +4,9 @@
 
 :class:`Telemetry` (:mod:`gcs.runtime.telemetry`) reads the newest samples from the vehicle
 facade; :class:`Estimator` turns them into the pose ``eta`` and its rate ``eta_dot`` (the
-differentiators, paper eq. 38, the repeated-reading hold and the yaw unwrapper); :class:`ReferenceStage` gives
-``eta_d`` (eq. 31-32), anchored at the first measurement, and the tracking error;
+differentiators, paper eq. 38, the repeated-reading hold and the yaw unwrapper);
+:class:`ReferenceStage` gives ``eta_d`` (eq. 31-32), anchored at the first measurement, and
+the tracking error;
 :class:`ControllerStage` runs the control law (eq. 22-29, 33) and owns its (re)start and
 the current t_b; :class:`SupervisorStage` masks what may not be commanded now;
 :class:`AllocatorStage` maps the earth-frame demand to thruster coefficients (eq. 8-17,
