@@ -6,7 +6,6 @@ heartbeat always does), so the waits below poll with a wall-clock guard.
 """
 
 import asyncio
-import time
 
 import numpy as np
 import pytest
@@ -15,18 +14,11 @@ from numpy.testing import assert_array_equal
 from gcs.link.codec import Codec, mavlink
 from gcs.runtime.operator import CommandRefused, Operator, OperatorState
 from gcs.runtime.runner import sim_session
+from tests.waiting import until
 
 from .conftest import PROFILES
 
 TUNED = PROFILES / "tuned-smcft-50hz.yaml"
-
-
-async def until(cond, what: str, wall_s: float = 20.0) -> None:
-    t0 = time.monotonic()
-    while not cond():
-        if time.monotonic() - t0 > wall_s:
-            pytest.fail(f"timed out after {wall_s:g} s (wall) waiting for {what}")
-        await asyncio.sleep(0.002)
 
 
 async def sim_time_passes(op, dt_s: float) -> None:

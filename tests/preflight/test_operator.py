@@ -2,23 +2,14 @@
 check fails for the profile being started, re-checked against that profile without a new
 connection. On the lock-step simulator, no UI."""
 
-import asyncio
-import time
 
 import pytest
 
 from gcs.runtime.operator import CommandRefused, Operator
 from gcs.runtime.runner import sim_session
+from tests.waiting import until
 
 from .conftest import tuned
-
-
-async def until(cond, what: str, wall_s: float = 20.0) -> None:
-    t0 = time.monotonic()
-    while not cond():
-        if time.monotonic() - t0 > wall_s:
-            pytest.fail(f"timed out after {wall_s:g} s (wall) waiting for {what}")
-        await asyncio.sleep(0.002)
 
 
 async def test_start_waits_for_the_checks_and_refuses_a_failing_one(tmp_path):

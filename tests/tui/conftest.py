@@ -6,10 +6,11 @@ app state with a wall-clock guard; nothing asserts on wall time.
 """
 
 import asyncio
-import time
 from pathlib import Path
 
 import pytest
+
+from tests import waiting
 
 ROOT = Path(__file__).resolve().parents[2]
 PROFILES = ROOT / "profiles"
@@ -38,13 +39,12 @@ def make_app():
 
 async def until(pilot, cond, what: str, wall_s: float = 20.0) -> None:
     """Let the app (and the lock-step simulator) run until ``cond()``; fail after ``wall_s``."""
-    t0 = time.monotonic()
-    while not cond():
-        if time.monotonic() - t0 > wall_s:
-            pytest.fail(f"timed out after {wall_s:g} s (wall) waiting for {what}")
-        # not pilot.pause(): it waits for an idle screen, and the lock-step simulator keeps
-        # the loop busy, so mission time would run far past the point we wait for
-        await asyncio.sleep(0.002)
+    await waiting.until(cond, what, wall_s)
+
+
+async def mission_at(pilot, app, t_s: float) -> None:
+    """Wait until the app's mission has flown ``t_s`` seconds of mission time."""
+    await until(pilot, lambda: app.mission is not None and app.mission.snapshot.t_s >= t_s, f"t = {t_s:g} s")
 
 
 async def sim_time_passes(pilot, app, dt_s: float) -> None:

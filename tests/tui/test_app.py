@@ -16,7 +16,7 @@ from numpy.testing import assert_allclose, assert_array_equal
 from gcs.profile import load_profile
 from gcs.tui.screens import ConfirmQuit, HelpScreen
 
-from .conftest import connected, press, sim_time_passes, submit, type_into, until
+from .conftest import connected, mission_at, press, sim_time_passes, submit, type_into, until
 
 SIZE = (100, 30)
 
@@ -58,7 +58,7 @@ async def test_smcft_tb5_converges_and_the_panels_show_it(tuned_profile, make_ap
         await press(app, "s")
 
         # half-way to t_b the time-base generator is mid-way (0 < xi < 1)
-        await until(pilot, lambda: app.mission is not None and app.mission.snapshot.t_s >= 2.5, "t = 2.5 s")
+        await mission_at(pilot, app, 2.5)
         app.refresh_panels()
         xi_half = _xi(app.query_one("#controller").plain)
         assert 0.05 < xi_half < 0.95, xi_half
@@ -142,7 +142,7 @@ async def test_abort_from_the_help_screen_leaves_the_simulator_disarmed_and_neut
         await press(app, "a")
         await until(pilot, lambda: app.simulator.armed, "the simulator to arm")
         await press(app, "s")
-        await until(pilot, lambda: app.mission is not None and app.mission.snapshot.t_s >= 3.0, "t = 3 s")
+        await mission_at(pilot, app, 3.0)
         # the vertical thrusters are working at this point
         assert np.any(np.abs(np.asarray(app.simulator.sim.pwm_us) - 1500) > 25)
         await press(app, "question_mark")
@@ -197,7 +197,7 @@ async def test_quit_during_a_mission_aborts_it_and_disarms(tuned_profile, make_a
     async with app.run_test(size=SIZE) as pilot:
         await connected(pilot, app)
         await press(app, "s")  # the profile arms by itself
-        await until(pilot, lambda: app.mission is not None and app.mission.snapshot.t_s >= 2.0, "t = 2 s")
+        await mission_at(pilot, app, 2.0)
         await press(app, "ctrl+q")
         await until(pilot, lambda: isinstance(app.screen, ConfirmQuit), "the quit dialog")
         await press(app, "y")
@@ -213,7 +213,7 @@ async def test_leaving_the_app_any_way_leaves_the_vehicle_disarmed(tuned_profile
     async with app.run_test(size=SIZE) as pilot:
         await connected(pilot, app)
         await press(app, "s")
-        await until(pilot, lambda: app.mission is not None and app.mission.snapshot.t_s >= 2.0, "t = 2 s")
+        await mission_at(pilot, app, 2.0)
         assert app.simulator.armed is True
     assert app.simulator.armed is False
     assert not math.isnan(app.mission.snapshot.t_s)
@@ -244,7 +244,7 @@ async def test_new_tb_and_restart_convergence_during_a_mission(tuned_profile, ma
     async with app.run_test(size=SIZE) as pilot:
         await connected(pilot, app)
         await press(app, "s")
-        await until(pilot, lambda: app.mission is not None and app.mission.snapshot.t_s >= 6.0, "t = 6 s")
+        await mission_at(pilot, app, 6.0)
         await submit(app, "b", "3")
         m = app.mission
         assert app.profile.controller.t_b_s == 3.0
@@ -278,7 +278,7 @@ async def test_an_exception_in_the_ui_still_leaves_the_vehicle_disarmed(tuned_pr
         async with app.run_test(size=SIZE) as pilot:
             await connected(pilot, app)
             await press(app, "s")
-            await until(pilot, lambda: app.mission is not None and app.mission.snapshot.t_s >= 2.0, "t = 2 s")
+            await mission_at(pilot, app, 2.0)
             assert app.simulator.armed is True
 
             def boom():
@@ -312,7 +312,7 @@ async def test_a_signal_mid_mission_disarms_before_the_app_exits_with_1(tuned_pr
     async with app.run_test(size=SIZE) as pilot:
         await connected(pilot, app)
         await press(app, "s")
-        await until(pilot, lambda: app.mission is not None and app.mission.snapshot.t_s >= 2.0, "t = 2 s")
+        await mission_at(pilot, app, 2.0)
         assert app.simulator.armed is True
         app.leave_on_signal("SIGTERM")  # as the loop's signal handler calls it
         await until(pilot, lambda: bool(seen), "the app to be asked to exit")
@@ -341,7 +341,7 @@ async def test_a_signal_during_a_quit_waits_for_its_disarm(tuned_profile, make_a
     async with app.run_test(size=SIZE) as pilot:
         await connected(pilot, app)
         await press(app, "s")
-        await until(pilot, lambda: app.mission is not None and app.mission.snapshot.t_s >= 2.0, "t = 2 s")
+        await mission_at(pilot, app, 2.0)
         await press(app, "ctrl+q")
         await until(pilot, lambda: isinstance(app.screen, ConfirmQuit), "the quit dialog")
         await press(app, "y")

@@ -6,7 +6,7 @@ import re
 
 from tests.app.other_station import OtherStation
 
-from .conftest import connected, press, until
+from .conftest import connected, mission_at, press, until
 
 SIZE = (100, 30)
 
@@ -27,7 +27,7 @@ async def test_link_panel_shows_rates_and_the_station_slowing_them(tuned_profile
             await press(app, "a")
             await until(pilot, lambda: app.simulator.armed, "the simulator to arm")
             await press(app, "s")
-            await until(pilot, lambda: app.mission is not None and app.mission.snapshot.t_s >= 2.5, "t = 2.5 s")
+            await mission_at(pilot, app, 2.5)
             app.refresh_panels()
             link = app.query_one("#link").plain
             seen, asked = _rate(link, "ATT")
