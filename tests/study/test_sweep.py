@@ -46,7 +46,8 @@ def test_sweep_writes_rows_report_and_run_dirs(local):
         run = out / r["run_dir"]
         assert (run / "telemetry.csv").is_file() and (run / "profile.yaml").is_file()
         metrics = json.loads((run / "metrics.json").read_text())  # the row is the run's own metrics
-        assert r["depth_rmse_m"] == pytest.approx(metrics["axes"]["depth"]["rmse_m"], rel=1e-12)
+        rmse = metrics["axes"]["depth"]["rmse_m"]  # None: no window after convergence in 12 s
+        assert r["depth_rmse_m"] == (None if rmse is None else pytest.approx(rmse, rel=1e-12))
         assert r["u_rms"] == pytest.approx(metrics["u_rms"], rel=1e-12)
         flown = load_profile(run / "profile.yaml")
         assert flown.output.mode == r["params"]["output.mode"] and flown.sim.seed == r["seed"]
