@@ -1,8 +1,8 @@
 """The messages a profile needs, and whether the vehicle sends them at the rate asked.
 
-:func:`needs` lists what a mission on the profile asks for, the same table as
-:meth:`gcs.runtime.session.Session.assert_streams` with the mission's extras (a test holds
-them equal). The pre-dive check asks for each of them, and for every depth source besides
+:func:`needs` lists what a mission on the profile asks for, the same table the mission
+sends (:func:`gcs.runtime.build.stream_rates_hz`), with the least rate each can fly on. The
+pre-dive check asks for each of them, and for every depth source besides
 (the alternatives an operator can switch to), at that rate, measures what arrives, and
 restores what was there before (:mod:`gcs.preflight.observe`). Pure functions here.
 """
@@ -11,8 +11,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from gcs.link.codec import mavlink
 from gcs.preflight.checks import Check, Observation, Probe
 from gcs.profile import Profile
+from gcs.runtime.build import DEPTH_MSG_IDS, DEPTH_RATE_HZ, IMU_MSG_IDS, IMU_RATE_HZ, stream_rates_hz
 from gcs.vehicle import DEPTH_SOURCES
 
 __all__ = ["Need", "needs", "probe_rates", "signal_checks", "positioning", "OK_SHARE"]
@@ -20,10 +22,6 @@ __all__ = ["Need", "needs", "probe_rates", "signal_checks", "positioning", "OK_S
 #: a rate counts as had when it reaches this share of the asked rate (less half a hertz for
 #: the counting of slow streams over a short window)
 OK_SHARE = 0.85
-#: what a mission asks for every depth source it could switch to (Hz), as for its own
-DEPTH_RATE_HZ = 50.0
-#: the IMU the depth filter fuses is asked at this rate (gcs.runtime.build.IMU_RATE_HZ)
-IMU_RATE_HZ = 100.0
 #: the IMU messages estimator.imu can name
 IMU_MESSAGES = ("RAW_IMU", "SCALED_IMU2")
 
@@ -47,22 +45,27 @@ def needs(profile: Profile) -> list[Need]:
     """What a mission on ``profile`` asks the vehicle for (Session.assert_streams and the
     mission's extras), with the least rate each can fly on: a fresh sample well inside the
     supervisor's staleness limit (two per ``safety.*_stale_s``)."""
-    rate = profile.loop.rate_hz
     s = profile.safety
-    z_driven = "z" in profile.controller.axes
-    attitude_hz = rate if profile.loop.trigger == "sample" else min(200.0, max(2.0 * rate, 50.0))
-    out = [Need("ATTITUDE", attitude_hz, 2.0 / s.attitude_stale_s,
-                "attitude, loop trigger" if profile.loop.trigger == "sample" else "attitude")]
+    axes = profile.controller.axes
     src = profile.mission.depth_source
-    out.append(Need(_source_message(src), DEPTH_RATE_HZ, 2.0 / s.depth_stale_s if z_driven else 0.0,
-                    "depth (mission.depth_source)"))
-    out.append(Need("SERVO_OUTPUT_RAW", min(rate, 10.0), 0.0, "thruster outputs, logged"))
-    out.append(Need("SYS_STATUS", 2.0, 0.0, "battery and sensor health"))
-    if any(a in profile.controller.axes for a in ("x", "y")) and src != "local_position_ned":
-        out.append(Need("LOCAL_POSITION_NED", DEPTH_RATE_HZ, 2.0 / s.depth_stale_s, "x/y position"))
     e = profile.estimator
-    if e.depth == "kalman" and e.imu != "none":
-        out.append(Need(e.imu.upper(), IMU_RATE_HZ, 0.0, "IMU for the depth filter (estimator.imu)"))
+    imu = e.imu if e.depth == "kalman" and e.imu != "none" else None
+    xy = any(a in axes for a in ("x", "y"))
+    asked = {mavlink.mavlink_map[i].msgname: hz for i, hz in stream_rates_hz(
+        profile.loop.rate_hz, profile.loop.trigger, DEPTH_MSG_IDS[src], xy,
+        None if imu is None else IMU_MSG_IDS[imu]).items()}
+    sample = profile.loop.trigger == "sample"
+    out = [Need("ATTITUDE", asked["ATTITUDE"], 2.0 / s.attitude_stale_s,
+                "attitude, loop trigger" if sample else "attitude")]
+    depth = _source_message(src)
+    out.append(Need(depth, asked[depth], 2.0 / s.depth_stale_s if "z" in axes else 0.0,
+                    "depth (mission.depth_source)"))
+    out.append(Need("SERVO_OUTPUT_RAW", asked["SERVO_OUTPUT_RAW"], 0.0, "thruster outputs, logged"))
+    out.append(Need("SYS_STATUS", asked["SYS_STATUS"], 0.0, "battery and sensor health"))
+    if xy and src != "local_position_ned":
+        out.append(Need("LOCAL_POSITION_NED", asked["LOCAL_POSITION_NED"], 2.0 / s.depth_stale_s, "x/y position"))
+    if imu is not None:
+        out.append(Need(imu.upper(), asked[imu.upper()], 0.0, "IMU for the depth filter (estimator.imu)"))
     return out
 
 

@@ -74,6 +74,28 @@ DEPTH_MSG_IDS = {
 IMU_MSG_IDS = {"raw_imu": mavlink.MAVLINK_MSG_ID_RAW_IMU, "scaled_imu2": mavlink.MAVLINK_MSG_ID_SCALED_IMU2}
 #: Hz asked for the IMU message the depth filter fuses (ArduSub streams it at up to ~100 Hz)
 IMU_RATE_HZ = 100.0
+#: Hz asked for the depth source (and LOCAL_POSITION_NED when x/y are flown)
+DEPTH_RATE_HZ = 50.0
+
+
+def stream_rates_hz(rate_hz: float, trigger: str, depth_msg_id: int, position: bool,
+                    imu_msg_id: int | None) -> dict[int, float]:
+    """Message id -> Hz a mission asks the vehicle for (:meth:`Session.assert_streams` sends
+    them in this order; the pre-dive check probes the same table). ATTITUDE is asked faster
+    than a fixed-schedule loop (a sample then waits at most a fraction of a period on the
+    vehicle before it is sent) and at the loop's rate when each ATTITUDE triggers a step;
+    ``position``: LOCAL_POSITION_NED for x/y; ``imu_msg_id``: the depth filter's IMU."""
+    wanted = {
+        mavlink.MAVLINK_MSG_ID_ATTITUDE: rate_hz if trigger == "sample" else min(200.0, max(2.0 * rate_hz, 50.0)),
+        depth_msg_id: DEPTH_RATE_HZ,
+        mavlink.MAVLINK_MSG_ID_SERVO_OUTPUT_RAW: min(rate_hz, 10.0),
+        mavlink.MAVLINK_MSG_ID_SYS_STATUS: 2.0,
+    }
+    if position:
+        wanted[mavlink.MAVLINK_MSG_ID_LOCAL_POSITION_NED] = DEPTH_RATE_HZ
+    if imu_msg_id is not None:
+        wanted[imu_msg_id] = IMU_RATE_HZ
+    return wanted
 
 
 @dataclass(frozen=True)
@@ -106,9 +128,10 @@ class Plan:
     ready_timeout_s: float = 30.0  #: s to wait for the vehicle's EKF before refusing
 
     @property
-    def extra_streams(self) -> dict[int, float]:
-        """Message id -> Hz the estimator needs beyond the loop's own streams."""
-        return {IMU_MSG_IDS[self.imu_source]: IMU_RATE_HZ} if self.imu_source else {}
+    def streams(self) -> dict[int, float]:
+        """Message id -> Hz the mission asks the vehicle for (:func:`stream_rates_hz`)."""
+        return stream_rates_hz(self.rate_hz, self.trigger, self.depth_msg_id, self.uses_xy,
+                               IMU_MSG_IDS[self.imu_source] if self.imu_source else None)
 
     @property
     def uses_xy(self) -> bool:

@@ -23,7 +23,6 @@ from typing import Any
 from gcs.control import YAW, Z
 from gcs.control.feasibility import ReferenceBound, check_initial_error
 from gcs.errors import MissionError
-from gcs.link.codec import mavlink
 from gcs.runlog import RunLog
 from gcs.runtime.build import Plan, build_stages
 from gcs.runtime.readiness import not_ready
@@ -139,11 +138,7 @@ class Mission:
             await sess.arm(retry_for_s=p.arm_retry_s)  # notes "armed"
 
     async def assert_streams(self) -> None:
-        p = self.plan
-        extra = dict(p.extra_streams)
-        if p.trigger == "sample":  # one step per ATTITUDE: the loop runs at the attitude's rate
-            extra[mavlink.MAVLINK_MSG_ID_ATTITUDE] = p.rate_hz
-        await self.session.assert_streams(p.rate_hz, p.depth_msg_id, position=p.uses_xy, extra=extra)
+        await self.session.assert_streams(self.plan.streams)
 
     #: how often (s) the readiness rule is re-evaluated while waiting
     READY_POLL_S = 0.1

@@ -110,23 +110,10 @@ class Session:
             self.note("signing set up on the vehicle")
         self.connected = True
 
-    async def assert_streams(self, rate_hz: float, depth_msg_id: int, position: bool = False,
-                             extra: Mapping[int, float] | None = None) -> None:
-        """Ask for the message rates a loop at ``rate_hz`` needs (again after any reconnect);
-        ``position``: also LOCAL_POSITION_NED (x/y control); ``extra``: message id -> Hz for
-        what the estimator or the loop's trigger needs (overrides the defaults). Never waits
-        for a message to arrive: the checks that need one do, with their own timeouts."""
-        # Faster than the loop: a sample then waits at most a fraction of a period on the
-        # vehicle before it is sent (the sensor's own rate is the vehicle's business).
-        wanted = {
-            mavlink.MAVLINK_MSG_ID_ATTITUDE: min(200.0, max(2.0 * rate_hz, 50.0)),
-            depth_msg_id: 50.0,
-            mavlink.MAVLINK_MSG_ID_SERVO_OUTPUT_RAW: min(rate_hz, 10.0),
-            mavlink.MAVLINK_MSG_ID_SYS_STATUS: 2.0,
-        }
-        if position:
-            wanted[mavlink.MAVLINK_MSG_ID_LOCAL_POSITION_NED] = 50.0
-        wanted.update(extra or {})
+    async def assert_streams(self, wanted: Mapping[int, float]) -> None:
+        """Ask for each message id's rate in ``wanted`` (Hz; the mission's table,
+        :func:`gcs.runtime.build.stream_rates_hz`), again after any reconnect. Never waits for
+        a message to arrive: the checks that need one do, with their own timeouts."""
         for msg_id, hz in wanted.items():
             try:
                 res = await self.vehicle.set_message_interval(msg_id, hz)
