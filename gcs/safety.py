@@ -97,6 +97,7 @@ class Supervisor:
     #: the latch ends the mission (a rate not restored: nothing the operator can reset in flight
     #: brings it back); a heartbeat-loss latch keeps the mission neutral until a restart
     ends_mission: bool = False
+    latched_at_s: float | None = None  #: clock s of the latch
     events: list[tuple[float, str]] = field(default_factory=list)
     _last_state: str = "ok"
     _depth_value: float | None = None
@@ -118,12 +119,14 @@ class Supervisor:
         if self.latched_reason is None:
             self.latched_reason = self._last_state = why
             self.ends_mission = ends_mission
+            self.latched_at_s = t
             self.events.append((t, why))
 
     def reset(self) -> None:
         """The operator's restart after a latched stop."""
         self.latched_reason = None
         self.ends_mission = False
+        self.latched_at_s = None
 
     def check(
         self,

@@ -83,7 +83,6 @@ class Mission:
             self.observers.append(RunLogObserver(runlog))
         self.last: StepRecord | None = None  #: the last step's record
         self._stop_reason: str | None = None
-        self._latched_at_s: float | None = None  #: mission time (s) the supervisor latched
         self._command: Restart | None = None
         self._reboots_at_start = 0
         self._was_armed = False
@@ -287,18 +286,15 @@ class Mission:
         self._check_vehicle(now)
         if self._stop_reason is not None:
             return self._stop_reason
-        latched = self.supervisor.latched_reason
-        if latched is None or not self.supervisor.ends_mission:
-            self._latched_at_s = None  # (an operator's reset clears the latch)
-        else:
-            # A latch that ends the mission (a stream rate not restored): after LATCH_END_S of
-            # neutral the mission ends with the reason (exit 1) instead of idling neutral to the
-            # end of its duration. A heartbeat-loss latch stays: our neutral keeps the vehicle
-            # armed and still until the operator restarts.
-            if self._latched_at_s is None:
-                self._latched_at_s = t_m
-            elif t_m - self._latched_at_s >= self.LATCH_END_S - 1e-9:
-                return f"stopped: {latched}"
+        sup = self.supervisor
+        latched = sup.latched_reason
+        # A latch that ends the mission (a stream rate not restored): after LATCH_END_S of
+        # neutral the mission ends with the reason (exit 1) instead of idling neutral to the end
+        # of its duration. A heartbeat-loss latch stays: our neutral keeps the vehicle armed and
+        # still until the operator restarts.
+        if (latched is not None and sup.ends_mission and sup.latched_at_s is not None
+                and now - sup.latched_at_s >= self.LATCH_END_S - 1e-9):
+            return f"stopped: {latched}"
         if t_m > self.plan.duration_s + 1e-9:
             return "mission complete" if latched is None else f"stopped: {latched}"
         return None
