@@ -131,6 +131,7 @@ class Vehicle:
         self._reboot_run: list[float] = []
         self._last_rx: float | None = None
         self._rtt: list[float] = []
+        self._latency_s = 0.0  # see latency_s
         #: called as listener(t_rx, severity, text) for every STATUSTEXT (the list above is trimmed)
         self.statustext_listeners: list[Callable[[float, int, str], None]] = []
         #: called as listener(t_rx) for every new ATTITUDE (a sample-synchronous loop wakes on it)
@@ -231,6 +232,8 @@ class Vehicle:
                 if 0.0 <= rtt < 30.0:
                     self._rtt.append(rtt)
                     del self._rtt[:-self.RTT_WINDOW]
+                    r = sorted(self._rtt)  # here, not per read: every control step reads it
+                    self._latency_s = r[len(r) // 2] / 2.0
         elif mtype == "COMMAND_ACK":
             self._acks[msg.command] = (msg.result, t)
         elif mtype == "PARAM_VALUE":
@@ -261,10 +264,7 @@ class Vehicle:
     @property
     def latency_s(self) -> float:
         """One-way link latency estimate (s): half the median TIMESYNC round trip; 0 if none."""
-        if not self._rtt:
-            return 0.0
-        r = sorted(self._rtt)
-        return r[len(r) // 2] / 2.0
+        return self._latency_s
 
     def send_timesync(self) -> None:
         """Ask the vehicle for a TIMESYNC answer; its round trip feeds :attr:`latency_s`."""

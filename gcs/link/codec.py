@@ -67,7 +67,7 @@ class Codec:
     def __init__(self, sysid: int, compid: int) -> None:
         self.mav = mavlink.MAVLink(None, srcSystem=sysid, srcComponent=compid)
         self._rx = mavlink.MAVLink(None, srcSystem=sysid, srcComponent=compid)  # never holds a key
-        self._rx.robust_parsing = True
+        self._buf = bytearray()  # bytes of a frame not complete yet
         self.rx_messages = 0
         self.bad_bytes = 0
         self.tx_messages = 0
@@ -128,20 +128,51 @@ class Codec:
         """Feed raw bytes; return the complete, valid messages they finish.
 
         Garbage is counted in :attr:`bad_bytes` and dropped; partial frames are kept for the
-        next call.
+        next call. Frames are split here, as pymavlink's robust parser splits them (a run of
+        bytes that start no frame is garbage; a frame with a bad CRC, unknown incompat flags
+        or that pymavlink cannot unpack is garbage as a whole), and each is decoded by
+        pymavlink's ``decode`` (CRC, signature block, payload): its ``parse_buffer`` walks
+        the buffer through several Python calls per byte run, which was half the cost of a
+        frame on the control loop's path.
         """
+        buf = self._buf
+        buf += data
         out: list[mavlink.MAVLink_message] = []
-        try:
-            msgs = self._rx.parse_buffer(data) or []
-        except Exception:  # pymavlink can raise on pathological input; never let it out
-            self.bad_bytes += len(data)
-            self._rx.buf = bytearray()
-            self._rx.buf_index = 0
-            return out
-        for m in msgs:
-            if isinstance(m, mavlink.MAVLink_bad_data):
-                self.bad_bytes += len(m.data)
+        n, i, bad = len(buf), 0, 0
+        decode = self._rx.decode
+        while i < n:
+            magic = buf[i]
+            if magic != _V2 and magic != _V1:  # not a frame start: garbage up to the next marker
+                j = min((k for k in (buf.find(_V2, i), buf.find(_V1, i)) if k >= 0), default=n)
+                bad += j - i
+                i = j
+                continue
+            if n - i < 3:
+                break
+            flags = buf[i + 2]
+            if magic == _V2:
+                size = buf[i + 1] + _V2_OVERHEAD + (_SIGNATURE_LEN if flags & _SIGNED else 0)
             else:
-                out.append(m)
+                size = buf[i + 1] + _V1_OVERHEAD
+            if n - i < size:
+                break  # the rest of this frame comes with the next bytes
+            frame = buf[i:i + size]
+            i += size
+            if magic == _V2 and flags & ~_SIGNED:
+                bad += size  # incompat flags we do not know: pymavlink refuses them too
+                continue
+            try:
+                out.append(decode(frame))
+            except Exception:  # bad CRC or length (MAVError), or anything pymavlink trips on
+                bad += size
+        del buf[:i]
+        self.bad_bytes += bad
         self.rx_messages += len(out)
         return out
+
+
+_V1, _V2 = mavlink.PROTOCOL_MARKER_V1, mavlink.PROTOCOL_MARKER_V2
+_SIGNED = mavlink.MAVLINK_IFLAG_SIGNED
+_SIGNATURE_LEN = mavlink.MAVLINK_SIGNATURE_BLOCK_LEN
+_V1_OVERHEAD = mavlink.HEADER_LEN_V1 + 2  # header and CRC around the payload
+_V2_OVERHEAD = mavlink.HEADER_LEN_V2 + 2

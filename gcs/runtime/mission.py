@@ -349,7 +349,7 @@ class Mission:
         compute_ms = (time.perf_counter() - wall0) * 1e3
         newest = est.newest_rx_s
         latency_ms = (self.clock.now() - newest) * 1e3 + compute_ms if math.isfinite(newest) else math.nan
-        st.telemetry.log_rates(meas.now_s)  # for metrics.json only: after the command is written
+        st.telemetry.after_command(meas.now_s)  # rate readings for the next step, metrics.json's log
         pwm, battery_v = st.telemetry.servo_and_battery()
         rec = StepRecord(
             t_s=t_m, clock_s=now, phase=self.phase,

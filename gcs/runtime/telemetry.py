@@ -68,6 +68,7 @@ class Telemetry:
         #: lowest seen Hz, sum of seen Hz, samples) -- metrics.json's ``link.rates_hz``
         self.rate_log: dict[str, tuple[float, float, float, int]] = {}
         self._rate_sampled = -math.inf
+        self._readings: tuple[RateReading, ...] | None = None  # for the next step (after_command)
 
     RATE_SAMPLE_S = 0.5
 
@@ -77,16 +78,22 @@ class Telemetry:
                 for name, (asked, low, total, n) in sorted(self.rate_log.items())}
 
     def read(self) -> Measurement:
+        """The newest samples now. The rate readings are those :meth:`after_command` took at the
+        end of the previous step (rates over a 2 s window do not move in one period, and
+        reading them costs more than the rest of this stage: off the command's path)."""
         v = self.vehicle
         now = v.clock.now()
         imu = v.tm.imu.get(self.imu_source) if self.imu_source else None
+        rates = self._readings if self._readings is not None else self._rates(now)
         return Measurement(now, v.depth(self.depth_source), v.tm.attitude,
                            v.tm.position_ned if self.flies_xy else None, self.flies_xy, v.link_age(), v.latency_s,
-                           imu, self._rates(now))
+                           imu, rates)
 
-    def log_rates(self, now: float) -> None:
-        """Sample :attr:`rate_log` at ``now`` (clock s, the step's) every :attr:`RATE_SAMPLE_S`:
-        for the logs only, so the loop calls it after the command is written."""
+    def after_command(self, now: float) -> None:
+        """After the step's command is written, at ``now`` (clock s, the step's): the rate
+        readings for the next step, and :attr:`rate_log` sampled every :attr:`RATE_SAMPLE_S`
+        (for the logs only)."""
+        self._readings = self._rates(now)
         if now - self._rate_sampled < self.RATE_SAMPLE_S:
             return
         self._rate_sampled = now

@@ -119,3 +119,50 @@ def test_the_gcs_entry_point_pins_mavlink2_once():
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=_clean_env(), timeout=60)
     assert r.returncode == 0, r.stderr
     assert r.stdout.split()[-4:] == ["1", "ardupilotmega", "True", "2.0"]
+
+
+def test_codec_splits_frames_as_pymavlinks_robust_parser():
+    """The codec's own frame splitter keeps what pymavlink's parse_buffer keeps and counts the
+    bytes it discards, on chunked streams of v2, v1, signed, unknown-id, bit-flipped frames and noise."""
+    rng = random.Random(7)
+    veh = Codec(1, 1)
+    signer = Codec(1, 1)
+    signer.enable_signing(bytes(range(32)), 1, 10**9)
+    v1 = mavlink.MAVLink(None, 1, 1)
+    v1.WIRE_PROTOCOL_VERSION = "1.0"
+    makers = [
+        lambda i: veh.encode(mavlink.MAVLink_attitude_message(i, 0.1, 0.2, 0.3, 0, 0, 0)),
+        lambda i: veh.encode(mavlink.MAVLink_statustext_message(6, b"hello %d" % i)),
+        lambda i: signer.encode(mavlink.MAVLink_heartbeat_message(12, 3, 81, 19, 3, 3)),
+        lambda i: bytes(mavlink.MAVLink_heartbeat_message(12, 3, 81, 19, 3, 3).pack(v1, force_mavlink1=True)),
+    ]
+    for trial in range(200):
+        data = bytearray()
+        for k in range(25):
+            r = rng.random()
+            frame = bytearray(makers[k % len(makers)](k))
+            if r < 0.6:
+                data += frame
+            elif r < 0.75:
+                data += bytes(rng.randrange(256) for _ in range(rng.randrange(1, 40)))
+            elif r < 0.9:
+                frame[rng.randrange(len(frame))] ^= 1 << rng.randrange(8)  # bad CRC, length, id or flags
+                data += frame
+            else:
+                frame[7] = 0xEE  # a message id the dialect does not know: kept, as pymavlink keeps it
+                data += frame
+        ours, ref = Codec(255, 190), mavlink.MAVLink(None, 255, 190)
+        ref.robust_parsing = True
+        got, want, want_bad, pos = [], [], 0, 0
+        while pos < len(data):
+            chunk = bytes(data[pos:pos + rng.randrange(1, 80)])
+            pos += len(chunk)
+            got += [bytes(m.get_msgbuf()) for m in ours.decode(chunk)]
+            for m in ref.parse_buffer(chunk) or []:
+                if isinstance(m, mavlink.MAVLink_bad_data):
+                    want_bad += len(m.data)
+                else:
+                    want.append(bytes(m.get_msgbuf()))
+        assert got == want, trial
+        assert ours.bad_bytes == want_bad, trial
+        assert ours.rx_messages == len(want) > 0
