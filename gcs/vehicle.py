@@ -175,16 +175,16 @@ class Vehicle:
             tm.heartbeat = Sample(Heartbeat(armed, msg.custom_mode, msg.system_status), tv, t)
             tm.heartbeats += 1
         elif mtype == "ATTITUDE":
-            vals = (msg.roll, msg.pitch, msg.yaw, msg.rollspeed, msg.pitchspeed, msg.yawspeed)
-            if all(math.isfinite(v) for v in vals):
-                tm.attitude = Sample(Attitude(*vals), tv, t)
+            r, p, y, rs, ps, ys = msg.roll, msg.pitch, msg.yaw, msg.rollspeed, msg.pitchspeed, msg.yawspeed
+            # the sum of float32 values is finite exactly when each is (NaN and inf carry through)
+            if math.isfinite(r + p + y + rs + ps + ys):
+                tm.attitude = Sample(Attitude(r, p, y, rs, ps, ys), tv, t)
                 for on_attitude in list(self.attitude_listeners):
                     on_attitude(t)
         elif mtype in ("RAW_IMU", "SCALED_IMU2"):
-            imu = imu_from(msg)
-            if all(math.isfinite(v) for v in (*imu.f_body_mps2, imu.p_rad_s, imu.q_rad_s, imu.r_rad_s)):
-                t_imu = msg.time_usec / 1e6 if mtype == "RAW_IMU" else tv
-                tm.imu[mtype.lower()] = Sample(imu, t_imu, t)
+            # (int16 fields: always finite)
+            t_imu = msg.time_usec / 1e6 if mtype == "RAW_IMU" else tv
+            tm.imu[mtype.lower()] = Sample(imu_from(msg), t_imu, t)
         elif mtype == "EKF_STATUS_REPORT":
             ekf = EkfStatus(msg.flags, msg.velocity_variance, msg.pos_vert_variance, msg.compass_variance)
             if ekf.missing:

@@ -232,17 +232,18 @@ class Link:
         before = self.codec.bad_bytes
         msgs = self.codec.decode(data)
         self.stats.bad_bytes += self.codec.bad_bytes - before
+        tlog, verifier = self.tlog, self._verifier
         for msg in msgs:
-            frame = bytes(msg.get_msgbuf())
             src = msg.get_srcSystem()
             mtype = msg.get_type()
-            if self.tlog is not None and mtype != "SETUP_SIGNING":  # it carries a key in clear
-                self.tlog.write(frame, t)
+            frame = msg.get_msgbuf()  # the received bytes (a bytearray pymavlink keeps)
+            if tlog is not None and mtype != "SETUP_SIGNING":  # it carries a key in clear
+                tlog.write(frame, t)
             if mtype in _PILOT_MSGS and src != self.vehicle_sysid:
                 # before the signature check: a second GCS is worth reporting even if the
                 # vehicle (signing on) will ignore it
-                self._pilot_input_seen(msg, frame, t)
-            if self._verifier is not None and not self._signature_ok(self._verifier, frame, src):
+                self._pilot_input_seen(msg, bytes(frame), t)
+            if verifier is not None and not self._signature_ok(verifier, bytes(frame), src):
                 continue
             if mtype == "HEARTBEAT" and src != self.vehicle_sysid and not (
                     self.vehicle_sysid is None and msg.type == mavlink.MAV_TYPE_SUBMARINE):
@@ -264,7 +265,7 @@ class Link:
             if self.vehicle_compid is None and mtype == "HEARTBEAT":
                 self.vehicle_compid = msg.get_srcComponent()
             self.stats.rx += 1
-            for handler in list(self._handlers):
+            for handler in self._handlers[:]:  # (a copy: a handler may unsubscribe)
                 handler(msg, t)
         if msgs:
             for listener in list(self.batch_listeners):
