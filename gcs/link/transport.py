@@ -129,7 +129,7 @@ class UdpTransport(Transport):
 class TcpTransport(Transport):
     """TCP client, redialled with exponential back-off (0.25 s doubling to 4 s).
 
-    Bytes are handed on in the protocol's ``data_received``, in the event loop's callback
+    Bytes are handed on in the protocol's ``buffer_updated``, in the event loop's callback
     for the socket, with no task in between: the sample loop's command leaves in the same
     callback that read the attitude.
     """
@@ -211,12 +211,21 @@ class TcpTransport(Transport):
         await super().close()
 
 
-class _Stream(asyncio.Protocol):
+class _Stream(asyncio.BufferedProtocol):
+    """Reads into one buffer of ours: a plain Protocol has asyncio allocate 256 KiB per read
+    (its ``max_size``) for the few hundred bytes a telemetry burst carries."""
+
+    BUFFER_SIZE = 65536
+
     def __init__(self, owner: TcpTransport) -> None:
         self.owner = owner
+        self._buf = memoryview(bytearray(self.BUFFER_SIZE))
 
-    def data_received(self, data: bytes) -> None:
-        self.owner._received(data)
+    def get_buffer(self, sizehint: int) -> memoryview:
+        return self._buf
+
+    def buffer_updated(self, nbytes: int) -> None:
+        self.owner._received(bytes(self._buf[:nbytes]))
 
     def connection_lost(self, exc: Exception | None) -> None:
         self.owner._lost()
