@@ -1,16 +1,16 @@
 """Loop latency: newest ATTITUDE in -> command out, the app against a bare pymavlink echo.
 
-Run: ``python benchmarks/loop_latency.py [--seconds 15] [--rate 50]``. Prints p50/p99 (ms)
-for each client and the app/echo ratios; asserts nothing (timings on a shared machine are
-noisy).
+Run: ``python benchmarks/loop_latency.py [--seconds 10] [--rounds 3] [--rate 50]``. Prints
+p50/p99 (ms) for each client and the app/echo ratios, per round and over all rounds; asserts
+nothing (timings on a shared machine are noisy).
 
 One peer process speaks real MAVLink over TCP on localhost: it runs the embedded ArduSub
 simulator (:func:`gcs.runtime.runner.make_simulator`, advanced in real time in 1 ms ticks),
 sends each ATTITUDE frame on its own and stamps it (``time.perf_counter``) just before the
 write, and stamps every MANUAL_CONTROL as it is read. The latency of one attitude is the
 time from its write to the first MANUAL_CONTROL read after it, so both clients are timed by
-the same clock, over the same two TCP hops, in the same run. Clients, one after the other,
-each on a fresh vehicle:
+the same clock, over the same two TCP hops, in the same run. Clients, one after the other
+in each round, each on a fresh vehicle:
 
 * ``echo``: pymavlink's ``mavutil`` connection: receive ATTITUDE, send MANUAL_CONTROL;
 * ``app sample``: ``gcs`` flying ``profiles/tuned-smcft-50hz.yaml`` with ``loop.trigger: sample``;
@@ -131,15 +131,21 @@ def _app(port: int, seconds: float, rate_hz: float, trigger: str, profile_path: 
 TRIM_START_S, TRIM_END_S = 1.0, 0.5
 
 
-def _pct(lat: list[tuple[float, float]]) -> tuple[float, float, int]:
+def _trimmed(lat: list[tuple[float, float]]) -> list[float]:
+    """The latencies (ms) of one client's stream without its first and last seconds."""
     t0, t1 = lat[0][0] + TRIM_START_S, lat[-1][0] - TRIM_END_S
-    a = np.asarray([v for t, v in lat if t0 <= t <= t1]) * 1e3
+    return [v * 1e3 for t, v in lat if t0 <= t <= t1]
+
+
+def _pct(lat_ms: list[float]) -> tuple[float, float, int]:
+    a = np.asarray(lat_ms)
     return float(np.percentile(a, 50)), float(np.percentile(a, 99)), a.size
 
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--seconds", type=float, default=15.0, help="per client (default 15)")
+    ap.add_argument("--seconds", type=float, default=10.0, help="per client and round (default 10)")
+    ap.add_argument("--rounds", type=int, default=3, help="rounds of all clients, interleaved (default 3)")
     ap.add_argument("--rate", type=float, default=50.0, help="ATTITUDE and loop rate, Hz (default 50)")
     ap.add_argument("--profile", default="profiles/tuned-smcft-50hz.yaml")
     args = ap.parse_args(argv)
@@ -147,27 +153,36 @@ def main(argv: list[str] | None = None) -> int:
     port_q: mp.Queue = ctx.Queue()
     out_q: mp.Queue = ctx.Queue()
     clients = ("echo", "app sample", "app fixed")
-    peer = ctx.Process(target=_peer, args=(port_q, out_q, len(clients), args.profile), daemon=True)
+    peer = ctx.Process(target=_peer, args=(port_q, out_q, len(clients) * args.rounds, args.profile), daemon=True)
     peer.start()
     port = port_q.get(timeout=30)
-    results: dict[str, tuple[float, float, int]] = {}
-    for name in clients:
-        if name == "echo":
-            _echo(port, args.seconds, args.rate)
-        else:
-            reason = _app(port, args.seconds, args.rate, name.split()[1], args.profile)
-            print(f"{name}: mission ended: {reason}")
-        results[name] = _pct(out_q.get(timeout=30))
+    # Interleaved rounds: the machine's state drifts over a minute (the echo's own p50 moved
+    # 0.17-0.40 ms between runs on one machine), so each ratio is taken within one round.
+    kept: dict[str, list[float]] = {name: [] for name in clients}
+    rounds: list[dict[str, tuple[float, float, int]]] = []
+    for _ in range(args.rounds):
+        row: dict[str, tuple[float, float, int]] = {}
+        for name in clients:
+            if name == "echo":
+                _echo(port, args.seconds, args.rate)
+            else:
+                reason = _app(port, args.seconds, args.rate, name.split()[1], args.profile)
+                if reason != "mission complete":
+                    print(f"{name}: mission ended: {reason}")
+            lat = _trimmed(out_q.get(timeout=30))
+            kept[name] += lat
+            row[name] = _pct(lat)
+        rounds.append(row)
     peer.join(timeout=10)
-    print(f"\nnewest ATTITUDE in -> MANUAL_CONTROL out, TCP on localhost, {args.rate:g} Hz, "
-          f"{args.seconds:g} s per client")
-    print(f"{'client':<12} {'p50 ms':>8} {'p99 ms':>8} {'samples':>8}")
-    for name, (p50, p99, n) in results.items():
-        print(f"{name:<12} {p50:8.3f} {p99:8.3f} {n:8d}")
-    e50, e99, _ = results["echo"]
-    for name in clients[1:]:
-        p50, p99, _ = results[name]
-        print(f"{name}: {p50 / e50:.2f}x the echo at p50, {p99 / e99:.2f}x at p99")
+    print(f"newest ATTITUDE in -> MANUAL_CONTROL out, TCP on localhost, {args.rate:g} Hz, "
+          f"{args.rounds} rounds of {args.seconds:g} s per client")
+    print(f"{'round':<6} {'client':<12} {'p50 ms':>8} {'p99 ms':>8} {'samples':>8} {'p50/echo':>9} {'p99/echo':>9}")
+    for i, row in enumerate([*rounds, {name: _pct(v) for name, v in kept.items()}]):
+        e50, e99, _ = row["echo"]
+        label = str(i + 1) if i < len(rounds) else "all"
+        for name, (p50, p99, n) in row.items():
+            ratio = "" if name == "echo" else f"{p50 / e50:9.2f} {p99 / e99:9.2f}"
+            print(f"{label:<6} {name:<12} {p50:8.3f} {p99:8.3f} {n:8d} {ratio}")
     return 0
 
 
