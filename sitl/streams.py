@@ -35,10 +35,34 @@ GROUP_MESSAGES: dict[str, tuple[int, ...]] = {
 
 _GROUP_OF: dict[int, str] = {mid: g for g, mids in GROUP_MESSAGES.items() for mid in mids}
 
-#: Every message that can be streamed, in the order they are sent within one tick.
-STREAMED_MESSAGES: tuple[int, ...] = (mavlink.MAVLINK_MSG_ID_HEARTBEAT,) + tuple(
-    mid for g, _sid, _rate in STREAM_GROUPS for mid in GROUP_MESSAGES[g]
-) + (mavlink.MAVLINK_MSG_ID_AUTOPILOT_VERSION,)
+#: Every message that can be streamed, in the order they are sent within one tick: the order
+#: of ArduPilot's ``ap_message`` enum (libraries/GCS_MAVLink/ap_message.h), in which
+#: GCS_MAVLINK sends the messages of one deferred-message bucket. The firmware tlogs agree
+#: (ArduSub 4.7, four runs: ATTITUDE before the GLOBAL_POSITION_INT of the same millisecond
+#: in 5,764 of 5,767 ticks). Messages of different intervals are in different buckets, which
+#: the firmware sends most-overdue first; sending them in the same enum order is an
+#: assumption (not checked for RAW_IMU / SCALED_IMU2, which those runs did not ask for).
+STREAMED_MESSAGES: tuple[int, ...] = (
+    mavlink.MAVLINK_MSG_ID_HEARTBEAT,
+    mavlink.MAVLINK_MSG_ID_AHRS2,
+    mavlink.MAVLINK_MSG_ID_ATTITUDE,
+    mavlink.MAVLINK_MSG_ID_GLOBAL_POSITION_INT,  # MSG_LOCATION
+    mavlink.MAVLINK_MSG_ID_VFR_HUD,
+    mavlink.MAVLINK_MSG_ID_SYS_STATUS,
+    mavlink.MAVLINK_MSG_ID_SERVO_OUTPUT_RAW,
+    mavlink.MAVLINK_MSG_ID_RC_CHANNELS,
+    mavlink.MAVLINK_MSG_ID_RAW_IMU,
+    mavlink.MAVLINK_MSG_ID_SCALED_IMU2,
+    mavlink.MAVLINK_MSG_ID_SCALED_PRESSURE,
+    mavlink.MAVLINK_MSG_ID_SCALED_PRESSURE2,
+    mavlink.MAVLINK_MSG_ID_SYSTEM_TIME,
+    mavlink.MAVLINK_MSG_ID_EKF_STATUS_REPORT,
+    mavlink.MAVLINK_MSG_ID_LOCAL_POSITION_NED,  # MSG_LOCAL_POSITION
+    mavlink.MAVLINK_MSG_ID_NAMED_VALUE_FLOAT,  # MSG_NAMED_FLOAT
+    mavlink.MAVLINK_MSG_ID_AUTOPILOT_VERSION,
+)
+assert set(STREAMED_MESSAGES) == {mavlink.MAVLINK_MSG_ID_HEARTBEAT, mavlink.MAVLINK_MSG_ID_AUTOPILOT_VERSION,
+                                  *_GROUP_OF}, "every grouped message has its place in the send order"
 
 #: Shortest interval SET_MESSAGE_INTERVAL accepts (s): ATTITUDE reached 200 Hz on ArduSub
 #: SITL and 400 Hz was denied; the other messages were measured up to 50 Hz.

@@ -1,9 +1,11 @@
 """The sample-synchronous loop: a control step in the same callback that read the attitude.
 
 Each new ATTITUDE marks a sample pending (the vehicle's attitude listener); when the link
-has handled the bytes that carried it (the link's batch listener: the depth and IMU sent in
-the same vehicle tick are in by then), the step runs at once, inside the transport's data
-callback, so the command is written before anything else is read. A supervising task only
+has handled the bytes that carried it (the link's batch listener), the step runs at once,
+inside the transport's data callback, so the command is written before anything else is
+read. ArduSub sends a tick's ATTITUDE before its depth and IMU messages (ap_message order):
+those read in the same bytes are used, later ones by the next step, and the depth is always
+the estimator's latest. A supervising task only
 keeps time: it steps on the fixed schedule when no attitude has come for
 ``Mission.WATCHDOG_PERIODS`` periods (the supervisor's staleness limits then judge the
 samples, as in the fixed-rate loop), defers a sample that came sooner than

@@ -215,3 +215,22 @@ def test_streams_off_keeps_the_heartbeat_and_an_interval_restarts_one_message(gc
     gcs.run(0.5)
     c = _counts(gcs, 2.0)
     assert abs(c["ATTITUDE"] - 100) <= 1 and c["SCALED_PRESSURE2"] == 0
+
+
+def test_messages_of_one_tick_go_in_ardupilots_order(gcs):
+    """Within a tick the firmware sends in its ap_message order: ATTITUDE before the
+    GLOBAL_POSITION_INT of the same millisecond (ArduSub 4.7 tlogs: 5,764 of 5,767 ticks), and
+    both before the IMU and pressure messages. A sample-synchronous loop sees the attitude
+    first and the depth of that tick after it."""
+    for name in ("ATTITUDE", "GLOBAL_POSITION_INT", "SCALED_IMU2", "SCALED_PRESSURE2"):
+        assert _set_interval(gcs, getattr(mavlink, "MAVLINK_MSG_ID_" + name), 20000) == mavlink.MAV_RESULT_ACCEPTED
+    gcs.run(0.5)
+    ticks: dict[int, list[str]] = {}
+    for m in gcs.run(2.0, dt=0.001):
+        if hasattr(m, "time_boot_ms") and m.get_type() != "SYSTEM_TIME":
+            ticks.setdefault(m.time_boot_ms, []).append(m.get_type())
+    order = ["ATTITUDE", "GLOBAL_POSITION_INT", "SCALED_IMU2", "SCALED_PRESSURE2"]
+    full = [t for t in ticks.values() if set(order) <= set(t)]
+    assert len(full) >= 90  # 50 Hz for 2 s
+    for types in full:
+        assert [t for t in types if t in order] == order, types
