@@ -226,6 +226,8 @@ class ReferenceStage:
         self.anchor: Vec | None = None
         self._waiting = reference is None  # flown axes still to anchor
         self._anchored = np.zeros(6, dtype=bool)
+        #: the flown axes as indices, for the per-step error (plain ints: no numpy per step)
+        self._flown = tuple(i for i, on in enumerate(axis_mask.tolist()) if on)
 
     def _anchored_reference(self, est: Estimate) -> Reference6:
         """The reference, (re)built if this estimate measures axes not anchored yet."""
@@ -242,14 +244,16 @@ class ReferenceStage:
 
     def track(self, t_s: float, est: Estimate) -> Tracking:
         ref = self._anchored_reference(est) if self._waiting or self.reference is None else self.reference
-        eta_d, eta_d_dot, _ = ref.sample(t_s)
-        # plain floats: the same subtractions (angles wrapped) as on the arrays, cheaper at n = 6
-        mask = self.axis_mask.tolist()
-        eta, d = est.eta.tolist(), eta_d.tolist()
-        eta_dot, d_dot = est.eta_dot.tolist(), eta_d_dot.tolist()
-        e = [0.0 if not mask[i] else angle_error(eta[i], d[i]) if i in ANGLES else eta[i] - d[i] for i in range(6)]
-        e_dot = [eta_dot[i] - d_dot[i] if mask[i] else 0.0 for i in range(6)]
-        return Tracking(eta_d, eta_d_dot, np.array(e), np.array(e_dot))
+        d, d_dot, _ = ref.sample_floats(t_s)
+        # plain floats: the same subtractions (angles wrapped) as on the arrays, cheaper at n = 6;
+        # one array per field at the end
+        eta, eta_dot = est.eta.tolist(), est.eta_dot.tolist()
+        e = [0.0] * 6
+        e_dot = [0.0] * 6
+        for i in self._flown:
+            e[i] = angle_error(eta[i], d[i]) if i in ANGLES else eta[i] - d[i]
+            e_dot[i] = eta_dot[i] - d_dot[i]
+        return Tracking(np.array(d, dtype=float), np.array(d_dot, dtype=float), np.array(e), np.array(e_dot))
 
 
 # -- controller -----------------------------------------------------------------------------
