@@ -9,12 +9,13 @@ in normal use, and the functions do not guard against it.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import numpy as np
 
 from .base import FloatArray, VectorLike
 
-__all__ = ["J1", "J2", "J", "body_wrench"]
+__all__ = ["J1", "J2", "J", "body_wrench", "body_wrench_floats"]
 
 
 def J1(eta: VectorLike) -> FloatArray:
@@ -65,21 +66,28 @@ def body_wrench(eta: VectorLike, tau_eta: VectorLike) -> FloatArray:
     ndarray, shape (6,)
         (X, Y, Z, K, M, N) in N and N·m, body frame.
     """
-    if isinstance(eta, np.ndarray):  # tolist: the same floats, without a numpy scalar per value
-        eta = eta.tolist()
-    phi, theta, psi = float(eta[3]), float(eta[4]), float(eta[5])
+    # tolist: the same floats, without a numpy scalar per value
+    e = eta.tolist() if isinstance(eta, np.ndarray) else [float(v) for v in eta]
+    f = tau_eta.tolist() if isinstance(tau_eta, np.ndarray) else [float(v) for v in tau_eta]
+    return np.array(body_wrench_floats(e, f))
+
+
+def body_wrench_floats(eta: Sequence[float], tau_eta: Sequence[float]) -> list[float]:
+    """:func:`body_wrench` on plain floats (the control step's path): the same arithmetic,
+    a list of six floats."""
+    phi, theta, psi = eta[3], eta[4], eta[5]
     cf, sf = math.cos(phi), math.sin(phi)
     ct, st = math.cos(theta), math.sin(theta)
     cp, sp = math.cos(psi), math.sin(psi)
     tt = st / ct
-    f0, f1, f2, m0, m1, m2 = tau_eta.tolist() if isinstance(tau_eta, np.ndarray) else (float(v) for v in tau_eta)
+    f0, f1, f2, m0, m1, m2 = tau_eta
     # Written out (J1^T f, J2^T m) because building and multiplying a 6x6 array costs
     # more than the arithmetic at 10-100 Hz loop rates (see benchmarks/control_step.py).
-    return np.array([
+    return [
         cp * ct * f0 + sp * ct * f1 - st * f2,
         (-sp * cf + sf * st * cp) * f0 + (cp * cf + sf * st * sp) * f1 + sf * ct * f2,
         (sp * sf + st * cp * cf) * f0 + (-cp * sf + st * sp * cf) * f1 + cf * ct * f2,
         m0,
         sf * tt * m0 + cf * m1 + sf / ct * m2,
         cf * tt * m0 - sf * m1 + cf / ct * m2,
-    ])
+    ]

@@ -40,10 +40,10 @@ from gcs.control import (
     Y,
     Z,
     angle_error,
-    axis_commands,
-    body_wrench,
 )
+from gcs.control.allocation import axis_command_list
 from gcs.control.estimators import DepthKalman, DepthState, vertical_accel
+from gcs.control.kinematics import body_wrench_floats
 from gcs.output import Output
 from gcs.runtime.telemetry import Measurement, Telemetry
 from gcs.safety import Decision, Supervisor
@@ -330,7 +330,7 @@ class SupervisorStage:
 @dataclass(frozen=True, slots=True)
 class Command:
     coefficients: Vec  #: thruster coefficients M1..M6 in [-1, 1]
-    axes: Vec  #: ArduSub inputs (roll, pitch, yaw, throttle, forward, lateral) in [-1, 1]
+    axes: list[float]  #: ArduSub inputs (roll, pitch, yaw, throttle, forward, lateral) in [-1, 1]
     saturated: bool  #: the demand exceeded a thruster and was scaled down
 
 
@@ -341,8 +341,11 @@ class AllocatorStage:
         self.allocator = allocator
 
     def allocate(self, eta: Vec, tau_eta: Vec) -> Command:
-        coef, saturated = self.allocator.coefficients(body_wrench(eta, tau_eta))  # (a fresh array)
-        return Command(coef, axis_commands(coef), saturated)
+        # plain floats through the wrench and the thruster curve (the same floats as the array
+        # functions, see tests/control/test_float_paths.py); one array, for the record and the mixer
+        coef, saturated = self.allocator.coefficient_list(body_wrench_floats(eta.tolist(), tau_eta.tolist()))
+        coefficients = np.array(coef)
+        return Command(coefficients, axis_command_list(coefficients), saturated)
 
 
 @dataclass(frozen=True, slots=True)

@@ -1,10 +1,23 @@
 """The loop's float paths give the same floats as the array API they stand in for."""
 
+import math
+
 import numpy as np
 import pytest
 
-from gcs.control import Allocator, EulerDifferentiator, LevantDifferentiator, axis_commands
-from gcs.control.allocation import ARDUSUB_FACTORS
+from gcs.control import (
+    Allocator,
+    Constant,
+    EulerDifferentiator,
+    LevantDifferentiator,
+    Reference6,
+    Sinusoid,
+    T200Curve,
+    Waypoints,
+    axis_commands,
+    body_wrench,
+)
+from gcs.control.allocation import ARDUSUB_FACTORS, axis_command_list
 
 
 def _samples(n, steps=200, seed=3):
@@ -42,3 +55,51 @@ def test_coefficients_are_allocate_s_and_axis_commands_clip_like_numpy():
     ref[1] = 0.0
     ref = np.minimum(np.maximum(ref, -1.0), 1.0)
     np.testing.assert_array_equal(axis_commands(c), ref)
+
+
+@pytest.mark.parametrize("max_coef", [1.0, 0.8])
+def test_coefficient_list_is_the_array_path_bit_for_bit(max_coef):
+    # the float path sums pinv @ tau in numpy's order (see allocation._float_rows): same floats,
+    # scaled or not, through the dead band and past the curve's ends
+    from gcs.control.kinematics import body_wrench_floats
+
+    alloc = Allocator(max_coef=max_coef)
+    rng = np.random.default_rng(11)
+    for k in range(3000):
+        tau = rng.normal(0.0, [1e-3, 0.5, 5.0, 60.0, 300.0][k % 5], 6)
+        if k % 3 == 0:
+            tau[rng.integers(0, 6, 2)] = 0.0
+        eta = rng.normal(0.0, 0.5, 6)
+        wrench = body_wrench_floats(eta.tolist(), tau.tolist())
+        assert wrench == body_wrench(eta, tau).tolist()
+        full = alloc.allocate(np.array(wrench))
+        coef, sat = alloc.coefficient_list(wrench)
+        assert coef == full.coefficients.tolist() and sat == full.saturated
+        assert axis_command_list(full.coefficients) == axis_commands(full.coefficients).tolist()
+    nan = alloc.coefficient_list([math.nan, 0.0, 0.0, 0.0, 0.0, 0.0])[0]
+    assert np.array_equal(nan, alloc.coefficients(np.array([math.nan, 0, 0, 0, 0, 0]))[0], equal_nan=True)
+
+
+def test_coefficient_list_falls_back_to_the_array_path_for_a_dense_pinv():
+    b = np.random.default_rng(2).normal(size=(6, 6))
+    alloc = Allocator(b)
+    assert alloc._rows is None  # its rows fill the last two columns: numpy's FMA there
+    tau = [1.0, -2.0, 3.0, 0.5, -0.25, 0.125]
+    coef, sat = alloc.coefficient_list(tau)
+    ref, ref_sat = alloc.coefficients(np.array(tau))
+    assert coef == ref.tolist() and sat == ref_sat
+
+
+def test_coef_list_for_thrust_is_np_interp_s():
+    curve = T200Curve.at_voltage(13.3)
+    f = np.concatenate([np.linspace(-60.0, 60.0, 2001), curve._inv_f, [0.0, -0.0, 1e-12, -1e-12, math.inf, -math.inf]])
+    assert curve.coef_list_for_thrust(f.tolist()) == curve.coef_for_thrust(f).tolist()
+    assert [curve.coef_for_thrust(float(x)) for x in f] == curve.coef_for_thrust(f).tolist()
+    assert math.isnan(curve.coef_list_for_thrust([math.nan])[0])
+
+
+def test_reference_sample_floats_are_sample_s():
+    ref = Reference6({"z": Sinusoid(0.5, 0.2, 20.0), "yaw": Waypoints([(0.0, 0.0), (5.0, 1.0)]), 3: Constant(0.1)})
+    for t in np.linspace(-1.0, 30.0, 311).tolist():
+        arrays = ref.sample(t)
+        assert [a.tolist() for a in arrays] == list(ref.sample_floats(t))
