@@ -45,7 +45,7 @@ BoolVec = npt.NDArray[np.bool_]
 
 @dataclass(frozen=True)
 class Decision:
-    mask: BoolVec  #: (6,) bool, axes that may be commanded
+    mask: BoolVec  #: (6,) bool, axes that may be commanded (read-only)
     state: str  #: "ok" or the reasons, comma separated
     latched: bool  #: everything neutral until reset
 
@@ -103,6 +103,7 @@ class Supervisor:
     _depth_value: float | None = None
     _depth_since: float = 0.0
     _hyst: dict[str, Hysteresis] = field(default_factory=dict)
+    _decision: Decision | None = field(default=None, init=False, repr=False, compare=False)  #: the last one given
     #: a stale source is fresh again only after this many of its limits without a stale check:
     #: samples (or bursts of them) further apart than that never read fresh between two
     HOLD_LIMITS: ClassVar[float] = 2.0
@@ -149,7 +150,7 @@ class Supervisor:
             self.abort(t, f"vehicle heartbeat lost ({heartbeat_age_s:.1f} s)")
         slow = self._slow(t, rates)  # judged while latched too: an operator's restart sees rates as they are
         if self.latched_reason is not None:
-            return self._decide(t, np.zeros(6, dtype=bool), self.latched_reason, True)
+            return self._decide(t, [False] * 6, self.latched_reason, True)
         mask = [True] * 6  # plain bools, one array at the end: cheaper than numpy's indexing at n = 6
         reasons: list[str] = []
         if latency_s > lim.max_latency_s:
@@ -176,7 +177,7 @@ class Supervisor:
         if "attitude" in slow or stale:
             mask[ROLL] = mask[PITCH] = mask[YAW] = False
             reasons.append("attitude stale" if stale else slow["attitude"])
-        return self._decide(t, np.array(mask), ", ".join(reasons) or "ok", False)
+        return self._decide(t, mask, ", ".join(reasons) or "ok", False)
 
     def _slow(self, t: float, rates: Sequence[RateReading]) -> dict[str, str]:
         """The sources below their minimum rate now (source -> reason); latches the first one
@@ -195,11 +196,18 @@ class Supervisor:
                               + (f": {r.cause}" if r.cause else ""), ends_mission=True)
         return out
 
-    def _decide(self, t: float, mask: BoolVec, state: str, latched: bool) -> Decision:
+    def _decide(self, t: float, mask: list[bool], state: str, latched: bool) -> Decision:
         if state != self._last_state:
             self.events.append((t, state))
             self._last_state = state
-        return Decision(mask, state, latched)
+        # A state that holds gives the same Decision again (immutable, its mask read-only): no
+        # array and no object per check, most of a check's cost at n = 6.
+        d = self._decision
+        if d is None or d.state != state or d.latched != latched or d.mask.tolist() != mask:
+            allowed = np.array(mask, dtype=bool)
+            allowed.flags.writeable = False
+            d = self._decision = Decision(allowed, state, latched)
+        return d
 
     def limit_heave(self, depth_m: float | None, tau_z: float, rate_mps: float = 0.0, lead_s: float = 0.0) -> float:
         """Cut a heave force (N, +down) that would push further out of the envelope.

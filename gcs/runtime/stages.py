@@ -306,14 +306,16 @@ class SupervisorStage:
         self.axis_mask = axis_mask
         self.period_s = period_s
         self.state = "ok"
+        # what the mask says, once: plain bools per axis and whether each rate's source is flown
+        self._mask = axis_mask.tolist()
+        self._flown = {"attitude": self._mask[ROLL] or self._mask[PITCH] or self._mask[YAW], "depth": self._mask[Z]}
 
     def apply(self, m: Measurement, est: Estimate, tau_eta: Vec) -> Verdict:
         # A sample is older than its local receive time by the link's latency.
         lat = m.latency_s
         depth, depth_age = m.depth_m, m.depth_age_s + lat
         pos_age = m.position_age_s
-        mask = self.axis_mask.tolist()
-        flown = {"attitude": mask[ROLL] or mask[PITCH] or mask[YAW], "depth": mask[Z]}
+        mask, flown = self._mask, self._flown
         decision = self.supervisor.check(m.now_s, m.link_age_s, depth_age, m.attitude_age_s + lat, depth,
                                          position_age_s=None if pos_age is None else pos_age + lat, latency_s=lat,
                                          rates=[r for r in m.rates if flown[r.source]])
