@@ -122,17 +122,27 @@ class ManualControlOutput(_Output):
         """(x, y, z, r, s, t) for ``axes``, and whether any was clamped (the step's path: plain
         floats, no dict)."""
         g = _clamp(float(self.gain_source()), 0.05, 1.0)
-        raw = axes.tolist() if isinstance(axes, np.ndarray) else list(axes)
+        raw = axes.tolist() if isinstance(axes, np.ndarray) else axes
         isfinite = math.isfinite
-        a = [_clamp(v, -1.0, 1.0) if isfinite(v) else 0.0 for v in raw]
-        saturated = any(abs(v) >= 1.0 for v in a) or not all(isfinite(v) for v in raw)
+        # one pass: clamp to [-1, 1] (a non-finite value is 0), saturated if any reached +-1
+        # or was not finite
+        a: list[float] = []
+        saturated = False
+        for v in raw:
+            if not isfinite(v):
+                v, saturated = 0.0, True
+            elif v >= 1.0:
+                v, saturated = (1.0 if v > 1.0 else v), True
+            elif v <= -1.0:
+                v, saturated = (-1.0 if v < -1.0 else v), True
+            a.append(v)
         z = 500.0 + 500.0 * a[THROTTLE] / (g * self.thr_gain)
         r = 1000.0 * a[YAW] / g
         x = 1000.0 * a[FORWARD] / g
         y = 1000.0 * a[LATERAL] / g
-        return (int(round(_clamp(x, -_INT16, _INT16))), int(round(_clamp(y, -_INT16, _INT16))),
-                int(round(_clamp(z, -_INT16, _INT16))), int(round(_clamp(r, -_INT16, _INT16))),
-                int(round(400.0 * a[PITCH])), int(round(400.0 * a[ROLL]))), saturated
+        return (round(_clamp(x, -_INT16, _INT16)), round(_clamp(y, -_INT16, _INT16)),
+                round(_clamp(z, -_INT16, _INT16)), round(_clamp(r, -_INT16, _INT16)),
+                round(400.0 * a[PITCH]), round(400.0 * a[ROLL])), saturated
 
     def _message(self, axes: Axes) -> tuple[Any, bool]:
         (x, y, z, r, s, t), sat = self._values(axes)

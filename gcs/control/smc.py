@@ -150,7 +150,7 @@ class SlidingModeController:
         self._has_i = self.k_i != 0.0
         self._kd_nz = self.k_d != 0.0
         self._started = False
-        self._last_tau: FloatArray | None = None
+        self._last_tau: list[float] | None = None  #: the last output (a list: read only at a restart)
         self._tbg: TimeBaseGenerator | None = None
         self._Il = [0.0] * 6
         self._s0 = np.zeros(6)
@@ -231,7 +231,11 @@ class SlidingModeController:
             self._tbg = TimeBaseGenerator(t0, t0 + self.tb_s)
         self._t0 = self._t_last = t0
         self._s0 = edv + self._alpha(t0) * ev  # S(t0): S_eta(t0) = 0
-        target = self._last_tau if tau0 is None else check_vec(tau0, "tau0")
+        target: FloatArray | None = None
+        if tau0 is not None:
+            target = check_vec(tau0, "tau0")
+        elif self._last_tau is not None:
+            target = np.array(self._last_tau)
         integ = np.zeros(6)
         off = np.zeros(6)
         if target is not None:
@@ -257,6 +261,7 @@ class SlidingModeController:
         if dt < 0.0:
             raise ValueError(f"time went backwards: t={t} < previous {self._t_last}")
         sat = (None if saturated is None or saturated is False
+               else [True] * 6 if saturated is True  # the loop's flag: no array
                else saturation_mask(saturated).tolist())
         # Plain Python floats over the six axes: on (6,) arrays numpy's per-call overhead
         # (~0.5 us per operation) costs more than the arithmetic (benchmarks/control_step.py).
@@ -317,7 +322,7 @@ class SlidingModeController:
             cl_l.append(over)
         self._Il = integ_l
         self._t_last = t
-        self._last_tau = np.array(tau_l)
+        self._last_tau = tau_l
         return ControlOutput(tau_eta=np.array(tau_l), alpha=np.array(alpha, dtype=float),
                              xi=xi, s=np.array(s_l), s_eta=np.array(se_l),
                              s_r=np.array(sr_l), clamped=np.array(cl_l))
