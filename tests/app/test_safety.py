@@ -45,3 +45,13 @@ def test_envelope_cuts_only_outward_heave():
     assert sup.limit_heave(-0.01, -5.0) == 0.0
     assert sup.limit_heave(0.5, 7.0) == 7.0
     assert np.isfinite(sup.limit_heave(0.5, 7.0))
+
+
+def test_a_state_that_holds_gives_the_same_decision_and_a_change_a_new_one():
+    # the loop's path: no new array or object while nothing changes; the mask cannot be
+    # modified through the shared decision
+    sup = Supervisor(SafetyConfig(depth_stale_s=0.5, depth_frozen_s=math.inf, stale_enter_periods=1))
+    a = sup.check(0.0, 0.1, 0.1, 0.1, 0.5)
+    assert sup.check(0.1, 0.1, 0.1, 0.1, 0.5) is a and not a.mask.flags.writeable
+    b = sup.check(0.2, 0.1, 0.9, 0.1, 0.5)  # depth stale: heave masked
+    assert b is not a and not b.mask[2] and b.mask[5] and a.mask.all() and a.ok
