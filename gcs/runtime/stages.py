@@ -40,10 +40,10 @@ from gcs.control import (
     Y,
     Z,
     angle_error,
-    axis_commands,
-    body_wrench,
 )
+from gcs.control.allocation import axis_command_list
 from gcs.control.estimators import DepthKalman, DepthState, vertical_accel
+from gcs.control.kinematics import body_wrench_floats
 from gcs.output import Output
 from gcs.runtime.telemetry import Measurement, Telemetry
 from gcs.safety import Decision, Supervisor
@@ -226,6 +226,8 @@ class ReferenceStage:
         self.anchor: Vec | None = None
         self._waiting = reference is None  # flown axes still to anchor
         self._anchored = np.zeros(6, dtype=bool)
+        #: the flown axes as indices, for the per-step error (plain ints: no numpy per step)
+        self._flown = tuple(i for i, on in enumerate(axis_mask.tolist()) if on)
 
     def _anchored_reference(self, est: Estimate) -> Reference6:
         """The reference, (re)built if this estimate measures axes not anchored yet."""
@@ -242,14 +244,16 @@ class ReferenceStage:
 
     def track(self, t_s: float, est: Estimate) -> Tracking:
         ref = self._anchored_reference(est) if self._waiting or self.reference is None else self.reference
-        eta_d, eta_d_dot, _ = ref.sample(t_s)
-        # plain floats: the same subtractions (angles wrapped) as on the arrays, cheaper at n = 6
-        mask = self.axis_mask.tolist()
-        eta, d = est.eta.tolist(), eta_d.tolist()
-        eta_dot, d_dot = est.eta_dot.tolist(), eta_d_dot.tolist()
-        e = [0.0 if not mask[i] else angle_error(eta[i], d[i]) if i in ANGLES else eta[i] - d[i] for i in range(6)]
-        e_dot = [eta_dot[i] - d_dot[i] if mask[i] else 0.0 for i in range(6)]
-        return Tracking(eta_d, eta_d_dot, np.array(e), np.array(e_dot))
+        d, d_dot, _ = ref.sample_floats(t_s)
+        # plain floats: the same subtractions (angles wrapped) as on the arrays, cheaper at n = 6;
+        # one array per field at the end
+        eta, eta_dot = est.eta.tolist(), est.eta_dot.tolist()
+        e = [0.0] * 6
+        e_dot = [0.0] * 6
+        for i in self._flown:
+            e[i] = angle_error(eta[i], d[i]) if i in ANGLES else eta[i] - d[i]
+            e_dot[i] = eta_dot[i] - d_dot[i]
+        return Tracking(np.array(d, dtype=float), np.array(d_dot, dtype=float), np.array(e), np.array(e_dot))
 
 
 # -- controller -----------------------------------------------------------------------------
@@ -302,14 +306,16 @@ class SupervisorStage:
         self.axis_mask = axis_mask
         self.period_s = period_s
         self.state = "ok"
+        # what the mask says, once: plain bools per axis and whether each rate's source is flown
+        self._mask = axis_mask.tolist()
+        self._flown = {"attitude": self._mask[ROLL] or self._mask[PITCH] or self._mask[YAW], "depth": self._mask[Z]}
 
     def apply(self, m: Measurement, est: Estimate, tau_eta: Vec) -> Verdict:
         # A sample is older than its local receive time by the link's latency.
         lat = m.latency_s
         depth, depth_age = m.depth_m, m.depth_age_s + lat
         pos_age = m.position_age_s
-        mask = self.axis_mask.tolist()
-        flown = {"attitude": mask[ROLL] or mask[PITCH] or mask[YAW], "depth": mask[Z]}
+        mask, flown = self._mask, self._flown
         decision = self.supervisor.check(m.now_s, m.link_age_s, depth_age, m.attitude_age_s + lat, depth,
                                          position_age_s=None if pos_age is None else pos_age + lat, latency_s=lat,
                                          rates=[r for r in m.rates if flown[r.source]])
@@ -326,7 +332,7 @@ class SupervisorStage:
 @dataclass(frozen=True, slots=True)
 class Command:
     coefficients: Vec  #: thruster coefficients M1..M6 in [-1, 1]
-    axes: Vec  #: ArduSub inputs (roll, pitch, yaw, throttle, forward, lateral) in [-1, 1]
+    axes: list[float]  #: ArduSub inputs (roll, pitch, yaw, throttle, forward, lateral) in [-1, 1]
     saturated: bool  #: the demand exceeded a thruster and was scaled down
 
 
@@ -337,8 +343,11 @@ class AllocatorStage:
         self.allocator = allocator
 
     def allocate(self, eta: Vec, tau_eta: Vec) -> Command:
-        coef, saturated = self.allocator.coefficients(body_wrench(eta, tau_eta))  # (a fresh array)
-        return Command(coef, axis_commands(coef), saturated)
+        # plain floats through the wrench and the thruster curve (the same floats as the array
+        # functions, see tests/control/test_float_paths.py); one array, for the record and the mixer
+        coef, saturated = self.allocator.coefficient_list(body_wrench_floats(eta.tolist(), tau_eta.tolist()))
+        coefficients = np.array(coef)
+        return Command(coefficients, axis_command_list(coefficients), saturated)
 
 
 @dataclass(frozen=True, slots=True)
