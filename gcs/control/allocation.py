@@ -212,7 +212,6 @@ class Allocator:
         self.curve = T200Curve.at_voltage(14.8) if curve is None else curve
         self.max_coef = float(max_coef)
         self._pinv = np.linalg.pinv(b)
-        self._rows = _float_rows(self._pinv)
         self.max_forward_n = float(self.curve.thrust_n(self.max_coef))
         self.max_reverse_n = float(-self.curve.thrust_n(-self.max_coef))
 
@@ -230,14 +229,7 @@ class Allocator:
     def coefficient_list(self, tau_body: Sequence[float]) -> tuple[list[float], bool]:
         """:meth:`coefficients` on plain floats (the control step's path): ``tau_body`` six
         floats (N, N·m), the same coefficients as a list."""
-        rows = self._rows
-        if rows is None:  # a B whose pinv plain floats cannot sum like numpy: the array path
-            array, saturated = self.coefficients(tau_body)
-            return array.tolist(), saturated
-        t0, t1, t2, t3, t4, t5 = tau_body
-        # pinv @ tau in the order numpy's matmul sums it (see _float_rows): the same floats
-        forces = [((r0 * t0 + r2 * t2) + (r1 * t1 + r3 * t3)) + (r4 * t4 + r5 * t5)
-                  for r0, r1, r2, r3, r4, r5 in rows]
+        forces = (self._pinv @ np.array(tau_body, dtype=float)).tolist()  # numpy's matmul: the same floats
         fwd, rev = self.max_forward_n, self.max_reverse_n
         worst = max([f / fwd if f >= 0.0 else -f / rev for f in forces])
         if worst > 1.0:
@@ -266,20 +258,3 @@ class Allocator:
             coefs = np.minimum(np.maximum(coefs, -self.max_coef), self.max_coef)
         return forces, coefs, worst
 
-
-def _float_rows(pinv: FloatArray) -> tuple[tuple[float, float, float, float, float, float], ...] | None:
-    """The rows of a (n, 6) ``pinv`` as floats for :meth:`Allocator.coefficient_list`, or None
-    when plain floats cannot give numpy's result for ``pinv @ tau``.
-
-    numpy's matmul here is OpenBLAS's dgemv: per row, the products of columns 0-3 in four
-    lanes summed as (0 + 2) + (1 + 3), then columns 4 and 5 added as a fused multiply-add.
-    With at most one of a row's last two entries non-zero that FMA is a plain product and
-    sum, so ``((p0 + p2) + (p1 + p3)) + (p4 + p5)`` is the same float (B_ARDUSUB's rows have
-    three non-zero entries, for which the order matters; the float-path tests compare).
-    """
-    if pinv.ndim != 2 or pinv.shape[1] != 6 or not np.isfinite(pinv).all():
-        return None
-    rows = [tuple(r) for r in pinv.tolist()]
-    if any(r[4] != 0.0 and r[5] != 0.0 for r in rows):
-        return None
-    return tuple((r[0], r[1], r[2], r[3], r[4], r[5]) for r in rows)

@@ -59,8 +59,7 @@ def test_coefficients_are_allocate_s_and_axis_commands_clip_like_numpy():
 
 @pytest.mark.parametrize("max_coef", [1.0, 0.8])
 def test_coefficient_list_is_the_array_path_bit_for_bit(max_coef):
-    # the float path sums pinv @ tau in numpy's order (see allocation._float_rows): same floats,
-    # scaled or not, through the dead band and past the curve's ends
+    # the same floats, scaled or not, through the dead band and past the curve's ends
     from gcs.control.kinematics import body_wrench_floats
 
     alloc = Allocator(max_coef=max_coef)
@@ -80,10 +79,9 @@ def test_coefficient_list_is_the_array_path_bit_for_bit(max_coef):
     assert np.array_equal(nan, alloc.coefficients(np.array([math.nan, 0, 0, 0, 0, 0]))[0], equal_nan=True)
 
 
-def test_coefficient_list_falls_back_to_the_array_path_for_a_dense_pinv():
+def test_coefficient_list_is_the_array_path_for_a_dense_b():
     b = np.random.default_rng(2).normal(size=(6, 6))
     alloc = Allocator(b)
-    assert alloc._rows is None  # its rows fill the last two columns: numpy's FMA there
     tau = [1.0, -2.0, 3.0, 0.5, -0.25, 0.125]
     coef, sat = alloc.coefficient_list(tau)
     ref, ref_sat = alloc.coefficients(np.array(tau))
