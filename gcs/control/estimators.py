@@ -121,6 +121,9 @@ class DepthKalman:
         self._times: list[float] = []
         self._pending_a = 0.0  # input given before the first reading
         self.dropped = 0  #: measurements older than the history (not used)
+        #: the model for this n, written out (:meth:`_step`, :meth:`_correct`)
+        self._step_n = self._step3 if self.n == 3 else self._step2
+        self._correct_n = self._correct3 if self.n == 3 else self._correct2
 
     @property
     def initialised(self) -> bool:
@@ -130,18 +133,29 @@ class DepthKalman:
     def _step(self, x: _X, p: _P, a: float, dt: float) -> tuple[_X, _P]:
         """Predict over ``dt`` (s) with the input ``a`` held: ``F x + u a``, ``F P F^T + Q``,
         ``F = I + dt e0 e1^T (- h2 e0 e2^T - dt e1 e2^T with the bias)``, ``u = [h2, dt(, 0)]``."""
+        return self._step_n(x, p, a, dt, self.sigma_a**2, self.bias_walk**2)
+
+    @staticmethod
+    def _step2(x: _X, p: _P, a: float, dt: float, qa: float, qb: float) -> tuple[_X, _P]:
+        """:meth:`_step` for ``[z, w]``, ``qa = sigma_a^2`` (``qb`` unused): the loop's path
+        takes the noise once per call, not once per re-propagated node."""
         if dt <= 0.0:
             return x, p
         h2 = 0.5 * dt * dt
-        qa = self.sigma_a**2
-        if self.n == 2:
-            x0, x1 = x
-            p00, p01, p10, p11 = p
-            # A = F P (rows), then A F^T (columns)
-            a00, a01 = p00 + dt * p10, p01 + dt * p11
-            return ((x0 + dt * x1 + h2 * a, x1 + dt * a),
-                    (a00 + dt * a01 + h2 * h2 * qa, a01 + h2 * dt * qa,
-                     p10 + dt * p11 + dt * h2 * qa, p11 + dt * dt * qa))
+        x0, x1 = x
+        p00, p01, p10, p11 = p
+        # A = F P (rows), then A F^T (columns)
+        a00, a01 = p00 + dt * p10, p01 + dt * p11
+        return ((x0 + dt * x1 + h2 * a, x1 + dt * a),
+                (a00 + dt * a01 + h2 * h2 * qa, a01 + h2 * dt * qa,
+                 p10 + dt * p11 + dt * h2 * qa, p11 + dt * dt * qa))
+
+    @staticmethod
+    def _step3(x: _X, p: _P, a: float, dt: float, qa: float, qb: float) -> tuple[_X, _P]:
+        """:meth:`_step` for ``[z, w, b]``, ``qa = sigma_a^2``, ``qb = bias_walk^2``."""
+        if dt <= 0.0:
+            return x, p
+        h2 = 0.5 * dt * dt
         x0, x1, x2 = x
         p00, p01, p02, p10, p11, p12, p20, p21, p22 = p
         a00, a01, a02 = p00 + dt * p10 - h2 * p20, p01 + dt * p11 - h2 * p21, p02 + dt * p12 - h2 * p22
@@ -149,9 +163,11 @@ class DepthKalman:
         return ((x0 + dt * x1 - h2 * x2 + h2 * a, x1 - dt * x2 + dt * a, x2),
                 (a00 + dt * a01 - h2 * a02 + h2 * h2 * qa, a01 - dt * a02 + h2 * dt * qa, a02,
                  a10 + dt * a11 - h2 * a12 + dt * h2 * qa, a11 - dt * a12 + dt * dt * qa, a12,
-                 p20 + dt * p21 - h2 * p22, p21 - dt * p22, p22 + self.bias_walk**2 * dt))
+                 p20 + dt * p21 - h2 * p22, p21 - dt * p22, p22 + qb * dt))
 
     def _correct(self, x: _X, p: _P, z: float) -> tuple[_X, _P]:
+        """The measurement update with ``H = e0^T``: the general form, for any n (the filter
+        runs :meth:`_correct2` / :meth:`_correct3`, the same operations written out)."""
         n, r = self.n, self.r
         s = p[0] + r
         k = [p[i * n] / s for i in range(n)]
@@ -170,41 +186,86 @@ class DepthKalman:
             out.extend(m[i * n + j] - mi0 * k[j] + r * (k[i] * k[j]) for j in range(1, n))
         return x2, tuple(out)
 
+    @staticmethod
+    def _correct2(x: _X, p: _P, z: float, r: float) -> tuple[_X, _P]:
+        """:meth:`_correct` for n = 2, term by term (``m = (I - K H) P``, then ``m (I - K H)^T + r K K^T``)."""
+        x0, x1 = x
+        p00, p01, p10, p11 = p
+        s = p00 + r
+        k0, k1 = p00 / s, p10 / s
+        innov = z - x0
+        c = 1.0 - k0
+        m00, m01 = c * p00, c * p01
+        m10, m11 = p10 - k1 * p00, p11 - k1 * p01
+        return ((x0 + k0 * innov, x1 + k1 * innov),
+                (m00 * c + r * (k0 * k0), m01 - m00 * k1 + r * (k0 * k1),
+                 m10 * c + r * (k1 * k0), m11 - m10 * k1 + r * (k1 * k1)))
+
+    @staticmethod
+    def _correct3(x: _X, p: _P, z: float, r: float) -> tuple[_X, _P]:
+        """:meth:`_correct` for n = 3, term by term."""
+        x0, x1, x2 = x
+        p00, p01, p02, p10, p11, p12, p20, p21, p22 = p
+        s = p00 + r
+        k0, k1, k2 = p00 / s, p10 / s, p20 / s
+        innov = z - x0
+        c = 1.0 - k0
+        m00, m01, m02 = c * p00, c * p01, c * p02
+        m10, m11, m12 = p10 - k1 * p00, p11 - k1 * p01, p12 - k1 * p02
+        m20, m21, m22 = p20 - k2 * p00, p21 - k2 * p01, p22 - k2 * p02
+        return ((x0 + k0 * innov, x1 + k1 * innov, x2 + k2 * innov),
+                (m00 * c + r * (k0 * k0), m01 - m00 * k1 + r * (k0 * k1), m02 - m00 * k2 + r * (k0 * k2),
+                 m10 * c + r * (k1 * k0), m11 - m10 * k1 + r * (k1 * k1), m12 - m10 * k2 + r * (k1 * k2),
+                 m20 * c + r * (k2 * k0), m21 - m20 * k1 + r * (k2 * k1), m22 - m20 * k2 + r * (k2 * k2)))
+
     # -- inputs ----------------------------------------------------------------------------
     def predict(self, t_s: float, a_mps2: float) -> None:
         """The vertical acceleration ``a_mps2`` (m/s^2, +down, gravity removed) measured at ``t_s``
         (s): propagate the newest state to ``t_s`` and hold ``a`` from there on."""
-        if not self._nodes:
+        nodes = self._nodes
+        if not nodes:
             self._pending_a = a_mps2
             return
-        last = self._nodes[-1]
+        last = nodes[-1]
         if t_s < last.t_s:
             return  # out of order: the input is older than the state
-        x, p = self._step(last.x, last.p, last.a_mps2, t_s - last.t_s)
-        self._push(_Node(t_s, a_mps2, x, p))
+        x, p = self._step_n(last.x, last.p, last.a_mps2, t_s - last.t_s, self.sigma_a**2, self.bias_walk**2)
+        if t_s == last.t_s:
+            nodes[-1] = _Node(t_s, a_mps2, x, p)
+        else:
+            nodes.append(_Node(t_s, a_mps2, x, p))
+            self._times.append(t_s)
+            self._trim()
 
     def correct(self, t_meas_s: float, depth_m: float) -> bool:
         """A depth reading (m) describing the vehicle at ``t_meas_s`` (s; its stamp minus its
         delay). Returns False when it is older than the history (dropped)."""
-        if not self._nodes:
+        nodes, times = self._nodes, self._times
+        if not nodes:
             x0 = (depth_m,) + (0.0,) * (self.n - 1)
             self._push(_Node(t_meas_s, self._pending_a, x0, self._p0))
             return True
-        newest = self._nodes[-1].t_s
-        if t_meas_s < newest - self.history_s or t_meas_s < self._nodes[0].t_s:
+        if t_meas_s < times[-1] - self.history_s or t_meas_s < times[0]:
             self.dropped += 1
             return False
-        k = bisect.bisect_right(self._times, t_meas_s) - 1
-        base = self._nodes[k]
-        x, p = self._step(base.x, base.p, base.a_mps2, t_meas_s - base.t_s)
-        x, p = self._correct(x, p, depth_m)
-        later = self._nodes[k + 1:]
-        del self._nodes[k + 1:], self._times[k + 1:]
-        self._push(_Node(t_meas_s, base.a_mps2, x, p))
-        for node in later:  # re-propagate through the stored inputs
-            prev = self._nodes[-1]
-            x, p = self._step(prev.x, prev.p, prev.a_mps2, node.t_s - prev.t_s)
-            self._push(_Node(node.t_s, node.a_mps2, x, p))
+        k = bisect.bisect_right(times, t_meas_s) - 1
+        base = nodes[k]
+        step, qa, qb = self._step_n, self.sigma_a**2, self.bias_walk**2
+        x, p = step(base.x, base.p, base.a_mps2, t_meas_s - base.t_s, qa, qb)
+        x, p = self._correct_n(x, p, depth_m, self.r)
+        a, t_prev = base.a_mps2, t_meas_s
+        if t_meas_s == base.t_s:
+            nodes[k] = _Node(t_meas_s, a, x, p)
+        else:
+            k += 1
+            nodes.insert(k, _Node(t_meas_s, a, x, p))
+            times.insert(k, t_meas_s)
+        # re-propagate through the stored inputs, in place (the nodes are this filter's own)
+        for node in nodes[k + 1:]:
+            x, p = step(x, p, a, node.t_s - t_prev, qa, qb)
+            node.x, node.p = x, p
+            a, t_prev = node.a_mps2, node.t_s
+        self._trim()
         return True
 
     def _push(self, node: _Node) -> None:
@@ -213,9 +274,15 @@ class DepthKalman:
         else:
             self._nodes.append(node)
             self._times.append(node.t_s)
-        cut = bisect.bisect_left(self._times, node.t_s - self.history_s) - 1
-        if cut > 0:  # keep one node at or before the history's start
-            del self._nodes[:cut], self._times[:cut]
+        self._trim()
+
+    def _trim(self) -> None:
+        """Forget states older than the history from the newest, keeping one node at or
+        before its start (the order of the pushes does not matter: the cut only moves on)."""
+        times = self._times
+        cut = bisect.bisect_left(times, times[-1] - self.history_s) - 1
+        if cut > 0:
+            del self._nodes[:cut], times[:cut]
 
     # -- output ----------------------------------------------------------------------------
     def state_at(self, t_s: float) -> DepthState | None:
@@ -224,8 +291,21 @@ class DepthKalman:
         if not self._nodes:
             return None
         last = self._nodes[-1]
-        x, p = self._step(last.x, last.p, last.a_mps2, t_s - last.t_s)
-        return DepthState(x[0], x[1], x[2] if self.n == 3 else 0.0, p[0])
+        dt, x, p = t_s - last.t_s, last.x, last.p
+        if dt <= 0.0:
+            return DepthState(x[0], x[1], x[2] if self.n == 3 else 0.0, p[0])
+        # :meth:`_step`'s z, w and P[0, 0] only (the rest of P is not output), the same operations
+        h2, qa = 0.5 * dt * dt, self.sigma_a**2
+        if self.n == 2:
+            a01 = p[1] + dt * p[3]
+            return DepthState(x[0] + dt * x[1] + h2 * last.a_mps2, x[1] + dt * last.a_mps2, 0.0,
+                              p[0] + dt * p[2] + dt * a01 + h2 * h2 * qa)
+        x0, x1, x2 = x
+        a00 = p[0] + dt * p[3] - h2 * p[6]
+        a01 = p[1] + dt * p[4] - h2 * p[7]
+        a02 = p[2] + dt * p[5] - h2 * p[8]
+        return DepthState(x0 + dt * x1 - h2 * x2 + h2 * last.a_mps2, x1 - dt * x2 + dt * last.a_mps2, x2,
+                          a00 + dt * a01 - h2 * a02 + h2 * h2 * qa)
 
     @property
     def gain(self) -> Vec:

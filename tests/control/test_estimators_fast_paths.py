@@ -1,0 +1,136 @@
+"""The depth Kalman's written-out n = 2 / n = 3 paths give the general form's bits, step by step
+and over a whole run of delayed readings (against the history handling as first written)."""
+
+import bisect
+import random
+
+import pytest
+
+from gcs.control.estimators import DepthKalman, _Node
+
+
+class _FirstWritten(DepthKalman):
+    """The filter as first written: ``_step`` reading the noises itself, the general
+    ``_correct``, a new node per re-propagated state and a trim at every push."""
+
+    def _step(self, x, p, a, dt):
+        if dt <= 0.0:
+            return x, p
+        h2 = 0.5 * dt * dt
+        qa = self.sigma_a**2
+        if self.n == 2:
+            x0, x1 = x
+            p00, p01, p10, p11 = p
+            a00, a01 = p00 + dt * p10, p01 + dt * p11
+            return ((x0 + dt * x1 + h2 * a, x1 + dt * a),
+                    (a00 + dt * a01 + h2 * h2 * qa, a01 + h2 * dt * qa,
+                     p10 + dt * p11 + dt * h2 * qa, p11 + dt * dt * qa))
+        x0, x1, x2 = x
+        p00, p01, p02, p10, p11, p12, p20, p21, p22 = p
+        a00, a01, a02 = p00 + dt * p10 - h2 * p20, p01 + dt * p11 - h2 * p21, p02 + dt * p12 - h2 * p22
+        a10, a11, a12 = p10 - dt * p20, p11 - dt * p21, p12 - dt * p22
+        return ((x0 + dt * x1 - h2 * x2 + h2 * a, x1 - dt * x2 + dt * a, x2),
+                (a00 + dt * a01 - h2 * a02 + h2 * h2 * qa, a01 - dt * a02 + h2 * dt * qa, a02,
+                 a10 + dt * a11 - h2 * a12 + dt * h2 * qa, a11 - dt * a12 + dt * dt * qa, a12,
+                 p20 + dt * p21 - h2 * p22, p21 - dt * p22, p22 + self.bias_walk**2 * dt))
+
+    def predict(self, t_s, a_mps2):
+        if not self._nodes:
+            self._pending_a = a_mps2
+            return
+        last = self._nodes[-1]
+        if t_s < last.t_s:
+            return
+        x, p = self._step(last.x, last.p, last.a_mps2, t_s - last.t_s)
+        self._push_old(_Node(t_s, a_mps2, x, p))
+
+    def correct(self, t_meas_s, depth_m):
+        if not self._nodes:
+            x0 = (depth_m,) + (0.0,) * (self.n - 1)
+            self._push_old(_Node(t_meas_s, self._pending_a, x0, self._p0))
+            return True
+        newest = self._nodes[-1].t_s
+        if t_meas_s < newest - self.history_s or t_meas_s < self._nodes[0].t_s:
+            self.dropped += 1
+            return False
+        k = bisect.bisect_right(self._times, t_meas_s) - 1
+        base = self._nodes[k]
+        x, p = self._step(base.x, base.p, base.a_mps2, t_meas_s - base.t_s)
+        x, p = self._correct(x, p, depth_m)
+        later = self._nodes[k + 1:]
+        del self._nodes[k + 1:], self._times[k + 1:]
+        self._push_old(_Node(t_meas_s, base.a_mps2, x, p))
+        for node in later:
+            prev = self._nodes[-1]
+            x, p = self._step(prev.x, prev.p, prev.a_mps2, node.t_s - prev.t_s)
+            self._push_old(_Node(node.t_s, node.a_mps2, x, p))
+        return True
+
+    def _push_old(self, node):
+        if self._nodes and node.t_s == self._nodes[-1].t_s:
+            self._nodes[-1] = node
+        else:
+            self._nodes.append(node)
+            self._times.append(node.t_s)
+        cut = bisect.bisect_left(self._times, node.t_s - self.history_s) - 1
+        if cut > 0:
+            del self._nodes[:cut], self._times[:cut]
+
+    def state_at(self, t_s):
+        if not self._nodes:
+            return None
+        last = self._nodes[-1]
+        x, p = self._step(last.x, last.p, last.a_mps2, t_s - last.t_s)
+        return (x[0], x[1], x[2] if self.n == 3 else 0.0, p[0])
+
+
+def _random_state(rnd, n):
+    x = tuple(rnd.uniform(-1, 1) for _ in range(n))
+    a = [[rnd.uniform(-1, 1) for _ in range(n)] for _ in range(n)]
+    # an asymmetric P too: the written-out forms must not assume symmetry (rounding breaks it)
+    p = tuple(sum(a[i][k] * a[j][k] for k in range(n)) + (0.1 if i == j else 1e-9 * (i - j))
+              for i in range(n) for j in range(n))
+    return x, p
+
+
+@pytest.mark.parametrize("bias_walk", [0.0, 0.01])
+def test_written_out_step_and_correction_are_the_general_form_bit_for_bit(bias_walk):
+    # noises of P's size: every term then reaches the result's last bits
+    kf = _FirstWritten(accel_noise=3.0, depth_noise_m=0.8, bias_walk=bias_walk * 50)
+    rnd = random.Random(7)
+    for _ in range(500):
+        x, p = _random_state(rnd, kf.n)
+        z = rnd.uniform(-1, 1)
+        assert kf._correct_n(x, p, z, kf.r) == kf._correct(x, p, z)
+        acc, dt = rnd.gauss(0, 0.5), rnd.choice([0.0, -0.01, rnd.uniform(0.001, 0.1)])
+        assert kf._step_n(x, p, acc, dt, kf.sigma_a**2, kf.bias_walk**2) == kf._step(x, p, acc, dt)
+        assert DepthKalman._step(kf, x, p, acc, dt) == kf._step(x, p, acc, dt)
+
+
+@pytest.mark.parametrize("bias_walk", [0.0, 0.01])
+def test_a_run_of_delayed_readings_gives_the_first_written_filter_s_bits(bias_walk):
+    """Readings delayed by 0-6 IMU ticks, some on a stored state's time, some too old, a
+    changing sigma_a and repeated IMU stamps: every output and the stored history agree."""
+    new = DepthKalman(accel_noise=0.5, depth_noise_m=0.003, bias_walk=bias_walk, history_s=0.2)
+    old = _FirstWritten(accel_noise=0.5, depth_noise_m=0.003, bias_walk=bias_walk, history_s=0.2)
+    rnd = random.Random(11)
+    t = 0.0
+    for k in range(3000):
+        sigma = rnd.choice([0.5, 10.0])
+        new.sigma_a = old.sigma_a = sigma
+        t += rnd.choice([0.0, 0.01, 0.01, 0.013, 0.3 if k % 500 == 0 else 0.01])
+        a = rnd.gauss(0.0, 0.3)
+        new.predict(t, a)
+        old.predict(t, a)
+        if rnd.random() < 0.4:
+            tm = rnd.choice([t - 0.01 * rnd.randint(0, 6), t - 0.5, t + 0.004])
+            if new._times and rnd.random() < 0.2:
+                tm = rnd.choice(new._times)  # exactly on a stored state
+            z = rnd.uniform(0.0, 1.0)
+            assert new.correct(tm, z) == old.correct(tm, z)
+        tq = t + rnd.choice([0.0, 0.02, -0.005])
+        s = new.state_at(tq)
+        assert (None if s is None else (s.depth_m, s.rate_mps, s.bias_mps2, s.depth_var_m2)) == old.state_at(tq)
+        assert new._times == old._times
+        assert [(n.t_s, n.a_mps2, n.x, n.p) for n in new._nodes] == [(n.t_s, n.a_mps2, n.x, n.p) for n in old._nodes]
+    assert new.dropped == old.dropped > 0
