@@ -102,14 +102,17 @@ class DepthFilter:
         self._imu_seen: float | None = None
 
     def predict(self, m: Measurement) -> None:
-        imu, att = m.imu, m.attitude
-        fresh = imu is not None and m.now_s - imu.t_rx < self.IMU_FRESH_S
-        self.kalman.sigma_a = self.sigma_imu if fresh else self.sigma_no_imu
-        if imu is None or att is None or imu.t_rx == self._imu_seen:
+        imu, kf = m.imu, self.kalman
+        if imu is None:
+            kf.sigma_a = self.sigma_no_imu
+            return
+        kf.sigma_a = self.sigma_imu if m.now_s - imu.t_rx < self.IMU_FRESH_S else self.sigma_no_imu
+        att = m.attitude
+        if att is None or imu.t_rx == self._imu_seen:
             return
         self._imu_seen = imu.t_rx
         a = att.value
-        self.kalman.predict(imu.t_vehicle_s, vertical_accel(a.roll_rad, a.pitch_rad, imu.value.f_body_mps2))
+        kf.predict(imu.t_vehicle_s, vertical_accel(a.roll_rad, a.pitch_rad, imu.value.f_body_mps2))
 
     def correct(self, d: Sample[float], depth_m: float) -> None:
         self.kalman.correct(d.t_vehicle_s - self.delay_s, depth_m)
@@ -156,6 +159,9 @@ class Estimator:
         self._pos_seen: float | None = None
         self._depth_fed: float | None = None
         self._depth_fed_t = -math.inf
+        self._measured: list[bool] = []  # the last estimate's measured axes, as an array and as indices not measured
+        self._measured_arr: BoolVec = np.zeros(0, dtype=bool)
+        self._unmeasured: list[int] = []
 
     def update(self, m: Measurement) -> Estimate:
         d, a, pos = m.depth, m.attitude, m.position
@@ -176,26 +182,36 @@ class Estimator:
         if a is not None and a.t_rx != self._att_seen:
             self._att_seen = a.t_rx
             att = a.value
-            yaw_c = self.yaw_unwrapper.update(att.yaw_rad)
-            eta[ROLL], eta[PITCH], eta[YAW] = att.roll_rad, att.pitch_rad, att.yaw_rad
-            eta_dot[ROLL], eta_dot[PITCH], eta_dot[YAW] = self.diff_att.derivative(
-                a.t_vehicle_s, [att.roll_rad, att.pitch_rad, yaw_c])
+            roll, pitch, yaw = att.roll_rad, att.pitch_rad, att.yaw_rad
+            yaw_c = self.yaw_unwrapper.update(yaw)
+            eta[ROLL:YAW + 1] = roll, pitch, yaw  # (ROLL, PITCH, YAW are consecutive)
+            eta_dot[ROLL:YAW + 1] = self.diff_att.derivative(a.t_vehicle_s, [roll, pitch, yaw_c])
             if self.yaw_rate_gyro:
                 eta_dot[YAW] = euler_yaw_rate(att)
         if pos is not None and pos.t_rx != self._pos_seen:
             self._pos_seen = pos.t_rx
-            eta[X], eta[Y] = pos.value.x_m, pos.value.y_m
-            eta_dot[X], eta_dot[Y] = self.diff_pos.derivative(pos.t_vehicle_s, [pos.value.x_m, pos.value.y_m])
+            x, y = pos.value.x_m, pos.value.y_m
+            eta[X], eta[Y] = x, y
+            eta_dot[X], eta_dot[Y] = self.diff_pos.derivative(pos.t_vehicle_s, [x, y])
         newest = -math.inf
-        for seen in (self._depth_seen, self._att_seen):
-            if seen is not None and seen > newest:
-                newest = seen
-        state = kf.output(m) if kf is not None else None
-        if state is not None:
-            eta[Z], eta_dot[Z] = state.depth_m, state.rate_mps
-        measured = [math.isfinite(x) for x in eta]
-        return Estimate(np.array([x if ok else 0.0 for x, ok in zip(eta, measured, strict=True)]),
-                        np.array(eta_dot), np.array(measured), newest, state)
+        if self._depth_seen is not None and self._depth_seen > newest:
+            newest = self._depth_seen
+        if self._att_seen is not None and self._att_seen > newest:
+            newest = self._att_seen
+        state = None
+        if kf is not None:
+            state = kf.output(m)
+            if state is not None:
+                eta[Z], eta_dot[Z] = state.depth_m, state.rate_mps
+        measured = list(map(math.isfinite, eta))
+        if measured != self._measured:  # the measured axes change a few times a flight: one array each
+            self._measured = measured
+            self._measured_arr = np.array(measured)
+            self._unmeasured = [i for i, ok in enumerate(measured) if not ok]
+        shown = eta.copy()
+        for i in self._unmeasured:
+            shown[i] = 0.0
+        return Estimate(np.array(shown), np.array(eta_dot), self._measured_arr.copy(), newest, state)
 
 
 # -- reference ------------------------------------------------------------------------------
