@@ -89,7 +89,12 @@ class Unwrapper:
         """Continuous angle (rad) for raw angle sample ``a`` (rad, any range)."""
         raw: float | FloatArray
         if isinstance(a, float | int):  # the loop's case: no array round trip
-            raw, scalar = float(a), True
+            raw, prev, out = float(a), self._raw, self._out
+            if isinstance(prev, float) and isinstance(out, float):  # angle_error's float case, inlined
+                self._out = out = out + _wrap_scalar(raw - prev)
+                self._raw = raw
+                return out
+            scalar = True
         else:
             arr = np.array(a, dtype=float)
             scalar = arr.ndim == 0

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from gcs.control import Allocator, EulerDifferentiator, LevantDifferentiator, axis_commands
+from gcs.control import Allocator, EulerDifferentiator, LevantDifferentiator, Unwrapper, axis_commands
 from gcs.control.allocation import ARDUSUB_FACTORS
 
 
@@ -42,3 +42,14 @@ def test_coefficients_are_allocate_s_and_axis_commands_clip_like_numpy():
     ref[1] = 0.0
     ref = np.minimum(np.maximum(ref, -1.0), 1.0)
     np.testing.assert_array_equal(axis_commands(c), ref)
+
+
+def test_unwrapper_on_floats_is_its_0d_array_path_bit_for_bit():
+    rng = np.random.default_rng(5)
+    yaw = np.cumsum(rng.normal(0.0, 0.8, 500))  # many crossings of +-pi
+    raw = (yaw + np.pi) % (2 * np.pi) - np.pi
+    fast, ref = Unwrapper(), Unwrapper()
+    for a in raw.tolist():
+        out = fast.update(a)
+        assert type(out) is float
+        assert out == ref.update(np.array(a))  # a 0-d array takes angle_error's general path
