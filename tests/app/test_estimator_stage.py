@@ -152,3 +152,38 @@ def test_the_sample_loop_steps_on_attitude_and_falls_back_when_it_stops(paper_pr
     assert late and {trig[k] for k in late} == {"watchdog"}
     assert np.diff(t[late]).max() == pytest.approx(0.02, abs=1e-3)  # the fixed schedule
     assert any(r["safety"] != "ok" for r in rows if float(r["t_s"]) > 2.5)  # the stale-attitude safety
+
+
+def test_the_estimate_helper_is_the_constructor():
+    from gcs.control.estimators import DepthState
+    from gcs.runtime.stages import Estimate, _estimate
+
+    args = (np.arange(6.0), np.ones(6), np.ones(6, dtype=bool), 1.5, DepthState(1.0, 0.1, 0.0, 1e-4))
+    fast, ref = _estimate(*args), Estimate(*args)
+    assert all(getattr(fast, f) is getattr(ref, f) for f in Estimate.__slots__)
+    assert _estimate(*args[:4], None).depth is None
+    with pytest.raises(AttributeError):
+        fast.newest_rx_s = 2.0  # still frozen
+
+
+def test_the_measured_mask_follows_each_axis_as_it_comes_and_goes(paper_profile):
+    prof = paper_profile("tuned-smcft-50hz.yaml", estimator={"depth": "differentiator", "yaw_rate": "differentiator"})
+    est = build_estimator(prof)
+    nan = math.nan
+    steps = [(None, None), (None, Attitude(0.1, 0.2, nan, 0, 0, 0)), (0.5, Attitude(0.1, 0.2, 0.3, 0, 0, 0)),
+             (0.6, Attitude(0.1, math.inf, 0.3, 0, 0, 0)), (0.7, None), (0.8, Attitude(0.1, 0.2, 0.4, 0, 0, 0))]
+    expect = [[False] * 6, [False, False, False, True, True, False], [False, False, True, True, True, True],
+              [False, False, True, True, False, True], [False, False, True, True, False, True],
+              [False, False, True, True, True, True]]
+    outs = []
+    for k, ((depth, att), want) in enumerate(zip(steps, expect, strict=True)):
+        t = 0.1 * (k + 1)
+        out = est.update(_meas(t, depth=None if depth is None else Sample(depth, t, t),
+                               att=None if att is None else Sample(att, t, t)))
+        assert out.measured.tolist() == want
+        assert out.measured.dtype == bool and out.eta.dtype == out.eta_dot.dtype == np.float64
+        assert all(out.eta[i] == 0.0 for i in range(6) if not want[i])
+        outs.append(out)
+    assert outs[3].eta[Z] == 0.6 and outs[5].eta[3:].tolist() == [0.1, 0.2, 0.4]
+    outs[-1].measured[:] = False  # each estimate has its own arrays
+    assert outs[-2].measured.tolist() == expect[-2]
