@@ -13,6 +13,7 @@ from gcs.control import (
     Reference6,
     Sinusoid,
     T200Curve,
+    Unwrapper,
     Waypoints,
     axis_commands,
     body_wrench,
@@ -101,3 +102,14 @@ def test_reference_sample_floats_are_sample_s():
     for t in np.linspace(-1.0, 30.0, 311).tolist():
         arrays = ref.sample(t)
         assert [a.tolist() for a in arrays] == list(ref.sample_floats(t))
+
+
+def test_unwrapper_on_floats_is_its_0d_array_path_bit_for_bit():
+    rng = np.random.default_rng(5)
+    yaw = np.cumsum(rng.normal(0.0, 0.8, 500))  # many crossings of +-pi
+    raw = (yaw + np.pi) % (2 * np.pi) - np.pi
+    fast, ref = Unwrapper(), Unwrapper()
+    for a in raw.tolist():
+        out = fast.update(a)
+        assert type(out) is float
+        assert out == ref.update(np.array(a))  # a 0-d array takes angle_error's general path
