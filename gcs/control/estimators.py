@@ -75,24 +75,6 @@ class DepthState:
     depth_var_m2: float
 
 
-# A frozen dataclass's __init__ sets each field by name through object.__setattr__; state_at
-# makes one DepthState per loop step, so it fills the slots through their descriptors instead
-# (about half the cost; tests check it equals the constructor's)
-_new_object = object.__new__
-_set_depth, _set_rate, _set_bias, _set_var = (getattr(DepthState, f).__set__
-                                              for f in ("depth_m", "rate_mps", "bias_mps2", "depth_var_m2"))
-
-
-def _depth_state(depth_m: float, rate_mps: float, bias_mps2: float, depth_var_m2: float) -> DepthState:
-    """``DepthState(depth_m, rate_mps, bias_mps2, depth_var_m2)``, built cheaper (see above)."""
-    s: DepthState = _new_object(DepthState)
-    _set_depth(s, depth_m)
-    _set_rate(s, rate_mps)
-    _set_bias(s, bias_mps2)
-    _set_var(s, depth_var_m2)
-    return s
-
-
 #: a state vector (length n) and a covariance (n x n, row-major) as plain floats: on 2-3
 #: states numpy's per-call overhead is most of the cost, and the filter runs every step
 _X = tuple[float, ...]
@@ -311,18 +293,18 @@ class DepthKalman:
         last = self._nodes[-1]
         dt, x, p = t_s - last.t_s, last.x, last.p
         if dt <= 0.0:
-            return _depth_state(x[0], x[1], x[2] if self.n == 3 else 0.0, p[0])
+            return DepthState(x[0], x[1], x[2] if self.n == 3 else 0.0, p[0])
         # :meth:`_step`'s z, w and P[0, 0] only (the rest of P is not output), the same operations
         h2, qa = 0.5 * dt * dt, self.sigma_a**2
         if self.n == 2:
             a01 = p[1] + dt * p[3]
-            return _depth_state(x[0] + dt * x[1] + h2 * last.a_mps2, x[1] + dt * last.a_mps2, 0.0,
+            return DepthState(x[0] + dt * x[1] + h2 * last.a_mps2, x[1] + dt * last.a_mps2, 0.0,
                               p[0] + dt * p[2] + dt * a01 + h2 * h2 * qa)
         x0, x1, x2 = x
         a00 = p[0] + dt * p[3] - h2 * p[6]
         a01 = p[1] + dt * p[4] - h2 * p[7]
         a02 = p[2] + dt * p[5] - h2 * p[8]
-        return _depth_state(x0 + dt * x1 - h2 * x2 + h2 * last.a_mps2, x1 - dt * x2 + dt * last.a_mps2, x2,
+        return DepthState(x0 + dt * x1 - h2 * x2 + h2 * last.a_mps2, x1 - dt * x2 + dt * last.a_mps2, x2,
                           a00 + dt * a01 - h2 * a02 + h2 * h2 * qa)
 
     @property

@@ -81,23 +81,6 @@ class Estimate:
 
 
 
-# Estimate's frozen __init__ sets each field by name through object.__setattr__; the estimator
-# makes one per loop step, so it fills the slots through their descriptors instead (about half
-# the cost; tests check it equals the constructor's)
-_new_object = object.__new__
-_set_eta, _set_eta_dot, _set_measured, _set_newest, _set_depth = (
-    getattr(Estimate, f).__set__ for f in ("eta", "eta_dot", "measured", "newest_rx_s", "depth"))
-
-
-def _estimate(eta: Vec, eta_dot: Vec, measured: BoolVec, newest_rx_s: float, depth: DepthState | None) -> Estimate:
-    """``Estimate(eta, eta_dot, measured, newest_rx_s, depth)``, built cheaper (see above)."""
-    e: Estimate = _new_object(Estimate)
-    _set_eta(e, eta)
-    _set_eta_dot(e, eta_dot)
-    _set_measured(e, measured)
-    _set_newest(e, newest_rx_s)
-    _set_depth(e, depth)
-    return e
 
 class DepthFilter:
     """The Kalman depth stage (:class:`gcs.control.estimators.DepthKalman`) on telemetry samples.
@@ -230,7 +213,7 @@ class Estimator:
         shown = eta.copy()
         for i in self._unmeasured:
             shown[i] = 0.0
-        return _estimate(np.array(shown), np.array(eta_dot), self._measured_arr.copy(), newest, state)
+        return Estimate(np.array(shown), np.array(eta_dot), self._measured_arr.copy(), newest, state)
 
 
 # -- reference ------------------------------------------------------------------------------

@@ -154,18 +154,6 @@ def test_the_sample_loop_steps_on_attitude_and_falls_back_when_it_stops(paper_pr
     assert any(r["safety"] != "ok" for r in rows if float(r["t_s"]) > 2.5)  # the stale-attitude safety
 
 
-def test_the_estimate_helper_is_the_constructor():
-    from gcs.control.estimators import DepthState
-    from gcs.runtime.stages import Estimate, _estimate
-
-    args = (np.arange(6.0), np.ones(6), np.ones(6, dtype=bool), 1.5, DepthState(1.0, 0.1, 0.0, 1e-4))
-    fast, ref = _estimate(*args), Estimate(*args)
-    assert all(getattr(fast, f) is getattr(ref, f) for f in Estimate.__slots__)
-    assert _estimate(*args[:4], None).depth is None
-    with pytest.raises(AttributeError):
-        fast.newest_rx_s = 2.0  # still frozen
-
-
 def test_the_measured_mask_follows_each_axis_as_it_comes_and_goes(paper_profile):
     prof = paper_profile("tuned-smcft-50hz.yaml", estimator={"depth": "differentiator", "yaw_rate": "differentiator"})
     est = build_estimator(prof)

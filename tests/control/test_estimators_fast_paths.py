@@ -134,14 +134,3 @@ def test_a_run_of_delayed_readings_gives_the_first_written_filter_s_bits(bias_wa
         assert new._times == old._times
         assert [(n.t_s, n.a_mps2, n.x, n.p) for n in new._nodes] == [(n.t_s, n.a_mps2, n.x, n.p) for n in old._nodes]
     assert new.dropped == old.dropped > 0
-
-
-def test_the_depth_state_helper_is_the_constructor():
-    from dataclasses import FrozenInstanceError, astuple
-
-    from gcs.control.estimators import DepthState, _depth_state
-
-    fast = _depth_state(1.0, -0.5, 0.01, 1e-4)
-    assert fast == DepthState(1.0, -0.5, 0.01, 1e-4) and astuple(fast) == (1.0, -0.5, 0.01, 1e-4)
-    with pytest.raises(FrozenInstanceError):
-        fast.depth_m = 2.0  # still frozen
