@@ -143,10 +143,26 @@ class Session:
             self.vehicle.send_timesync()
             await self.clock.sleep(1.0)
 
+    #: neutral pilot input while arming (s between frames)
+    ARM_NEUTRAL_PERIOD_S = 0.1
+
     async def arm(self, retry_for_s: float = 8.0) -> None:
-        await self.vehicle.set_mode("MANUAL")
-        self.output.neutral()  # ArduSub wants the throttle centred to arm
-        await self.vehicle.arm(retry_for_s=retry_for_s)
+        """MANUAL mode, then arm, with neutral pilot input streamed throughout: ArduSub wants the
+        throttle centred to arm, and once armed it disarms if pilot input stops for
+        FS_PILOT_TIMEOUT (3 s) -- which waiting on a lossy link for the armed heartbeat can take."""
+        async def neutral() -> None:
+            while True:
+                self.output.neutral()
+                await self.clock.sleep(self.ARM_NEUTRAL_PERIOD_S)
+
+        task = asyncio.get_running_loop().create_task(neutral(), name="arm-neutral")
+        try:
+            await self.vehicle.set_mode("MANUAL")
+            await self.vehicle.arm(retry_for_s=retry_for_s)
+        finally:
+            task.cancel()
+            with contextlib.suppress(asyncio.CancelledError):
+                await task
         self.note("armed")
 
     async def disarm(self) -> None:

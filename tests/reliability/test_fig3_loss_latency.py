@@ -6,7 +6,7 @@ import numpy as np
 
 from gcs.runtime.mission import MissionError
 
-from .conftest import fly_sim
+from .conftest import fly_sim, frames_of
 
 SPEC = "loss=0.3,latency_ms=200"
 
@@ -75,6 +75,29 @@ def test_mission_starts_on_most_seeds_under_30pct_loss(profile):
             why.append(f"seed {seed}: {exc}")
     print(f"\nFIG 3b {SPEC}: mission started on {started} of 8 fault seeds; failures: {why}")
     assert started == 8, why
+
+
+def test_arming_survives_armed_heartbeats_lost_past_the_pilot_timeout(profile):
+    """The armed HEARTBEATs lost for 4 s after the vehicle arms (longer than FS_PILOT_TIMEOUT,
+    3 s): the app keeps neutral pilot input flowing while it waits, so the vehicle stays armed
+    and the mission starts (it used to be disarmed by the pilot failsafe: "timed out waiting
+    for armed state", 1 in 20 fault seeds at 30 % loss)."""
+    first_armed: list[float] = []
+
+    def drop_armed_heartbeats(clock, mission, data):
+        out = b""
+        for msg, frame in frames_of(data):
+            if msg.get_type() == "HEARTBEAT" and msg.get_srcSystem() == 1 and msg.base_mode & 128:
+                first_armed[:] = first_armed or [clock.now()]
+                if clock.now() - first_armed[0] < 4.0:
+                    continue
+            out += frame
+        return out
+
+    fl = fly_sim(profile(mission__duration_s=6.0), rx_hook=drop_armed_heartbeats)
+    assert first_armed and fl.res.reason == "mission complete"
+    t, _, armed, _, _ = fl.truth_arrays()
+    assert armed[np.searchsorted(t, t[armed.argmax()] + 3.5)]  # still armed past the timeout
 
 
 def test_a_lost_yaw_alignment_text_does_not_block_the_start_forever():
