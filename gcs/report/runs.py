@@ -10,7 +10,9 @@ rebuilt at our MANUAL_CONTROL messages (one per control step, from the GCS syste
 the profile):
 
 * mission time 0 is the first MANUAL_CONTROL after the vehicle accepted the arm command
-  (the first one at all if the log has no arming), and the run ends ``duration_s`` later
+  and then reported itself armed (the neutral input streamed while the app waits for that
+  HEARTBEAT is not the mission's; the first MANUAL_CONTROL at all if the log has no
+  arming), and the run ends ``duration_s`` later
   or at our disarm command, whichever comes first;
 * heading is the vehicle's latest ATTITUDE.yaw before each step, depth the latest value of
   the profile's ``mission.depth_source`` message (SCALED_PRESSURE2/SCALED_PRESSURE
@@ -272,6 +274,7 @@ def read_tlog(path: str | Path, profile: Profile) -> tuple[dict[str, Array], Arr
     att = depth = None
     arm_t = disarm_t = None
     last_arm_cmd = None
+    arming = False  # an arm accepted, its armed HEARTBEAT not seen yet
     steps: list[tuple] = []  # (t, (roll_rad, yaw_rad) or None, depth_m or None, (x, y, z, r))
     servo: list[tuple[float, tuple]] = []
     conn = mavutil.mavlink_connection(str(path), robust_parsing=True)
@@ -294,13 +297,18 @@ def read_tlog(path: str | Path, profile: Profile) -> tuple[dict[str, Array], Arr
                     if msg.param1 == 0 and arm_t is not None and disarm_t is None:
                         disarm_t = t
                 continue
-            if mtype == "ATTITUDE":
+            if mtype == "HEARTBEAT":
+                if arming and msg.base_mode & 128:  # MAV_MODE_FLAG_SAFETY_ARMED: the mission starts
+                    arming = False
+                    steps.clear()  # the neutral frames streamed while the app waited for this
+                    servo.clear()
+            elif mtype == "ATTITUDE":
                 att = (msg.roll, msg.yaw)
             elif mtype == "PARAM_VALUE":
                 params[msg.param_id.rstrip("\x00")] = float(msg.param_value)
             elif mtype == "COMMAND_ACK" and msg.command == 400 and msg.result == 0 and last_arm_cmd == 1:
                 if arm_t is None or disarm_t is not None:
-                    arm_t, disarm_t = t, None
+                    arm_t, disarm_t, arming = t, None, True
                     steps.clear()
                     servo.clear()
                 last_arm_cmd = None

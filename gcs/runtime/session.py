@@ -151,9 +151,10 @@ class Session:
         throttle centred to arm, and once armed it disarms if pilot input stops for
         FS_PILOT_TIMEOUT (3 s) -- which waiting on a lossy link for the armed heartbeat can take."""
         async def neutral() -> None:
-            while True:
-                self.output.neutral()
+            self.output.neutral()
+            while not self.vehicle.tm.armed:  # (then the mission's own commands follow)
                 await self.clock.sleep(self.ARM_NEUTRAL_PERIOD_S)
+                self.output.neutral()
 
         task = asyncio.get_running_loop().create_task(neutral(), name="arm-neutral")
         try:
