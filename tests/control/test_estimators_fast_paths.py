@@ -1,5 +1,6 @@
-"""The depth Kalman's written-out n = 2 / n = 3 paths give the general form's bits, step by step
-and over a whole run of delayed readings (against the history handling as first written)."""
+"""The depth Kalman's written-out n = 2 / n = 3 corrections give the general form's bits, and
+its in-place history handling the bits of the history handling as first written, over a whole
+run of delayed readings."""
 
 import bisect
 import random
@@ -10,29 +11,8 @@ from gcs.control.estimators import DepthKalman, _Node
 
 
 class _FirstWritten(DepthKalman):
-    """The filter as first written: ``_step`` reading the noises itself, the general
-    ``_correct``, a new node per re-propagated state and a trim at every push."""
-
-    def _step(self, x, p, a, dt):
-        if dt <= 0.0:
-            return x, p
-        h2 = 0.5 * dt * dt
-        qa = self.sigma_a**2
-        if self.n == 2:
-            x0, x1 = x
-            p00, p01, p10, p11 = p
-            a00, a01 = p00 + dt * p10, p01 + dt * p11
-            return ((x0 + dt * x1 + h2 * a, x1 + dt * a),
-                    (a00 + dt * a01 + h2 * h2 * qa, a01 + h2 * dt * qa,
-                     p10 + dt * p11 + dt * h2 * qa, p11 + dt * dt * qa))
-        x0, x1, x2 = x
-        p00, p01, p02, p10, p11, p12, p20, p21, p22 = p
-        a00, a01, a02 = p00 + dt * p10 - h2 * p20, p01 + dt * p11 - h2 * p21, p02 + dt * p12 - h2 * p22
-        a10, a11, a12 = p10 - dt * p20, p11 - dt * p21, p12 - dt * p22
-        return ((x0 + dt * x1 - h2 * x2 + h2 * a, x1 - dt * x2 + dt * a, x2),
-                (a00 + dt * a01 - h2 * a02 + h2 * h2 * qa, a01 - dt * a02 + h2 * dt * qa, a02,
-                 a10 + dt * a11 - h2 * a12 + dt * h2 * qa, a11 - dt * a12 + dt * dt * qa, a12,
-                 p20 + dt * p21 - h2 * p22, p21 - dt * p22, p22 + self.bias_walk**2 * dt))
+    """The filter's history handling as first written: the general ``_correct``, a new node
+    per re-propagated state and a trim at every push."""
 
     def predict(self, t_s, a_mps2):
         if not self._nodes:
@@ -94,7 +74,7 @@ def _random_state(rnd, n):
 
 
 @pytest.mark.parametrize("bias_walk", [0.0, 0.01])
-def test_written_out_step_and_correction_are_the_general_form_bit_for_bit(bias_walk):
+def test_written_out_correction_is_the_general_form_bit_for_bit(bias_walk):
     # noises of P's size: every term then reaches the result's last bits
     kf = _FirstWritten(accel_noise=3.0, depth_noise_m=0.8, bias_walk=bias_walk * 50)
     rnd = random.Random(7)
@@ -102,9 +82,6 @@ def test_written_out_step_and_correction_are_the_general_form_bit_for_bit(bias_w
         x, p = _random_state(rnd, kf.n)
         z = rnd.uniform(-1, 1)
         assert kf._correct_n(x, p, z, kf.r) == kf._correct(x, p, z)
-        acc, dt = rnd.gauss(0, 0.5), rnd.choice([0.0, -0.01, rnd.uniform(0.001, 0.1)])
-        assert kf._step_n(x, p, acc, dt, kf.sigma_a**2, kf.bias_walk**2) == kf._step(x, p, acc, dt)
-        assert DepthKalman._step(kf, x, p, acc, dt) == kf._step(x, p, acc, dt)
 
 
 @pytest.mark.parametrize("bias_walk", [0.0, 0.01])
