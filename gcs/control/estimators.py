@@ -166,25 +166,9 @@ class DepthKalman:
                  p20 + dt * p21 - h2 * p22, p21 - dt * p22, p22 + qb * dt))
 
     def _correct(self, x: _X, p: _P, z: float) -> tuple[_X, _P]:
-        """The measurement update with ``H = e0^T``: the general form, for any n (the filter
-        runs :meth:`_correct2` / :meth:`_correct3`, the same operations written out)."""
-        n, r = self.n, self.r
-        s = p[0] + r
-        k = [p[i * n] / s for i in range(n)]
-        innov = z - x[0]
-        x2 = tuple(x[i] + k[i] * innov for i in range(n))
-        # Joseph form (I - K H) P (I - K H)^T + r K K^T: stays symmetric PSD. I - K H is the
-        # identity with its first column 1 - k0, -k1, -k2, so each product touches that column only
-        k0 = 1.0 - k[0]
-        m = [k0 * p[j] for j in range(n)]
-        for i in range(1, n):
-            m.extend(p[i * n + j] - k[i] * p[j] for j in range(n))
-        out = []
-        for i in range(n):
-            mi0 = m[i * n]
-            out.append(mi0 * k0 + r * (k[i] * k[0]))
-            out.extend(m[i * n + j] - mi0 * k[j] + r * (k[i] * k[j]) for j in range(1, n))
-        return x2, tuple(out)
+        """The measurement update with ``H = e0^T``, Joseph form ``(I - K H) P (I - K H)^T + r K K^T``
+        (stays symmetric PSD); :meth:`_correct2` / :meth:`_correct3` write it out for each n."""
+        return self._correct_n(x, p, z, self.r)
 
     @staticmethod
     def _correct2(x: _X, p: _P, z: float, r: float) -> tuple[_X, _P]:

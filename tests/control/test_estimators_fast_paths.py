@@ -10,8 +10,28 @@ import pytest
 from gcs.control.estimators import DepthKalman, _Node
 
 
+def _general_correct(kf, x, p, z):
+    """The measurement update as first written, for any n: the oracle of the written-out forms."""
+    n, r = kf.n, kf.r
+    s = p[0] + r
+    k = [p[i * n] / s for i in range(n)]
+    innov = z - x[0]
+    x2 = tuple(x[i] + k[i] * innov for i in range(n))
+    # I - K H is the identity with its first column 1 - k0, -k1, -k2
+    k0 = 1.0 - k[0]
+    m = [k0 * p[j] for j in range(n)]
+    for i in range(1, n):
+        m.extend(p[i * n + j] - k[i] * p[j] for j in range(n))
+    out = []
+    for i in range(n):
+        mi0 = m[i * n]
+        out.append(mi0 * k0 + r * (k[i] * k[0]))
+        out.extend(m[i * n + j] - mi0 * k[j] + r * (k[i] * k[j]) for j in range(1, n))
+    return x2, tuple(out)
+
+
 class _FirstWritten(DepthKalman):
-    """The filter's history handling as first written: the general ``_correct``, a new node
+    """The filter's history handling as first written: the general correction, a new node
     per re-propagated state and a trim at every push."""
 
     def predict(self, t_s, a_mps2):
@@ -36,7 +56,7 @@ class _FirstWritten(DepthKalman):
         k = bisect.bisect_right(self._times, t_meas_s) - 1
         base = self._nodes[k]
         x, p = self._step(base.x, base.p, base.a_mps2, t_meas_s - base.t_s)
-        x, p = self._correct(x, p, depth_m)
+        x, p = _general_correct(self, x, p, depth_m)
         later = self._nodes[k + 1:]
         del self._nodes[k + 1:], self._times[k + 1:]
         self._push_old(_Node(t_meas_s, base.a_mps2, x, p))
@@ -81,7 +101,7 @@ def test_written_out_correction_is_the_general_form_bit_for_bit(bias_walk):
     for _ in range(500):
         x, p = _random_state(rnd, kf.n)
         z = rnd.uniform(-1, 1)
-        assert kf._correct_n(x, p, z, kf.r) == kf._correct(x, p, z)
+        assert kf._correct(x, p, z) == _general_correct(kf, x, p, z)
 
 
 @pytest.mark.parametrize("bias_walk", [0.0, 0.01])
