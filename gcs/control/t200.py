@@ -76,9 +76,6 @@ class T200Curve:
         self._power_l: list[float] = p.tolist()
         self._inv_f_l: list[float] = self._inv_f.tolist()
         self._inv_c_l: list[float] = self._inv_c.tolist()
-        # the segment slopes as numpy's interp computes them, (y1 - y0) / (x1 - x0)
-        self._inv_slopes = [(y1 - y0) / (x1 - x0) for x0, x1, y0, y1 in zip(
-            self._inv_f_l, self._inv_f_l[1:], self._inv_c_l, self._inv_c_l[1:], strict=False)]
 
     def _inverse_table(self) -> tuple[FloatArray, FloatArray]:
         """One strictly increasing (force, coef) table for np.interp realising the inverse.
@@ -185,19 +182,9 @@ class T200Curve:
 
     def coef_list_for_thrust(self, forces_n: list[float]) -> list[float]:
         """:meth:`coef_for_thrust` of each float in ``forces_n``, as a list (the control step's
-        path): numpy's interpolation, ``slope (x - x_j) + y_j``, on plain floats."""
-        xs, ys, slopes = self._inv_f_l, self._inv_c_l, self._inv_slopes
-        last = len(xs) - 1
-        out: list[float] = []
-        for x in forces_n:
-            j = bisect.bisect_right(xs, x) - 1
-            if 0 <= j < last and xs[j] != x:
-                res = slopes[j] * (x - xs[j]) + ys[j]
-                if res == res:
-                    out.append(res)
-                    continue
-            out.append(_interp1(x, xs, ys))  # beyond the table, on a table point, NaN
-        return out
+        path): numpy's interpolation on plain floats."""
+        xs, ys = self._inv_f_l, self._inv_c_l
+        return [_interp1(x, xs, ys) for x in forces_n]
 
 
 def _interp1(x: float, xp: list[float], fp: list[float]) -> float:
