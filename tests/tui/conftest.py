@@ -57,6 +57,17 @@ async def connected(pilot, app) -> None:
     await until(pilot, lambda: app.session.connected, "the vehicle to connect")
 
 
+async def fly_to(pilot, app, t_s: float, *, arm_first: bool = False) -> None:
+    """Connect, arm with ``a`` first if asked (else ``s`` arms), start with ``s``, and wait
+    until the mission has flown ``t_s`` s: the start most tests of a flying app share."""
+    await connected(pilot, app)
+    if arm_first:
+        await press(app, "a")
+        await until(pilot, lambda: app.simulator.armed, "the simulator to arm")
+    await press(app, "s")
+    await mission_at(pilot, app, t_s)
+
+
 def _key_event(key: str):
     from textual import events
     from textual.keys import _character_to_key

@@ -16,7 +16,7 @@ from numpy.testing import assert_allclose, assert_array_equal
 from gcs.profile import load_profile
 from gcs.tui.screens import ConfirmQuit, HelpScreen
 
-from .conftest import connected, mission_at, press, sim_time_passes, submit, type_into, until
+from .conftest import connected, fly_to, mission_at, press, sim_time_passes, submit, type_into, until
 
 SIZE = (100, 30)
 
@@ -138,11 +138,7 @@ async def test_bad_tb_is_refused_with_the_reason_and_the_old_value_kept(tuned_pr
 async def test_abort_from_the_help_screen_leaves_the_simulator_disarmed_and_neutral(tuned_profile, make_app):
     app = make_app(tuned_profile)
     async with app.run_test(size=SIZE) as pilot:
-        await connected(pilot, app)
-        await press(app, "a")
-        await until(pilot, lambda: app.simulator.armed, "the simulator to arm")
-        await press(app, "s")
-        await mission_at(pilot, app, 3.0)
+        await fly_to(pilot, app, 3.0, arm_first=True)
         # the vertical thrusters are working at this point
         assert np.any(np.abs(np.asarray(app.simulator.sim.pwm_us) - 1500) > 25)
         await press(app, "question_mark")
@@ -211,9 +207,7 @@ async def test_leaving_the_app_any_way_leaves_the_vehicle_disarmed(tuned_profile
     """The test harness closing the app mid-mission (as an exception would) still disarms."""
     app = make_app(tuned_profile)
     async with app.run_test(size=SIZE) as pilot:
-        await connected(pilot, app)
-        await press(app, "s")
-        await mission_at(pilot, app, 2.0)
+        await fly_to(pilot, app, 2.0)
         assert app.simulator.armed is True
     assert app.simulator.armed is False
     assert not math.isnan(app.mission.snapshot.t_s)
@@ -242,9 +236,7 @@ async def test_differentiator_toggle_and_command_palette_entries(tuned_profile, 
 async def test_new_tb_and_restart_convergence_during_a_mission(tuned_profile, make_app):
     app = make_app(tuned_profile)
     async with app.run_test(size=SIZE) as pilot:
-        await connected(pilot, app)
-        await press(app, "s")
-        await mission_at(pilot, app, 6.0)
+        await fly_to(pilot, app, 6.0)
         await submit(app, "b", "3")
         m = app.mission
         assert app.profile.controller.t_b_s == 3.0
@@ -276,9 +268,7 @@ async def test_an_exception_in_the_ui_still_leaves_the_vehicle_disarmed(tuned_pr
     app = make_app(tuned_profile)
     with pytest.raises(_Boom):
         async with app.run_test(size=SIZE) as pilot:
-            await connected(pilot, app)
-            await press(app, "s")
-            await mission_at(pilot, app, 2.0)
+            await fly_to(pilot, app, 2.0)
             assert app.simulator.armed is True
 
             def boom():
@@ -310,9 +300,7 @@ async def test_a_signal_mid_mission_disarms_before_the_app_exits_with_1(tuned_pr
     app = make_app(tuned_profile)
     seen = _exits_seen(app)
     async with app.run_test(size=SIZE) as pilot:
-        await connected(pilot, app)
-        await press(app, "s")
-        await mission_at(pilot, app, 2.0)
+        await fly_to(pilot, app, 2.0)
         assert app.simulator.armed is True
         app.leave_on_signal("SIGTERM")  # as the loop's signal handler calls it
         await until(pilot, lambda: bool(seen), "the app to be asked to exit")
@@ -339,9 +327,7 @@ async def test_a_signal_during_a_quit_waits_for_its_disarm(tuned_profile, make_a
 
     app.shutdown_vehicle = quit_then_signal
     async with app.run_test(size=SIZE) as pilot:
-        await connected(pilot, app)
-        await press(app, "s")
-        await mission_at(pilot, app, 2.0)
+        await fly_to(pilot, app, 2.0)
         await press(app, "ctrl+q")
         await until(pilot, lambda: isinstance(app.screen, ConfirmQuit), "the quit dialog")
         await press(app, "y")

@@ -6,7 +6,7 @@ import re
 
 from tests.app.other_station import OtherStation
 
-from .conftest import connected, mission_at, press, until
+from .conftest import fly_to, mission_at, press, until
 
 SIZE = (100, 30)
 
@@ -23,18 +23,14 @@ async def test_link_panel_shows_rates_and_the_station_slowing_them(tuned_profile
     task = asyncio.get_running_loop().create_task(station.run(app.session, app.simulator))
     try:
         async with app.run_test(size=SIZE) as pilot:
-            await connected(pilot, app)
-            await press(app, "a")
-            await until(pilot, lambda: app.simulator.armed, "the simulator to arm")
-            await press(app, "s")
-            await mission_at(pilot, app, 2.5)
+            await fly_to(pilot, app, 2.5, arm_first=True)
             app.refresh_panels()
             link = app.query_one("#link").plain
             seen, asked = _rate(link, "ATT")
             assert asked == 50 and seen >= 45, link
             assert _rate(link, "SP2")[1] == 50 and "+ GCS sysid 255 compid 230" in link
             # 2 s into the tug of war: slowed, not yet stopped (the rate stop comes rate_restore_s later)
-            await until(pilot, lambda: app.mission.snapshot.t_s >= 8.0, "t = 8 s")
+            await mission_at(pilot, app, 8.0)
             app.refresh_panels()
             link = app.query_one("#link").plain
             seen, asked = _rate(link, "ATT")
