@@ -5,11 +5,11 @@ has handled the bytes that carried it (the link's batch listener), the step runs
 inside the transport's data callback, so the command is written before anything else is
 read. ArduSub sends a tick's ATTITUDE before its depth and IMU messages (ap_message order):
 those read in the same bytes are used, later ones by the next step, and the depth is always
-the estimator's latest. A supervising task only
-keeps time: it steps on the fixed schedule when no attitude has come for
-``Mission.WATCHDOG_PERIODS`` periods (the supervisor's staleness limits then judge the
-samples, as in the fixed-rate loop), defers a sample that came sooner than
-``Mission.MIN_SPACING`` periods after the last step to that instant, and ends the loop.
+the estimator's latest. A supervising task only keeps time: it steps on the fixed schedule
+when no attitude has come for ``Mission.WATCHDOG_PERIODS`` periods (the supervisor's
+staleness limits then judge the samples, as in the fixed-rate loop), defers a sample that
+came sooner than ``Mission.MIN_SPACING`` periods after the last step to that instant, and
+ends the loop.
 """
 
 from __future__ import annotations
