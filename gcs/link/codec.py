@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import os
 import sys
+from collections.abc import Iterator
 
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
@@ -125,7 +126,12 @@ class Codec:
         return bytes(msg.pack(self.mav))
 
     def decode(self, data: bytes) -> list[mavlink.MAVLink_message]:
-        """Feed raw bytes; return the complete, valid messages they finish.
+        """Feed raw bytes; return the complete, valid messages they finish (:meth:`messages`, as a list)."""
+        return list(self.messages(data))
+
+    def messages(self, data: bytes) -> Iterator[mavlink.MAVLink_message]:
+        """Feed raw bytes; yield the complete, valid messages they finish, each decoded as it
+        is reached (the control loop acts on an ATTITUDE before the frames after it are decoded).
 
         Garbage is counted in :attr:`bad_bytes` and dropped; partial frames are kept for the
         next call. Frames are split here, as pymavlink's robust parser splits them (a run of
@@ -133,42 +139,44 @@ class Codec:
         or that pymavlink cannot unpack is garbage as a whole), and each is decoded by
         pymavlink's ``decode`` (CRC, signature block, payload): its ``parse_buffer`` walks
         the buffer through several Python calls per byte run, which was half the cost of a
-        frame on the control loop's path.
+        frame on the control loop's path. The bytes read are taken off the buffer when the
+        iterator finishes or is closed; frames not reached by then stay for the next call.
         """
         buf = self._buf
         buf += data
-        out: list[mavlink.MAVLink_message] = []
-        n, i, bad = len(buf), 0, 0
+        n, i = len(buf), 0
         decode = self._rx.decode
-        while i < n:
-            magic = buf[i]
-            if magic != _V2 and magic != _V1:  # not a frame start: garbage up to the next marker
-                j = min((k for k in (buf.find(_V2, i), buf.find(_V1, i)) if k >= 0), default=n)
-                bad += j - i
-                i = j
-                continue
-            if n - i < 3:
-                break
-            flags = buf[i + 2]
-            if magic == _V2:
-                size = buf[i + 1] + _V2_OVERHEAD + (_SIGNATURE_LEN if flags & _SIGNED else 0)
-            else:
-                size = buf[i + 1] + _V1_OVERHEAD
-            if n - i < size:
-                break  # the rest of this frame comes with the next bytes
-            frame = buf[i:i + size]
-            i += size
-            if magic == _V2 and flags & ~_SIGNED:
-                bad += size  # incompat flags we do not know: pymavlink refuses them too
-                continue
-            try:
-                out.append(decode(frame))
-            except Exception:  # bad CRC or length (MAVError), or anything pymavlink trips on
-                bad += size
-        del buf[:i]
-        self.bad_bytes += bad
-        self.rx_messages += len(out)
-        return out
+        try:
+            while i < n:
+                magic = buf[i]
+                if magic != _V2 and magic != _V1:  # not a frame start: garbage up to the next marker
+                    j = min((k for k in (buf.find(_V2, i), buf.find(_V1, i)) if k >= 0), default=n)
+                    self.bad_bytes += j - i
+                    i = j
+                    continue
+                if n - i < 3:
+                    break
+                flags = buf[i + 2]
+                if magic == _V2:
+                    size = buf[i + 1] + _V2_OVERHEAD + (_SIGNATURE_LEN if flags & _SIGNED else 0)
+                else:
+                    size = buf[i + 1] + _V1_OVERHEAD
+                if n - i < size:
+                    break  # the rest of this frame comes with the next bytes
+                frame = buf[i:i + size]
+                i += size
+                if magic == _V2 and flags & ~_SIGNED:
+                    self.bad_bytes += size  # incompat flags we do not know: pymavlink refuses them too
+                    continue
+                try:
+                    msg = decode(frame)
+                except Exception:  # bad CRC or length (MAVError), or anything pymavlink trips on
+                    self.bad_bytes += size
+                    continue
+                self.rx_messages += 1
+                yield msg
+        finally:
+            del buf[:i]
 
 
 _V1, _V2 = mavlink.PROTOCOL_MARKER_V1, mavlink.PROTOCOL_MARKER_V2

@@ -116,9 +116,6 @@ class Link:
         self.stations = StationTable()
         self.tlog: TlogWriter | None = None
         self._handlers: list[Handler] = []
-        #: called as listener() after each batch of bytes is handled (the sample loop steps
-        #: there: every message the batch carried is in by then)
-        self.batch_listeners: list[Callable[[], None]] = []
         self.closed = False
         self._verifier: Verifier | None = None
         self.accept_unsigned = True
@@ -229,11 +226,12 @@ class Link:
         if self.closed:
             return
         t = self.clock.now() if t_rx is None else t_rx
-        before = self.codec.bad_bytes
-        msgs = self.codec.decode(data)
-        self.stats.bad_bytes += self.codec.bad_bytes - before
+        codec = self.codec
+        before = codec.bad_bytes
         tlog, verifier = self.tlog, self._verifier
-        for msg in msgs:
+        # each message handled as it is decoded: the sample loop's step runs in the ATTITUDE's
+        # handler, before the frames after it in these bytes are decoded
+        for msg in codec.messages(data):
             src = msg.get_srcSystem()
             mtype = msg.get_type()
             frame = msg.get_msgbuf()  # the received bytes (a bytearray pymavlink keeps)
@@ -267,9 +265,7 @@ class Link:
             self.stats.rx += 1
             for handler in self._handlers[:]:  # (a copy: a handler may unsubscribe)
                 handler(msg, t)
-        if msgs:
-            for listener in list(self.batch_listeners):
-                listener()
+        self.stats.bad_bytes += codec.bad_bytes - before
 
     def send(self, msg: mavlink.MAVLink_message) -> bytes:
         """Encode and send one message; returns the frame (as written to the tlog).

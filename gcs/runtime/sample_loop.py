@@ -1,11 +1,12 @@
-"""The sample-synchronous loop: a control step in the same callback that read the attitude.
+"""The sample-synchronous loop: a control step in the handler of each new attitude.
 
-Each new ATTITUDE marks a sample pending (the vehicle's attitude listener); when the link
-has handled the bytes that carried it (the link's batch listener), the step runs at once,
-inside the transport's data callback, so the command is written before anything else is
-read. ArduSub sends a tick's ATTITUDE before its depth and IMU messages (ap_message order):
-those read in the same bytes are used, later ones by the next step, and the depth is always
-the estimator's latest. A supervising task only keeps time: it steps on the fixed schedule
+Each new ATTITUDE steps at once, in the vehicle's attitude listener, inside the transport's
+data callback: the link hands over each message as it is decoded, so the command is written
+before the frames after the attitude in the same bytes are even decoded. ArduSub sends a
+tick's ATTITUDE before its depth and IMU messages (ap_message order), so those go to the
+next step: the depth is the estimator's latest, its state predicted to the attitude's time
+(one period on from a 50 Hz depth; measured in the shipped profiles' figures, issue 12).
+A supervising task only keeps time: it steps on the fixed schedule
 when no attitude has come for ``Mission.WATCHDOG_PERIODS`` periods (the supervisor's
 staleness limits then judge the samples, as in the fixed-rate loop), defers a sample that
 came sooner than ``Mission.MIN_SPACING`` periods after the last step to that instant, and
@@ -42,11 +43,9 @@ class SampleLoop:
 
     # -- in the transport's callback ---------------------------------------------------------
     def on_attitude(self, t_rx: float) -> None:
+        """A new attitude: step now (or at the end of the spacing, if it came too soon)."""
         self._pending = True
-
-    def on_batch(self) -> None:
-        """The link has handled a batch of bytes: step if an attitude came in it."""
-        if not self._pending or self._busy or self._done.done():
+        if self._busy or self._done.done():
             return
         now = self.clock.now()
         if now < self.last_step + self.m.MIN_SPACING * self.period - 1e-9:
@@ -105,11 +104,9 @@ class SampleLoop:
         """Supervise until the mission ends; returns the end reason."""
         v = self.m.vehicle
         v.attitude_listeners.append(self.on_attitude)
-        v.link.batch_listeners.append(self.on_batch)
         try:
             if v.tm.attitude is not None:  # a sample from before the start steps at once
-                self._pending = True
-                self.on_batch()
+                self.on_attitude(v.tm.attitude.t_rx)
             while not self._done.done():
                 limit = self.last_step + (1.0 if self.watchdog else self.m.WATCHDOG_PERIODS) * self.period
                 if self.clock.now() < limit - 1e-9:  # (a lock-step clock wakes within 1e-12 s of a deadline)
@@ -125,4 +122,3 @@ class SampleLoop:
             return self._done.result()
         finally:
             v.attitude_listeners.remove(self.on_attitude)
-            v.link.batch_listeners.remove(self.on_batch)

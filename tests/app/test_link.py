@@ -121,6 +121,22 @@ def test_the_gcs_entry_point_pins_mavlink2_once():
     assert r.stdout.split()[-4:] == ["1", "ardupilotmega", "True", "2.0"]
 
 
+def test_codec_decodes_each_frame_as_it_is_reached():
+    """The link acts on a message before the frames after it are decoded (the control step runs
+    in the ATTITUDE's handler); frames not reached when the iterator is closed stay for the next call."""
+    veh = Codec(1, 1)
+    att = veh.encode(mavlink.MAVLink_attitude_message(5, 0.1, 0.2, 0.3, 0, 0, 0))
+    press = veh.encode(mavlink.MAVLink_scaled_pressure2_message(5, 1013.0, 0.0, 2000, 0))
+    ours = Codec(255, 190)
+    it = ours.messages(b"junk" + att + press + hb(veh)[:5])
+    assert next(it).get_type() == "ATTITUDE"
+    assert ours.rx_messages == 1 and ours.bad_bytes == 4  # the pressure frame not decoded yet
+    it.close()
+    # the pressure frame and the partial heartbeat were kept; the heartbeat completes
+    assert [m.get_type() for m in ours.decode(hb(veh)[5:])] == ["SCALED_PRESSURE2", "HEARTBEAT"]
+    assert ours.rx_messages == 3 and ours.bad_bytes == 4
+
+
 def test_codec_splits_frames_as_pymavlinks_robust_parser():
     """The codec's own frame splitter keeps what pymavlink's parse_buffer keeps and counts the
     bytes it discards, on chunked streams of v2, v1, signed, unknown-id, bit-flipped frames and noise."""
