@@ -116,6 +116,9 @@ class Link:
         self.stations = StationTable()
         self.tlog: TlogWriter | None = None
         self._handlers: list[Handler] = []
+        #: called as listener() after the messages of each read are handled (the sample loop's
+        #: estimator takes in the depth and IMU that followed an attitude there)
+        self.batch_listeners: list[Callable[[], None]] = []
         self.closed = False
         self._verifier: Verifier | None = None
         self.accept_unsigned = True
@@ -266,6 +269,8 @@ class Link:
             for handler in self._handlers[:]:  # (a copy: a handler may unsubscribe)
                 handler(msg, t)
         self.stats.bad_bytes += codec.bad_bytes - before
+        for listener in self.batch_listeners:
+            listener()
 
     def send(self, msg: mavlink.MAVLink_message) -> bytes:
         """Encode and send one message; returns the frame (as written to the tlog).
@@ -279,13 +284,13 @@ class Link:
         frame = self.codec.encode(msg)
         if self.closed:
             return frame
-        self.stats.tx += 1
         mtype = msg.get_type()
         if mtype in _PILOT_MSGS:
-            self._remember_sent_pilot(frame)
+            self._remember_sent_pilot(frame)  # before the write: a bus may hand it straight back
+        self.transport.write(frame)  # then the bookkeeping, which the vehicle need not wait for
+        self.stats.tx += 1
         if self.tlog is not None and mtype != "SETUP_SIGNING":
             self.tlog.write(frame)
-        self.transport.write(frame)
         return frame
 
     @property

@@ -325,6 +325,12 @@ class Mission:
             if not f.feasible:
                 self.note(f"warning: {f.message}")
 
+    def absorb(self) -> None:
+        """Let the estimator take in the samples that came since the last step, ahead of the
+        next (:meth:`gcs.runtime.stages.Estimator.absorb`; the sample loop, after each read)."""
+        st = self.stages
+        st.estimator.absorb(st.telemetry.read())
+
     def step(self, t_m: float, now: float, trigger: str = "fixed") -> StepRecord:
         """One control period at mission time ``t_m`` (s): the stages in data-flow order, then
         the record to the observers. The first step starts the controller."""

@@ -55,6 +55,20 @@ class SampleLoop:
             return
         self._step(now, "sample")
 
+    def on_batch(self) -> None:
+        """The link has handled a read: the estimator takes in its depth and IMU now, off the
+        next command's path (they follow the attitude the step already answered)."""
+        if self._busy or self._done.done() or self.m.last is None:
+            return
+        self._busy = True
+        try:
+            self.m.absorb()
+        except Exception as exc:  # never into the transport's callback: the loop task raises it
+            self._done.set_exception(exc)
+            self.clock.wake()
+        finally:
+            self._busy = False
+
     async def _deferred_step(self) -> None:
         await self.clock.sleep_until(self.last_step + self.m.MIN_SPACING * self.period)
         self._deferred = False
@@ -104,6 +118,7 @@ class SampleLoop:
         """Supervise until the mission ends; returns the end reason."""
         v = self.m.vehicle
         v.attitude_listeners.append(self.on_attitude)
+        v.link.batch_listeners.append(self.on_batch)
         try:
             if v.tm.attitude is not None:  # a sample from before the start steps at once
                 self.on_attitude(v.tm.attitude.t_rx)
@@ -122,3 +137,4 @@ class SampleLoop:
             return self._done.result()
         finally:
             v.attitude_listeners.remove(self.on_attitude)
+            v.link.batch_listeners.remove(self.on_batch)

@@ -165,22 +165,32 @@ class Estimator:
         self._measured_arr: BoolVec = np.zeros(0, dtype=bool)
         self._unmeasured: list[int] = []
 
-    def update(self, m: Measurement) -> Estimate:
-        d, a, pos = m.depth, m.attitude, m.position
-        eta, eta_dot = self._eta, self._eta_dot
+    def absorb(self, m: Measurement) -> None:
+        """Take in ``m``'s new depth reading (and the IMU sample the depth filter predicts with)
+        now, ahead of the step that will use it: :meth:`update` does this first, and skips
+        what was taken in already. The sample loop calls it after each read, so the depth and
+        IMU messages that follow an ATTITUDE are fused before the next attitude arrives, not
+        on its command's path."""
+        d = m.depth
         kf = self.depth_filter
         if kf is not None:
             kf.predict(m)
         if d is not None and d.t_rx != self._depth_seen and math.isfinite(d.value):  # (m.depth_m, inlined)
             depth = float(d.value)
             self._depth_seen = d.t_rx
-            eta[Z] = depth
+            self._eta[Z] = depth
             if depth != self._depth_fed or d.t_vehicle_s - self._depth_fed_t >= self.REPEAT_HOLD_S:
                 self._depth_fed, self._depth_fed_t = depth, d.t_vehicle_s
                 if kf is not None:
                     kf.correct(d, depth)
                 else:
-                    eta_dot[Z] = self.diff_depth.derivative(d.t_vehicle_s, [depth])[0]
+                    self._eta_dot[Z] = self.diff_depth.derivative(d.t_vehicle_s, [depth])[0]
+
+    def update(self, m: Measurement) -> Estimate:
+        a, pos = m.attitude, m.position
+        eta, eta_dot = self._eta, self._eta_dot
+        kf = self.depth_filter
+        self.absorb(m)
         if a is not None and a.t_rx != self._att_seen:
             self._att_seen = a.t_rx
             att = a.value

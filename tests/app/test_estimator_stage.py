@@ -87,6 +87,55 @@ def test_kalman_stage_fuses_imu_and_delayed_depth(paper_profile):
     assert out.eta_dot[Z] == pytest.approx(a_true * 3.0, abs=5e-3)
 
 
+@pytest.mark.parametrize("depth_est", ["kalman", "differentiator"])
+def test_absorbing_ahead_of_the_step_gives_the_step_the_same_estimate(paper_profile, depth_est):
+    """Estimator.absorb takes a depth (and IMU) sample in ahead of the step: the step then
+    gives what it gives when it takes the sample in itself."""
+    prof = paper_profile("tuned-smcft-50hz.yaml", estimator={"depth": depth_est, "imu": "scaled_imu2"},
+                         mission={"depth_source": "scaled_pressure2"})
+    ahead, inline = build_estimator(prof), build_estimator(prof)
+    level = Attitude(0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    depth = imu = None
+    for k in range(120):  # steps at 50 Hz (IMU and attitude), a depth reading between steps at 20 Hz
+        t = k * 0.01
+        if k % 5 == 0:  # the newest reading stays in the measurement, as the telemetry stage keeps it
+            depth = Sample(1.0 + 0.15 * t * t, t, t)
+        if k % 2:
+            ahead.absorb(_meas(t, depth=depth, imu=imu))  # between steps: only the depth is new
+            continue
+        imu = Sample(Imu(0.0, 0.0, 0.3 - GRAVITY_MPS2, 0.0, 0.0, 0.0), t, t)
+        m = _meas(t, depth=depth, att=Sample(level, t, t), imu=imu)
+        a, b = ahead.update(m), inline.update(m)
+        # (the filter's correct-then-predict against predict-then-correct: the same up to rounding;
+        # a second correction of the same reading would be off by millimetres)
+        assert a.eta.tolist() == pytest.approx(b.eta.tolist(), abs=1e-12), k
+        assert a.eta_dot.tolist() == pytest.approx(b.eta_dot.tolist(), abs=1e-12), k
+    assert a.eta[Z] > 1.0  # (the depth was taken in at all)
+
+
+def test_the_sample_loop_takes_the_depth_in_before_the_next_attitude(paper_profile, tmp_path):
+    """After each read, the estimator has taken in the newest depth: the depth and IMU that
+    follow an ATTITUDE are fused between steps, not on the next command's path."""
+    prof = paper_profile("tuned-smcft-50hz.yaml", mission={"duration_s": 2.0}, controller={"t_b_s": 1.0})
+    lag = []
+
+    def on_mission(m):
+        tr = m.session.link.transport
+        deliver = tr.deliver
+
+        def traced():
+            deliver()
+            d = m.vehicle.depth(m.profile.mission.depth_source)
+            if m.last is not None and d is not None and m.clock.now() - m.t_start < 1.9:  # (the loop runs)
+                lag.append(d.t_rx != m.stages.estimator._depth_seen)
+
+        tr.deliver = traced
+
+    res = asyncio.run(dry_run_async(prof, out_dir=tmp_path, on_mission=on_mission))
+    assert res.reason == "mission complete" and len(lag) > 100
+    assert not any(lag)
+
+
 def _rows(run_dir):
     return list(csv.DictReader((run_dir / "telemetry.csv").read_text().splitlines()))
 
