@@ -1,16 +1,21 @@
 """Loop latency: newest ATTITUDE in -> command out, the app against a bare pymavlink echo.
 
-Run: ``python benchmarks/loop_latency.py [--seconds 10] [--rounds 3] [--rate 50]``. Prints
+Run: ``python benchmarks/loop_latency.py [--seconds 10] [--rounds 3] [--rate 50] [--no-hold]``. Prints
 p50/p99 (ms) for each client and the app/echo ratios, per round and over all rounds; asserts
 nothing (timings on a shared machine are noisy).
 
 One peer process speaks real MAVLink over TCP on localhost: it runs the embedded ArduSub
 simulator (:func:`gcs.runtime.runner.make_simulator`, advanced in real time in 1 ms ticks),
-sends each ATTITUDE frame on its own and stamps it (``time.perf_counter``) just before the
-write, and stamps every MANUAL_CONTROL as it is read. The latency of one attitude is the
-time from its write to the first MANUAL_CONTROL read after it, so both clients are timed by
-the same clock, over the same two TCP hops, in the same run. Clients, one after the other
-in each round, each on a fresh vehicle:
+sends each ATTITUDE frame on its own and stamps it (``time.time``) just before the write,
+and stamps every MANUAL_CONTROL with the kernel's receive time of its bytes (``SO_TIMESTAMPNS``,
+the same clock): when the command reached the peer's socket, not when the peer, busy with
+its own simulation tick, got round to reading it. The latency of one attitude is the time
+from its write to the first MANUAL_CONTROL after it, so both clients are timed by the same
+clock, over the same two TCP hops, in the same run. While a command is due (up to
+:data:`HOLD_S` after an ATTITUDE) the peer does not advance its simulation: on one machine
+its physics would compete for the CPU with the client being timed (on the tether they are
+two computers); ``--no-hold`` keeps the 1 ms ticks regardless, as the benchmark did before.
+Clients, one after the other in each round, each on a fresh vehicle:
 
 * ``echo``: pymavlink's ``mavutil`` connection: receive ATTITUDE, send MANUAL_CONTROL;
 * ``app sample``: ``gcs`` flying ``profiles/tuned-smcft-50hz.yaml`` with ``loop.trigger: sample``;
@@ -27,15 +32,27 @@ import argparse
 import multiprocessing as mp
 import select
 import socket
+import struct
 import tempfile
 import time
 
 import numpy as np
 
 TICK_S = 0.001  #: the peer advances the simulator this often (s)
+HOLD_S = 0.005  #: at most this long (s) after an ATTITUDE the peer waits for the command before its next tick
+SO_TIMESTAMPNS = getattr(socket, "SO_TIMESTAMPNS", 35)  #: (Linux's value; the module lacks it on some builds)
 
 
-def _peer(port_q: mp.Queue, out_q: mp.Queue, clients: int, profile_path: str) -> None:
+def _kernel_rx_time(ancillary: list[tuple[int, int, bytes]]) -> float:
+    """The receive time (``time.time`` s) the kernel stamped on the bytes just read, or now."""
+    for level, kind, data in ancillary:
+        if level == socket.SOL_SOCKET and kind == SO_TIMESTAMPNS and len(data) >= 16:
+            sec, nsec = struct.unpack("qq", data[:16])
+            return sec + nsec * 1e-9
+    return time.time()
+
+
+def _peer(port_q: mp.Queue, out_q: mp.Queue, clients: int, profile_path: str, hold: bool = True) -> None:
     from gcs.link.codec import Codec
     from gcs.profile import load_profile
     from gcs.runtime.runner import make_simulator
@@ -49,30 +66,34 @@ def _peer(port_q: mp.Queue, out_q: mp.Queue, clients: int, profile_path: str) ->
     for _ in range(clients):
         conn, _ = srv.accept()
         conn.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
+        conn.setsockopt(socket.SOL_SOCKET, SO_TIMESTAMPNS, 1)
         vehicle = make_simulator(profile)
         link = vehicle.add_link()
         rx, tx = Codec(0, 0), Codec(0, 0)
-        sent_att: float | None = None
-        lat: list[tuple[float, float]] = []  # (ATTITUDE written, latency), perf_counter s
+        sent_att: float | None = None  # time.time s of the ATTITUDE awaiting its command
+        att_perf = 0.0  # (the same instant on perf_counter, for the hold)
+        lat: list[tuple[float, float]] = []  # (ATTITUDE written, latency), time.time s
         t_last = time.perf_counter()
         next_tick = t_last
         while True:
-            r, _, _ = select.select([conn], [], [], max(0.0, next_tick - time.perf_counter()))
+            pnow = time.perf_counter()
+            waiting = hold and sent_att is not None and pnow < att_perf + HOLD_S
+            r, _, _ = select.select([conn], [], [], max(0.0, (att_perf + HOLD_S if waiting else next_tick) - pnow))
             if r:
                 try:
-                    data = conn.recv(65536)
+                    data, anc, _, _ = conn.recvmsg(65536, socket.CMSG_SPACE(16))
                 except ConnectionResetError:  # a client closing with our telemetry unread resets
-                    data = b""
-                t = time.perf_counter()
+                    data, anc = b"", []
                 if not data:
                     break
+                t = _kernel_rx_time(anc)
                 for m in rx.decode(data):
                     if m.get_type() == "MANUAL_CONTROL" and sent_att is not None:
                         lat.append((sent_att, t - sent_att))
                         sent_att = None
                 vehicle.receive(data, link)
             now = time.perf_counter()
-            if now >= next_tick:
+            if now >= next_tick and not (hold and sent_att is not None and now < att_perf + HOLD_S):
                 vehicle.advance(now - t_last)
                 t_last, next_tick = now, now + TICK_S
                 out = vehicle.read_outgoing(link)
@@ -85,7 +106,7 @@ def _peer(port_q: mp.Queue, out_q: mp.Queue, clients: int, profile_path: str) ->
                                 if rest:
                                     conn.sendall(rest)
                                     rest = b""
-                                sent_att = time.perf_counter()
+                                sent_att, att_perf = time.time(), time.perf_counter()
                                 conn.sendall(frame)
                             else:
                                 rest += frame
@@ -148,12 +169,14 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--rounds", type=int, default=3, help="rounds of all clients, interleaved (default 3)")
     ap.add_argument("--rate", type=float, default=50.0, help="ATTITUDE and loop rate, Hz (default 50)")
     ap.add_argument("--profile", default="profiles/tuned-smcft-50hz.yaml")
+    ap.add_argument("--no-hold", action="store_true", help="the peer ticks every 1 ms even while a command is due")
     args = ap.parse_args(argv)
     ctx = mp.get_context("spawn")
     port_q: mp.Queue = ctx.Queue()
     out_q: mp.Queue = ctx.Queue()
     clients = ("echo", "app sample", "app fixed")
-    peer = ctx.Process(target=_peer, args=(port_q, out_q, len(clients) * args.rounds, args.profile), daemon=True)
+    peer = ctx.Process(target=_peer, args=(port_q, out_q, len(clients) * args.rounds, args.profile, not args.no_hold),
+                       daemon=True)
     peer.start()
     port = port_q.get(timeout=30)
     # Interleaved rounds: the machine's state drifts over a minute (the echo's own p50 moved
@@ -175,7 +198,8 @@ def main(argv: list[str] | None = None) -> int:
         rounds.append(row)
     peer.join(timeout=10)
     print(f"newest ATTITUDE in -> MANUAL_CONTROL out, TCP on localhost, {args.rate:g} Hz, "
-          f"{args.rounds} rounds of {args.seconds:g} s per client")
+          f"{args.rounds} rounds of {args.seconds:g} s per client"
+          + ("" if args.no_hold else f"; the peer holds its ticks up to {HOLD_S * 1e3:g} ms for a due command"))
     print(f"{'round':<6} {'client':<12} {'p50 ms':>8} {'p99 ms':>8} {'samples':>8} {'p50/echo':>9} {'p99/echo':>9}")
     for i, row in enumerate([*rounds, {name: _pct(v) for name, v in kept.items()}]):
         e50, e99, _ = row["echo"]
