@@ -121,6 +121,7 @@ for _a in (THRUSTER_DIRECTIONS, THRUSTER_POSITIONS_M, ARDUSUB_FACTORS, B_ARDUSUB
     _a.flags.writeable = False
 
 _FACTORS_PINV = np.linalg.pinv(ARDUSUB_FACTORS)
+_FACTORS_PINV_ROWS = _FACTORS_PINV.tolist()
 
 
 def ardusub_mix(a: ArrayLike) -> FloatArray:
@@ -141,14 +142,17 @@ def axis_commands(coefficients: ArrayLike) -> FloatArray:
     return np.array(axis_command_list(np.asarray(coefficients, dtype=float)))
 
 
-def axis_command_list(coefficients: FloatArray) -> list[float]:
-    """:func:`axis_commands` as a list of floats (the control step's path), for a (6,) array.
+def axis_command_list(coefficients: Sequence[float] | FloatArray) -> list[float]:
+    """:func:`axis_commands` as a list of floats (the control step's path), for six coefficients.
 
-    The matmul stays numpy's: two rows of the pseudo-inverse have both of their last two
-    entries non-zero, which numpy's BLAS sums with a fused multiply-add that plain Python
-    floats cannot reproduce bit for bit.
+    The product with the pseudo-inverse is written out on floats: numpy's matmul on a (6,)
+    vector costs little warm, but on the loop's path, run after 20 ms idle, its code path
+    is several times slower than the arithmetic (benchmarks/loop_latency.py). The sums are
+    Python's left-to-right ones; numpy's BLAS may fuse multiply-adds, so the two can differ
+    in the last bit.
     """
-    a = (_FACTORS_PINV @ coefficients).tolist()
+    c0, c1, c2, c3, c4, c5 = coefficients
+    a = [r0 * c0 + r1 * c1 + r2 * c2 + r3 * c3 + r4 * c4 + r5 * c5 for r0, r1, r2, r3, r4, r5 in _FACTORS_PINV_ROWS]
     a[1] = 0.0  # already ~0: the pitch column of the factors is zero
     # the clip of np.minimum(np.maximum(a, -1), 1) on floats (NaN passes), cheaper at n = 6
     return [-1.0 if v < -1.0 else 1.0 if v > 1.0 else v for v in a]
@@ -212,6 +216,7 @@ class Allocator:
         self.curve = T200Curve.at_voltage(14.8) if curve is None else curve
         self.max_coef = float(max_coef)
         self._pinv = np.linalg.pinv(b)
+        self._pinv_rows = self._pinv.tolist()
         self.max_forward_n = float(self.curve.thrust_n(self.max_coef))
         self.max_reverse_n = float(-self.curve.thrust_n(-self.max_coef))
 
@@ -228,8 +233,11 @@ class Allocator:
 
     def coefficient_list(self, tau_body: Sequence[float]) -> tuple[list[float], bool]:
         """:meth:`coefficients` on plain floats (the control step's path): ``tau_body`` six
-        floats (N, N·m), the same coefficients as a list."""
-        forces = (self._pinv @ np.array(tau_body, dtype=float)).tolist()  # numpy's matmul: the same floats
+        floats (N, N·m), the coefficients as a list (the pseudo-inverse product written out,
+        as in :func:`axis_command_list`: equal to the array path's up to the last bit)."""
+        t0, t1, t2, t3, t4, t5 = tau_body
+        forces = [r0 * t0 + r1 * t1 + r2 * t2 + r3 * t3 + r4 * t4 + r5 * t5
+                  for r0, r1, r2, r3, r4, r5 in self._pinv_rows]
         fwd, rev = self.max_forward_n, self.max_reverse_n
         worst = max([f / fwd if f >= 0.0 else -f / rev for f in forces])
         if worst > 1.0:

@@ -374,8 +374,7 @@ class AllocatorStage:
         # plain floats through the wrench and the thruster curve (the same floats as the array
         # functions, see tests/control/test_float_paths.py); one array, for the record and the mixer
         coef, saturated = self.allocator.coefficient_list(body_wrench_floats(eta.tolist(), tau_eta.tolist()))
-        coefficients = np.array(coef)
-        return Command(coefficients, axis_command_list(coefficients), saturated)
+        return Command(np.array(coef), axis_command_list(coef), saturated)
 
 
 @dataclass(frozen=True, slots=True)

@@ -1,4 +1,6 @@
-"""The loop's float paths give the same floats as the array API they stand in for."""
+"""The loop's float paths give the same floats as the array API they stand in for (the
+allocator's pseudo-inverse products up to the last bit: numpy's BLAS may fuse multiply-adds
+that Python's left-to-right sums do not)."""
 
 import math
 
@@ -55,11 +57,11 @@ def test_coefficients_are_allocate_s_and_axis_commands_clip_like_numpy():
     ref = np.linalg.pinv(ARDUSUB_FACTORS) @ c  # the array form the float clip replaced
     ref[1] = 0.0
     ref = np.minimum(np.maximum(ref, -1.0), 1.0)
-    np.testing.assert_array_equal(axis_commands(c), ref)
+    np.testing.assert_allclose(axis_commands(c), ref, rtol=1e-12, atol=1e-15)
 
 
 @pytest.mark.parametrize("max_coef", [1.0, 0.8])
-def test_coefficient_list_is_the_array_path_bit_for_bit(max_coef):
+def test_coefficient_list_is_the_array_path(max_coef):
     # the same floats, scaled or not, through the dead band and past the curve's ends
     from gcs.control.kinematics import body_wrench_floats
 
@@ -74,8 +76,9 @@ def test_coefficient_list_is_the_array_path_bit_for_bit(max_coef):
         assert wrench == body_wrench(eta, tau).tolist()
         full = alloc.allocate(np.array(wrench))
         coef, sat = alloc.coefficient_list(wrench)
-        assert coef == full.coefficients.tolist() and sat == full.saturated
-        assert axis_command_list(full.coefficients) == axis_commands(full.coefficients).tolist()
+        np.testing.assert_allclose(coef, full.coefficients, rtol=1e-12, atol=1e-15)
+        assert sat == full.saturated
+        assert axis_command_list(coef) == axis_commands(np.array(coef)).tolist()
     nan = alloc.coefficient_list([math.nan, 0.0, 0.0, 0.0, 0.0, 0.0])[0]
     assert np.array_equal(nan, alloc.coefficients(np.array([math.nan, 0, 0, 0, 0, 0]))[0], equal_nan=True)
 
@@ -86,7 +89,8 @@ def test_coefficient_list_is_the_array_path_for_a_dense_b():
     tau = [1.0, -2.0, 3.0, 0.5, -0.25, 0.125]
     coef, sat = alloc.coefficient_list(tau)
     ref, ref_sat = alloc.coefficients(np.array(tau))
-    assert coef == ref.tolist() and sat == ref_sat
+    np.testing.assert_allclose(coef, ref, rtol=1e-12, atol=1e-15)
+    assert sat == ref_sat
 
 
 def test_coef_list_for_thrust_is_np_interp_s():
