@@ -130,8 +130,8 @@ class Controller(Protocol):
     def start(
         self,
         t0: float,
-        e: FloatArray,
-        e_dot: FloatArray,
+        e: ArrayLike,
+        e_dot: ArrayLike,
         tb_s: float | None = None,
         *,
         tau0: FloatArray | None = None,
@@ -147,11 +147,12 @@ class Controller(Protocol):
     def update(
         self,
         t: float,
-        e: FloatArray,
-        e_dot: FloatArray,
+        e: ArrayLike,
+        e_dot: ArrayLike,
         saturated: BoolArray | bool | None = None,
     ) -> ControlOutput:
-        """One control step at time ``t`` (s). ``saturated`` flags axes the allocator
+        """One control step at time ``t`` (s), ``e`` and ``e_dot`` six values each (arrays, or
+        lists of floats on the loop's path). ``saturated`` flags axes the allocator
         could not realise at the previous step (anti-windup)."""
         ...
 
@@ -174,3 +175,12 @@ def check_vec(v: ArrayLike, name: str) -> FloatArray:
     if arr.shape != (N_DOF,):
         raise ValueError(f"{name} must have shape (6,), got {arr.shape}")
     return arr
+
+
+def vec_list(v: ArrayLike, name: str) -> list[float]:
+    """``v`` as a list of six floats, not to be modified: a list of six is taken as it is (the
+    loop's stages pass lists of floats; no numpy call on the command's path), anything else
+    through :func:`check_vec`."""
+    if type(v) is list and len(v) == N_DOF:
+        return v
+    return check_vec(v, name).tolist()

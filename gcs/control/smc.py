@@ -23,7 +23,7 @@ from typing import TypedDict
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .base import ControlOutput, FloatArray, axis_array, check_vec, saturation_mask
+from .base import ControlOutput, FloatArray, axis_array, check_vec, saturation_mask, vec_list
 from .tbg import TBGGain, TimeBaseGenerator
 
 __all__ = ["SlidingModeController", "PAPER_SMC_GAINS"]
@@ -254,8 +254,8 @@ class SlidingModeController:
         """Control output at ``t`` (s) for ``e`` and ``e_dot`` (shape (6,))."""
         if not self._started:
             raise RuntimeError("SlidingModeController.update() called before start()")
-        el_: list[float] = check_vec(e, "e").tolist()
-        edl: list[float] = check_vec(e_dot, "e_dot").tolist()
+        el_ = vec_list(e, "e")
+        edl = vec_list(e_dot, "e_dot")
         t = float(t)
         dt = t - self._t_last
         if dt < 0.0:

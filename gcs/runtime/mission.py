@@ -20,6 +20,8 @@ import time
 from collections.abc import Awaitable, Callable
 from typing import Any
 
+import numpy as np
+
 from gcs.control import YAW, Z
 from gcs.control.feasibility import ReferenceBound, check_initial_error
 from gcs.errors import MissionError
@@ -359,9 +361,11 @@ class Mission:
         pwm, battery_v = st.telemetry.servo_and_battery()
         rec = StepRecord(
             t_s=t_m, clock_s=now, phase=self.phase,
-            eta=est.eta, eta_dot=est.eta_dot, eta_d=trk.eta_d, eta_d_dot=trk.eta_d_dot, e=trk.e, e_dot=trk.e_dot,
-            depth_m=meas.depth_m, control=out, decision=verdict.decision, tau_eta=verdict.tau_eta,
-            coefficients=sent.coefficients, alloc_saturated=cmd_out.saturated,
+            # the stages' lists as the record's arrays, now the command is out
+            eta=np.array(est.eta), eta_dot=np.array(est.eta_dot), eta_d=np.array(trk.eta_d),
+            eta_d_dot=np.array(trk.eta_d_dot), e=np.array(trk.e), e_dot=np.array(trk.e_dot),
+            depth_m=meas.depth_m, control=out, decision=verdict.decision, tau_eta=np.array(verdict.tau_eta),
+            coefficients=np.array(sent.coefficients), alloc_saturated=cmd_out.saturated,
             saturated=cmd_out.saturated or sent.saturated, power_w=sent.power_w,
             depth_age_s=meas.depth_age_s, attitude_age_s=meas.attitude_age_s, link_latency_s=meas.latency_s,
             compute_ms=compute_ms, latency_ms=latency_ms, battery_v=battery_v, pwm_us=pwm,

@@ -73,8 +73,13 @@ class Differentiator(Protocol):
 # -- estimator ------------------------------------------------------------------------------
 @dataclass(frozen=True, slots=True)
 class Estimate:
-    eta: Vec  #: measured pose (m, rad), 0 where never measured
-    eta_dot: Vec  #: rates (m/s, rad/s) from the differentiators
+    """The estimator's output. The stages between the telemetry and the output pass plain
+    lists of six floats (each stage's own; nobody writes to them): on the command's path
+    numpy's per-call cost, run after 20 ms idle, is several times the arithmetic on six
+    values; the step record's arrays are built after the command is written."""
+
+    eta: list[float]  #: measured pose (m, rad), 0 where never measured
+    eta_dot: list[float]  #: rates (m/s, rad/s) from the differentiators
     measured: BoolVec  #: the axes measured at least once
     newest_rx_s: float  #: receive time of the newest depth/attitude sample used (clock s), -inf before any
     depth: DepthState | None = None  #: the depth filter's state (``estimator.depth: kalman``), else None
@@ -223,16 +228,18 @@ class Estimator:
         shown = eta.copy()
         for i in self._unmeasured:
             shown[i] = 0.0
-        return Estimate(np.array(shown), np.array(eta_dot), self._measured_arr.copy(), newest, state)
+        return Estimate(shown, eta_dot.copy(), self._measured_arr.copy(), newest, state)
 
 
 # -- reference ------------------------------------------------------------------------------
 @dataclass(frozen=True, slots=True)
 class Tracking:
-    eta_d: Vec  #: reference pose (m, rad)
-    eta_d_dot: Vec  #: reference rates
-    e: Vec  #: eta - eta_d, angles wrapped to (-pi, pi], 0 on axes not flown
-    e_dot: Vec  #: eta_dot - eta_d_dot, 0 on axes not flown
+    """Six floats each (see :class:`Estimate`)."""
+
+    eta_d: list[float]  #: reference pose (m, rad)
+    eta_d_dot: list[float]  #: reference rates
+    e: list[float]  #: eta - eta_d, angles wrapped to (-pi, pi], 0 on axes not flown
+    e_dot: list[float]  #: eta_dot - eta_d_dot, 0 on axes not flown
 
 
 class ReferenceStage:
@@ -262,9 +269,10 @@ class ReferenceStage:
         new = est.measured & ~self._anchored
         ref = self.reference
         if ref is None or new.any():
+            eta = np.array(est.eta, dtype=float)
             if self.anchor is None:
-                self.anchor = est.eta.copy()
-            self.anchor[new] = est.eta[new]
+                self.anchor = eta.copy()
+            self.anchor[new] = eta[new]
             self._anchored |= new
             ref = self.reference = self._build(self.anchor)
         self._waiting = not (self._anchored | ~self.axis_mask).all()
@@ -273,15 +281,14 @@ class ReferenceStage:
     def track(self, t_s: float, est: Estimate) -> Tracking:
         ref = self._anchored_reference(est) if self._waiting or self.reference is None else self.reference
         d, d_dot, _ = ref.sample_floats(t_s)
-        # plain floats: the same subtractions (angles wrapped) as on the arrays, cheaper at n = 6;
-        # one array per field at the end
-        eta, eta_dot = est.eta.tolist(), est.eta_dot.tolist()
+        # plain floats: the same subtractions (angles wrapped) as on the arrays, cheaper at n = 6
+        eta, eta_dot = est.eta, est.eta_dot
         e = [0.0] * 6
         e_dot = [0.0] * 6
         for i in self._flown:
             e[i] = angle_error(eta[i], d[i]) if i in ANGLES else eta[i] - d[i]
             e_dot[i] = eta_dot[i] - d_dot[i]
-        return Tracking(np.array(d, dtype=float), np.array(d_dot, dtype=float), np.array(e), np.array(e_dot))
+        return Tracking([float(v) for v in d], [float(v) for v in d_dot], e, e_dot)
 
 
 # -- controller -----------------------------------------------------------------------------
@@ -322,7 +329,7 @@ class ControllerStage:
 @dataclass(frozen=True, slots=True)
 class Verdict:
     decision: Decision
-    tau_eta: Vec  #: the demand with the axes that may not be commanded at 0, heave envelope applied
+    tau_eta: list[float]  #: the demand with the axes that may not be commanded at 0, heave envelope applied
     changed: bool  #: the state differs from the previous step's
 
 
@@ -350,16 +357,16 @@ class SupervisorStage:
         allowed, demand = decision.mask.tolist(), tau_eta.tolist()
         tau = [demand[i] if mask[i] and allowed[i] else 0.0 for i in range(6)]
         # the heave envelope judges the depth predicted for when the demand acts
-        tau[Z] = self.supervisor.limit_heave(depth, tau[Z], float(est.eta_dot[Z]), depth_age + self.period_s)
+        tau[Z] = self.supervisor.limit_heave(depth, tau[Z], est.eta_dot[Z], depth_age + self.period_s)
         changed = decision.state != self.state
         self.state = decision.state
-        return Verdict(decision, np.array(tau), changed)
+        return Verdict(decision, tau, changed)
 
 
 # -- allocator and output -------------------------------------------------------------------
 @dataclass(frozen=True, slots=True)
 class Command:
-    coefficients: Vec  #: thruster coefficients M1..M6 in [-1, 1]
+    coefficients: list[float]  #: thruster coefficients M1..M6 in [-1, 1]
     axes: list[float]  #: ArduSub inputs (roll, pitch, yaw, throttle, forward, lateral) in [-1, 1]
     saturated: bool  #: the demand exceeded a thruster and was scaled down
 
@@ -370,16 +377,16 @@ class AllocatorStage:
     def __init__(self, allocator: Allocator) -> None:
         self.allocator = allocator
 
-    def allocate(self, eta: Vec, tau_eta: Vec) -> Command:
-        # plain floats through the wrench and the thruster curve (the same floats as the array
-        # functions, see tests/control/test_float_paths.py); one array, for the record and the mixer
-        coef, saturated = self.allocator.coefficient_list(body_wrench_floats(eta.tolist(), tau_eta.tolist()))
-        return Command(np.array(coef), axis_command_list(coef), saturated)
+    def allocate(self, eta: Sequence[float], tau_eta: Sequence[float]) -> Command:
+        # plain floats through the wrench and the thruster curve (the array functions' floats,
+        # see tests/control/test_float_paths.py)
+        coef, saturated = self.allocator.coefficient_list(body_wrench_floats(eta, tau_eta))
+        return Command(coef, axis_command_list(coef), saturated)
 
 
 @dataclass(frozen=True, slots=True)
 class Sent:
-    coefficients: Vec  #: what the thrusters were asked for (zeros when neutral)
+    coefficients: list[float]  #: what the thrusters were asked for (zeros when neutral)
     saturated: bool  #: the output message had to clamp
     power_w: float  #: electrical power of those coefficients (W, T200 curve)
 
@@ -394,9 +401,9 @@ class OutputStage:
     def apply(self, cmd: Command, latched: bool) -> Sent:
         if latched:
             self.output.neutral()
-            coef = np.zeros(6)
+            coef = [0.0] * 6
         else:
             self.output.send(cmd.axes)
             coef = cmd.coefficients
-        power = float(sum(self.curve.power_w(c) for c in coef.tolist()))
+        power = float(sum(self.curve.power_w(c) for c in coef))
         return Sent(coef, self.output.status.saturated, power)

@@ -108,8 +108,8 @@ def test_absorbing_ahead_of_the_step_gives_the_step_the_same_estimate(paper_prof
         a, b = ahead.update(m), inline.update(m)
         # (the filter's correct-then-predict against predict-then-correct: the same up to rounding;
         # a second correction of the same reading would be off by millimetres)
-        assert a.eta.tolist() == pytest.approx(b.eta.tolist(), abs=1e-12), k
-        assert a.eta_dot.tolist() == pytest.approx(b.eta_dot.tolist(), abs=1e-12), k
+        assert a.eta == pytest.approx(b.eta, abs=1e-12), k
+        assert a.eta_dot == pytest.approx(b.eta_dot, abs=1e-12), k
     assert a.eta[Z] > 1.0  # (the depth was taken in at all)
 
 
@@ -218,9 +218,10 @@ def test_the_measured_mask_follows_each_axis_as_it_comes_and_goes(paper_profile)
         out = est.update(_meas(t, depth=None if depth is None else Sample(depth, t, t),
                                att=None if att is None else Sample(att, t, t)))
         assert out.measured.tolist() == want
-        assert out.measured.dtype == bool and out.eta.dtype == out.eta_dot.dtype == np.float64
+        assert out.measured.dtype == bool
+        assert {type(v) for v in out.eta + out.eta_dot} == {float}  # the stages pass plain floats
         assert all(out.eta[i] == 0.0 for i in range(6) if not want[i])
         outs.append(out)
-    assert outs[3].eta[Z] == 0.6 and outs[5].eta[3:].tolist() == [0.1, 0.2, 0.4]
+    assert outs[3].eta[Z] == 0.6 and outs[5].eta[3:] == [0.1, 0.2, 0.4]
     outs[-1].measured[:] = False  # each estimate has its own arrays
     assert outs[-2].measured.tolist() == expect[-2]
