@@ -156,6 +156,21 @@ class Controller(Protocol):
         could not realise at the previous step (anti-windup)."""
         ...
 
+    def command(
+        self,
+        t: float,
+        e: ArrayLike,
+        e_dot: ArrayLike,
+        saturated: BoolArray | bool | None = None,
+    ) -> list[float]:
+        """:meth:`update` on the loop's path: the demand tau_eta (N, N·m) as six floats, not
+        to be modified; the whole output is then :meth:`last_output`."""
+        ...
+
+    def last_output(self) -> ControlOutput:
+        """The output of the last :meth:`update` or :meth:`command`."""
+        ...
+
 
 def saturation_mask(saturated: ArrayLike | None, n: int = N_DOF) -> BoolArray:
     """Normalise the ``saturated`` argument (None, bool or bool array (6,)) to a bool array."""

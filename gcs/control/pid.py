@@ -72,6 +72,7 @@ class PID:
         self._has_i = self.ki != 0.0
         self._started = False
         self._last_tau: FloatArray | None = None
+        self._output: ControlOutput | None = None
         self._Il = [0.0] * 6
         self._offl = [0.0] * 6
         self._offset_active = False
@@ -159,4 +160,17 @@ class PID:
         self._last_tau = np.array(tau_l)
         tau = np.array(tau_l)
         clamped = np.array(cl)
-        return ControlOutput(tau_eta=tau, clamped=clamped)
+        self._output = ControlOutput(tau_eta=tau, clamped=clamped)
+        return self._output
+
+    def command(self, t: float, e: ArrayLike, e_dot: ArrayLike, saturated: ArrayLike | None = None) -> list[float]:
+        """:meth:`update`'s demand tau_eta (N, N·m) as six floats (the loop's path; the PID
+        builds its output at once: it flies the 10 Hz fixed schedule, where latency is not
+        the point)."""
+        return self.update(t, e, e_dot, saturated).tau_eta.tolist()
+
+    def last_output(self) -> ControlOutput:
+        """The last :meth:`update`'s output."""
+        if self._output is None:
+            raise RuntimeError("PID.last_output() asked for before any update")
+        return self._output

@@ -151,6 +151,10 @@ class SlidingModeController:
         self._kd_nz = self.k_d != 0.0
         self._started = False
         self._last_tau: list[float] | None = None  #: the last output (a list: read only at a restart)
+        # the last command's lists, and its ControlOutput once asked for (last_output)
+        self._lists: tuple[list[float], list[float], float, list[float], list[float], list[float],
+                           list[bool]] | None = None
+        self._output: ControlOutput | None = None
         self._tbg: TimeBaseGenerator | None = None
         self._Il = [0.0] * 6
         self._s0 = np.zeros(6)
@@ -252,6 +256,24 @@ class SlidingModeController:
 
     def update(self, t: float, e: ArrayLike, e_dot: ArrayLike, saturated: ArrayLike | None = None) -> ControlOutput:
         """Control output at ``t`` (s) for ``e`` and ``e_dot`` (shape (6,))."""
+        self.command(t, e, e_dot, saturated)
+        return self.last_output()
+
+    def last_output(self) -> ControlOutput:
+        """The last :meth:`command`'s (or :meth:`update`'s) output with its diagnostics (its
+        arrays built on the first ask: the loop asks once its command is written)."""
+        if self._output is None:
+            if self._lists is None:
+                raise RuntimeError("SlidingModeController.last_output() asked for before any update")
+            tau_l, alpha, xi, s_l, se_l, sr_l, cl_l = self._lists
+            self._output = ControlOutput(tau_eta=np.array(tau_l), alpha=np.array(alpha, dtype=float),
+                                         xi=xi, s=np.array(s_l), s_eta=np.array(se_l),
+                                         s_r=np.array(sr_l), clamped=np.array(cl_l))
+        return self._output
+
+    def command(self, t: float, e: ArrayLike, e_dot: ArrayLike, saturated: ArrayLike | None = None) -> list[float]:
+        """:meth:`update`'s demand tau_eta (N, N·m) as six floats, not to be modified (the
+        loop's path); the rest of the output waits in :meth:`last_output`."""
         if not self._started:
             raise RuntimeError("SlidingModeController.update() called before start()")
         el_ = vec_list(e, "e")
@@ -323,6 +345,6 @@ class SlidingModeController:
         self._Il = integ_l
         self._t_last = t
         self._last_tau = tau_l
-        return ControlOutput(tau_eta=np.array(tau_l), alpha=np.array(alpha, dtype=float),
-                             xi=xi, s=np.array(s_l), s_eta=np.array(se_l),
-                             s_r=np.array(sr_l), clamped=np.array(cl_l))
+        self._lists = (tau_l, alpha, xi, s_l, se_l, sr_l, cl_l)
+        self._output = None
+        return tau_l

@@ -348,8 +348,8 @@ class Mission:
         elif self._command is not None:
             cmd, self._command = self._command, None
             self.note(st.controller.restart(t_m, trk, cmd))
-        out = st.controller.update(t_m, trk, saturated=prev is not None and prev.alloc_saturated)
-        verdict = st.supervisor.apply(meas, est, out.tau_eta)
+        tau = st.controller.update(t_m, trk, saturated=prev is not None and prev.alloc_saturated)
+        verdict = st.supervisor.apply(meas, est, tau)
         if verdict.changed:
             self.note(f"safety: {verdict.decision.state}")
         cmd_out = st.allocator.allocate(est.eta, verdict.tau_eta)
@@ -358,6 +358,7 @@ class Mission:
         newest = est.newest_rx_s
         latency_ms = (self.clock.now() - newest) * 1e3 + compute_ms if math.isfinite(newest) else math.nan
         st.telemetry.after_command(meas.now_s)  # rate readings for the next step, metrics.json's log
+        out = st.controller.output()
         pwm, battery_v = st.telemetry.servo_and_battery()
         rec = StepRecord(
             t_s=t_m, clock_s=now, phase=self.phase,

@@ -320,9 +320,15 @@ class ControllerStage:
         self.t0_s = t_s
         return f"convergence restarted at t = {t_s:.2f} s" + (f" with t_b = {cmd.tb_s:g} s" if cmd.tb_s else "")
 
-    def update(self, t_s: float, trk: Tracking, saturated: bool) -> ControlOutput:
-        """``saturated``: the allocator scaled the previous demand down (anti-windup)."""
-        return self.controller.update(t_s, trk.e, trk.e_dot, saturated=saturated)
+    def update(self, t_s: float, trk: Tracking, saturated: bool) -> list[float]:
+        """The demand tau_eta (N, N·m, six floats); ``saturated``: the allocator scaled the
+        previous demand down (anti-windup). The whole output is then :meth:`output`."""
+        return self.controller.command(t_s, trk.e, trk.e_dot, saturated=saturated)
+
+    def output(self) -> ControlOutput:
+        """The last update's output with its diagnostics (for the step record: asked for
+        after the command is written, its arrays are built then)."""
+        return self.controller.last_output()
 
 
 # -- supervisor -----------------------------------------------------------------------------
@@ -345,7 +351,7 @@ class SupervisorStage:
         self._mask = axis_mask.tolist()
         self._flown = {"attitude": self._mask[ROLL] or self._mask[PITCH] or self._mask[YAW], "depth": self._mask[Z]}
 
-    def apply(self, m: Measurement, est: Estimate, tau_eta: Vec) -> Verdict:
+    def apply(self, m: Measurement, est: Estimate, tau_eta: Sequence[float]) -> Verdict:
         # A sample is older than its local receive time by the link's latency.
         lat = m.latency_s
         depth, depth_age = m.depth_m, m.depth_age_s + lat
@@ -354,8 +360,8 @@ class SupervisorStage:
         decision = self.supervisor.check(m.now_s, m.link_age_s, depth_age, m.attitude_age_s + lat, depth,
                                          position_age_s=None if pos_age is None else pos_age + lat, latency_s=lat,
                                          rates=[r for r in m.rates if flown[r.source]])
-        allowed, demand = decision.mask.tolist(), tau_eta.tolist()
-        tau = [demand[i] if mask[i] and allowed[i] else 0.0 for i in range(6)]
+        allowed = decision.mask.tolist()
+        tau = [tau_eta[i] if mask[i] and allowed[i] else 0.0 for i in range(6)]
         # the heave envelope judges the depth predicted for when the demand acts
         tau[Z] = self.supervisor.limit_heave(depth, tau[Z], est.eta_dot[Z], depth_age + self.period_s)
         changed = decision.state != self.state

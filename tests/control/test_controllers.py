@@ -39,6 +39,30 @@ def test_update_before_start_raises(ctrl):
         ctrl.update(0.0, Z, Z)
 
 
+@pytest.mark.parametrize("factory", [lambda: PID([1, 1, 50, 2, 1, 3], [0, 0, 5, 0.1, 0, 0.2], [0, 0, 20, 1, 0, 1]),
+                                     make_asmc, make_smc_ft])
+def test_command_is_update_s_demand_and_last_output_its_whole_output(factory):
+    """The loop's path (command: six floats; last_output after the write) is update's output."""
+    by_update, by_command = factory(), factory()
+    with pytest.raises(RuntimeError, match="before any update"):
+        by_command.last_output()
+    rng = np.random.default_rng(4)
+    e0 = rng.normal(0.0, 0.3, 6)
+    by_update.start(0.0, e0, Z)
+    by_command.start(0.0, e0.tolist(), [0.0] * 6)
+    for k in range(1, 200):
+        e, e_dot = rng.normal(0.0, 0.3, 6), rng.normal(0.0, 1.0, 6)
+        sat = k % 7 == 0
+        want = by_update.update(0.02 * k, e, e_dot, saturated=sat)
+        tau = by_command.command(0.02 * k, e.tolist(), e_dot.tolist(), saturated=sat)
+        got = by_command.last_output()
+        assert tau == want.tau_eta.tolist() and all(type(v) is float for v in tau)
+        for name in ("tau_eta", "alpha", "s", "s_eta", "s_r", "clamped"):
+            np.testing.assert_array_equal(getattr(got, name), getattr(want, name), err_msg=name)
+        assert got.xi == want.xi or (math.isnan(got.xi) and math.isnan(want.xi))
+    assert by_command.last_output() is got  # built once
+
+
 def test_pid_closed_form():
     kp, ki, kd = np.arange(1, 7.0), np.arange(6, 0, -1.0), np.full(6, 0.5)
     pid = PID(kp, ki, kd)
