@@ -143,7 +143,13 @@ class Codec:
         iterator finishes or is closed; frames not reached by then stay for the next call.
         """
         buf = self._buf
-        buf += data
+        if buf:
+            buf += data
+        else:
+            buf = bytearray(data)
+        # A handler of a message yielded here may feed this codec again (a bus that hands our
+        # command straight back while the step runs): that call starts a buffer of its own.
+        self._buf = bytearray()
         n, i = len(buf), 0
         decode = self._rx.decode
         try:
@@ -176,7 +182,10 @@ class Codec:
                 self.rx_messages += 1
                 yield msg
         finally:
-            del buf[:i]
+            rest = buf[i:]  # a frame not complete yet (or not reached)
+            if self._buf:  # what a nested call left came after it
+                rest += self._buf
+            self._buf = rest
 
 
 _V1, _V2 = mavlink.PROTOCOL_MARKER_V1, mavlink.PROTOCOL_MARKER_V2

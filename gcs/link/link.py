@@ -120,6 +120,7 @@ class Link:
         #: estimator takes in the depth and IMU that followed an attitude there)
         self.batch_listeners: list[Callable[[], None]] = []
         self.closed = False
+        self._bad_counted = 0  # the codec's bad_bytes already in stats
         self._verifier: Verifier | None = None
         self.accept_unsigned = True
         #: True once a frame from the vehicle verified with our key (then unsigned ones are dropped)
@@ -230,7 +231,6 @@ class Link:
             return
         t = self.clock.now() if t_rx is None else t_rx
         codec = self.codec
-        before = codec.bad_bytes
         tlog, verifier = self.tlog, self._verifier
         # each message handled as it is decoded: the sample loop's step runs in the ATTITUDE's
         # handler, before the frames after it in these bytes are decoded
@@ -268,7 +268,9 @@ class Link:
             self.stats.rx += 1
             for handler in self._handlers[:]:  # (a copy: a handler may unsubscribe)
                 handler(msg, t)
-        self.stats.bad_bytes += codec.bad_bytes - before
+        # (up to the codec's count so far: a handler may have fed the link again meanwhile)
+        self.stats.bad_bytes += codec.bad_bytes - self._bad_counted
+        self._bad_counted = codec.bad_bytes
         for listener in self.batch_listeners:
             listener()
 

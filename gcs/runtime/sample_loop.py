@@ -4,8 +4,10 @@ Each new ATTITUDE steps at once, in the vehicle's attitude listener, inside the 
 data callback: the link hands over each message as it is decoded, so the command is written
 before the frames after the attitude in the same bytes are even decoded. ArduSub sends a
 tick's ATTITUDE before its depth and IMU messages (ap_message order), so those go to the
-next step: the depth is the estimator's latest, its state predicted to the attitude's time
-(one period on from a 50 Hz depth; measured in the shipped profiles' figures, issue 12).
+next step: the estimator takes them in once the read is handled (the link's batch listener,
+:meth:`gcs.runtime.stages.Estimator.absorb`), off the next command's path, and the step's
+depth is its state predicted to the attitude's time (one period on from a 50 Hz depth; the
+cost, measured in the shipped profiles' figures, was nil: issue 12).
 A supervising task only keeps time: it steps on the fixed schedule
 when no attitude has come for ``Mission.WATCHDOG_PERIODS`` periods (the supervisor's
 staleness limits then judge the samples, as in the fixed-rate loop), defers a sample that

@@ -13,7 +13,8 @@ the current t_b; :class:`SupervisorStage` masks what may not be commanded now;
 30); :class:`OutputStage` sends them (or neutral). All are built by
 :func:`gcs.runtime.build.build_plan` / :func:`~gcs.runtime.build.build_stages`.
 
-Units: SI (m, rad, s, N, N·m, W); vectors (6,) in the DOF order of :mod:`gcs.control`.
+Units: SI (m, rad, s, N, N·m, W); six values per vector in the DOF order of :mod:`gcs.control`:
+lists of floats between the stages (see :class:`Estimate`), arrays in the step record.
 """
 
 from __future__ import annotations

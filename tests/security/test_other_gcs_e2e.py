@@ -6,6 +6,7 @@ import asyncio
 import csv
 import json
 
+import pytest
 from numpy.testing import assert_allclose
 
 from gcs.link.codec import Codec, mavlink
@@ -115,8 +116,11 @@ def test_a_second_gcs_on_our_bus_is_detected_and_noted_once(paper_profile, tmp_p
     assert json.loads((res.run_dir / "metrics.json").read_text())["link"]["other_gcs"] == [255]
 
 
-def test_our_own_frames_echoed_by_the_bus_are_not_another_gcs(paper_profile, tmp_path):
-    prof = paper_profile(mission={"duration_s": 6.0})
+@pytest.mark.parametrize("name", ["paper-smcft-tb5.yaml", "tuned-smcft-50hz.yaml"])
+def test_our_own_frames_echoed_by_the_bus_are_not_another_gcs(paper_profile, tmp_path, name):
+    # the 50 Hz profile's sample loop: the bus hands our command back while the step runs in
+    # the ATTITUDE's handler, in the middle of the link's decoding of a read
+    prof = paper_profile(name, mission={"duration_s": 6.0})
     res, session, _sim = _run(prof, tmp_path, echo=True)
     assert res.reason == "mission complete"
     assert session.link.stats.foreign > 50  # we did hear ourselves
