@@ -214,12 +214,7 @@ class DepthKalman:
         if t_s < last.t_s:
             return  # out of order: the input is older than the state
         x, p = self._step_n(last.x, last.p, last.a_mps2, t_s - last.t_s, self.sigma_a**2, self.bias_walk**2)
-        if t_s == last.t_s:
-            nodes[-1] = _Node(t_s, a_mps2, x, p)
-        else:
-            nodes.append(_Node(t_s, a_mps2, x, p))
-            self._times.append(t_s)
-            self._trim()
+        self._push(_Node(t_s, a_mps2, x, p))
 
     def correct(self, t_meas_s: float, depth_m: float) -> bool:
         """A depth reading (m) describing the vehicle at ``t_meas_s`` (s; its stamp minus its

@@ -150,8 +150,8 @@ class SlidingModeController:
         self._has_i = self.k_i != 0.0
         self._kd_nz = self.k_d != 0.0
         self._started = False
-        self._last_tau: list[float] | None = None  #: the last output (a list: read only at a restart)
-        # the last command's lists, and its ControlOutput once asked for (last_output)
+        # the last command's lists (tau first: read at a restart), and its ControlOutput once
+        # asked for (last_output)
         self._lists: tuple[list[float], list[float], float, list[float], list[float], list[float],
                            list[bool]] | None = None
         self._output: ControlOutput | None = None
@@ -238,8 +238,8 @@ class SlidingModeController:
         target: FloatArray | None = None
         if tau0 is not None:
             target = check_vec(tau0, "tau0")
-        elif self._last_tau is not None:
-            target = np.array(self._last_tau)
+        elif self._lists is not None:
+            target = np.array(self._lists[0])
         integ = np.zeros(6)
         off = np.zeros(6)
         if target is not None:
@@ -344,7 +344,6 @@ class SlidingModeController:
             cl_l.append(over)
         self._Il = integ_l
         self._t_last = t
-        self._last_tau = tau_l
         self._lists = (tau_l, alpha, xi, s_l, se_l, sr_l, cl_l)
         self._output = None
         return tau_l

@@ -120,7 +120,6 @@ class Link:
         #: estimator takes in the depth and IMU that followed an attitude there)
         self.batch_listeners: list[Callable[[], None]] = []
         self.closed = False
-        self._bad_counted = 0  # the codec's bad_bytes already in stats
         self._verifier: Verifier | None = None
         self.accept_unsigned = True
         #: True once a frame from the vehicle verified with our key (then unsigned ones are dropped)
@@ -268,9 +267,7 @@ class Link:
             self.stats.rx += 1
             for handler in self._handlers[:]:  # (a copy: a handler may unsubscribe)
                 handler(msg, t)
-        # (up to the codec's count so far: a handler may have fed the link again meanwhile)
-        self.stats.bad_bytes += codec.bad_bytes - self._bad_counted
-        self._bad_counted = codec.bad_bytes
+        self.stats.bad_bytes = codec.bad_bytes  # (the codec is this link's own, fed only here)
         for listener in self.batch_listeners:
             listener()
 

@@ -86,8 +86,6 @@ class Estimate:
     depth: DepthState | None = None  #: the depth filter's state (``estimator.depth: kalman``), else None
 
 
-
-
 class DepthFilter:
     """The Kalman depth stage (:class:`gcs.control.estimators.DepthKalman`) on telemetry samples.
 
