@@ -25,7 +25,8 @@ CSV_COLUMNS = (
      "s_r_depth", "s_r_yaw", "tau_z_n", "tau_roll_nm", "tau_yaw_nm"]
     + [f"u{i}" for i in range(1, 7)]
     + [f"pwm{i}" for i in range(1, 7)]
-    + ["power_w", "latency_ms", "compute_ms", "safety", "saturated", "battery_v", "phase"]
+    # battery_v: the vehicle's report; model_v: the voltage the thrust model (T200 curve) used
+    + ["power_w", "latency_ms", "compute_ms", "safety", "saturated", "battery_v", "model_v", "phase"]
     # the depth filter's state (estimator.depth: kalman; empty otherwise) and what ran the step
     + ["depth_est_m", "depth_rate_est_mps", "accel_bias_mps2", "depth_var_m2", "trigger"]
 )

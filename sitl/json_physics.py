@@ -18,7 +18,8 @@ Reply: ``"\\n" + {...} + "\\n"`` with, NED world frame and SI units::
                    barometer turns into water pressure
     attitude       [roll, pitch, yaw] rad (zyx Euler angles)
     velocity       [vn, ve, vd] m/s
-    battery        {"voltage": V, "current": A} (optional field; the thrusters' draw)
+    battery        {"voltage": V, "current": A}: the thrusters' supply and draw. ArduSub ignores it and
+                   reports its own SITL model, which the thrusters here follow (:mod:`sitl.firmware_battery`)
 
 The firmware's parser is ``strstr``/``sscanf`` based, not a JSON parser: a value must
 follow its ``"key":`` with no space, so the reply is written with compact separators.
@@ -69,6 +70,7 @@ from typing import Any, TextIO, cast
 import numpy as np
 import numpy.typing as npt
 
+from sitl.firmware_battery import SIM_BATT_VOLTAGE_DEFAULT, firmware_battery_v
 from sitl.model import BlueROV2Sim
 from sitl.net import is_loopback, parse_endpoint
 from sitl.params import GRAVITY_M_S2
@@ -186,11 +188,17 @@ class JsonPhysics:
         physics_rate_hz=physics_rate_hz)``.
     log : callable, optional
         ``log(text)`` for one-line notices (connection, restarts, frame-rate changes).
+    battery_v : float
+        The firmware's SIM_BATT_VOLTAGE (V): the thrusters run at the voltage it reports for it.
     """
 
     def __init__(self, seed: int = 0, initial_depth_m: float = 0.0, *,
                  make_sim: Callable[[float], BlueROV2Sim] | None = None,
-                 log: Callable[[str], None] | None = None) -> None:
+                 log: Callable[[str], None] | None = None,
+                 battery_v: float = SIM_BATT_VOLTAGE_DEFAULT) -> None:
+        if not (math.isfinite(battery_v) and battery_v > 0):
+            raise ValueError(f"battery_v: expected a positive voltage (V), got {battery_v!r}")
+        self.battery_v = float(battery_v)
         if make_sim is None:
             def make_sim(rate_hz: float) -> BlueROV2Sim:
                 return BlueROV2Sim(seed=seed, initial_depth_m=initial_depth_m, physics_rate_hz=rate_hz)
@@ -296,6 +304,8 @@ class JsonPhysics:
         dt = 1.0 / pkt.frame_rate_hz
         pwm = self._motor_pwm(pkt.pwm_us)
         if pwm != self._pwm:  # skip the T200 table look-ups (~15% of a frame) when unchanged
+            # the voltage the firmware reports for this frame's outputs drives the thrusters
+            sim.thruster_bank.set_supply_v(firmware_battery_v(self.battery_v, pkt.pwm_us))
             sim.set_pwm(pwm)
             self._pwm = pwm
         sim.step(dt)
@@ -305,7 +315,7 @@ class JsonPhysics:
         v_ned = _velocity_ned(sim)
         accel = specific_force_body(self._v_ned, v_ned, dt, eta[3:6])
         self._v_ned = v_ned
-        volts = sim.thruster_params.battery_voltage_v
+        volts = sim.thruster_bank.supply_v
         state = {
             "timestamp": self.time_s,
             "imu": {"gyro": [nu[3], nu[4], nu[5]], "accel_body": [float(x) for x in accel]},
@@ -431,5 +441,6 @@ async def serve_from_args(args: argparse.Namespace, *, ready: Callable[[list[str
                           log: TextIO | None = None) -> None:
     """``serve_json_physics`` from the parsed ``python -m sitl`` command line."""
     host, port = check_args(args)
-    physics = JsonPhysics(seed=args.seed, initial_depth_m=args.initial_depth)
+    physics = JsonPhysics(seed=args.seed, initial_depth_m=args.initial_depth,
+                          battery_v=getattr(args, "battery_v", None) or SIM_BATT_VOLTAGE_DEFAULT)
     await serve_json_physics(host, port, physics, ready=ready, log=log)

@@ -93,6 +93,9 @@ def build_parser(prog: str = "python -m sitl") -> argparse.ArgumentParser:
     p.add_argument("--json-physics", nargs="?", const="127.0.0.1:9002", metavar="[HOST:]PORT",
                    help="serve only the BlueROV2 physics to ArduPilot SITL (ardusub --model JSON) "
                         "on this UDP port (default 127.0.0.1:9002); no MAVLink here")
+    p.add_argument("--battery-v", type=_positive, default=None, metavar="V",
+                   help="with --json-physics: the firmware's SIM_BATT_VOLTAGE (default 12.6, ArduPilot's); the "
+                        "thrusters see the voltage the firmware reports for it")
     return p
 
 
@@ -100,6 +103,8 @@ def _check_args(args: argparse.Namespace) -> tuple[tuple[str, int] | None, tuple
     if getattr(args, "json_physics", None) is not None:  # its own checks; no TCP/UDP MAVLink
         json_physics.check_args(args)
         return None, None
+    if getattr(args, "battery_v", None) is not None:
+        raise ValueError("--battery-v applies with --json-physics (the firmware's SIM_BATT_VOLTAGE) only")
     listen = args.listen
     if listen is None and args.udp_out is None:
         listen = _DEFAULT_LISTEN

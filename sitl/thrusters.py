@@ -42,6 +42,7 @@ __all__ = [
     "load_t200_table",
     "allocation_matrix",
     "ThrusterBank",
+    "SUPPLY_RANGE_V",
 ]
 
 PWM_MIN_US = 1100.0
@@ -130,6 +131,10 @@ def _read_csv(name: str) -> dict[str, NDArray[np.float64]]:
     return {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
 
 
+#: V, the T200 tables' range: the thrusters' supply is clamped to it (no data outside)
+SUPPLY_RANGE_V = (12.0, 16.0)
+
+
 def load_t200_table(voltage_v: float = 14.8) -> T200Table:
     """The T200 table at ``voltage_v``, linearly interpolated between 12 V and 16 V.
 
@@ -184,6 +189,13 @@ class ThrusterBank:
     of ``T_dot = (T_cmd - T) / time_constant`` over ``h`` seconds, and the rigid body sees
     the thrust held over its integration step.
 
+    The thrust and power at a PWM are those of the tables at the supply voltage
+    (:meth:`set_supply_v`; ``params.battery_voltage_v`` until it is called): the 12 V and
+    16 V tables are looked up at the PWM and blended linearly in voltage (the same numbers
+    as :func:`load_t200_table` at that voltage, up to rounding), so a sagging pack changes
+    the thrust of a held command without a new table per tick. Below 12 V (or above 16 V)
+    the supply is clamped to the tables' range: there is no data there.
+
     Parameters
     ----------
     params : ThrusterParams
@@ -191,7 +203,11 @@ class ThrusterBank:
 
     def __init__(self, params: ThrusterParams | None = None) -> None:
         self.params = params or ThrusterParams()
-        self.table = load_t200_table(self.params.battery_voltage_v)
+        self.table = load_t200_table(self.params.battery_voltage_v)  # at the nominal voltage (for reference)
+        self._lo, self._hi = load_t200_table(SUPPLY_RANGE_V[0]), load_t200_table(SUPPLY_RANGE_V[1])
+        self.supply_v = float(self.params.battery_voltage_v)  #: V the thrusters are driven at (clamped to the tables)
+        self._a = self._blend(self.supply_v)
+        self._at_pwm = ([0.0] * 6, [0.0] * 6, [0.0] * 6, [0.0] * 6)  # 12 V and 16 V thrust, power at the PWM
         self.allocation = allocation_matrix(self.params)
         # plant variation: thrust per command (all motors) and per-motor efficiency
         self._gain = self.params.thrust_scale * np.asarray(self.params.efficiency, dtype=float)
@@ -211,8 +227,33 @@ class ThrusterBank:
         if np.any(np.isnan(pwm)):
             raise ValueError("pwm_us: expected 6 finite numbers")
         self.pwm_us = pwm
-        self._cmd_thrust = (self.table.thrust(pwm) * self._gain).tolist()
-        self._cmd_power = self.table.power(pwm).tolist()
+        lo, hi = self._lo, self._hi
+        self._at_pwm = ((lo.thrust(pwm) * self._gain).tolist(), (hi.thrust(pwm) * self._gain).tolist(),
+                        lo.power(pwm).tolist(), hi.power(pwm).tolist())
+        self._command()
+
+    @staticmethod
+    def _blend(volts: float) -> float:
+        lo, hi = SUPPLY_RANGE_V
+        return (min(max(volts, lo), hi) - lo) / (hi - lo)
+
+    def set_supply_v(self, volts: float) -> None:
+        """Drive the thrusters at ``volts`` (V, the pack's terminal voltage; clamped to the
+        tables' 12-16 V) from now on: the commanded thrust and power of the held PWM change
+        with it (the lag then moves the actual thrust)."""
+        a = self._blend(float(volts))
+        self.supply_v = float(volts)
+        if a != self._a:
+            self._a = a
+            self._command()
+
+    def _command(self) -> None:
+        """The commanded thrust and power at the held PWM and the supply voltage."""
+        a = self._a
+        b = 1.0 - a
+        t_lo, t_hi, p_lo, p_hi = self._at_pwm
+        self._cmd_thrust = [b * x + a * y for x, y in zip(t_lo, t_hi, strict=True)]
+        self._cmd_power = [b * x + a * y for x, y in zip(p_lo, p_hi, strict=True)]
 
     def advance(self, h: float) -> None:
         """Advance the motor lag by ``h`` seconds.
@@ -245,6 +286,11 @@ class ThrusterBank:
         t0, t1, t2, t3, t4, t5 = self._mean
         return [r[0] * t0 + r[1] * t1 + r[2] * t2 + r[3] * t3 + r[4] * t4 + r[5] * t5
                 for r in self._alloc_rows]
+
+    @property
+    def commanded_thrust_n(self) -> NDArray[np.float64]:
+        """Static thrust (N) of the held PWM at the supply voltage (what the lag moves towards)."""
+        return np.array(self._cmd_thrust)
 
     @property
     def thrust_n(self) -> NDArray[np.float64]:

@@ -37,7 +37,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .base import FloatArray
-from .t200 import T200Curve
+from .t200 import VOLTAGE_STEP_V, T200Curve, curve_on_grid
 
 __all__ = [
     "THRUSTER_DIRECTIONS",
@@ -219,6 +219,28 @@ class Allocator:
         self._pinv_rows = self._pinv.tolist()
         self.max_forward_n = float(self.curve.thrust_n(self.max_coef))
         self.max_reverse_n = float(-self.curve.thrust_n(-self.max_coef))
+
+    def set_curve(self, curve: T200Curve) -> None:
+        """Allocate with ``curve`` from now on (its thrust limits with it)."""
+        self.curve = curve
+        self.max_forward_n = float(curve.thrust_n(self.max_coef))
+        self.max_reverse_n = float(-curve.thrust_n(-self.max_coef))
+
+    def follow_voltage(self, volts: float, step_v: float = VOLTAGE_STEP_V) -> bool:
+        """Use the curve at battery voltage ``volts`` (V) once it is more than ``step_v`` (V)
+        from the current curve's voltage: the grid curve nearest it (:func:`curve_on_grid`).
+        Returns whether the curve changed. The hysteresis keeps a voltage wandering near a
+        grid boundary from swapping curves every step; the curve is then off by at most
+        ``step_v`` (0.05 V: ~0.4 % of the thrust)."""
+        cur = self.curve.volts
+        v = min(max(float(volts), 12.0), 16.0)  # the tables' range, as curve_on_grid
+        if cur is not None and abs(v - min(max(cur, 12.0), 16.0)) <= step_v:
+            return False
+        new = curve_on_grid(v)
+        if new is self.curve:
+            return False
+        self.set_curve(new)
+        return True
 
     def allocate(self, tau_body: ArrayLike) -> Allocation:
         """Allocate a body wrench ``tau_body`` (6,) (N, N·m) to the thrusters."""

@@ -26,12 +26,16 @@ from numpy.typing import ArrayLike
 
 from .base import FloatArray
 
-__all__ = ["T200Curve", "G_M_S2", "PWM_NEUTRAL_US", "PWM_SPAN_US"]
+__all__ = ["T200Curve", "G_M_S2", "PWM_NEUTRAL_US", "PWM_SPAN_US", "V_MIN", "V_MAX", "VOLTAGE_STEP_V",
+           "curve_on_grid"]
 
 G_M_S2 = 9.80665  # standard gravity, kgf -> N
 PWM_NEUTRAL_US = 1500.0
 PWM_SPAN_US = 400.0  # coef 1 <-> 1900 us, coef -1 <-> 1100 us
 V_MIN, V_MAX = 12.0, 16.0
+#: V, the grid of :func:`curve_on_grid`: 0.05 V is ~0.4 % of the thrust (the tables gain
+#: ~8 %/V at 14.8 V: 1.28 and 1.82 kgf at 1700 us, 12 and 16 V), below what the controller notices
+VOLTAGE_STEP_V = 0.05
 
 
 @cache
@@ -185,6 +189,20 @@ class T200Curve:
         path): numpy's interpolation on plain floats."""
         xs, ys = self._inv_f_l, self._inv_c_l
         return [_interp1(x, xs, ys) for x in forces_n]
+
+
+@cache
+def _grid_curve(k: int) -> T200Curve:
+    # round: the grid point 14.8 V is the float 14.8, so its curve is at_voltage(14.8)'s
+    return T200Curve.at_voltage(round(V_MIN + k * VOLTAGE_STEP_V, 6))
+
+
+def curve_on_grid(volts: float) -> T200Curve:
+    """The curve at the grid point (:data:`VOLTAGE_STEP_V` steps over [12, 16] V) nearest
+    ``volts`` (V, clamped to [12, 16]). Each of the 81 curves is built once per process, at
+    its first use (building one costs ~0.2 ms, too much for every control step)."""
+    v = min(max(float(volts), V_MIN), V_MAX)
+    return _grid_curve(round((v - V_MIN) / VOLTAGE_STEP_V))
 
 
 def _interp1(x: float, xp: list[float], fp: list[float]) -> float:

@@ -15,6 +15,7 @@ import math
 
 import numpy as np
 
+from gcs.control.battery import FLOOR_V, usable_report
 from gcs.control.feasibility import ReferenceBound, check_initial_error
 from gcs.preflight.checks import Check, Observation
 from gcs.profile import Profile
@@ -23,7 +24,7 @@ from gcs.runtime.build import build_reference
 __all__ = ["pilot_failsafe", "gcs_failsafe", "pilot_gain", "override_time", "battery", "start_depth",
            "start_heading", "envelope", "BATTERY_TOLERANCE_V", "MIN_PILOT_TIMEOUT_S"]
 
-#: the battery may differ this much (V) from the profile's output.battery_v before it matters:
+#: with thrust_voltage: fixed, the battery may differ this much (V) from output.battery_v before it matters:
 #: the T200's thrust at a given command changes ~10 % per volt (Blue Robotics' 12/16 V tables)
 BATTERY_TOLERANCE_V = 0.5
 #: a pilot-input timeout longer than this (s) leaves the last command applied that long
@@ -117,19 +118,34 @@ def override_time(obs: Observation) -> Check:
 
 
 def battery(obs: Observation, profile: Profile) -> Check:
-    """The battery's voltage (SYS_STATUS) against the one the profile's thrust curve assumes."""
+    """The battery's voltage (SYS_STATUS) against the thrust model: with
+    ``output.thrust_voltage: reported`` the model follows it (``output.battery_v`` is only the
+    fallback); with ``fixed`` it should match ``output.battery_v``."""
     b = obs.tm.battery
-    assumed = profile.output.battery_v
-    if b is None or not (b.value.voltage_v > 0):
-        return Check("battery", "warn", "no battery voltage (SYS_STATUS)",
-                     f"check the battery by hand: the profile assumes {assumed:g} V")
+    out = profile.output
+    assumed = out.battery_v
+    follows = out.thrust_voltage == "reported"
+    if b is None or not usable_report(b.value.voltage_v):
+        what = "no battery voltage (SYS_STATUS)" if b is None else \
+            f"no usable battery voltage (SYS_STATUS reports {b.value.voltage_v:g} V)"
+        if follows:
+            return Check("battery", "warn", f"{what}: the thrust model uses output.battery_v {assumed:g} V until "
+                         "the vehicle reports one", "check the battery by hand and its monitor (BATT_MONITOR)")
+        return Check("battery", "warn", what, f"check the battery by hand: the profile assumes {assumed:g} V")
     v = b.value.voltage_v
     left = f", {b.value.remaining_pct}% left" if b.value.remaining_pct >= 0 else ""
-    seen = f"{v:.1f} V{left}; the profile assumes {assumed:g} V (output.battery_v)"
-    if abs(v - assumed) > BATTERY_TOLERANCE_V:
-        set_v = min(16.0, max(12.0, round(v, 1)))
-        return Check("battery", "warn", f"{seen}: thrust per command differs from the allocation's curve",
-                     f"set output.battery_v: {set_v:g} in the profile (or charge/swap the battery)")
+    if follows:
+        seen = f"{v:.2f} V{left}; the thrust model follows the reported voltage"
+        if v < FLOOR_V:
+            return Check("battery", "warn", f"{seen}, clamped to {FLOOR_V:g} V (the T200 tables end there): the "
+                         "thrusters give less than the model assumes", "charge or swap the battery")
+    else:
+        seen = f"{v:.1f} V{left}; the profile assumes {assumed:g} V (output.battery_v, thrust_voltage: fixed)"
+        if abs(v - assumed) > BATTERY_TOLERANCE_V:
+            set_v = min(16.0, max(12.0, round(v, 1)))
+            return Check("battery", "warn", f"{seen}: thrust per command differs from the allocation's curve",
+                         f"set output.thrust_voltage: reported (or output.battery_v: {set_v:g}) in the profile, "
+                         "or charge/swap the battery")
     if 0 <= b.value.remaining_pct < 20:
         return Check("battery", "warn", seen, "charge the battery before the dive")
     return Check("battery", "ok", seen)

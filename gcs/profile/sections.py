@@ -86,10 +86,13 @@ class ConnectionConfig(Section):
 @dataclass(frozen=True, config=CONFIG)
 class OutputConfig(Section):
     """``output:`` — MANUAL_CONTROL or RC_CHANNELS_OVERRIDE, a scale on the axis commands, and the battery voltage
-    (V) the allocation's T200 curve assumes."""
+    the allocation's T200 curve is taken at: ``thrust_voltage: reported`` (default) follows the voltage the
+    vehicle reports (SYS_STATUS, filtered, clamped to the tables' 12-16 V, :mod:`gcs.control.battery`) and falls
+    back to ``battery_v`` (V) while the vehicle reports nothing usable; ``fixed`` always uses ``battery_v``."""
     mode: Literal["manual_control", "rc_override"] = "manual_control"
     max_thrust_fraction: Annotated[float, STRICT, Field(gt=0, le=1), expect("a number in (0, 1]")] = 1.0
     battery_v: BatteryVoltage = 14.8
+    thrust_voltage: Literal["reported", "fixed"] = "reported"
 
 
 @dataclass(frozen=True, config=CONFIG)

@@ -49,6 +49,7 @@ from gcs.runtime.stages import (
     SupervisorStage,
     Telemetry,
 )
+from gcs.runtime.thrust_voltage import ThrustVoltage
 from gcs.safety import Supervisor
 from gcs.vehicle import Vehicle
 
@@ -114,7 +115,8 @@ class Plan:
     control: ControllerStage
     allocation: AllocatorStage
     allocator: Allocator
-    curve: T200Curve
+    curve: T200Curve  #: the curve at output.battery_v (the start; :attr:`voltage` moves the allocator's)
+    voltage: ThrustVoltage  #: the battery voltage the allocator's curve follows (output.thrust_voltage)
     safety: SafetyConfig
     depth_source: str
     depth_msg_id: int
@@ -242,8 +244,10 @@ def build_plan(profile: Profile, initial_eta: npt.ArrayLike | None = None, tb_s:
     mask = np.zeros(6, dtype=bool)
     for axis in c.axes:
         mask[DOF.index(axis)] = True
-    curve = T200Curve.at_voltage(profile.output.battery_v)  # what the app assumes, not the sim's
-    allocator = Allocator(curve=curve, max_coef=profile.output.max_thrust_fraction)
+    out = profile.output
+    # the start (and fallback): the profile's voltage; thrust_voltage: reported moves it to the vehicle's
+    curve = T200Curve.at_voltage(out.battery_v)
+    allocator = Allocator(curve=curve, max_coef=out.max_thrust_fraction)
     m = profile.mission
     tb = tb_s if tb_s is not None else (c.t_b_s if c.type == "smcft" else None)
     estimator = build_estimator(profile)
@@ -264,6 +268,7 @@ def build_plan(profile: Profile, initial_eta: npt.ArrayLike | None = None, tb_s:
         allocation=AllocatorStage(allocator),
         allocator=allocator,
         curve=curve,
+        voltage=ThrustVoltage(allocator, out.battery_v, follow=out.thrust_voltage == "reported"),
         safety=profile.safety,
         depth_source=m.depth_source,
         depth_msg_id=DEPTH_MSG_IDS[m.depth_source],
@@ -287,6 +292,7 @@ class Stages:
     supervisor: SupervisorStage
     allocator: AllocatorStage
     output: OutputStage
+    voltage: ThrustVoltage  #: after the command: the battery voltage the next step's curve is at
 
 
 def build_stages(plan: Plan, vehicle: Vehicle, output: Output) -> Stages:
@@ -298,5 +304,6 @@ def build_stages(plan: Plan, vehicle: Vehicle, output: Output) -> Stages:
         controller=plan.control,
         supervisor=SupervisorStage(Supervisor(plan.safety), plan.axis_mask, 1.0 / plan.rate_hz),
         allocator=plan.allocation,
-        output=OutputStage(output, plan.curve),
+        output=OutputStage(output, plan.allocator),
+        voltage=plan.voltage,
     )

@@ -345,6 +345,7 @@ class Mission:
         if prev is None:
             st.controller.start(t_m, trk)
             self._check_tb(t_m, trk)
+            self._follow_battery(meas.now_s, count=False)  # the first command at the reported voltage
         elif self._command is not None:
             cmd, self._command = self._command, None
             self.note(st.controller.restart(t_m, trk, cmd))
@@ -360,6 +361,8 @@ class Mission:
         st.telemetry.after_command(meas.now_s)  # rate readings for the next step, metrics.json's log
         out = st.controller.output()
         pwm, battery_v = st.telemetry.servo_and_battery()
+        model_v, model_src = st.voltage.model_v, st.voltage.source  # what this step's curve was at
+        self._follow_battery(meas.now_s)  # for the next step
         rec = StepRecord(
             t_s=t_m, clock_s=now, phase=self.phase,
             # the stages' lists as the record's arrays, now the command is out
@@ -371,12 +374,19 @@ class Mission:
             depth_age_s=meas.depth_age_s, attitude_age_s=meas.attitude_age_s, link_latency_s=meas.latency_s,
             compute_ms=compute_ms, latency_ms=latency_ms, battery_v=battery_v, pwm_us=pwm,
             t0_controller_s=st.controller.t0_s, tb_s=st.controller.tb_s,
-            depth_state=est.depth, trigger=trigger,
+            depth_state=est.depth, trigger=trigger, model_v=model_v, model_v_source=model_src,
         )
         self.last = rec
         for observer in self.observers:
             observer(rec)
         return rec
+
+    def _follow_battery(self, now: float, count: bool = True) -> None:
+        """The reported battery voltage into the thrust model (:mod:`gcs.runtime.thrust_voltage`),
+        after the command; a change of its source is a note (events.log)."""
+        text = self.stages.voltage.follow(now, self.vehicle.tm.battery, count)
+        if text is not None:
+            self.note(text)
 
     async def shutdown(self) -> None:
         """Neutral, release overrides, then disarm if configured — whatever state we are in."""

@@ -69,6 +69,8 @@ class StepRecord:
     tb_s: float | None  #: current SMC-FT convergence time after t0 (s)
     depth_state: DepthState | None = None  #: the depth filter's state (estimator.depth: kalman)
     trigger: str = "fixed"  #: what ran the step: "fixed" schedule, a new "sample", or the "watchdog"
+    model_v: float = math.nan  #: the battery voltage the step's T200 curve was at (V)
+    model_v_source: str = ""  #: where it came from: "reported", "fallback" (output.battery_v) or "fixed"
 
 
 Observer = Callable[[StepRecord], None]
@@ -162,7 +164,7 @@ class RunLogObserver:
             float(coef[0]), float(coef[1]), float(coef[2]), float(coef[3]), float(coef[4]), float(coef[5]),
             pwm[0], pwm[1], pwm[2], pwm[3], pwm[4], pwm[5],
             rec.power_w, rec.latency_ms, rec.compute_ms, rec.decision.state, int(rec.saturated),
-            rec.battery_v, rec.phase,
+            rec.battery_v, rec.model_v, rec.phase,
             None if ds is None else ds.depth_m, None if ds is None else ds.rate_mps,
             None if ds is None else ds.bias_mps2, None if ds is None else ds.depth_var_m2,
             rec.trigger,

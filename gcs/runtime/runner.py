@@ -111,6 +111,7 @@ def compute_metrics(mission: Mission, wall_s: float) -> dict:
         out["u_rms"] = None
         out["u_rms_per_thruster"] = [None] * 6
     out["energy_j"] = mission.energy_j
+    out["battery_model_v"] = mission.stages.voltage.summary()  # the voltage the thrust model used (V)
     lat = np.asarray([v for v in mission.stats.latency_ms if math.isfinite(v)])
     out["loop"] = {
         "steps": mission.stats.steps,

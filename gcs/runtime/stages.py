@@ -35,7 +35,6 @@ from gcs.control import (
     Controller,
     ControlOutput,
     Reference6,
-    T200Curve,
     Unwrapper,
     X,
     Y,
@@ -399,9 +398,9 @@ class Sent:
 class OutputStage:
     """Sends the command, or neutral while the supervisor is latched, every period."""
 
-    def __init__(self, output: Output, curve: T200Curve) -> None:
+    def __init__(self, output: Output, allocator: Allocator) -> None:
         self.output = output
-        self.curve = curve
+        self.allocator = allocator  #: its current T200 curve gives the power (it follows the battery)
 
     def apply(self, cmd: Command, latched: bool) -> Sent:
         if latched:
@@ -410,5 +409,6 @@ class OutputStage:
         else:
             self.output.send(cmd.axes)
             coef = cmd.coefficients
-        power = float(sum(self.curve.power_w(c) for c in coef))
+        power_w = self.allocator.curve.power_w
+        power = float(sum(power_w(c) for c in coef))
         return Sent(coef, self.output.status.saturated, power)

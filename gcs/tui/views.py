@@ -14,6 +14,7 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 from typing import SupportsFloat
 
+from gcs.control.battery import CEILING_V, FLOOR_V, usable_report
 from gcs.profile import Profile
 from gcs.runtime.mission import Mission
 from gcs.runtime.session import Session
@@ -108,6 +109,24 @@ class TelemetryView:
     phase: str = "idle"
     t_s: float = NAN
     duration_s: float = NAN
+    model_v: float = NAN  #: the battery voltage the thrust model (T200 curve) uses (V)
+    model_source: str = ""  #: "reported", "fallback" (output.battery_v) or "fixed"
+
+
+def thrust_model_v(session: Session, mission: Mission | None, profile: Profile) -> tuple[float, str]:
+    """The voltage (V) the thrust model uses and where it comes from: the mission's, or
+    before one what it would start at (the latest report, clamped to the tables, or
+    output.battery_v)."""
+    if mission is not None and mission.stats.steps > 0:
+        tv = mission.stages.voltage
+        return tv.model_v, tv.source
+    out = profile.output
+    if out.thrust_voltage == "fixed":
+        return out.battery_v, "fixed"
+    b = session.vehicle.tm.battery
+    if b is not None and usable_report(b.value.voltage_v):
+        return min(max(b.value.voltage_v, FLOOR_V), CEILING_V), "reported"
+    return out.battery_v, "fallback"
 
 
 @dataclass(frozen=True)
@@ -192,6 +211,7 @@ def telemetry_view(session: Session, mission: Mission | None, profile: Profile) 
     During a mission these are the control step's own numbers (what the controller saw);
     before one, the vehicle's latest telemetry with no reference.
     """
+    model_v, model_src = thrust_model_v(session, mission, profile)
     if mission is not None and mission.stats.steps > 0:
         s = mission.snapshot
         eta, eta_d, e = s.eta, s.eta_d, s.e
@@ -202,6 +222,7 @@ def telemetry_view(session: Session, mission: Mission | None, profile: Profile) 
             roll_deg=math.degrees(_f(eta[ROLL])), roll_d_deg=math.degrees(_f(eta_d[ROLL])),
             roll_err_deg=math.degrees(_f(e[ROLL])),
             phase=mission.phase, t_s=_f(s.t_s), duration_s=mission.plan.duration_s,
+            model_v=model_v, model_source=model_src,
         )
     tm = session.vehicle.tm
     d = session.vehicle.depth(profile.mission.depth_source)
@@ -212,6 +233,7 @@ def telemetry_view(session: Session, mission: Mission | None, profile: Profile) 
         roll_deg=math.degrees(_f(a.value.roll_rad)) if a is not None else NAN,
         phase=mission.phase if mission is not None else "idle",
         duration_s=profile.mission.duration_s,
+        model_v=model_v, model_source=model_src,
     )
 
 

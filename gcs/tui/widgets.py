@@ -123,7 +123,9 @@ class TelemetryPanel(_Panel):
             ("roll deg", v.roll_deg, v.roll_d_deg, v.roll_err_deg, "7.1f", "+7.1f"),
         ):
             t.append(f"{label:8}{fmt(m, spec):>7}{fmt(r, spec):>7}{fmt(e, espec):>7}\n")
-        t.append("\n")
+        # the battery voltage the T200 curve is at (29 columns: "thrust model 12.35 V fallback")
+        t.append(f"thrust model {fmt(v.model_v, '.2f')} V {v.model_source}\n",
+                 style="yellow" if v.model_source == "fallback" else "")
         t.append(f"phase {v.phase}\n", style="bold")
         t.append(f"t {fmt(v.t_s, '.1f')} / {fmt(v.duration_s, 'g')} s\n")
         if math.isfinite(v.depth_err_m):

@@ -341,6 +341,7 @@ class ArduSubVehicle:
         self.sim.step(dt)
         self._ticks += 1
         self._battery.update(float(np.sum(self.sim.power_w)), dt)
+        self.sim.thruster_bank.set_supply_v(self._battery.voltage_v)  # the thrusters see the pack's sag
         self._nav.update(dt)
         t = self.time_s
         self._boot.update(t)

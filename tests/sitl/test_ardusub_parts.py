@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from sitl.ardusub.battery import CAPACITY_J, Battery
+from sitl.ardusub.battery import CAPACITY_AH, HOTEL_LOAD_W, R_INTERNAL_OHM, Battery
 from sitl.ardusub.failsafes import Failsafes
 from sitl.ardusub.modes import Mode
 from sitl.ardusub.rc_input import Buttons, PilotGain, RcInput
@@ -59,7 +59,11 @@ def test_pilot_gain_steps_and_announces():
 
 
 def test_battery_drains_with_power():
-    bat = Battery()
-    bat.update(thruster_power_w=CAPACITY_J / 3600.0 - 10.0, dt_s=1800.0)  # half the pack in 30 min
-    assert bat.remaining_pct == 50
-    assert 12.8 < bat.voltage_v < 14.8 and bat.current_a == pytest.approx(CAPACITY_J / 3600.0 / 13.8)
+    bat = Battery(16.8)  # full
+    amps = 0.5 * CAPACITY_AH / 0.5  # A: half the pack (Ah) in 0.5 h
+    bat.update(thruster_power_w=amps * 16.8 - HOTEL_LOAD_W, dt_s=1800.0)
+    assert bat.remaining_pct == 50  # the charge drawn at the start's voltage, as the firmware counts it
+    # open circuit at 50 %: 4 x 3.74 V, less R I at the current the load draws at the terminal voltage
+    v = bat.voltage_v
+    assert v == pytest.approx(4 * 3.74 - R_INTERNAL_OHM * amps * 16.8 / v, abs=1e-9)
+    assert bat.current_a == pytest.approx(amps * 16.8 / v)

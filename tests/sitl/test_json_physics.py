@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
+from sitl.firmware_battery import firmware_battery_v
 from sitl.json_physics import (
     SERVO_MAGIC_16,
     SERVO_MAGIC_32,
@@ -30,6 +31,7 @@ from sitl.json_physics import (
 )
 from sitl.model import BlueROV2Sim
 from sitl.params import GRAVITY_M_S2, VehicleParams
+from sitl.thrusters import load_t200_table
 
 G = GRAVITY_M_S2
 
@@ -175,8 +177,29 @@ def test_reply_is_the_sim_state_in_ned():
     assert_allclose(state["imu"]["gyro"], nu[3:], rtol=0, atol=1e-12)
     assert_allclose(state["velocity"], rotation_matrix(*eta[3:]) @ nu[:3], rtol=0, atol=1e-12)
     assert abs(state["attitude"][2]) > 1e-3 and state["position"][2] > 1.0
-    volts = sim.thruster_params.battery_voltage_v
+    volts = firmware_battery_v(12.6, (1600, 1500, 1700, 1550, 1650, 1600))  # what the firmware reports
+    assert_allclose(state["battery"]["voltage"], volts, rtol=1e-15)
     assert_allclose(state["battery"]["current"], np.sum(sim.power_w) / volts, rtol=1e-12)
+
+
+def test_the_thrusters_see_the_voltage_the_firmware_reports():
+    """ArduSub's SITL reports SIM_BATT_VOLTAGE - 0.5 V per motor at full command
+    (SITL_State_common.cpp): 12.6 V at neutral, and the T200s here are driven at that voltage,
+    not at the 14.8 V of the physics' default parameters."""
+    pwm = (1700, 1300, 1700, 1300, 1500, 1500)
+    assert firmware_battery_v(12.6, pwm) == pytest.approx(12.6 - 0.5 * 4 * 200 / 500)  # 12.2 V
+    assert firmware_battery_v(12.6, (1500,) * 6 + (1900,) * 2) == 12.6  # only SERVO1..6 count
+    for batt_v in (12.6, 15.0):
+        phys = JsonPhysics(battery_v=batt_v)
+        for k in range(3):
+            phys.handle(_pkt16(k, pwm))
+        bank = phys.sim.thruster_bank
+        v = firmware_battery_v(batt_v, pwm)
+        assert bank.supply_v == pytest.approx(v)
+        table = load_t200_table(max(12.0, v))
+        assert_allclose(bank.commanded_thrust_n, table.thrust(np.array(pwm, dtype=float)), rtol=1e-12)
+    with pytest.raises(ValueError, match="battery_v"):
+        JsonPhysics(battery_v=0.0)
 
 
 # --- sequencing and motors (pure) ---------------------------------------------------------
@@ -187,7 +210,10 @@ def test_zero_pulses_are_no_signal_not_full_reverse():
     for k in range(100):
         ra = a.handle(_pkt16(k, (0,) * 6))
         rb = b.handle(_pkt16(k, (1500,) * 6))
-    assert ra == rb
+    sa, sb = json.loads(ra), json.loads(rb)
+    # the battery field is the firmware's model of its own outputs, 0 us included (3.6 V)
+    assert sa.pop("battery")["voltage"] == pytest.approx(12.6 - 9.0) and sb.pop("battery")["voltage"] == 12.6
+    assert sa == sb
     assert np.all(a.sim.pwm_us == 1500.0)
 
 
@@ -249,6 +275,7 @@ def test_frame_rate_change_keeps_lock_step_timestamps():
 def test_a_slow_frame_rate_still_steps_exactly_one_frame():
     phys = JsonPhysics(initial_depth_m=2.0)
     direct = BlueROV2Sim(initial_depth_m=2.0, physics_rate_hz=200.0)
+    direct.thruster_bank.set_supply_v(firmware_battery_v(12.6, (1500, 1500, 1500, 1500, 1700, 1700)))
     for k in range(50):  # 50 Hz frames: 4 substeps of the 200 Hz physics each
         state = json.loads(phys.handle(_pkt16(k, (1500, 1500, 1500, 1500, 1700, 1700), rate=50)))
         direct.set_pwm([1500, 1500, 1500, 1500, 1700, 1700])

@@ -18,6 +18,7 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
+from sitl.firmware_battery import firmware_battery_v
 from sitl.json_physics import JsonPhysics, serve_json_physics
 from sitl.model import BlueROV2Sim
 from sitl.params import GRAVITY_M_S2, VehicleParams
@@ -101,6 +102,7 @@ class _NullLog:
 def _direct(pwm6, n, depth=5.0):
     """The same vehicle stepped directly, frame by frame: positions and NED velocities."""
     sim = BlueROV2Sim(seed=0, initial_depth_m=depth, physics_rate_hz=RATE)
+    sim.thruster_bank.set_supply_v(firmware_battery_v(12.6, pwm6))  # the firmware's voltage (stock SITL)
     sim.set_pwm(pwm6)
     pos = []
     for _ in range(n):
