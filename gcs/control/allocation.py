@@ -234,7 +234,7 @@ class Allocator:
         ``step_v`` (0.05 V: ~0.4 % of the thrust)."""
         cur = self.curve.volts
         v = min(max(float(volts), 12.0), 16.0)  # the tables' range, as curve_on_grid
-        if cur is not None and abs(v - min(max(cur, 12.0), 16.0)) <= step_v:
+        if cur is not None and abs(v - min(max(cur, 12.0), 16.0)) <= step_v + 1e-9:  # (+: float grid)
             return False
         new = curve_on_grid(v)
         if new is self.curve:

@@ -103,10 +103,10 @@ class ThrustVoltage:
         (min, mean, max), the source of most steps and the steps per source."""
         n = self._n
         source = max(self._steps, key=lambda k: self._steps[k]) if self._steps else self.source
-        return {
-            "min": self._min if n else None,
-            "mean": self._sum / n if n else None,
-            "max": self._max if n else None,
+        return {  # V to 0.1 mV (the reports are in mV)
+            "min": round(self._min, 4) if n else None,
+            "mean": round(self._sum / n, 4) if n else None,
+            "max": round(self._max, 4) if n else None,
             "source": source,
             "steps": dict(sorted(self._steps.items())),
             "mode": "reported" if self.following else "fixed",

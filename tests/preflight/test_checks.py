@@ -291,15 +291,23 @@ def drop_pilot_gain(sim, session):
 
 # -- the profile against the vehicle ----------------------------------------------------------------
 
-def test_battery_mismatch_warns_and_the_suggested_setting_fixes_it():
-    vehicle_12v = tuned(sim__battery_v=12.0)
-    res = check(tuned(), sim_profile=vehicle_12v)
+def test_battery_mismatch_warns_when_fixed_and_the_suggested_settings_fix_it():
+    vehicle_13v = tuned(sim__battery_v=13.0)
+    res = check(tuned(output__thrust_voltage="fixed"), sim_profile=vehicle_13v)
     only_changed(res, {"battery": "warn"})
     c = res.line("battery")
-    assert c.seen.startswith("12.0 V") and "assumes 14.8 V" in c.seen
-    assert "output.battery_v: 12" in c.action
-    fixed = check(tuned(output__battery_v=12.0), sim_profile=vehicle_12v)
+    assert c.seen.startswith("13.0 V") and "assumes 14.8 V" in c.seen
+    assert "output.thrust_voltage: reported" in c.action and "output.battery_v: 13" in c.action
+    fixed = check(tuned(output__thrust_voltage="fixed", output__battery_v=13.0), sim_profile=vehicle_13v)
     assert fixed.line("battery").level == "ok"
+    follows = check(tuned(), sim_profile=vehicle_13v).line("battery")  # the default: the model follows it
+    assert follows.level == "ok" and "the thrust model follows the reported voltage" in follows.seen
+    assert "output.battery_v" not in follows.seen + follows.action
+
+
+def test_an_empty_pack_warns_that_the_model_clamps_at_12_v():
+    c = check(tuned(), sim_profile=tuned(sim__battery_v=12.0)).line("battery")
+    assert c.level == "warn" and "clamped to 12 V" in c.seen and c.action == "charge or swap the battery"
 
 
 def test_an_unreachable_tb_fails_with_the_tb_that_works():
@@ -337,6 +345,6 @@ def test_a_vehicle_outside_the_depth_envelope_fails():
 def test_checks_are_pure_in_the_profile(booted):
     """The same observation checked against another profile needs no new connection."""
     res = check(booted)
-    other = run_checks(res.obs, tuned(output__battery_v=12.0))
+    other = run_checks(res.obs, tuned(output__battery_v=12.0, output__thrust_voltage="fixed"))
     assert {c.name: c.level for c in other}["battery"] == "warn"
     assert math.isclose(res.obs.tm.battery.value.voltage_v, 14.8, abs_tol=0.1)
