@@ -54,7 +54,7 @@ PA_PER_M_FRESH = 9800.0
 
 _NUMERIC_CSV = ("t_s", "depth_m", "depth_d_m", "yaw_deg", "yaw_d_deg", "roll_deg", "roll_d_deg",
                 "depth_rate_mps", "yaw_rate_dps", "roll_rate_dps", "xi", "alpha_depth", "alpha_yaw",
-                "s_r_depth", "s_r_yaw", "tau_z_n", "tau_roll_nm", "tau_yaw_nm", "power_w", "battery_v")
+                "s_r_depth", "s_r_yaw", "tau_z_n", "tau_roll_nm", "tau_yaw_nm", "power_w", "battery_v", "model_v")
 
 _RESTART = re.compile(r"convergence restarted at t = ([-+0-9.eE]+) s(?: with t_b = ([-+0-9.eE]+) s)?")
 
@@ -235,8 +235,14 @@ def load_run(run_dir: str | Path, prefer: str = "csv") -> RunData:
     series, u, u_t, notes = read_tlog(tlog_path, profile)
     from gcs.control.t200 import T200Curve
 
-    curve = T200Curve.at_voltage(profile.output.battery_v)  # as the mission computed power_w
-    power = np.sum(curve.power_w(u), axis=1) if u.size else np.zeros(0)
+    # as the mission computed power_w: the curve at the voltage its model used (replayed, read_tlog)
+    step_v = series["model_v"]
+    at = np.clip(np.searchsorted(series["t_s"], u_t, side="right") - 1, 0, max(0, step_v.size - 1))
+    volts = step_v[at] if step_v.size else np.full(u_t.shape, profile.output.battery_v)
+    power = np.zeros(u.shape[0])
+    for v in np.unique(volts):
+        rows = volts == v
+        power[rows] = np.sum(T200Curve.at_voltage(float(v)).power_w(u[rows]), axis=1)
     return RunData(d, "mission.tlog", profile, series, u, u_t, power, t0, tb, notes)
 
 
@@ -264,6 +270,7 @@ def read_tlog(path: str | Path, profile: Profile) -> tuple[dict[str, Array], Arr
     from pymavlink import mavutil
 
     from gcs.runtime.build import build_reference
+    from gcs.runtime.thrust_voltage import replay_model_v
 
     gcs_sysid = profile.connection.gcs_sysid
     source = profile.mission.depth_source
@@ -277,6 +284,7 @@ def read_tlog(path: str | Path, profile: Profile) -> tuple[dict[str, Array], Arr
     arming = False  # an arm accepted, its armed HEARTBEAT not seen yet
     steps: list[tuple] = []  # (t, (roll_rad, yaw_rad) or None, depth_m or None, (x, y, z, r))
     servo: list[tuple[float, tuple]] = []
+    reports: list[tuple[float, float]] = []  # SYS_STATUS: (t, V)
     conn = mavutil.mavlink_connection(str(path), robust_parsing=True)
     try:
         while True:
@@ -312,6 +320,8 @@ def read_tlog(path: str | Path, profile: Profile) -> tuple[dict[str, Array], Arr
                     steps.clear()
                     servo.clear()
                 last_arm_cmd = None
+            elif mtype == "SYS_STATUS":
+                reports.append((t, msg.voltage_battery / 1000.0))  # mV
             elif mtype == "SERVO_OUTPUT_RAW":
                 servo.append((t, tuple(getattr(msg, f"servo{i}_raw") for i in range(1, 7))))
             else:
@@ -350,6 +360,9 @@ def read_tlog(path: str | Path, profile: Profile) -> tuple[dict[str, Array], Arr
         "roll_deg": roll, "roll_d_deg": np.degrees(eta_d[:, ROLL]),
         "cmd_x": cmd[:, 0] / 1000.0, "cmd_y": cmd[:, 1] / 1000.0,
         "cmd_z": (cmd[:, 2] - 500.0) / 500.0, "cmd_r": cmd[:, 3] / 1000.0,
+        # the battery voltage the thrust model used, replayed from SYS_STATUS as the mission did
+        "model_v": np.array(replay_model_v(profile.output.battery_v, profile.output.thrust_voltage == "reported",
+                                           reports, [s[0] for s in dedup])),
     })
     t_end = t_start + float(t_s[-1])
     # servo outputs answer the step before them: take those after the first step up to one

@@ -15,12 +15,13 @@ receive time: SYS_STATUS carries no timestamp of its own).
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
-from gcs.control import Allocator
+from gcs.control import Allocator, T200Curve
 from gcs.control.battery import FLOOR_V, VoltageEstimator, VoltageReading
 from gcs.samples import Battery, Sample
 
-__all__ = ["ThrustVoltage"]
+__all__ = ["ThrustVoltage", "replay_model_v"]
 
 
 class ThrustVoltage:
@@ -113,3 +114,23 @@ class ThrustVoltage:
             "fallback_v": self.fallback_v,
             "ignored_reports": self.estimator.ignored,
         }
+
+
+def replay_model_v(fallback_v: float, follow: bool, reports: Sequence[tuple[float, float]],
+                   steps_t: Sequence[float]) -> list[float]:
+    """The voltage (V) the thrust model used at each step, replayed as the mission ran it:
+    ``reports`` the SYS_STATUS (receive time s, voltage V) in time order, ``steps_t`` the
+    steps' times (s, the same clock). For a run rebuilt from its tlog (gcs.report)."""
+    tv = ThrustVoltage(Allocator(curve=T200Curve.at_voltage(fallback_v)), fallback_v, follow)
+    out: list[float] = []
+    latest: Sample[Battery] | None = None
+    j = 0
+    for k, t in enumerate(steps_t):
+        while j < len(reports) and reports[j][0] <= t:
+            latest = Sample(Battery(reports[j][1], -0.01, -1), 0.0, reports[j][0])
+            j += 1
+        if k == 0:
+            tv.follow(t, latest, count=False)
+        out.append(tv.model_v)
+        tv.follow(t, latest)
+    return out
