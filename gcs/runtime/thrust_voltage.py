@@ -18,7 +18,8 @@ import math
 from collections.abc import Sequence
 
 from gcs.control import Allocator, T200Curve
-from gcs.control.battery import FLOOR_V, VoltageEstimator, VoltageReading
+from gcs.control.battery import CEILING_V, FLOOR_V, VoltageEstimator, VoltageReading
+from gcs.control.t200 import VOLTAGE_STEP_V
 from gcs.samples import Battery, Sample
 
 __all__ = ["ThrustVoltage", "replay_model_v"]
@@ -85,10 +86,14 @@ class ThrustVoltage:
             est.update(battery.t_rx, battery.value.voltage_v)
         r = self.reading = est.reading(now_s)
         self.allocator.follow_voltage(r.voltage_v)
-        if self._announced and r.source == self.source and r.clamped == self.clamped:
+        clamped = r.clamped
+        if self.clamped and r.source == "reported" and not clamped:
+            # a voltage hovering at a table's end: out of the clamp only a grid step inside (one note, not many)
+            clamped = not (FLOOR_V + VOLTAGE_STEP_V <= r.filtered_v <= CEILING_V - VOLTAGE_STEP_V)
+        if self._announced and r.source == self.source and clamped == self.clamped:
             return None
         first, self._announced = not self._announced, True
-        self.source, self.clamped = r.source, r.clamped
+        self.source, self.clamped = r.source, clamped
         if r.source == "fallback":
             why = ("no usable battery voltage from the vehicle yet" if first else
                    f"no usable battery voltage from the vehicle for {est.stale_s:g} s")

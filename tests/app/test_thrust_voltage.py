@@ -40,6 +40,12 @@ def test_a_report_below_the_tables_is_a_note_and_the_curve_stays_at_12_v():
     tv = ThrustVoltage(alloc, 14.8)
     note = tv.follow(1.0, _report(11.5, 1.0), count=False)
     assert "11.50 V, below the T200 tables" in note and alloc.curve.volts == 12.0
+    # hovering at 12 V: reports just above and below the floor make no note each
+    notes = [tv.follow(1.0 + k, _report(12.02 if k % 2 else 11.98, 1.0 + k)) for k in range(1, 8)]
+    assert notes == [None] * 7 and tv.clamped
+    tv.estimator = type(tv.estimator)(14.8, tau_s=0.001)  # (a fast filter: the next report is the value)
+    note = tv.follow(20.0, _report(12.3, 20.0))
+    assert note is not None and "follows" in note and not tv.clamped
 
 
 def test_fixed_keeps_the_profile_voltage_whatever_is_reported():
