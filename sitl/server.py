@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import asyncio
+import math
 import signal
 import socket
 import sys
@@ -63,6 +64,16 @@ def _positive(text: str) -> float:
     return v
 
 
+def _depth(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected a depth in metres >= 0") from None
+    if not (math.isfinite(v) and v >= 0.0):
+        raise argparse.ArgumentTypeError(f"{text!r}: expected a depth in metres >= 0")
+    return v
+
+
 def build_parser(prog: str = "python -m sitl") -> argparse.ArgumentParser:
     """The command line of the simulator (shared with the app's ``gcs sitl``)."""
     p = argparse.ArgumentParser(prog=prog, description="BlueROV2 simulator speaking ArduSub MAVLink 2.")
@@ -77,6 +88,10 @@ def build_parser(prog: str = "python -m sitl") -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0, help="seed of the current and sensor noise (default 0)")
     p.add_argument("--initial-depth", type=float, default=0.0, metavar="M",
                    help="starting depth in metres (default 0, at the surface)")
+    p.add_argument("--boot-depth", type=_depth, default=0.0, metavar="M",
+                   help="depth in metres where the vehicle was powered on (default 0, at the surface): ArduSub "
+                        "takes its barometer's ground pressure there, so a boot at depth reads that depth as 0 "
+                        "until the vehicle is above it")
     p.add_argument("--tick-hz", type=_positive, default=100.0,
                    help="real-time ticks per second at which the simulation is advanced (default 100)")
     p.add_argument("--param", type=_param_pair, action="append", default=[], metavar="NAME=VALUE",
@@ -147,7 +162,8 @@ async def serve(args: argparse.Namespace, *, ready: Callable[[list[str]], None] 
     tcp, udp = _check_args(args)
     sim = BlueROV2Sim(seed=args.seed, initial_depth_m=args.initial_depth)
     vehicle = ArduSubVehicle(sim, seed=args.seed, params=dict(args.param) or None,
-                             boot_elapsed_s=max(0.0, args.boot_elapsed), positioning=args.positioning)
+                             boot_elapsed_s=max(0.0, args.boot_elapsed), positioning=args.positioning,
+                             boot_depth_m=args.boot_depth)
     writers: dict[int, asyncio.StreamWriter] = {}
     endpoints: list[str] = []
     server: asyncio.Server | None = None

@@ -303,7 +303,9 @@ _SET_ABOVE = {"depth_noise_sigma_m": "sim.depth_noise_m", "battery_voltage_v": "
 class SimConfig(Section):
     """``sim:`` — the world of dry runs: start depth (m) and heading, battery (V), floor (m; None: open water), NED
     current (m/s) and its Gauss-Markov sigma, depth noise sigma (m), the simulator's own parameters, ``positioning``
-    (a DVL: LOCAL_POSITION_NED only then) and ``boot_elapsed_s`` (s powered on; 0: boots like the firmware)."""
+    (a DVL: LOCAL_POSITION_NED only then), ``boot_elapsed_s`` (s powered on; 0: boots like the firmware) and
+    ``boot_depth_m`` (m; where it was powered on, 0: at the surface; ArduSub takes its ground pressure there, so a
+    boot at depth reads that depth as 0 until the vehicle is above it, sitl/ardusub/barometer.py)."""
     seed: Annotated[int, STRICT, Field(ge=0), expect("an integer >= 0")] = 0
     initial_depth_m: Real = 0.2
     initial_yaw_rad: Real = math.radians(240.0)
@@ -317,6 +319,7 @@ class SimConfig(Section):
     thrusters: ThrusterParams = ThrusterParams()
     positioning: Flag = False
     boot_elapsed_s: NonNegative = 0.0
+    boot_depth_m: NonNegative = 0.0
 
     @field_validator("vehicle", "sensors", "thrusters", mode="before")
     @classmethod

@@ -63,7 +63,7 @@ def make_simulator(profile: Profile, seed: int | None = None, sysid: int = 1) ->
         initial_depth_m=s.initial_depth_m, initial_yaw_rad=s.initial_yaw_rad,
     )
     return ArduSubVehicle(sim, sysid=sysid, seed=sd, params={"SYSID_MYGCS": profile.connection.gcs_sysid},
-                          positioning=s.positioning, boot_elapsed_s=s.boot_elapsed_s)
+                          positioning=s.positioning, boot_elapsed_s=s.boot_elapsed_s, boot_depth_m=s.boot_depth_m)
 
 
 def compute_metrics(mission: Mission, wall_s: float) -> dict:

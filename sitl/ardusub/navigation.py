@@ -1,8 +1,9 @@
 """What the simulated autopilot estimates: depth (the EKF's), velocity, position.
 
 The barometer's depth is ArduSub's: (Bar30 pressure - ground pressure) / (9800 *
-BARO_SPEC_GRAV), with the ground pressure taken as the sim's surface pressure (a boot-time
-calibration done at the surface). The EKF's depth (GLOBAL_POSITION_INT.relative_alt,
+BARO_SPEC_GRAV), with the ground pressure as the firmware keeps it
+(:mod:`sitl.ardusub.barometer`: taken where the vehicle was powered on, re-zeroed when the
+vehicle is above it, calibrated on command). The EKF's depth (GLOBAL_POSITION_INT.relative_alt,
 LOCAL_POSITION_NED.z, ALT_HOLD) is a complementary filter: the EKF's vertical velocity
 integrated and pulled towards the barometer's depth with the time constant
 ``SensorParams.ekf_depth_time_constant_s`` (figures and their sources there). Velocities
@@ -19,7 +20,9 @@ import math
 from collections.abc import Callable
 
 from sitl.angles import wrap_pi
+from sitl.ardusub.barometer import Barometer
 from sitl.model import BlueROV2Sim
+from sitl.params import GRAVITY_M_S2
 from sitl.vehicle_params import ParamStore
 
 __all__ = ["ARDUSUB_RHO_G", "ORIGIN_OFFSET_M", "Navigation", "ground_pressure_pa"]
@@ -38,13 +41,20 @@ def _no_offset(t_s: float) -> float:
     return 0.0
 
 
-def ground_pressure_pa(sim: BlueROV2Sim) -> float:
-    """The boot calibration (Pa): the surface pressure, as if calibrated before the dive."""
+def ground_pressure_pa(sim: BlueROV2Sim, boot_depth_m: float = 0.0) -> float:
+    """The pressure where the vehicle was powered on (Pa): the surface pressure plus the water
+    column above ``boot_depth_m`` (m; 0: floating at the surface, as a vehicle is powered on).
+
+    The hydrostatic value, not one noisy Bar30 reading: the firmware takes one reading, whose
+    noise (``depth_noise_sigma_m``, 1 mm by default) is below anything the checks resolve,
+    and drawing one here would shift the sensor's noise stream and every dry run's figures.
+    """
     env = getattr(sim, "env_params", None)
     surface_pa = getattr(env, "surface_pressure_pa", None)
     if surface_pa is None:
         surface_pa = sim.sensors.pressure_pa.value - ARDUSUB_RHO_G * max(sim.depth_m, 0.0)
-    return float(surface_pa)
+    rho = getattr(env, "water_density_kg_m3", ARDUSUB_RHO_G / GRAVITY_M_S2)
+    return float(surface_pa) + float(rho) * GRAVITY_M_S2 * max(float(boot_depth_m), 0.0)
 
 
 class Navigation:
@@ -56,14 +66,18 @@ class Navigation:
     params : ParamStore
         BARO_SPEC_GRAV is read at each depth estimate.
     ground_pa : float
-        The boot calibration of the barometer (Pa).
+        The pressure where the vehicle was powered on (Pa).
+    saved_ground_pa : float or None
+        A BARO<n>_GND_PRESS saved by an earlier calibration, used at boot instead.
     ekf_origin_s : float
         Time after boot when the EKF origin is set (s), with positioning.
     """
 
-    def __init__(self, sim: BlueROV2Sim, params: ParamStore, ground_pa: float, ekf_origin_s: float) -> None:
+    def __init__(self, sim: BlueROV2Sim, params: ParamStore, ground_pa: float, ekf_origin_s: float,
+                 saved_ground_pa: float | None = None) -> None:
         self._sim, self._params = sim, params
-        self.ground_pa = ground_pa
+        #: the firmware's ground pressure and its rules (boot, re-zero above it, calibration)
+        self.baro = Barometer(ground_pa, saved_ground_pa)
         self.ekf_origin_s = ekf_origin_s
         self.positioning = False  #: a DVL: the EKF gets an origin and x/y
         #: what the boot phase adds to the AHRS heading at a time (rad): :mod:`sitl.ardusub.boot`
@@ -79,6 +93,11 @@ class Navigation:
         r, p, y = self._sim.sensors.attitude.value
         off = self.yaw_offset_rad(t_s)
         return (r, p, wrap_pi(y + off)) if off else (r, p, y)
+
+    @property
+    def ground_pa(self) -> float:
+        """The barometer's ground pressure now (Pa)."""
+        return self.baro.ground_pa
 
     def baro_depth_m(self) -> float:
         """The barometer's depth (m): (pressure - ground) / (9800 * BARO_SPEC_GRAV)."""

@@ -50,6 +50,7 @@ class Autopilot(Protocol):
     def arm(self, force: bool) -> int: ...
     def disarm(self) -> int: ...
     def set_mode(self, mode: int) -> int: ...
+    def preflight_calibration(self, p: tuple[float, ...], link: int, sysid: int, compid: int) -> int | None: ...
 
 
 class MavlinkProtocol:
@@ -203,12 +204,25 @@ class MavlinkProtocol:
             else:
                 result = mavlink.MAV_RESULT_ACCEPTED
                 after.append(out)
+        elif command == mavlink.MAV_CMD_PREFLIGHT_CALIBRATION:
+            cal = v.preflight_calibration(p, link, msg.get_srcSystem(), msg.get_srcComponent())
+            if cal is None:
+                return  # the barometer calibration runs; the vehicle acknowledges at its end
+            result = cal
         else:
             result = mavlink.MAV_RESULT_UNSUPPORTED
-        self._send(link, mavlink.MAVLink_command_ack_message(
-            command, result, 0, 0, msg.get_srcSystem(), msg.get_srcComponent()))
+        self.ack(link, command, result, msg.get_srcSystem(), msg.get_srcComponent())
         for m in after:
             self._send(link, m)
+
+    def ack(self, link: int, command: int, result: int, sysid: int, compid: int) -> None:
+        """COMMAND_ACK of ``command`` to the station (``sysid``, ``compid``) on ``link``."""
+        self._send(link, mavlink.MAVLink_command_ack_message(command, result, 0, 0, sysid, compid))
+
+    def announce_param(self, name: str) -> None:
+        """PARAM_VALUE of ``name`` on every link, as ArduPilot announces a changed parameter."""
+        for i in range(len(self._links)):
+            self._send(i, self._param_value(name))
 
     def _on_set_mode(self, msg: Any, link: int) -> None:
         if not self._for_us(msg.target_system):
@@ -256,9 +270,7 @@ class MavlinkProtocol:
             return  # unknown or non-finite: no reply
         if name == "SYSID_THISMAV":
             self._links.set_source_system(self._v.sysid)
-        # ArduPilot announces a changed parameter on every link.
-        for i in range(len(self._links)):
-            self._send(i, self._param_value(name))
+        self.announce_param(name)  # ArduPilot announces a changed parameter on every link
 
     # --- targets and signing -----------------------------------------------------------------
 

@@ -23,7 +23,11 @@ next tick.
 
 What is simulated
 -----------------
-Modes MANUAL, STABILIZE, ACRO, ALT_HOLD, SURFACE (:mod:`sitl.ardusub.modes`). AUTO, GUIDED,
+Modes MANUAL, STABILIZE, ACRO, ALT_HOLD, SURFACE (:mod:`sitl.ardusub.modes`). The
+barometer's ground pressure as the firmware keeps it (:mod:`sitl.ardusub.barometer`): taken
+where the vehicle was powered on (``boot_depth_m``), re-zeroed whenever the vehicle is above
+it (announced at most every 10 s), and MAV_CMD_PREFLIGHT_CALIBRATION param3 = 1 with the
+firmware's refusals, its ~1.6 s without telemetry and its ACK. AUTO, GUIDED,
 CIRCLE, POSHOLD need a position estimate, MOTOR_DETECT and SURFTRAK hardware the simulated
 vehicle does not model: setting them answers FAILED, as a real vehicle without a
 positioning system does. Unknown mode numbers answer FAILED too. Depth is the EKF's
@@ -52,6 +56,7 @@ import math
 import numpy as np
 
 from gcs.link.codec import mavlink
+from sitl.ardusub.barometer import BARO_PARAMS
 from sitl.ardusub.battery import Battery
 from sitl.ardusub.boot import Boot
 from sitl.ardusub.failsafes import Failsafes, Trigger
@@ -94,6 +99,15 @@ class ArduSubVehicle:
         more = a vehicle whose boot is over. ``time_s`` (time_boot_ms) starts there.
     positioning : bool
         A DVL (:attr:`positioning`).
+    boot_depth_m : float
+        Where the vehicle was powered on (m; 0: floating at the surface). The physics starts
+        where ``sim`` is (its initial depth); the barometer's ground pressure is the
+        pressure at ``boot_depth_m``, so a vehicle powered on at 0.3 m reads that as 0 —
+        and re-zeros as soon as it is above it, as ArduSub does.
+    saved_ground_pa : float or None
+        BARO<n>_GND_PRESS saved by an earlier calibration (a real vehicle keeps it across
+        reboots: ``baro_saved_pa`` of the vehicle before); at boot it is used instead of the
+        pressure at ``boot_depth_m``.
     seed : int
         Seed of the default sim (ignored when ``sim`` is given).
     unsigned_ok_links : tuple of int
@@ -127,9 +141,12 @@ class ArduSubVehicle:
                  params: dict[str, float] | None = None, boot_refusal_s: float = 2.0,
                  ekf_origin_s: float = 15.0, seed: int = 0,
                  unsigned_ok_links: tuple[int, ...] = (), boot_elapsed_s: float = 0.0,
-                 positioning: bool = False) -> None:
+                 positioning: bool = False, boot_depth_m: float = 0.0,
+                 saved_ground_pa: float | None = None) -> None:
         if not (isinstance(boot_elapsed_s, (int, float)) and boot_elapsed_s >= 0.0):
             raise ValueError(f"boot_elapsed_s: expected a non-negative time (s), got {boot_elapsed_s!r}")
+        if not (isinstance(boot_depth_m, (int, float)) and math.isfinite(boot_depth_m) and boot_depth_m >= 0.0):
+            raise ValueError(f"boot_depth_m: expected a depth >= 0 (m), got {boot_depth_m!r}")
         if sim is None:
             sim = BlueROV2Sim(seed=seed)
         self.sim = sim
@@ -152,10 +169,11 @@ class ArduSubVehicle:
         self._failsafes = Failsafes(self.params)
         self._gain = PilotGain(self.params)
         self._battery = Battery(sim.thruster_params.battery_voltage_v)  # the pack the thrusters see
-        # ArduSub calibrates the ground pressure at boot; the simulator calibrates as if
-        # that happened at the surface before the vehicle was put at its initial depth.
-        ground_pa = ground_pressure_pa(sim)
-        self._nav = Navigation(sim, self.params, ground_pa, float(ekf_origin_s))
+        # ArduSub's ground pressure at boot: the saved one, else the pressure where it was
+        # powered on (sitl.ardusub.barometer); the vehicle was then put at its initial depth.
+        self._nav = Navigation(sim, self.params, ground_pressure_pa(sim, float(boot_depth_m)), float(ekf_origin_s),
+                               saved_ground_pa)
+        ground_pa = self._nav.ground_pa
         self._nav.positioning = bool(positioning)
         self._boot = Boot(self.boot_elapsed_s, self._statustext, seed)
         self._nav.yaw_offset_rad = self._boot.yaw_offset_rad
@@ -165,10 +183,10 @@ class ArduSubVehicle:
         self._protocol = MavlinkProtocol(self, params=self.params, stats=self.stats, links=self._links,
                                          rc=self._rc, gain=self._gain, failsafes=self._failsafes,
                                          modes=self._modes, telemetry=self._telemetry)
-        # ArduPilot saves the boot calibration as BARO<n>_GND_PRESS; a GCS reads it to turn
+        # ArduPilot keeps the ground pressure as BARO<n>_GND_PRESS; a GCS reads it to turn
         # SCALED_PRESSURE<n> into depth the way the vehicle does.
-        self.params.set("BARO1_GND_PRESS", ground_pa)
-        self.params.set("BARO2_GND_PRESS", ground_pa)
+        for name in BARO_PARAMS:
+            self.params.set(name, ground_pa)
         self.add_link()
         self._boot.update(self.time_s)
 
@@ -243,6 +261,38 @@ class ArduSubVehicle:
     def depth_estimate_m(self) -> float:
         """ArduSub's depth (m): (pressure - ground) / (9800 * BARO_SPEC_GRAV)."""
         return self._nav.depth_estimate_m()
+
+    @property
+    def ground_pa(self) -> float:
+        """The barometer's ground pressure now (Pa; BARO<n>_GND_PRESS)."""
+        return self._nav.ground_pa
+
+    @property
+    def baro_saved_pa(self) -> float | None:
+        """The ground pressure the last calibration saved (Pa), None if none: what a rebooted
+        vehicle starts from (``saved_ground_pa``)."""
+        return self._nav.baro.saved_pa
+
+    def preflight_calibration(self, p: tuple[float, ...], link: int, sysid: int, compid: int) -> int | None:
+        """MAV_CMD_PREFLIGHT_CALIBRATION as ArduSub routes it (GCS_Common.cpp
+        ``handle_command_preflight_calibration``, GCS_MAVLink_Sub.cpp): the MAV_RESULT, or None
+        when the barometer calibration started (its ACK follows ~1.6 s later). Only param3 = 1
+        (ground pressure) is simulated; gyro, accel and RC calibrations answer UNSUPPORTED."""
+        if self.armed:
+            self._statustext(mavlink.MAV_SEVERITY_NOTICE, "Disarm to allow calibration")
+            return int(mavlink.MAV_RESULT_FAILED)
+        if p[5] == 1.0:  # COMMAND_INT.y: compassmot
+            self._statustext(mavlink.MAV_SEVERITY_INFO, "#CompassMot calibration not supported")
+            return int(mavlink.MAV_RESULT_UNSUPPORTED)
+        if p[0] == 1.0 or p[2] != 1.0:
+            return int(mavlink.MAV_RESULT_UNSUPPORTED)
+        baro = self._nav.baro
+        if baro.calibrating:  # the firmware would nest it inside the first one's delay callback
+            return int(mavlink.MAV_RESULT_TEMPORARILY_REJECTED)
+        # Sub::control_check_barometer: the simulated Bar30 is always present and healthy
+        self._statustext(mavlink.MAV_SEVERITY_INFO, "Calibrating barometer")
+        baro.start_calibration(self.time_s, link, sysid, compid)
+        return None
 
     # --- links -------------------------------------------------------------------------------
 
@@ -341,10 +391,12 @@ class ArduSubVehicle:
         self.sim.step(dt)
         self._ticks += 1
         self._battery.update(float(np.sum(self.sim.power_w)), dt)
-        self._nav.update(dt)
         t = self.time_s
+        self._update_baro(t)
+        self._nav.update(dt)
         self._boot.update(t)
-        ready = self._boot.ready(t)  # before "ArduPilot Ready" only the heartbeat
+        # before "ArduPilot Ready", and while a calibration blocks the loop, only the heartbeat
+        ready = self._boot.ready(t) and not self._nav.baro.calibrating
         for i, lk in enumerate(self._links):
             if not lk.active:
                 continue
@@ -354,6 +406,23 @@ class ArduSubVehicle:
                 msg = self._telemetry.build(mid)
                 if msg is not None:
                     self._links.send(i, msg, t)
+
+    def _update_baro(self, t: float) -> None:
+        """The barometer's ground pressure at ``t``: re-zeroed above it, the calibration's end."""
+        baro = self._nav.baro
+        before = baro.ground_pa
+        announce, done = baro.update(t, self.sim.sensors.pressure_pa.value)
+        if baro.ground_pa != before:  # what PARAM_REQUEST_READ answers from now
+            for name in BARO_PARAMS:
+                self.params.set(name, baro.ground_pa)
+        if announce:
+            for name in BARO_PARAMS:
+                self._protocol.announce_param(name)
+        if done is not None:
+            for n in range(1, len(BARO_PARAMS) + 1):
+                self._statustext(mavlink.MAV_SEVERITY_INFO, f"Barometer {n} calibration complete")
+            self._protocol.ack(done.link, mavlink.MAV_CMD_PREFLIGHT_CALIBRATION, mavlink.MAV_RESULT_ACCEPTED,
+                               done.sysid, done.compid)
 
     def _check_failsafes(self, t: float) -> None:
         fs = self._failsafes
