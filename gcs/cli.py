@@ -5,6 +5,7 @@ Commands:
   gcs run PROFILE         the mission against a vehicle or SITL (--connect URL), in real time
   gcs check PROFILE       validate a profile and exit
   gcs preflight           check a vehicle against a profile before the dive (changes nothing)
+  gcs calibrate-surface   zero the vehicle's depth at the surface (ArduSub's barometer calibration)
   gcs sitl ...            the standalone ArduSub-like simulator (python -m sitl)
   gcs tui                 the operator's terminal UI
   gcs compare PROFILE...  batch comparison (t_b sweep, seeds) with a report
@@ -108,6 +109,18 @@ def _parser() -> argparse.ArgumentParser:
     pf.add_argument("--passphrase-env", default=None, metavar="VAR",
                     help="take the signing passphrase from this environment variable (key = SHA-256)")
     pf.set_defaults(faults=None, fault_seed=0, setup_signing=False)
+
+    cs = sub.add_parser("calibrate-surface",
+                        help="at the surface, disarmed: zero the vehicle's depth there (barometer calibration)")
+    cs.add_argument("--connect", default=None,
+                    help="connection URL (default: the profile's connection.url; sitl: the in-process simulator)")
+    cs.add_argument("--profile", default=None, help="the profile whose connection and depth source to use "
+                                                    "(default: the TUI's)")
+    cs.add_argument("--json", action="store_true", help="what changed as JSON, for scripts")
+    cs.add_argument("--key-file", default=None, help="MAVLink 2 signing key file (32 bytes, or hex)")
+    cs.add_argument("--passphrase-env", default=None, metavar="VAR",
+                    help="take the signing passphrase from this environment variable (key = SHA-256)")
+    cs.set_defaults(faults=None, fault_seed=0, setup_signing=False)
 
     c = sub.add_parser("check", help="validate a profile")
     c.add_argument("profile", nargs="+")
@@ -272,6 +285,19 @@ def _cmd_preflight(args: argparse.Namespace) -> int:
     return preflight_main(profile, url, _link_options(args), as_json_output=args.json)
 
 
+def _cmd_calibrate_surface(args: argparse.Namespace) -> int:
+    from gcs.calibrate import main as calibrate_main
+
+    if args.profile is not None:
+        profile = _load(args.profile)
+    else:
+        from gcs.tui.startup import default_profile
+
+        profile = default_profile()
+    url = _connect_url(args.connect) if args.connect else profile.connection.url
+    return calibrate_main(profile, url, _link_options(args), as_json_output=args.json)
+
+
 def _cmd_check(args: argparse.Namespace) -> int:
     for path in args.profile:
         p = _load(path)
@@ -381,7 +407,7 @@ def main(argv: list[str] | None = None) -> int:
         print(__version__)
         return 0
     handlers: dict[str, Handler] = {"dry-run": _cmd_dry_run, "run": _cmd_run, "check": _cmd_check,
-                                    "preflight": _cmd_preflight,
+                                    "preflight": _cmd_preflight, "calibrate-surface": _cmd_calibrate_surface,
                                     "sitl": _cmd_sitl, "tui": _cmd_tui, "compare": _cmd_compare,
                                     "report": _cmd_report, "fleet": _cmd_fleet,
                                     "sweep": study_commands.cmd_sweep, "tune": study_commands.cmd_tune}

@@ -21,7 +21,8 @@ from gcs.profile import Profile
 from gcs.runtime.build import build_reference
 
 __all__ = ["pilot_failsafe", "gcs_failsafe", "pilot_gain", "override_time", "battery", "start_depth",
-           "start_heading", "envelope", "BATTERY_TOLERANCE_V", "MIN_PILOT_TIMEOUT_S"]
+           "start_heading", "envelope", "BATTERY_TOLERANCE_V", "MIN_PILOT_TIMEOUT_S", "ABOVE_SURFACE_M",
+           "calibrated_below"]
 
 #: the battery may differ this much (V) from the profile's output.battery_v before it matters:
 #: the T200's thrust at a given command changes ~10 % per volt (Blue Robotics' 12/16 V tables)
@@ -31,6 +32,14 @@ LONG_TIMEOUT_S = 10.0
 #: a shorter pilot-input timeout (s) trips on a stall of the link: twice the period of the
 #: operator's neutral keep-alive between missions (gcs.runtime.operator.KEEPALIVE_S, 0.5 s)
 MIN_PILOT_TIMEOUT_S = 1.0
+#: a depth this far above the surface (m) at the start is a ground pressure taken below the
+#: surface, not noise: a Bar30 resolves 2 mm and reads a few mm of noise; in air it reads the
+#: atmosphere, whose pressure changes 12 Pa (1.2 mm of water) per metre of height, and a
+#: vehicle floating at the surface holds its Bar30 below the waterline (depth > 0). 5 cm is
+#: over ten times the noise of a Bar30 and under the 0.1-0.3 m of a boot at a useful depth.
+#: (ArduPilot SITL's default baro noise, +-0.2 m, is far beyond it: the depth-noise check
+#: says so first.)
+ABOVE_SURFACE_M = 0.05
 
 
 def _missing(name: str, *params: str) -> Check:
@@ -187,10 +196,32 @@ def _start(obs: Observation, profile: Profile, axis: str, i: int, now: float) ->
     return Check(name, "fail", f"{seen}: {why}", f"choose {hint}")
 
 
+def calibrated_below(obs: Observation, depth_m: float, source: str) -> tuple[str, str] | None:
+    """(seen, action) when ``depth_m`` from ``source`` is above the surface beyond the noise
+    (``ABOVE_SURFACE_M``): the ground pressure it is measured from was taken below the surface.
+
+    ArduSub takes its ground pressure where it is powered on unless one was saved
+    (AP_Baro::calibrate(false) at boot, ArduSub/system.cpp), and re-zeros only when its own
+    primary barometer reads above it (Sub::read_barometer), announcing that at most every
+    10 s: a boot or reboot at depth, then the vehicle brought up, reads negative here.
+    """
+    if not depth_m < -ABOVE_SURFACE_M:
+        return None
+    url = obs.link if obs.link.split(":", 1)[0] in ("tcp", "udpin", "udpout", "udp") else "URL"
+    seen = (f"depth {depth_m:.2f} m ({source}): above the surface, so the pressure sensors were calibrated "
+            f"{-depth_m:.2f} m below it (a boot or reboot at depth)")
+    action = (f"at the surface and disarmed, run gcs calibrate-surface --connect {url} "
+              "(or power-cycle the vehicle at the surface)")
+    return seen, action
+
+
 def start_depth(obs: Observation, profile: Profile) -> Check:
     d = _depth_now(obs, profile)
     if "z" in profile.controller.axes and d is None:
         return Check("start depth", "warn", "no depth measured", "see the depth source's signal line")
+    below = calibrated_below(obs, d[0], d[1]) if d is not None else None
+    if below is not None:
+        return Check("start depth", "fail", *below)
     return _start(obs, profile, "z", 2, d[0] if d else 0.0)
 
 
@@ -211,5 +242,9 @@ def envelope(obs: Observation, profile: Profile) -> Check:
     depth, src = d
     if s.min_depth_m <= depth <= s.max_depth_m:
         return Check("envelope", "ok", f"depth {depth:.2f} m ({src}) inside {env}")
+    below = calibrated_below(obs, depth, src)
+    if below is not None:
+        return Check("envelope", "fail", f"depth {depth:.2f} m ({src}) outside {env}: the pressure sensors were "
+                     "calibrated below the surface", below[1])
     return Check("envelope", "fail", f"depth {depth:.2f} m ({src}) outside {env}",
                  "bring the vehicle inside the envelope, or check the envelope and the surface pressure calibration")
