@@ -45,6 +45,7 @@ from gcs.runtime.operator import CommandRefused, Operator
 from gcs.runtime.process import frozen_gc
 from gcs.runtime.runner import RunResult, live_session, sim_session
 from gcs.runtime.session import Session
+from gcs.tui.calibration import start_calibration
 from gcs.tui.editing import EditingApp, EditValidator
 from gcs.tui.edits import (
     CONTROLLER_LABELS,
@@ -290,7 +291,12 @@ class GcsApp(EditingApp):
         if not isinstance(self.screen, ChecklistScreen):
             op = self.operator
             self.push_screen(ChecklistScreen(lambda: (op.checks_for(self.profile), op.preflight_running()),
-                                             lambda: self._command(lambda: op.rerun_preflight(self.profile))))
+                                             lambda: self._command(lambda: op.rerun_preflight(self.profile)),
+                                             self.action_calibrate))
+
+    def action_calibrate(self) -> None:
+        """The surface calibration (``gcs calibrate-surface`` on this session), disarmed only."""
+        self._command(lambda: start_calibration(self))
 
     def action_arm(self) -> None:
         self._command(self.operator.arm)

@@ -34,6 +34,7 @@ KEYS: tuple[tuple[str, str], ...] = (
     ("p", "type a profile path to load, Enter loads (between missions)"),
     ("c", "connect again (if the vehicle was not found)"),
     ("k", "the preflight checklist (r in it runs the checks again); a failing check blocks s"),
+    ("c in the checklist", "calibrate at the surface, disarmed: zero the depth there (gcs calibrate-surface)"),
     ("?", "this help"),
     ("Ctrl+P", "command palette (every command above by name)"),
     ("q / Ctrl+Q / Ctrl+C", "quit; asks while armed; always leaves the vehicle neutral and disarmed"),
@@ -117,23 +118,28 @@ def preflight_line(checks: Sequence[Check] | None, running: bool) -> tuple[str, 
 
 class ChecklistScreen(ModalScreen[None]):
     """The preflight checklist, kept current from ``source()`` -> (checks, running); ``r``
-    calls ``rerun()``. Close with k, q or Enter (Esc is ABORT everywhere)."""
+    calls ``rerun()``, ``c`` ``calibrate()`` (the surface calibration). Close with k, q or
+    Enter (Esc is ABORT everywhere)."""
 
     BINDINGS = [
         Binding("r", "rerun", "Run again"),
+        Binding("c", "calibrate", "Calibrate at the surface"),
         Binding("k", "close", "Close"),
         Binding("q", "close", "Close", show=False),
         Binding("enter", "close", "Close", show=False),
     ]
 
-    def __init__(self, source: Callable[[], tuple[Sequence[Check] | None, bool]], rerun: Callable[[], object]) -> None:
+    def __init__(self, source: Callable[[], tuple[Sequence[Check] | None, bool]], rerun: Callable[[], object],
+                 calibrate: Callable[[], object] | None = None) -> None:
         super().__init__()
         self._source = source
         self._rerun = rerun
+        self._calibrate = calibrate
 
     def compose(self) -> ComposeResult:
         with Vertical(id="checklist-box"):
-            yield Static("Preflight checklist  (r: run again; close: k q Enter)", id="checklist-title")
+            yield Static("Preflight checklist  (r: run again; c: calibrate at the surface; close: k q Enter)",
+                         id="checklist-title")
             yield Static("", id="checklist-rows")
 
     def on_mount(self) -> None:
@@ -147,6 +153,10 @@ class ChecklistScreen(ModalScreen[None]):
     def action_rerun(self) -> None:
         self._rerun()
         self.refresh_rows()
+
+    def action_calibrate(self) -> None:
+        if self._calibrate is not None:
+            self._calibrate()
 
     def action_close(self) -> None:
         self.dismiss(None)
