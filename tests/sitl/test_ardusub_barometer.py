@@ -75,8 +75,8 @@ def test_a_boot_at_the_surface_never_re_zeros_at_depth(make_vehicle, new_gcs):
     surface = v.sim.environment.pressure_pa(0.0)
     g.run(1.0)
     assert v.sim.depth_m > 0.1 and v.ground_pa == surface  # below it: untouched (dry runs keep their figures)
-    g.run(20.0)  # floated up: at most the Bar30's quantisation of the surface pressure (20 Pa, 2 mm)
-    assert v.sim.depth_m < 0.05 and surface - 20.0 <= v.ground_pa <= surface
+    g.run(20.0)  # floated up: re-zeroed by at most the Bar30's quantisation (10 Pa steps, 1 mm)
+    assert v.sim.depth_m < 0.05 and surface - 10.0 <= v.ground_pa <= surface
 
 
 def test_preflight_calibration_blocks_then_saves_announces_and_acknowledges(make_vehicle, new_gcs):
