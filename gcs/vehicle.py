@@ -124,6 +124,7 @@ class Vehicle:
         #: surface pressure (Pa) per pressure message, when the app sets it (a surface zero)
         self.surface_pa: dict[str, float] = {}
         self._first_pa: dict[str, float] = {}
+        self._ground_pa: dict[str, float] = {}  # the last valid BARO<n>_GND_PRESS by name
         self._acks: dict[int, tuple[int, float]] = {}
         self._param_waiters: set[str] = set()
         self.reboots = 0
@@ -240,18 +241,19 @@ class Vehicle:
             tm.params[msg.param_id.rstrip("\x00")] = float(msg.param_value)
 
     def _surface_pressure(self, key: str, sample_pa: float) -> float:
-        """Surface pressure (Pa) for ``key``: set by the app, else the vehicle's ground calibration.
-
-        ArduSub calibrates its ground pressure at boot (at the surface) and keeps it as
-        BARO<n>_GND_PRESS, which the session reads at connect. Until then the first sample
-        stands in (right when connecting with the vehicle at the surface).
-        """
+        """Surface pressure (Pa) for ``key``: set by the app, else the vehicle's BARO<n>_GND_PRESS
+        (docs/sensor-models.md, "The ground pressure"), each PARAM_VALUE of it (answer or
+        announcement) followed; the last one stands while ``read_param`` re-reads it. Before
+        any, the first sample (right when connecting with the vehicle at the surface)."""
         if key in self.surface_pa:
             return self.surface_pa[key]
         name = "BARO2_GND_PRESS" if key == "scaled_pressure2" else "BARO1_GND_PRESS"
         v = self.tm.params.get(name)
         if v is not None and math.isfinite(v) and v > 0:
+            self._ground_pa[name] = v
             return v
+        if name in self._ground_pa:
+            return self._ground_pa[name]
         return self._first_pa.setdefault(key, sample_pa)
 
     def depth(self, source: str) -> Sample | None:

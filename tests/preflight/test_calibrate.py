@@ -124,3 +124,41 @@ def test_calibrate_surface_against_python_m_sitl():
         assert len(r.stderr.strip().splitlines()) == 1, r.stderr
     r = _gcs("calibrate-surface", "--connect", "tcp:nowhere")
     assert r.returncode == 2 and "Traceback" not in r.stderr
+
+
+def test_the_station_follows_the_ground_pressure_the_vehicle_announces():
+    """Another station (QGC) calibrates while our reads are lost: the announcement alone
+    moves our depth to ~0, and a lost re-read leaves the last ground pressure standing."""
+    from gcs.link.codec import Codec, mavlink
+
+    from .conftest import drop_tx
+
+    prof = tuned(**BOOT_AT_DEPTH)
+
+    async def go():
+        session, sim = sim_session(prof)
+        try:
+            await session.connect()
+            v = session.vehicle
+            drop_tx(lambda m: m.get_type() == "PARAM_REQUEST_READ")(sim, session)
+            await v.wait_heartbeat(1.0)
+            while v.depth("scaled_pressure2") is None:  # the streams start 1.75 s after power-on
+                await session.clock.sleep(0.1)
+            assert await v.read_param("BARO2_GND_PRESS", timeout_s=0.2, retries=0) is None  # lost, at depth
+            await session.clock.sleep(15.0)  # floated up: re-zeroed in its first 10 s, not announced
+            stale = v.depth("scaled_pressure2").value
+            qgc = Codec(250, 190)
+            sim.receive(qgc.encode(mavlink.MAVLink_command_long_message(
+                1, 1, mavlink.MAV_CMD_PREFLIGHT_CALIBRATION, 0, 0, 0, 1, 0, 0, 0, 0)), session.link.transport.link_id)
+            await session.clock.sleep(2.5)
+            followed = v.depth("scaled_pressure2").value
+            lost = await v.read_param("BARO2_GND_PRESS", timeout_s=0.2, retries=0)  # dropped: no answer
+            await session.clock.sleep(0.3)
+            return stale, followed, lost, v.depth("scaled_pressure2").value, sim
+        finally:
+            await session.close(disarm=False)
+
+    stale, followed, lost, after_lost_read, sim = asyncio.run(go())
+    assert stale < -0.1
+    assert sim.baro_saved_pa is not None and abs(followed) < 0.02
+    assert lost is None and abs(after_lost_read) < 0.02  # not a sample from the first lost read, at depth
