@@ -25,13 +25,14 @@ import sys
 from dataclasses import asdict, dataclass
 from typing import TextIO
 
+from gcs.errors import GcsError
 from gcs.link.codec import mavlink
 from gcs.profile import Profile
 from gcs.runtime.runner import LinkOptions, live_session, sim_session
 from gcs.runtime.session import Session
 from gcs.vehicle import PA_PER_M_FRESH, RESULT_NAMES, VehicleError
 
-__all__ = ["Calibration", "calibrate_surface", "main", "STEADY_WINDOW_S", "STEADY_STD_M", "MAX_DEPTH_M",
+__all__ = ["Calibration", "calibrate_surface", "run_once", "main", "STEADY_WINDOW_S", "STEADY_STD_M", "MAX_DEPTH_M",
            "ACK_TIMEOUT_S"]
 
 #: the depth is watched this long before calibrating (s): 20 new Bar30 values at ArduSub's 10 Hz
@@ -201,7 +202,11 @@ def main(profile: Profile, url: str, opts: LinkOptions | None = None, *, as_json
          out: TextIO | None = None) -> int:
     """Calibrate and print what changed; 0 done, 1 refused or failed."""
     out = out or sys.stdout
-    cal = asyncio.run(run_once(profile, url, opts))
+    try:
+        cal = asyncio.run(run_once(profile, url, opts))
+    except GcsError as exc:  # no vehicle, the link failed, it obeys another sysid: one line
+        print(f"calibrate-surface failed: {exc}", file=sys.stderr)
+        return 1
     if as_json_output:
         print(json.dumps(asdict(cal), indent=2), file=out)
     else:

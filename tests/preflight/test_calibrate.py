@@ -124,6 +124,8 @@ def test_calibrate_surface_against_python_m_sitl():
         assert len(r.stderr.strip().splitlines()) == 1, r.stderr
     r = _gcs("calibrate-surface", "--connect", "tcp:nowhere")
     assert r.returncode == 2 and "Traceback" not in r.stderr
+    r = _gcs("calibrate-surface", "--connect", "tcp:127.0.0.1:1")  # nobody there
+    assert r.returncode == 1 and r.stderr.startswith("calibrate-surface failed: ") and len(r.stderr.splitlines()) == 1
 
 
 def test_the_station_follows_the_ground_pressure_the_vehicle_announces():
