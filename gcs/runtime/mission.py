@@ -253,6 +253,22 @@ class Mission:
         self._was_armed = self.vehicle.tm.armed
         if p.trigger == "sample":
             return await self._fly_on_samples(period)
+        # the estimator runs at the sensors' rate, the controller at the loop's: each read's
+        # depth and IMU are taken in as they arrive (a 10 Hz loop that predicted with only
+        # the newest IMU sample of its period could not make up a Bar30 reading's age: on the
+        # firmware, where that age is 0-100 ms, it limit-cycled at 0.6 Hz, issue 21)
+        link = self.vehicle.link
+        link.batch_listeners.append(self._absorb_read)
+        try:
+            return await self._fly_fixed(period)
+        finally:
+            link.batch_listeners.remove(self._absorb_read)
+
+    def _absorb_read(self) -> None:
+        if self.last is not None:  # the estimator starts with the first step
+            self.absorb()
+
+    async def _fly_fixed(self, period: float) -> str:
         k = 0
         while True:
             t_k = self.t_start + k * period
