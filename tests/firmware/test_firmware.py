@@ -1,0 +1,105 @@
+"""The app flown against the real ArduSub firmware (ArduPilot's SITL), as an operator would.
+
+Skipped unless ``ARDUSUB_SITL_RUN`` names a run.sh (tests/firmware/conftest.py): CI has no
+firmware. Each flight is real time (~80 s with the boot); run them with ``python -m pytest
+-m firmware`` on a quiet machine (a loaded one starves the firmware's lock step and the
+figures with it). Instances 3-6 keep clear of a developer's own instance 0-2.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import json
+import math
+
+import pytest
+
+from gcs.study.verdict import judge_run
+from tests.firmware.harness import Firmware, fly
+
+pytestmark = [pytest.mark.firmware, pytest.mark.slow]
+
+#: loop rate (Hz) -> (depth cm, heading deg) RMSE ceilings on the firmware with this
+#: project's physics (issue 21)
+CEILING = {50.0: (0.5, 0.3), 10.0: (1.0, 1.5)}
+
+
+def _figures(run_dir):
+    v = judge_run(run_dir)
+    return v, v.depth.rmse * 100.0, math.degrees(v.yaw.rmse)
+
+
+@pytest.mark.parametrize("profile, rate", [("profiles/tuned-smcft-50hz.yaml", 50.0),
+                                           ("profiles/tuned-smcft-10hz.yaml", 10.0)])
+def test_a_tuned_profile_holds_on_the_firmware_with_the_projects_physics(tmp_path, profile, rate):
+    with Firmware(3, "json", physics_args=("--seed", "0", "--initial-depth", "0")) as fw:
+        f = fly(profile, fw.url, tmp_path)
+    assert f.returncode == 0 and f.run_dir is not None, f.output[-800:]
+    v, cm, deg = _figures(f.run_dir)
+    cap_cm, cap_deg = CEILING[rate]
+    assert cm <= cap_cm and deg <= cap_deg, (cm, deg)
+    tb = v.t_b_s
+    assert v.depth.in_band_by(1.1 * tb) and v.yaw.in_band_by(1.1 * tb), (v.depth.in_band_from_s, v.yaw.in_band_from_s)
+    assert not v.depth.cycle and not v.yaw.cycle, (v.depth.osc, v.yaw.osc)
+    m = json.loads((f.run_dir / "metrics.json").read_text())
+    bat = m["battery_model_v"]
+    # the firmware's SITL battery (SIM_BATT_VOLTAGE 12.6 V less its load sag): the thrust
+    # model follows it, not the profile's 14.8 V
+    assert bat["source"] == "reported" and 11.9 <= bat["min"] <= bat["max"] <= 12.7, bat
+
+
+def test_a_148_v_profile_on_a_12_v_pack_holds_as_on_a_148_v_one(tmp_path):
+    rmse = {}
+    for volts in (14.8, 12.0):
+        with Firmware(4, "json", params={"SIM_BATT_VOLTAGE": volts},
+                      physics_args=("--seed", "0", "--initial-depth", "0", "--battery-v", f"{volts:g}")) as fw:
+            f = fly("profiles/tuned-smcft-50hz.yaml", fw.url, tmp_path / f"{volts:g}")
+        assert f.returncode == 0 and f.run_dir is not None, f.output[-800:]
+        _, cm, deg = _figures(f.run_dir)
+        m = json.loads((f.run_dir / "metrics.json").read_text())
+        rmse[volts] = (cm, deg, m["battery_model_v"]["mean"])
+    (cm14, deg14, v14), (cm12, deg12, v12) = rmse[14.8], rmse[12.0]
+    assert v14 > 14.0 and v12 < 12.3, rmse  # the voltage the model used is the pack's
+    assert cm12 <= 1.5 * max(cm14, 0.2) and deg12 <= 1.5 * max(deg14, 0.1), rmse
+
+
+def test_the_50hz_profile_on_ardupilots_own_plant_holds_or_is_refused(tmp_path):
+    with Firmware(5, "vectored") as fw:
+        f = fly("profiles/tuned-smcft-50hz.yaml", fw.url, tmp_path)
+    if f.returncode != 0:
+        assert "t_b" in f.output, f.output[-800:]  # refused before arming, saying why t_b cannot hold
+        return
+    _, cm, deg = _figures(f.run_dir)
+    assert cm <= 1.0 and deg <= 1.0, (cm, deg)
+
+
+def test_a_boot_below_the_surface_fails_the_check_and_calibrate_surface_fixes_it():
+    """Powered on at 0.3 m, floated up: the station connected at power-on holds the boot's
+    ground pressure (the firmware re-zeros itself above it but does not announce it in its
+    first 10 s), so the check fails with the calibration reason until calibrate-surface."""
+    from gcs.calibrate import calibrate_surface
+    from gcs.preflight import preflight
+    from gcs.profile import load_profile
+    from gcs.runtime.runner import live_session
+
+    prof = load_profile("profiles/tuned-smcft-50hz.yaml")
+
+    async def go(url):
+        session = live_session(prof, url)
+        await session.open()
+        try:
+            await session.clock.sleep(8.0)  # floating up to the surface
+            _, checks = await preflight(session, prof)
+            first = next(c for c in checks if c.name == "start depth")
+            cal = await calibrate_surface(session, prof)
+            _, again = await preflight(session, prof)
+            return first, cal, next(c for c in again if c.name == "start depth")
+        finally:
+            await session.close(disarm=False)
+
+    with Firmware(6, "json", physics_args=("--seed", "0", "--initial-depth", "0.3")) as fw:
+        first, cal, again = asyncio.run(go(fw.url))
+    assert first.level == "fail" and "calibrated below the surface" in first.seen, first
+    assert cal.ok and cal.result == "ACCEPTED", cal
+    assert abs(cal.depth_after_m) < 0.02, cal
+    assert again.level == "ok", again
