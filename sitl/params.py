@@ -102,6 +102,15 @@ BatteryVoltage = Annotated[
 _Fraction = Annotated[float, _number(lambda v: 0.0 <= v <= 1.0, "a number in [0, 1]")]
 
 
+def _count(value: object) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+        raise expected("an integer >= 0", value)
+    return value
+
+
+_Count = Annotated[int, BeforeValidator(_count)]
+
+
 def error_location(err: ErrorDetails) -> tuple[str | int, ...]:
     """Key path of a validation error: pydantic's ``loc`` plus the ``at`` of our errors."""
     return tuple(err["loc"]) + tuple(err.get("ctx", {}).get("at", ()))
@@ -346,11 +355,28 @@ class SensorParams(_Params):
 
     Bar30 (MS5837-30BA, SCALED_PRESSURE2): ``depth_rate_hz`` conversions per second
     (ArduPilot's AP_Baro_MS56XX runs a 100 Hz timer that converts temperature once and
-    pressure four times per cycle: 80 Hz; the paper read it at 10 Hz); the message repeats
-    the latest conversion when streamed faster. ``depth_noise_sigma_m`` white noise (m of
-    water, 2 mm ~ 0.2 mbar, assumption of the order of the datasheet's resolution);
-    ``pressure_resolution_pa`` quantisation of the pressure (10 Pa: the driver "only
+    pressure four times per cycle: 80 Hz; the paper read it at 10 Hz), accumulated by the
+    driver; ``depth_publish_rate_hz`` times a second the frontend takes the mean of the
+    conversions accumulated since its last call (ArduSub calls ``barometer.update()`` only
+    from ``Sub::update_altitude``, scheduled at 10 Hz: ArduSub/Sub.cpp, ArduSub/sensors.cpp;
+    AP_Baro_MS5611.cpp ``update()`` averages and clears the accumulator), and that mean is
+    what SCALED_PRESSURE2 carries, repeated when streamed faster. A conversion rate at or
+    below the publication rate publishes each conversion once (none new: the last value
+    stays, as the driver's ``update()`` returns on an empty accumulator). ``depth_noise_sigma_m``
+    white noise of one conversion (m of water, 2 mm ~ 0.2 mbar, assumption of the order of
+    the datasheet's resolution; a published mean of n conversions has 1/sqrt(n) of it);
+    ``pressure_resolution_pa`` quantisation of each conversion (10 Pa: the driver "only
     reports to 0.1 mbar"; 20 Pa = the 0.2 mbar datasheet resolution).
+
+    Bar30 faults (for the in-flight sensor monitor's tests; each off while its ``*_from_s``
+    is null, times in simulated s): from ``depth_noisy_from_s`` each conversion's noise is
+    ``depth_noisy_sigma_m`` instead; from ``depth_frozen_from_s`` every publication repeats
+    the last value; from ``depth_offset_from_s`` ``depth_offset_m`` is added to the depth
+    published; from ``depth_spike_from_s`` each publication carries, with probability
+    ``depth_spike_rate_hz / depth_publish_rate_hz``, a spike of ``depth_spike_size_m`` of a
+    random sign, at most ``depth_spike_count`` of them (0: no limit). The spikes have a
+    random stream of their own (spawned from the depth noise's seed), so the noise is the
+    same with and without them.
 
     EKF depth (GLOBAL_POSITION_INT.relative_alt, LOCAL_POSITION_NED.z, ALT_HOLD): a
     complementary filter, the EKF's vertical velocity (the truth, delayed like the sensors)
@@ -382,7 +408,17 @@ class SensorParams(_Params):
     """
 
     depth_rate_hz: Positive = 80.0
+    depth_publish_rate_hz: Positive = 10.0
     depth_noise_sigma_m: NonNegative = 0.002
+    depth_noisy_from_s: PositiveOrNone = None
+    depth_noisy_sigma_m: NonNegative = 0.2
+    depth_frozen_from_s: PositiveOrNone = None
+    depth_offset_from_s: PositiveOrNone = None
+    depth_offset_m: Number = 0.1
+    depth_spike_from_s: PositiveOrNone = None
+    depth_spike_rate_hz: Positive = 1.0
+    depth_spike_size_m: Number = 0.3
+    depth_spike_count: _Count = 0
     pressure_resolution_pa: NonNegative = 10.0
     ekf_depth_time_constant_s: Positive = 0.5
     imu_rate_hz: Positive = 100.0

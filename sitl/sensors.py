@@ -5,9 +5,12 @@ noise and keeps its latest ``Sample(t_s, value)``, stamped with the simulated ti
 it was taken. The figures, their sources and which are assumptions are in
 :class:`sitl.params.SensorParams` (and ``docs/sensor-models.md``).
 
-- Bar30: pressure = surface + rho g depth + noise, quantised to the driver's resolution;
-  the reported depth is the one matching that pressure. Above the surface it reads the
-  surface pressure (depth 0).
+- Bar30: each conversion (``depth_rate_hz``) is pressure = surface + rho g depth + noise,
+  quantised to the driver's resolution; ``depth_publish_rate_hz`` times a second the mean
+  of the conversions since the last publication is published, as ArduSub's 10 Hz
+  ``barometer.update()`` does (:class:`sitl.params.SensorParams`); the reported depth is the
+  one matching that pressure. Above the surface it reads the surface pressure (depth 0).
+  The faults (noisy, frozen, offset, spikes) act from their times on.
 - AHRS: roll, pitch, yaw (yaw in (-pi, pi]) with white noise and a slowly varying
   (Gauss-Markov) yaw bias; gyro p, q, r (rad/s) with a constant bias and white noise;
   accelerometer: the specific force in the body frame, gravity included (m/s^2; -g on z
@@ -97,12 +100,23 @@ class Sensors:
         self.accel_bias_m_s2: Vec3 = (p.accel_bias_sigma_m_s2 * b[3], p.accel_bias_sigma_m_s2 * b[4],
                                       p.accel_bias_sigma_m_s2 * b[5])
         self._yaw_bias = p.yaw_bias_sigma_rad * b[6]
-        self._n_depth = _Normals(rng_depth if rng_depth is not None else np.random.default_rng(1), 1)
+        rng_depth = rng_depth if rng_depth is not None else np.random.default_rng(1)
+        self._n_depth = _Normals(rng_depth, 1)
+        # the spikes' own stream: spawning draws nothing from the noise's, so the noise is the
+        # same with and without them (and nothing is spawned while they are off)
+        self._rng_spike = None if p.depth_spike_from_s is None else rng_depth.spawn(1)[0]
+        self._spikes_left = p.depth_spike_count if p.depth_spike_count > 0 else -1
         self._n_imu = _Normals(rng_imu, 10)
         self._n_dvl = _Normals(rng_dvl if rng_dvl is not None else np.random.default_rng(3), 4)
         a = math.exp(-1.0 / (p.imu_rate_hz * p.yaw_bias_time_constant_s))  # Gauss-Markov step
         self._gm_a, self._gm_k = a, p.yaw_bias_sigma_rad * math.sqrt(1.0 - a * a)
         self._depth_clock = _Clock(p.depth_rate_hz)
+        self._publish_clock = _Clock(p.depth_publish_rate_hz)
+        # the driver's accumulator: conversions since the last publication (sum of Pa, of times, count)
+        self._acc_pa, self._acc_t, self._acc_n = 0.0, 0.0, 0
+        #: the mean time (s) of the conversions in the latest published value: what it describes
+        #: (an estimator fusing it at its age uses this; the published stamp is ``depth.t_s``)
+        self.depth_taken_s = 0.0
         self._imu_clock = _Clock(p.imu_rate_hz)
         self._dvl_clock = _Clock(p.dvl_rate_hz)
         self._history: deque[tuple[float, list[float], list[float]]] = deque()
@@ -178,7 +192,10 @@ class Sensors:
         t = t_s + _EPS
         if t >= self._depth_clock.next_s:
             self._depth_clock.take(t_s)
-            self._sample_depth(t_s, eta[2])
+            self._convert_depth(t_s, eta[2])
+        if t >= self._publish_clock.next_s:  # after the conversion of the same instant: it counts
+            self._publish_clock.take(t_s)
+            self._publish_depth(t_s)
         if t >= self._imu_clock.next_s:
             self._imu_clock.take(t_s)
             self._sample_imu(t_s, eta, nu, self._prev)
@@ -187,13 +204,47 @@ class Sensors:
             self._dvl_clock.take(t_s)
             self._sample_dvl(t_s, nu)
 
-    def _sample_depth(self, t_s: float, depth_m: float) -> None:
+    def _convert_depth(self, t_s: float, depth_m: float) -> None:
+        """One conversion of the driver, into its accumulator."""
         p = self.params
         surface = self.env.surface_pressure_pa
-        pa = surface + self._rho_g * (max(depth_m, 0.0) + p.depth_noise_sigma_m * self._n_depth.next()[0])
+        noisy = p.depth_noisy_from_s is not None and t_s >= p.depth_noisy_from_s
+        sigma = p.depth_noisy_sigma_m if noisy else p.depth_noise_sigma_m
+        pa = surface + self._rho_g * (max(depth_m, 0.0) + sigma * self._n_depth.next()[0])
         pa = max(pa, surface)  # a pressure sensor in air reads the surface pressure
         if p.pressure_resolution_pa > 0.0:
             pa = round(pa / p.pressure_resolution_pa) * p.pressure_resolution_pa
+        self._acc_pa += pa
+        self._acc_t += t_s
+        self._acc_n += 1
+
+    def _publish_depth(self, t_s: float) -> None:
+        """The frontend's update: the mean of the conversions since the last one (none: the
+        last value stays), with the faults due at ``t_s``."""
+        if self._acc_n == 0:
+            return
+        p = self.params
+        n = self._acc_n
+        pa = self._acc_pa if n == 1 else self._acc_pa / n
+        taken = self._acc_t / n
+        self._acc_pa, self._acc_t, self._acc_n = 0.0, 0.0, 0
+        last = self._bar30
+        if last is not None and p.depth_frozen_from_s is not None and t_s >= p.depth_frozen_from_s:
+            pa = last[1]
+        else:
+            self.depth_taken_s = taken
+            extra = 0.0
+            if p.depth_offset_from_s is not None and t_s >= p.depth_offset_from_s:
+                extra += p.depth_offset_m
+            rng = self._rng_spike
+            if rng is not None and self._spikes_left != 0 and t_s >= (p.depth_spike_from_s or 0.0):
+                u, sign = rng.random(2).tolist()
+                if u < p.depth_spike_rate_hz / p.depth_publish_rate_hz:
+                    extra += p.depth_spike_size_m if sign < 0.5 else -p.depth_spike_size_m
+                    self._spikes_left -= 1
+            if extra:
+                pa = max(pa + self._rho_g * extra, self.env.surface_pressure_pa)
+        surface = self.env.surface_pressure_pa
         self._bar30 = (t_s, pa, max(0.0, (pa - surface) / self._rho_g))
 
     def _sample_imu(self, t_s: float, eta: Sequence[float], nu: Sequence[float],
