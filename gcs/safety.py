@@ -6,7 +6,9 @@ Pure: it is given ages and values and returns a decision; the control loop appli
   0.5 s, see :meth:`gcs.vehicle.Vehicle.link_age`) → everything neutral, **latched**:
   it never resumes by itself; the operator restarts (:meth:`Supervisor.reset`).
 - Depth sample older than ``depth_stale_s`` (or frozen: the same value repeated for
-  ``depth_frozen_s``) → heave neutral. Attitude stale → roll, pitch and yaw neutral.
+  ``depth_frozen_s``; or the depth monitor's fault, a sensor turned noisy or jumped:
+  :mod:`gcs.control.depth_health`) → heave neutral. Attitude stale → roll, pitch and yaw
+  neutral.
 - Position (x/y control only) older than ``depth_stale_s`` → surge and sway neutral.
 - Depth envelope: a heave demand that pushes further out of ``[min_depth_m, max_depth_m]``
   (judged on the depth predicted for when the demand acts) is cut.
@@ -139,12 +141,14 @@ class Supervisor:
         position_age_s: float | None = None,
         latency_s: float = 0.0,
         rates: Sequence[RateReading] = (),
+        depth_fault: str | None = None,
     ) -> Decision:
         """``position_age_s`` (None when x/y are not flown): stale → x and y neutral.
         ``latency_s``: the link's one-way latency; above ``max_latency_s`` every axis is
         neutral (a loop closed through a slow link limit-cycles), until it comes down.
         ``rates``: the sources whose stream rate is judged (with why each may be low, for
-        the latched reason)."""
+        the latched reason). ``depth_fault``: the depth monitor's reason
+        (:mod:`gcs.control.depth_health`), heave neutral while there is one."""
         lim = self.limits
         if heartbeat_age_s > lim.heartbeat_timeout_s:
             self.abort(t, f"vehicle heartbeat lost ({heartbeat_age_s:.1f} s)")
@@ -163,11 +167,13 @@ class Supervisor:
             frozen = t - self._depth_since > lim.depth_frozen_s
         bad_depth = depth_age_s > lim.depth_stale_s or depth_m is None or not math.isfinite(depth_m)
         stale = self._state("depth").update(t, bad_depth, self.HOLD_LIMITS * lim.depth_stale_s)
-        if stale or frozen or "depth" in slow:
+        if stale or frozen or depth_fault or "depth" in slow:
             mask[Z] = False
             # An old sample also repeats its value: say "stale", the root cause, first; a
-            # slow stream whose samples are still fresh enough is named by its rate.
-            reasons.append("depth stale" if stale else "depth frozen" if frozen else slow["depth"])
+            # slow stream whose samples are still fresh enough is named by its rate. One
+            # reason: a stale or frozen sensor also upsets its innovations.
+            reasons.append("depth stale" if stale else "depth frozen" if frozen else depth_fault if depth_fault
+                           else slow["depth"])
         if position_age_s is not None and self._state("position").update(
                 t, position_age_s > lim.depth_stale_s, self.HOLD_LIMITS * lim.depth_stale_s):
             mask[X] = mask[Y] = False

@@ -247,6 +247,17 @@ class DepthKalman:
         self._trim()
         return True
 
+    def innovation(self, t_meas_s: float, depth_m: float) -> tuple[float, float] | None:
+        """What :meth:`correct` would see for this reading, without changing the filter: the
+        innovation (m, reading minus the prediction at ``t_meas_s``) and its variance (m^2,
+        ``P_zz + r``); None for the first reading or one :meth:`correct` would drop."""
+        nodes, times = self._nodes, self._times
+        if not nodes or t_meas_s < times[-1] - self.history_s or t_meas_s < times[0]:
+            return None
+        base = nodes[bisect.bisect_right(times, t_meas_s) - 1]
+        x, p = self._step_n(base.x, base.p, base.a_mps2, t_meas_s - base.t_s, self.sigma_a**2, self.bias_walk**2)
+        return depth_m - x[0], p[0] + self.r
+
     def _push(self, node: _Node) -> None:
         if self._nodes and node.t_s == self._nodes[-1].t_s:
             self._nodes[-1] = node

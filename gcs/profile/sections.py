@@ -244,6 +244,17 @@ class DifferentiatorConfig(Section):
 
 
 @dataclass(frozen=True, config=CONFIG)
+class DepthHealthConfig(Section):
+    """``estimator.health:`` — the depth readings' innovation monitor (:mod:`gcs.control.depth_health`): a reading
+    ``spike_sigma`` sigma off the prediction is not used, ``spike_run`` in a row or an innovation RMS over ``window``
+    readings above ``noisy_ratio`` times the modelled sigma holds heave neutral (.inf = off)."""
+    window: Annotated[int, STRICT, Field(ge=2, le=1000), expect("an integer in 2..1000")] = 20
+    noisy_ratio: PositiveInf = 4.0
+    spike_sigma: PositiveInf = 8.0
+    spike_run: Annotated[int, STRICT, Field(ge=1, le=100), expect("an integer in 1..100")] = 3
+
+
+@dataclass(frozen=True, config=CONFIG)
 class EstimatorConfig(Section):
     """``estimator:`` — depth and heave rate by the differentiators (eq. 38) or
     :class:`gcs.control.estimators.DepthKalman` (depth fused with the IMU's vertical specific force; imu none: a
@@ -257,6 +268,7 @@ class EstimatorConfig(Section):
     depth_noise_m: Positive = 0.003  # sigma of one depth reading
     depth_delay_s: Annotated[float | None, STRICT, Field(ge=0, le=1), expect("a number in [0, 1] or null")] = None
     # age of a depth reading when stamped; null: the source's (gcs.control.estimators.DEFAULT_DELAY_S)
+    health: DepthHealthConfig = DepthHealthConfig()
 
 
 @dataclass(frozen=True, config=CONFIG)

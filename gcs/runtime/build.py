@@ -33,6 +33,7 @@ from gcs.control import (
     Waypoints,
     wrap_pi,
 )
+from gcs.control.depth_health import DepthHealth
 from gcs.control.estimators import DEFAULT_DELAY_S, DepthKalman
 from gcs.control.plane import Circle, Lawnmower, PathHeading, PlaneAxis, PlanePath
 from gcs.link.codec import mavlink
@@ -230,8 +231,10 @@ def build_estimator(profile: Profile) -> Estimator:
         kalman = DepthKalman(accel_noise=e.accel_noise, depth_noise_m=e.depth_noise_m, bias_walk=e.bias_walk,
                              history_s=max(1.0, 4.0 * delay))
         depth_filter = DepthFilter(kalman, delay, e.accel_noise_no_imu)
+    h = e.health
     return Estimator(build_differentiator(d, 1, lip[2:3]), build_differentiator(d, 3, lip[3:6]),
-                     build_differentiator(d, 2, lip[0:2]), Unwrapper(), depth_filter, e.yaw_rate == "gyro")
+                     build_differentiator(d, 2, lip[0:2]), Unwrapper(), depth_filter, e.yaw_rate == "gyro",
+                     DepthHealth(h.window, h.noisy_ratio, h.spike_sigma, h.spike_run), e.depth_noise_m)
 
 
 def build_plan(profile: Profile, initial_eta: npt.ArrayLike | None = None, tb_s: float | None = None) -> Plan:

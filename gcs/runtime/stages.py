@@ -43,6 +43,7 @@ from gcs.control import (
     angle_error,
 )
 from gcs.control.allocation import axis_command_list
+from gcs.control.depth_health import DepthHealth
 from gcs.control.estimators import DepthKalman, DepthState, vertical_accel
 from gcs.control.kinematics import body_wrench_floats
 from gcs.output import Output
@@ -84,6 +85,7 @@ class Estimate:
     measured: BoolVec  #: the axes measured at least once
     newest_rx_s: float  #: receive time of the newest depth/attitude sample used (clock s), -inf before any
     depth: DepthState | None = None  #: the depth filter's state (``estimator.depth: kalman``), else None
+    depth_fault: str | None = None  #: the depth monitor's fault (:mod:`gcs.control.depth_health`), held
 
 
 class DepthFilter:
@@ -123,6 +125,10 @@ class DepthFilter:
     def correct(self, d: Sample[float], depth_m: float) -> None:
         self.kalman.correct(d.t_vehicle_s - self.delay_s, depth_m)
 
+    def innovation(self, d: Sample[float], depth_m: float) -> tuple[float, float] | None:
+        """The reading's innovation (m) and its variance (m^2) before :meth:`correct`."""
+        return self.kalman.innovation(d.t_vehicle_s - self.delay_s, depth_m)
+
     def output(self, m: Measurement) -> DepthState | None:
         ref = m.attitude if m.attitude is not None else m.depth
         if ref is None:
@@ -143,13 +149,24 @@ class Estimator:
     derivative, so a repeated depth counts as new only :attr:`REPEAT_HOLD_S` after the last
     one fed (a vehicle that holds still still gets updates). Yaw is unwrapped before its
     differentiator, so a crossing of +-180 deg is no jump.
+
+    Each new depth reading's innovation goes to ``health`` (:class:`DepthHealth`) first: a
+    spike is not fed, a fault is :attr:`Estimate.depth_fault`. The innovation is the depth
+    filter's (:meth:`DepthKalman.innovation`); on the differentiator path it is the reading
+    against the line through the last two used (the differentiator's own derivative lags
+    whenever the vehicle outruns its Lipschitz bound, as the paper's profiles do), of
+    variance ``r (1 + (1 + k)^2 + k^2) + (A (t - t1) (t - t0) / 2)^2`` (``r =
+    depth_noise_m^2`` the three readings' noise, ``k`` the extrapolation's ratio of intervals,
+    ``A`` = ``depth_accel_m_s2``, 5 m/s^2 by default: the heave acceleration of full vertical
+    thrust, 80 N on ~17 kg with added mass, taken as one sigma of the motion).
     """
 
     REPEAT_HOLD_S = 0.25  #: s
 
     def __init__(self, depth: Differentiator, attitude: Differentiator, position: Differentiator,
                  yaw_unwrapper: Unwrapper, depth_filter: DepthFilter | None = None,
-                 yaw_rate_gyro: bool = False) -> None:
+                 yaw_rate_gyro: bool = False, health: DepthHealth | None = None,
+                 depth_noise_m: float = 0.003, depth_accel_m_s2: float = 5.0) -> None:
         self.diff_depth, self.diff_att, self.diff_pos = depth, attitude, position
         self.yaw_unwrapper = yaw_unwrapper
         #: the Kalman depth stage replacing the depth differentiator (None: the differentiator)
@@ -163,8 +180,13 @@ class Estimator:
         self._depth_seen: float | None = None
         self._att_seen: float | None = None
         self._pos_seen: float | None = None
-        self._depth_fed: float | None = None
+        self._depth_fed: float | None = None  # the last reading judged (fed, or rejected by the health monitor)
         self._depth_fed_t = -math.inf
+        self.health = health
+        self._r = depth_noise_m**2
+        self._accel = depth_accel_m_s2
+        # (t, depth) of the two last readings used (the differentiator path's prediction)
+        self._used: tuple[tuple[float, float] | None, tuple[float, float] | None] = (None, None)
         self._measured: list[bool] = []  # the last estimate's measured axes, as an array and as indices not measured
         self._measured_arr: BoolVec = np.zeros(0, dtype=bool)
         self._unmeasured: list[int] = []
@@ -182,13 +204,36 @@ class Estimator:
         if d is not None and d.t_rx != self._depth_seen and math.isfinite(d.value):  # (m.depth_m, inlined)
             depth = float(d.value)
             self._depth_seen = d.t_rx
-            self._eta[Z] = depth
+            # (a repeat is the value judged last: already in eta when it was used, kept out when not)
             if depth != self._depth_fed or d.t_vehicle_s - self._depth_fed_t >= self.REPEAT_HOLD_S:
                 self._depth_fed, self._depth_fed_t = depth, d.t_vehicle_s
+                if self.health is not None and not self._healthy(d, depth):
+                    return
+                self._eta[Z] = depth
                 if kf is not None:
                     kf.correct(d, depth)
                 else:
                     self._eta_dot[Z] = self.diff_depth.derivative(d.t_vehicle_s, [depth])[0]
+                    self._used = (self._used[1], (d.t_vehicle_s, depth))
+
+    def _healthy(self, d: Sample[float], depth: float) -> bool:
+        """The health monitor's verdict on a new reading (True: use it)."""
+        assert self.health is not None
+        kf = self.depth_filter
+        if kf is not None:
+            got = kf.innovation(d, depth)
+            if got is None:
+                return True
+            nu, s = got
+        else:
+            a, b = self._used
+            if a is None or b is None or not b[0] > a[0]:
+                return True
+            k = (d.t_vehicle_s - b[0]) / (b[0] - a[0])
+            nu = depth - (b[1] + k * (b[1] - a[1]))
+            h = 0.5 * self._accel * (d.t_vehicle_s - b[0]) * (d.t_vehicle_s - a[0])
+            s = self._r * (1.0 + (1.0 + k) ** 2 + k * k) + h * h
+        return self.health.judge(nu, s)
 
     def update(self, m: Measurement) -> Estimate:
         a, pos = m.attitude, m.position
@@ -227,7 +272,8 @@ class Estimator:
         shown = eta.copy()
         for i in self._unmeasured:
             shown[i] = 0.0
-        return Estimate(shown, eta_dot.copy(), self._measured_arr.copy(), newest, state)
+        return Estimate(shown, eta_dot.copy(), self._measured_arr.copy(), newest, state,
+                        None if self.health is None else self.health.fault)
 
 
 # -- reference ------------------------------------------------------------------------------
@@ -358,7 +404,7 @@ class SupervisorStage:
         mask, flown = self._mask, self._flown
         decision = self.supervisor.check(m.now_s, m.link_age_s, depth_age, m.attitude_age_s + lat, depth,
                                          position_age_s=None if pos_age is None else pos_age + lat, latency_s=lat,
-                                         rates=[r for r in m.rates if flown[r.source]])
+                                         rates=[r for r in m.rates if flown[r.source]], depth_fault=est.depth_fault)
         allowed = decision.mask.tolist()
         tau = [tau_eta[i] if mask[i] and allowed[i] else 0.0 for i in range(6)]
         # the heave envelope judges the depth predicted for when the demand acts
