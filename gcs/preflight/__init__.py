@@ -6,7 +6,7 @@ and watches the vehicle for a few seconds without changing anything on it (rate 
 read first and restored), then :func:`run_checks` turns the :class:`Observation` into one
 :class:`Check` per line — ok, warn or fail, what was seen, what to do. The checks are pure
 functions of the observation and the profile (:mod:`.checks`, :mod:`.signals`,
-:mod:`.settings`), so a front end can re-run them for another profile without reconnecting.
+:mod:`.depth`, :mod:`.settings`), so a front end can re-run them for another profile without reconnecting.
 """
 
 from __future__ import annotations
@@ -27,6 +27,7 @@ from gcs.preflight.checks import (
     signing,
     stations,
 )
+from gcs.preflight.depth import depth_sensor
 from gcs.preflight.observe import observe
 from gcs.preflight.settings import (
     battery,
@@ -64,7 +65,7 @@ def run_checks(obs: Observation, profile: Profile) -> list[Check]:
             head = Check(head.name, "fail", obs.error, head.action)
         return [head]
     checks = [identity(obs), gcs_sysid(obs), signing(obs), ekf(obs), boot(obs)]
-    checks += signal_checks(obs, profile)
+    checks += signal_checks(obs, profile) + [depth_sensor(obs, profile)]
     checks += [positioning(obs, profile), stations(obs), probes_restored(obs)]
     checks += [pilot_failsafe(obs), gcs_failsafe(obs), pilot_gain(obs, profile), override_time(obs)]
     checks += [battery(obs, profile), start_depth(obs, profile), start_heading(obs, profile), envelope(obs, profile)]

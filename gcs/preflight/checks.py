@@ -17,8 +17,8 @@ from gcs.link.rates import Station
 from gcs.runtime.readiness import boot_missing, not_ready
 from gcs.vehicle import Telemetry
 
-__all__ = ["Check", "Level", "Observation", "Probe", "Signing", "LEVELS", "same_interval", "identity", "gcs_sysid",
-           "signing", "ekf", "boot", "stations", "version_text"]
+__all__ = ["Check", "Level", "Observation", "DepthSeries", "Probe", "Signing", "LEVELS", "same_interval", "identity",
+           "gcs_sysid", "signing", "ekf", "boot", "stations", "version_text"]
 
 Level = Literal["ok", "warn", "fail"]
 LEVELS: tuple[Level, ...] = ("ok", "warn", "fail")
@@ -94,6 +94,17 @@ class Signing:
     bad_signature: int = 0
 
 
+@dataclass(frozen=True)
+class DepthSeries:
+    """One depth source's messages during the watch window: vehicle time (s since boot, the
+    message's ``time_boot_ms``) and depth (m, +down, the vehicle facade's conversion; the
+    pressure sources re-referenced to the surface pressure in force at the window's end)."""
+
+    source: str  #: the mission.depth_source name, e.g. scaled_pressure2
+    t_s: tuple[float, ...]
+    depth_m: tuple[float, ...]
+
+
 @dataclass
 class Observation:
     """Everything the checks read (SI; times in s on the session clock).
@@ -116,6 +127,8 @@ class Observation:
     probes: dict[str, Probe] = field(default_factory=dict)
     stations: list[Station] = field(default_factory=list)
     signing: Signing = Signing()
+    #: each depth source's messages over the watch window (:mod:`gcs.preflight.depth`)
+    depth_series: dict[str, DepthSeries] = field(default_factory=dict)
     reboot_rx_s: float = -math.inf  #: the last reboot seen (statustexts before it do not count)
     duration_s: float = 0.0
     error: str | None = None  #: the link or vehicle could not be used at all (then nothing else is known)

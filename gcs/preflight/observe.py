@@ -11,7 +11,8 @@ to confirm. A message whose interval cannot be read is not probed.
 Timeline (real time against ``python -m sitl`` in about 3 s): first heartbeat; read the
 intervals, ask the mission's rates, read them back; :data:`WINDOW_S` of measurement on
 :attr:`gcs.vehicle.Vehicle.rates` (reset when our rates took effect, so older samples at
-the old rates do not dilute it) while the parameters and AUTOPILOT_VERSION are read; read
+the old rates do not dilute it) while the parameters and AUTOPILOT_VERSION are read, and
+every depth source's readings over the same window (:mod:`gcs.preflight.depth`); read
 the intervals again (another station may have changed them), restore, confirm.
 """
 
@@ -19,14 +20,16 @@ from __future__ import annotations
 
 import asyncio
 import copy
+import math
 from typing import Any
 
 from gcs.errors import GcsError
 from gcs.link.codec import mavlink
-from gcs.preflight.checks import Observation, Probe, Signing, same_interval
+from gcs.preflight.checks import DepthSeries, Observation, Probe, Signing, same_interval
 from gcs.preflight.signals import probe_rates
 from gcs.profile import Profile
 from gcs.runtime.session import Session
+from gcs.vehicle import PA_PER_M_FRESH, Vehicle
 
 __all__ = ["observe", "WINDOW_S", "PARAMS"]
 
@@ -70,6 +73,45 @@ class _Listener:
             self.intervals[int(msg.message_id)] = int(msg.interval_us)
 
 
+#: the messages of the depth sources the check measures, and their mission.depth_source names
+DEPTH_MESSAGES = {"SCALED_PRESSURE2": "scaled_pressure2", "SCALED_PRESSURE": "scaled_pressure",
+                  "GLOBAL_POSITION_INT": "global_position_int", "LOCAL_POSITION_NED": "local_position_ned"}
+
+
+class _DepthRecorder:
+    """Every depth source's readings while :attr:`on`, as the vehicle facade converted them
+    (it is subscribed first, so its sample of this message is there already)."""
+
+    def __init__(self, vehicle: Vehicle) -> None:
+        self.vehicle = vehicle
+        self.on = False
+        self.rows: dict[str, list[tuple[float, float, float]]] = {}  # source -> (t vehicle s, m, Pa or nan)
+
+    def on_message(self, msg: Any, t: float) -> None:
+        if not self.on:
+            return
+        source = DEPTH_MESSAGES.get(msg.get_type())
+        if source is None:
+            return
+        s = self.vehicle.tm.depth.get(source)
+        if s is None or s.t_rx != t:  # not taken (a value the facade refused)
+            return
+        pa = float(msg.press_abs) * 100.0 if source.startswith("scaled_pressure") else math.nan
+        self.rows.setdefault(source, []).append((s.t_vehicle_s, s.value, pa))
+
+    def series(self) -> dict[str, DepthSeries]:
+        """The readings; a pressure source's depths on the surface pressure of its last one (the
+        ground pressure parameters arrive during the window: before them the facade takes its
+        first sample for the surface), with the facade's own Pa per metre."""
+        k = PA_PER_M_FRESH * self.vehicle.spec_gravity
+        out = {}
+        for source, rows in self.rows.items():
+            _, d_end, pa_end = rows[-1]
+            depths = [d_end + (pa - pa_end) / k if math.isfinite(pa_end) else d for _, d, pa in rows]
+            out[source] = DepthSeries(source, tuple(r[0] for r in rows), tuple(depths))
+        return out
+
+
 class _Prober:
     """The requests of one check, on one session (every wait on the session's clock)."""
 
@@ -79,6 +121,7 @@ class _Prober:
         self.clock = session.clock
         self.vehicle = session.vehicle
         self.heard = _Listener()
+        self.depths = _DepthRecorder(self.vehicle)
 
     def _command(self, command: int, *params: float) -> None:
         tsys, tcomp = self.link.target
@@ -145,12 +188,14 @@ async def _probe(pr: _Prober, rates: dict[str, float], window_s: float,
     took = await pr.intervals(list(probed.values()))
     meter, clock = pr.vehicle.rates, pr.clock
     meter.reset()  # samples at the old rates would dilute the window
+    pr.depths.on = True  # the depth sources over the same window
     t0 = clock.now()
     work = [asyncio.ensure_future(c) for c in meanwhile]
     await clock.sleep(window_s / 2)
     half = meter.rates(clock.now())
     await clock.sleep(max(0.0, t0 + window_s - clock.now()))
     end = meter.rates(clock.now())
+    pr.depths.on = False
     for task in work:
         await task
     at_end = await pr.intervals(list(probed.values()))
@@ -181,6 +226,7 @@ async def observe(session: Session, profile: Profile, *, heartbeat_timeout_s: fl
     obs = Observation(link=link.transport.description, our_sysid=link.sysid)
     pr = _Prober(session)
     unsubscribe = link.subscribe(pr.heard.on_message)
+    unsubscribe_depths = link.subscribe(pr.depths.on_message)
     timeout = profile.connection.heartbeat_timeout_s if heartbeat_timeout_s is None else heartbeat_timeout_s
     try:
         try:
@@ -201,6 +247,7 @@ async def observe(session: Session, profile: Profile, *, heartbeat_timeout_s: fl
 
         obs.probes = await _probe(pr, probe_rates(profile), window_s, [read_params(), pr.version()])
         obs.params = params
+        obs.depth_series = pr.depths.series()
         obs.vehicle_type, obs.autopilot = pr.heard.mav_type, pr.heard.autopilot
         obs.flight_sw_version = pr.heard.version
         obs.stations = link.stations.active(clock.now())
@@ -211,4 +258,5 @@ async def observe(session: Session, profile: Profile, *, heartbeat_timeout_s: fl
         return obs
     finally:
         unsubscribe()
+        unsubscribe_depths()
         obs.duration_s = clock.now() - t0

@@ -19,9 +19,9 @@ from gcs.profile import load_profile
 from .conftest import BOOTED, PROFILES, Station, check, drop_tx, set_param, tuned
 
 ALL_OK_NAMES = ["vehicle", "gcs sysid", "signing", "ekf", "boot", "signal ATTITUDE", "signal SCALED_PRESSURE2",
-                "signal SERVO_OUTPUT_RAW", "signal SYS_STATUS", "signal SCALED_IMU2", "positioning", "stations",
-                "rates restored", "failsafe pilot", "failsafe gcs", "pilot gain", "override timeout", "battery",
-                "start depth", "start heading", "envelope"]
+                "signal SERVO_OUTPUT_RAW", "signal SYS_STATUS", "signal SCALED_IMU2", "depth sensor", "positioning",
+                "stations", "rates restored", "failsafe pilot", "failsafe gcs", "pilot gain", "override timeout",
+                "battery", "start depth", "start heading", "envelope"]
 
 
 def only_changed(res, expected: dict[str, str]) -> None:
