@@ -155,10 +155,12 @@ class Estimator:
     filter's (:meth:`DepthKalman.innovation`); on the differentiator path it is the reading
     against the line through the last two used (the differentiator's own derivative lags
     whenever the vehicle outruns its Lipschitz bound, as the paper's profiles do), of
-    variance ``r (1 + (1 + k)^2 + k^2) + (A (t - t1) (t - t0) / 2)^2`` (``r =
-    depth_noise_m^2`` the three readings' noise, ``k`` the extrapolation's ratio of intervals,
-    ``A`` = ``depth_accel_m_s2``, 5 m/s^2 by default: the heave acceleration of full vertical
-    thrust, 80 N on ~17 kg with added mass, taken as one sigma of the motion).
+    variance ``r (1 + (1 + k)^2 + k^2) + (A (t - t1) (t - t0) / 6)^2`` (``r =
+    depth_noise_m^2`` the three readings' noise, ``k`` the extrapolation's ratio of intervals;
+    the motion's error ``a (t - t1) (t - t0) / 2`` with ``a`` up to ``A`` =
+    ``depth_accel_m_s2``, 5 m/s^2 by default, the heave acceleration of full vertical thrust,
+    80 N on ~17 kg with added mass, taken as 3 sigma: the shipped profiles' dry runs reach
+    4.6 m/s^2 at most, 2 m/s^2 at the 99th percentile).
     """
 
     REPEAT_HOLD_S = 0.25  #: s
@@ -183,6 +185,7 @@ class Estimator:
         self._depth_fed: float | None = None  # the last reading judged (fed, or rejected by the health monitor)
         self._depth_fed_t = -math.inf
         self.health = health
+        self._rejected = False  # the last reading judged was not used
         self._r = depth_noise_m**2
         self._accel = depth_accel_m_s2
         # (t, depth) of the two last readings used (the differentiator path's prediction)
@@ -206,8 +209,12 @@ class Estimator:
             self._depth_seen = d.t_rx
             # (a repeat is the value judged last: already in eta when it was used, kept out when not)
             if depth != self._depth_fed or d.t_vehicle_s - self._depth_fed_t >= self.REPEAT_HOLD_S:
+                # a repeat says nothing new of the sensor's noise: a stuck one is the
+                # supervisor's depth_frozen_s, not a run of growing innovations here
+                if depth != self._depth_fed:
+                    self._rejected = self.health is not None and not self._healthy(d, depth)
                 self._depth_fed, self._depth_fed_t = depth, d.t_vehicle_s
-                if self.health is not None and not self._healthy(d, depth):
+                if self._rejected:  # (and its repeats)
                     return
                 self._eta[Z] = depth
                 if kf is not None:
@@ -231,7 +238,7 @@ class Estimator:
                 return True
             k = (d.t_vehicle_s - b[0]) / (b[0] - a[0])
             nu = depth - (b[1] + k * (b[1] - a[1]))
-            h = 0.5 * self._accel * (d.t_vehicle_s - b[0]) * (d.t_vehicle_s - a[0])
+            h = self._accel / 6.0 * (d.t_vehicle_s - b[0]) * (d.t_vehicle_s - a[0])  # (A/2 as 3 sigma)
             s = self._r * (1.0 + (1.0 + k) ** 2 + k * k) + h * h
         return self.health.judge(nu, s)
 
