@@ -3,7 +3,7 @@
 Pure (no I/O, no clock): the estimator gives it, for each new depth reading, the innovation
 ``nu`` (m: the reading minus the estimate's prediction for the reading's time) and its
 modelled variance ``s`` (m^2: the Kalman filter's ``P_zz + r``, or the differentiator
-path's ``2 r + (L dt^2 / 2)^2``, see :mod:`gcs.runtime.stages`), and it answers whether to
+path's extrapolation, :func:`line_innovation`), and it answers whether to
 use the reading. It judges the normalised innovation ``q = nu / sqrt(s)``, N(0, 1) for a
 sensor that is what the estimator assumes:
 
@@ -31,7 +31,25 @@ from __future__ import annotations
 import math
 from collections import deque
 
-__all__ = ["DepthHealth"]
+__all__ = ["DepthHealth", "line_innovation"]
+
+
+def line_innovation(a: tuple[float, float], b: tuple[float, float], t_s: float, depth_m: float, r_m2: float,
+                    accel_m_s2: float = 5.0) -> tuple[float, float]:
+    """The differentiator path's innovation (m) and its variance (m^2): the reading ``depth_m``
+    at ``t_s`` against the line through the last two readings used, ``a`` and ``b`` ((s, m),
+    ``a`` first). Not the differentiator's derivative: it lags whenever the vehicle outruns its
+    Lipschitz bound, as the paper's profiles do.
+
+    Variance ``r (1 + (1 + k)^2 + k^2) + (A (t - t1) (t - t0) / 6)^2``: ``r`` the modelled noise
+    of each of the three readings (``estimator.depth_noise_m^2``), ``k`` the extrapolation's
+    ratio of intervals; the motion's error ``a (t - t1) (t - t0) / 2`` with ``|a|`` up to ``A``
+    (5 m/s^2: full vertical thrust, 80 N on ~17 kg with added mass) taken as 3 sigma (the
+    shipped profiles' dry runs reach 4.6 m/s^2 at most, 2 m/s^2 at the 99th percentile).
+    """
+    k = (t_s - b[0]) / (b[0] - a[0])
+    h = accel_m_s2 / 6.0 * (t_s - b[0]) * (t_s - a[0])
+    return depth_m - (b[1] + k * (b[1] - a[1])), r_m2 * (1.0 + (1.0 + k) ** 2 + k * k) + h * h
 
 
 class DepthHealth:

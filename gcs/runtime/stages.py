@@ -43,7 +43,7 @@ from gcs.control import (
     angle_error,
 )
 from gcs.control.allocation import axis_command_list
-from gcs.control.depth_health import DepthHealth
+from gcs.control.depth_health import DepthHealth, line_innovation
 from gcs.control.estimators import DepthKalman, DepthState, vertical_accel
 from gcs.control.kinematics import body_wrench_floats
 from gcs.output import Output
@@ -125,10 +125,6 @@ class DepthFilter:
     def correct(self, d: Sample[float], depth_m: float) -> None:
         self.kalman.correct(d.t_vehicle_s - self.delay_s, depth_m)
 
-    def innovation(self, d: Sample[float], depth_m: float) -> tuple[float, float] | None:
-        """The reading's innovation (m) and its variance (m^2) before :meth:`correct`."""
-        return self.kalman.innovation(d.t_vehicle_s - self.delay_s, depth_m)
-
     def output(self, m: Measurement) -> DepthState | None:
         ref = m.attitude if m.attitude is not None else m.depth
         if ref is None:
@@ -152,15 +148,8 @@ class Estimator:
 
     Each new depth reading's innovation goes to ``health`` (:class:`DepthHealth`) first: a
     spike is not fed, a fault is :attr:`Estimate.depth_fault`. The innovation is the depth
-    filter's (:meth:`DepthKalman.innovation`); on the differentiator path it is the reading
-    against the line through the last two used (the differentiator's own derivative lags
-    whenever the vehicle outruns its Lipschitz bound, as the paper's profiles do), of
-    variance ``r (1 + (1 + k)^2 + k^2) + (A (t - t1) (t - t0) / 6)^2`` (``r =
-    depth_noise_m^2`` the three readings' noise, ``k`` the extrapolation's ratio of intervals;
-    the motion's error ``a (t - t1) (t - t0) / 2`` with ``a`` up to ``A`` =
-    ``depth_accel_m_s2``, 5 m/s^2 by default, the heave acceleration of full vertical thrust,
-    80 N on ~17 kg with added mass, taken as 3 sigma: the shipped profiles' dry runs reach
-    4.6 m/s^2 at most, 2 m/s^2 at the 99th percentile).
+    filter's (:meth:`DepthKalman.innovation`), on the differentiator path
+    :func:`~gcs.control.depth_health.line_innovation`'s (``depth_noise_m``, ``depth_accel_m_s2``).
     """
 
     REPEAT_HOLD_S = 0.25  #: s
@@ -224,23 +213,15 @@ class Estimator:
                     self._used = (self._used[1], (d.t_vehicle_s, depth))
 
     def _healthy(self, d: Sample[float], depth: float) -> bool:
-        """The health monitor's verdict on a new reading (True: use it)."""
-        assert self.health is not None
-        kf = self.depth_filter
+        """The health monitor's verdict on a new reading (True: use it; the first ones are)."""
+        kf, (a, b) = self.depth_filter, self._used
         if kf is not None:
-            got = kf.innovation(d, depth)
-            if got is None:
-                return True
-            nu, s = got
+            got = kf.kalman.innovation(d.t_vehicle_s - kf.delay_s, depth)
+        elif a is not None and b is not None and b[0] > a[0]:
+            got = line_innovation(a, b, d.t_vehicle_s, depth, self._r, self._accel)
         else:
-            a, b = self._used
-            if a is None or b is None or not b[0] > a[0]:
-                return True
-            k = (d.t_vehicle_s - b[0]) / (b[0] - a[0])
-            nu = depth - (b[1] + k * (b[1] - a[1]))
-            h = self._accel / 6.0 * (d.t_vehicle_s - b[0]) * (d.t_vehicle_s - a[0])  # (A/2 as 3 sigma)
-            s = self._r * (1.0 + (1.0 + k) ** 2 + k * k) + h * h
-        return self.health.judge(nu, s)
+            got = None
+        return got is None or self.health is None or self.health.judge(*got)
 
     def update(self, m: Measurement) -> Estimate:
         a, pos = m.attitude, m.position
