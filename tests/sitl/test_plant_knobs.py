@@ -107,8 +107,10 @@ def test_sensor_delay_delays_every_sensor():
         t = k * h
         sens.update(t, [0, 0, t, 0, 0, 0.1 * t], [t, 0, 0, 0, 0, 0.1])
     t_end = 200 * h
-    assert sens.depth.t_s == pytest.approx(t_end)  # a conversion (80 Hz) falls on 1 s
-    assert sens.depth.value == pytest.approx(sens.depth.t_s - 0.05, abs=1e-9)
+    assert sens.depth.t_s == pytest.approx(t_end)  # a publication (10 Hz) falls on 1 s
+    # its value: the mean of the conversions since the last one, each of the truth 0.05 s before
+    assert sens.depth_taken_s == pytest.approx(t_end - 3.5 / 80.0, abs=h / 2)  # (conversions on 5 ms steps)
+    assert sens.depth.value == pytest.approx(sens.depth_taken_s - 0.05, abs=1e-9)
     assert sens.attitude.value[2] == pytest.approx(0.1 * (sens.attitude.t_s - 0.05), abs=1e-12)
     dvl = sens.dvl.value
     assert dvl is not None and dvl[0] == pytest.approx(sens.dvl.t_s - 0.05, abs=1e-12)
