@@ -279,6 +279,11 @@ CASES = [
     case("sim.initial_depth_m", ("sim.initial_depth_m", 0.99), ("safety.max_depth_m", 5.0),
          ("trajectory.z.amplitude", 0.1), ("sim.floor_depth_m", 0.9), match="below sim.floor_depth_m"),
     case("sim.initial_depth_m", ("sim.initial_depth_m", -1.0), match="outside the safety envelope"),
+    case("estimator.health.window", ("estimator", {"health": {"window": 1}}), match="an integer in 2..1000"),
+    case("estimator.health.spike_sigma", ("estimator", {"health": {"spike_sigma": 0}}), match="a positive number"),
+    case("sim.sensors.depth_spike_count", ("sim", {"sensors": {"depth_spike_count": -1}}), match="an integer >= 0"),
+    case("sim.sensors.depth_frozen_from_s", ("sim", {"sensors": {"depth_frozen_from_s": -2}}),
+         match="a positive number or null"),
 ]
 
 
@@ -348,6 +353,7 @@ LOCATIONS: dict[type, tuple[tuple, str]] = {
     profile_mod.TBGConfig: ((), "controller.tbg"),
     profile_mod.DifferentiatorConfig: ((), "differentiator"),
     profile_mod.EstimatorConfig: ((("estimator", {"depth": "kalman"}),), "estimator"),
+    profile_mod.DepthHealthConfig: ((("estimator.health", {"window": 20}),), "estimator.health"),
     profile_mod.TrajectoryConfig: ((), "trajectory"),
     profile_mod.SinusoidRef: ((), "trajectory.z"),
     profile_mod.ConstantRef: ((), "trajectory.roll"),

@@ -27,6 +27,7 @@ from gcs.profile.models import (
 from gcs.profile.sections import (
     ConnectionConfig,
     ControllerConfig,
+    DepthHealthConfig,
     DifferentiatorConfig,
     EstimatorConfig,
     LoggingConfig,
@@ -52,7 +53,7 @@ from gcs.profile.yaml_io import (
 __all__ = [
     "AXES", "ProfileError", "Endpoint", "parse_endpoint", "ConnectionConfig", "OutputConfig", "LoopConfig",
     "MissionConfig", "ControllerConfig", "PIDGains", "SMCGains", "TBGConfig", "DifferentiatorConfig",
-    "EstimatorConfig", "TrajectoryConfig", "ConstantRef", "SinusoidRef", "MoveRef", "WaypointsRef", "AlongPathRef",
-    "CircleRef", "LawnmowerRef", "SafetyConfig", "LoggingConfig", "SimConfig", "Profile", "load_profile",
-    "parse_profile", "profile_to_dict", "dump_profile", "parse_overrides", "fleet_members",
+    "EstimatorConfig", "DepthHealthConfig", "TrajectoryConfig", "ConstantRef", "SinusoidRef", "MoveRef",
+    "WaypointsRef", "AlongPathRef", "CircleRef", "LawnmowerRef", "SafetyConfig", "LoggingConfig", "SimConfig",
+    "Profile", "load_profile", "parse_profile", "profile_to_dict", "dump_profile", "parse_overrides", "fleet_members",
 ]
