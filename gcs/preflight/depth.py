@@ -25,10 +25,13 @@ Thresholds, and why:
 - **Noise** (:data:`NOISE_FAIL_SHARE`): the missions are judged on a depth band of
   :data:`gcs.control.metrics.DEPTH_BAND_M` (2 cm). The controller holds the *measured* depth,
   so the true depth wanders by the measurement's noise: 3 sigma (99.7 % of the readings)
-  must fit in half the band, leaving the other half to the tracking error itself. Above
-  that (sigma > 3.3 mm) the check fails; above a quarter of the band (1.7 mm) it warns. It
-  names the quietest other source present (at most half the noise) and the ``--set`` that
-  selects it.
+  should fit well inside the band, in half of it, leaving the other half to the tracking
+  error itself; above that (sigma > 3.3 mm) the check warns. When 3 sigma fills the whole
+  band (sigma > 6.7 mm) the band cannot be held on that source at all: the check fails.
+  (Half the band as the failing line would fail ArduPilot's stock SITL Bar30, ±4 mm uniform
+  = 2.3 mm sigma, on the scatter of 16 values: measured 2.0 and 3.8 mm in two windows.)
+  Either way it names the quietest other source present (at most half the noise) and the
+  ``--set`` that selects it.
 - **New values** (:func:`needed_hz`): the differentiator path differentiates each new value,
   so it needs one every other control step (half the loop rate); the Kalman filter predicts
   between readings and needs two per ``safety.depth_stale_s`` (the signal line's least
@@ -59,9 +62,9 @@ from gcs.profile import Profile
 __all__ = ["SourceStats", "measure", "offset_m", "needed_hz", "depth_sensor", "NOISE_FAIL_SHARE", "OFFSET_WARN_M"]
 
 #: 3 sigma of the selected source's noise above this share of the depth band fails
-NOISE_FAIL_SHARE = 0.5
+NOISE_FAIL_SHARE = 1.0
 #: ... above this share warns
-NOISE_WARN_SHARE = 0.25
+NOISE_WARN_SHARE = 0.5
 #: a source whose new values come slower than this share of its messages is limited by the sensor
 SENSOR_LIMITED = 0.6
 #: sources further apart than this (m, beyond their noise) warn
@@ -189,14 +192,14 @@ def depth_sensor(obs: Observation, profile: Profile) -> Check:
     three = (f"{sel}: noise {_length(me.noise_m)} (detrended, {me.new_values} values): 3 sigma = "
              f"{_length(3.0 * me.noise_m)}")
     if me.noise_m > warn_sigma:
-        share = "half" if me.noise_m > fail_sigma else "a quarter"
-        seen = f"{three}, more than {share} of the {band * 100:g} cm depth band the missions are judged on"
+        share = "the whole" if me.noise_m > fail_sigma else "more than half"
+        seen = f"{three}, {share} of the {band * 100:g} cm depth band the missions are judged on"
         if quieter:
             b = quieter[0]
             seen += f"; {b.source} is quieter ({_length(b.noise_m)}, {b.new_hz:.0f} new values/s)"
             action = _select(b.source)
-            if b.noise_m > fail_sigma:
-                action += f"; it too is above the {_length(fail_sigma)} this band needs: fix the depth sensor's noise"
+            if b.noise_m > warn_sigma:
+                action += f"; it too is above the {_length(warn_sigma)} this band needs: fix the depth sensor's noise"
         else:
             action = ("no quieter depth source is present: fix the depth sensor's noise (on ArduPilot's SITL, "
                       "SIM_BAR2_RND / SIM_BARO_RND)")

@@ -24,7 +24,7 @@ def test_a_0_2_m_bar30_fails_and_names_the_quieter_ekf_depth():
     res = check(tuned(sim__depth_noise_m=0.2))  # ArduPilot SITL's default baro-2 noise, +-0.2 m
     c = res.line("depth sensor")
     assert c.level == "fail", c.line()
-    assert c.seen.startswith("scaled_pressure2: noise") and "2 cm depth band" in c.seen
+    assert c.seen.startswith("scaled_pressure2: noise") and "the whole of the 2 cm depth band" in c.seen
     assert "global_position_int is quieter" in c.seen
     assert c.action.startswith("--set mission.depth_source=global_position_int")
     # the simulated EKF filters 7 cm of Bar30 noise to ~1 cm: quieter, still too noisy, and it says so
@@ -33,14 +33,20 @@ def test_a_0_2_m_bar30_fails_and_names_the_quieter_ekf_depth():
 
 
 def test_a_noisy_bar30_with_a_good_ekf_depth_passes_on_the_set_it_names():
-    noisy = tuned(sim__depth_noise_m=0.02)  # 7 mm a published value: fails; the EKF's ~2 mm does not
+    noisy = tuned(sim__depth_noise_m=0.03)  # 1.1 cm a published value: fails; the EKF's ~3 mm does not
     res = check(noisy)
     c = res.line("depth sensor")
     assert c.level == "fail" and c.action.startswith("--set mission.depth_source=global_position_int"), c.line()
     assert "it too" not in c.action
-    switched = run_checks(res.obs, tuned(sim__depth_noise_m=0.02, mission__depth_source="global_position_int"))
+    switched = run_checks(res.obs, tuned(sim__depth_noise_m=0.03, mission__depth_source="global_position_int"))
     line = next(x for x in switched if x.name == "depth sensor")
-    assert line.level != "fail", line.line()
+    assert line.level == "ok", line.line()
+
+
+def test_a_bar30_between_half_and_the_whole_band_warns():
+    c = check(tuned(**RESTING, sim__depth_noise_m=0.012)).line("depth sensor")  # 4.2 mm a published value
+    assert c.level == "warn" and "more than half of the 2 cm depth band" in c.seen, c.line()
+    assert c.action.startswith("--set mission.depth_source=global_position_int")
 
 
 def test_the_stock_vehicle_passes_with_10_new_values_a_second_in_50_hz_messages():
