@@ -9,14 +9,15 @@ EKF's depth, LOCAL_POSITION_NED.z with a DVL) it measures (:func:`measure`):
 - the message rate and the **new values** per second: a message that repeats the last value
   is not a new value (ArduSub publishes its barometers at 10 Hz whatever the stream rate:
   ``docs/sensor-models.md``);
-- the **noise**: the standard deviation of the new values about their least-squares
-  parabola (m; it takes out the vehicle's own motion during the window, :data:`TREND_DEGREE`).
-  A raw sensor's (the pressures: white noise) is judged in each half of the window, pooled,
-  or the quieter half's when one is far noisier (:data:`HALVES_RATIO`: a change of motion,
-  the vehicle reaching the surface or a bump, lands in one half and no parabola takes it
-  out); an estimator's output (:data:`FILTERED`) over the whole window, whose trend leaves
-  its slow wander in (a vehicle's motion only makes it look noisier: never recommended
-  for a wrong reason);
+- the **noise** (m), with the vehicle's own motion during the window taken out. A raw
+  sensor's (the pressures: white noise) from the second differences of its new values
+  (:func:`_difference_std`): a parabola over the window (what a trend removal would take
+  out) left 6.7 mm of "noise" for 0.35 mm on the simulator's rising vehicle, and the
+  firmware's vehicle bobbing at the surface read 2.5-3.9 mm for its 2.3 mm. An estimator's
+  output (:data:`FILTERED`, the EKF's depth) about its least-squares parabola over the whole
+  window (:data:`TREND_DEGREE`): its error wanders slowly, which differences would not see,
+  and the trend leaves that in (a vehicle's motion only makes it look noisier: never
+  recommended for a wrong reason);
 - the **offset** to the selected source: the median of (this source - the selected one's
   latest value) over this one's new values (m).
 
@@ -28,8 +29,8 @@ Thresholds, and why:
   should fit well inside the band, in half of it, leaving the other half to the tracking
   error itself; above that (sigma > 3.3 mm) the check warns. When 3 sigma fills the whole
   band (sigma > 6.7 mm) the band cannot be held on that source at all: the check fails.
-  (Half the band as the failing line would fail ArduPilot's stock SITL Bar30, ±4 mm uniform
-  = 2.3 mm sigma, on the scatter of 16 values: measured 2.0 and 3.8 mm in two windows.)
+  (Half the band as the failing line would leave ArduPilot's stock SITL Bar30, ±4 mm uniform
+  = 2.3 mm sigma, too little margin for the scatter of 16 values.)
   Either way it names the quietest other source present (at most half the noise) and the
   ``--set`` that selects it.
 - **New values** (:func:`needed_hz`): the differentiator path differentiates each new value,
@@ -76,9 +77,8 @@ TREND_DEGREE = 2
 #: the sources that are an estimator's output (the EKF's depth): their error wanders slowly,
 #: and only the whole window's trend leaves that wander in their noise
 FILTERED = ("global_position_int", "local_position_ned")
-#: a half-window this many times noisier (std) than the other holds a change of motion: white
-#: noise in two halves of 5 degrees of freedom (10 Hz) does it 3 % of the time (F(5, 5) > 9)
-HALVES_RATIO = 3.0
+#: second differences further than this from the median's sigma are a change of motion
+CLIP_SIGMA = 4.0
 #: new values needed to judge a source's noise
 MIN_VALUES = 6
 #: the step of a source's values (m): relative_alt is an integer of mm
@@ -119,15 +119,23 @@ def measure(series: DepthSeries) -> SourceStats:
     m = len(new_t)
     tt = np.asarray(new_t) - new_t[0]
     zz = np.asarray(new_z)
-    noise = _detrended_std(tt, zz)
-    mid = int(np.searchsorted(tt, 0.5 * tt[-1]))
-    if series.source not in FILTERED and min(mid, m - mid) >= MIN_VALUES:
-        a, b = _detrended_std(tt[:mid], zz[:mid]), _detrended_std(tt[mid:], zz[mid:])
-        lo, hi = min(a, b), max(a, b)
-        # white noise: both halves alike, pooled; one far noisier holds a change of motion
-        noise = lo if hi > HALVES_RATIO * lo else math.sqrt(0.5 * (a * a + b * b))
+    noise = _detrended_std(tt, zz) if series.source in FILTERED else _difference_std(zz)
     return SourceStats(series.source, n, m, (n - 1) / span if span > 0 else 0.0,
                        (m - 1) / span if span > 0 else 0.0, noise, max(z) - min(z))
+
+
+def _difference_std(z: np.ndarray) -> float:
+    """White noise's standard deviation (m) from the second differences of successive values:
+    ``z[i+1] - 2 z[i] + z[i-1]`` has variance ``6 sigma^2`` and no trace of a motion smoother
+    than the sampling (an acceleration ``a`` leaves ``a dt^2``, 1 mm at 0.1 m/s^2 and 10 Hz).
+    A change of motion (reaching the surface, a bump) is one or two large differences: those
+    beyond :data:`CLIP_SIGMA` of a robust first guess (the median's) are left out."""
+    if len(z) < MIN_VALUES:
+        return math.nan
+    d2 = z[2:] - 2.0 * z[1:-1] + z[:-2]
+    guess = 1.4826 * float(np.median(np.abs(d2)))  # the MAD's sigma of the differences
+    kept = d2[np.abs(d2) <= CLIP_SIGMA * guess] if guess > 0 else d2
+    return float(math.sqrt(float(kept @ kept) / (6.0 * len(kept)))) if len(kept) else 0.0
 
 
 def _detrended_std(t: np.ndarray, z: np.ndarray) -> float:
