@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 
 from gcs.preflight import refusal, run_checks
@@ -116,3 +117,19 @@ def test_a_stuck_bar30_warns():
     t = [30.0 + 0.02 * k for k in range(80)]
     c = depth_sensor(_obs(scaled_pressure2=(t, [0.5] * 80)), load_profile(TUNED, overrides=BOOTED))
     assert c.level == "warn" and "the same value in all 80 messages" in c.seen, c.line()
+
+
+def test_a_raw_sensors_noise_ignores_the_vehicles_own_motion():
+    """A 10 Hz Bar30 of 2 mm noise on a vehicle that rises, accelerating, and stops at the
+    surface mid-window: the noise is still about 2 mm (a parabola over the window would call
+    the stop noise); the EKF's depth is judged about the window's trend."""
+    rng = np.random.default_rng(4)
+    t = [30.0 + 0.02 * k for k in range(80)]
+    truth = [max(0.0, 0.1 - 0.1 * (tk - 30.0) - 0.05 * (tk - 30.0) ** 2) for tk in t]  # 0.1 m/s^2
+    held = [truth[5 * (k // 5)] for k in range(80)]
+    noise = rng.standard_normal(16) * 0.002
+    z = [held[k] + noise[k // 5] for k in range(80)]
+    st = measure(DepthSeries("scaled_pressure2", tuple(t), tuple(z)))
+    assert st.noise_m == pytest.approx(0.002, rel=0.4)
+    ekf = measure(DepthSeries("global_position_int", tuple(t), tuple(z)))
+    assert ekf.noise_m > 2 * st.noise_m  # the stop is in the EKF source's trend residual
