@@ -10,8 +10,10 @@ sensor that is what the estimator assumes:
 - **spike**: ``|q| > spike_sigma`` — the reading is not used (one outlier must not move the
   estimate), and counted;
 - **a run of spikes**: ``spike_run`` spikes in a row is a fault: *jumped* when they agree
-  (one sign, their mean more than twice their spread: an offset or a step of the sensor),
-  else *noisy*. During a run the spread is judged against the ``s`` of its first reading:
+  with each other (their spread within ``spike_sigma`` modelled sigmas, as a good reading
+  agrees with its prediction: an offset or a step of the sensor), else *noisy* (the firmware
+  SITL's ±0.2 m baro read 3 spikes of one sign after a noisy first reading: noise, not a
+  jump). During a run the spread is judged against the ``s`` of its first reading:
   the Kalman filter's prediction variance grows while no reading is used, and a jump must
   not become believable only because the filter has gone without readings for a while;
 - **noisy**: the RMS of ``q`` over the last ``window`` readings above ``noisy_ratio`` (a
@@ -121,8 +123,7 @@ class DepthHealth:
         n = len(run)
         mean = sum(run) / n
         spread = math.sqrt(sum((v - mean) ** 2 for v in run) / n)
-        same_sign = all(v > 0 for v in run) or all(v < 0 for v in run)
-        if same_sign and abs(mean) > 2.0 * spread:
+        if spread <= self.spike_sigma * self._run_sigma:  # they agree as a good reading does with its prediction
             return f"depth jumped ({mean * 100:+.0f} cm, {n} readings in a row)"
         ratio = math.sqrt(sum(v * v for v in run) / n) / self._run_sigma
         return f"depth noisy ({n} readings in a row {ratio:.0f}x their modelled sigma off)"
