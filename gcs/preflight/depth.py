@@ -11,9 +11,9 @@ EKF's depth, LOCAL_POSITION_NED.z with a DVL) it measures (:func:`measure`):
   ``docs/sensor-models.md``);
 - the **noise** (m), with the vehicle's own motion during the window taken out. A raw
   sensor's (the pressures: white noise) from the second differences of its new values
-  (:func:`_difference_std`): a parabola over the window (what a trend removal would take
-  out) left 6.7 mm of "noise" for 0.35 mm on the simulator's rising vehicle, and the
-  firmware's vehicle bobbing at the surface read 2.5-3.9 mm for its 2.3 mm. An estimator's
+  (:func:`_difference_std`): a line over the window left 6.7 mm of "noise" for 0.35 mm on
+  the simulator's accelerating, rising vehicle, and a parabola 4 mm where it reached the
+  surface mid-window (the booting vehicle of ``tests/preflight``). An estimator's
   output (:data:`FILTERED`, the EKF's depth) about its least-squares parabola over the whole
   window (:data:`TREND_DEGREE`): its error wanders slowly, which differences would not see,
   and the trend leaves that in (a vehicle's motion only makes it look noisier: never
@@ -94,7 +94,7 @@ class SourceStats:
     new_values: int  #: values that differ from the message before (the first counts)
     message_hz: float
     new_hz: float
-    noise_m: float  #: detrended standard deviation of the new values; nan below MIN_VALUES of them
+    noise_m: float  #: std of the new values, motion taken out (module docstring); nan below MIN_VALUES
     spread_m: float  #: largest minus smallest value
 
     def describe(self) -> str:
@@ -107,7 +107,7 @@ def _length(m: float) -> str:
 
 
 def measure(series: DepthSeries) -> SourceStats:
-    """Rates, new values and detrended noise of one source's window (see the module docstring)."""
+    """Rates, new values and noise of one source's window (see the module docstring)."""
     t, z = series.t_s, series.depth_m
     n = len(t)
     new_t, new_z = [t[0]], [z[0]]
@@ -197,7 +197,7 @@ def depth_sensor(obs: Observation, profile: Profile) -> Check:
     band = DEPTH_BAND_M
     fail_sigma, warn_sigma = NOISE_FAIL_SHARE * band / 3.0, NOISE_WARN_SHARE * band / 3.0
     quieter = [st for st in measured if st.noise_m <= 0.5 * me.noise_m]
-    three = (f"{sel}: noise {_length(me.noise_m)} (detrended, {me.new_values} values): 3 sigma = "
+    three = (f"{sel}: noise {_length(me.noise_m)} ({me.new_values} new values): 3 sigma = "
              f"{_length(3.0 * me.noise_m)}")
     if me.noise_m > warn_sigma:
         share = "the whole" if me.noise_m > fail_sigma else "more than half"
