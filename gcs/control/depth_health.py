@@ -3,8 +3,8 @@
 Pure (no I/O, no clock): the estimator gives it, for each new depth reading, the innovation
 ``nu`` (m: the reading minus the estimate's prediction for the reading's time) and its
 modelled variance ``s`` (m^2: the Kalman filter's ``P_zz + r``, or the differentiator
-path's extrapolation, :func:`line_innovation`), and it answers whether to
-use the reading. It judges the normalised innovation ``q = nu / sqrt(s)``, N(0, 1) for a
+path's extrapolation, :func:`line_innovation`), and it answers whether to use the
+reading. It judges the normalised innovation ``q = nu / sqrt(s)``, N(0, 1) for a
 sensor that is what the estimator assumes:
 
 - **spike**: ``|q| > spike_sigma`` — the reading is not used (one outlier must not move the
@@ -13,17 +13,18 @@ sensor that is what the estimator assumes:
   with each other (their spread within ``spike_sigma`` modelled sigmas, as a good reading
   agrees with its prediction: an offset or a step of the sensor), else *noisy* (the firmware
   SITL's ±0.2 m baro read 3 spikes of one sign after a noisy first reading: noise, not a
-  jump). During a run the spread is judged against the ``s`` of its first reading:
-  the Kalman filter's prediction variance grows while no reading is used, and a jump must
-  not become believable only because the filter has gone without readings for a while;
+  jump). During a run each reading is judged against the ``s`` of its first one: the
+  Kalman filter's prediction variance grows while no reading is used, and a jump must not
+  become believable only because the filter has gone without readings for a while;
 - **noisy**: the RMS of ``q`` over the last ``window`` readings above ``noisy_ratio`` (a
   spike counts as ``spike_sigma``: frequent spikes make a noisy sensor, one does not).
 
 A fault holds for the rest of the mission (:attr:`DepthHealth.fault`: one fixed reason; a
 sensor that went bad once is not trusted again by itself); from then on every reading is
-used (heave is neutral: the estimate follows the sensor rather than dead-reckon away). A sensor that freezes is the
-supervisor's existing ``safety.depth_frozen_s`` rule (the same value repeated), not this
-monitor's: a frozen reading has no innovation to judge once the estimate settles on it.
+used (heave is neutral: the estimate follows the sensor rather than dead-reckon away). A
+sensor that freezes is the supervisor's existing ``safety.depth_frozen_s`` rule (the same
+value repeated while messages arrive), not this monitor's: the estimator does not judge a
+repeated value (it says nothing new of the noise), so a stuck sensor has one reason.
 
 Thresholds: the profile's ``estimator.health`` (:class:`gcs.profile.DepthHealthConfig`).
 """
