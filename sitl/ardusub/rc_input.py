@@ -4,15 +4,6 @@ ArduSub has no RC receiver on a BlueROV2: every channel is a GCS override (0 = n
 the channel reads 1500 us), which expires RC_OVERRIDE_TIME seconds after it was set.
 MANUAL_CONTROL is turned into overrides of channels 1-8 as joystick.cpp does; the pilot
 gain starts at JS_GAIN_DEFAULT and moves with the default gain buttons.
-
-An override takes effect when ArduSub next reads its radio, not when it arrives: the modes
-read ``radio_in``, which ``RC_Channel::update`` sets from the override inside
-``RC_Channels::read_input``, called by ``Sub::read_radio`` from ``rc_loop`` — a 50 Hz task
-(ArduSub/Sub.cpp ``SCHED_TASK(rc_loop, 50, ...)``, ArduSub/radio.cpp,
-libraries/RC_Channel/RC_Channel.cpp). :meth:`RcInput.latch` is that read; the vehicle calls
-it every other 100 Hz tick. Measured on ArduSub 4.7 SITL (JSON physics logging its PWMs):
-a MANUAL_CONTROL moves the motor outputs 10-20 ms after the ATTITUDE it answers
-(SERVO_OUTPUT_RAW), where the simulator took the next tick.
 """
 
 from __future__ import annotations
@@ -49,12 +40,6 @@ class RcInput:
         self._params = params
         self._value = [0] * N_RC  # override (us), 0 = none; channel n at n - 1
         self._set_at_s = [0.0] * N_RC
-        self._radio_in = [0] * N_RC  # what the modes read: the overrides at the last latch()
-
-    def latch(self) -> None:
-        """ArduSub's radio read (``rc_loop``, 50 Hz): the overrides as they are now become
-        what :meth:`channel` gives until the next read."""
-        self._radio_in = list(self._value)
 
     def expire(self, t_s: float) -> None:
         """Drop overrides older than RC_OVERRIDE_TIME (s; negative: never)."""
@@ -66,9 +51,8 @@ class RcInput:
                 self._value[i] = 0
 
     def channel(self, ch: int) -> int:
-        """RC channel ``ch`` (1-based) in us as last read (:meth:`latch`): the override, else
-        1500 (no RC receiver)."""
-        v = self._radio_in[ch - 1]
+        """RC channel ``ch`` (1-based) in us: the override, else 1500 (no RC receiver)."""
+        v = self._value[ch - 1]
         return v if v else PWM_NEUTRAL
 
     def norm(self, ch: int) -> float:

@@ -166,9 +166,6 @@ class ArduSubVehicle:
         self.unsigned_ok_links = tuple(int(n) for n in unsigned_ok_links)
         self._links = Links(self.params, self.stats, self.unsigned_ok_links)
         self._rc = RcInput(self.params)
-        # which of two 100 Hz ticks runs ArduSub's 50 Hz radio read: a boot's accident (the
-        # phase of rc_loop in the scheduler), taken from the seed so a run repeats
-        self._rc_phase = int(seed) % 2
         self._failsafes = Failsafes(self.params)
         self._gain = PilotGain(self.params)
         self._battery = Battery(sim.thruster_params.battery_voltage_v)  # the pack the thrusters see
@@ -389,8 +386,6 @@ class ArduSubVehicle:
         t_prev = self.time_s
         dt = self._tick_s
         self._rc.expire(t_prev)
-        if self._ticks % 2 == self._rc_phase:
-            self._rc.latch()
         self._check_failsafes(t_prev)
         self._motors.output(self._modes.demand(self.mode, t_prev, dt) if self.armed else None)
         self.sim.step(dt)

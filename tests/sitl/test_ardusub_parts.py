@@ -44,44 +44,11 @@ def test_pilot_failsafe_counts_from_arming_and_disarms_with_action_2():
 def test_rc_override_expires_and_manual_mode_sticks_are_normalised():
     rc = RcInput(ParamStore({"RC_OVERRIDE_TIME": 3.0}))
     rc.set(3, 1900, 0.0)
-    rc.latch()
     assert rc.norm(3) == 1.0 and rc.channel(4) == 1500
     rc.expire(2.9)
-    rc.latch()
     assert rc.channel(3) == 1900
     rc.expire(3.0)
-    assert rc.channel(3) == 1900  # read again only at the next latch
-    rc.latch()
     assert rc.channel(3) == 1500
-
-
-def test_an_override_counts_from_the_next_radio_read_not_its_arrival():
-    rc = RcInput(ParamStore())
-    rc.set(3, 1700, 0.0)
-    assert rc.channel(3) == 1500  # arrived, not yet read (ArduSub's rc_loop, 50 Hz)
-    rc.latch()
-    assert rc.channel(3) == 1700
-    rc.set(3, 1300, 0.01)
-    rc.set(3, 1600, 0.015)  # two between reads: the second wins, the first is never flown
-    assert rc.channel(3) == 1700
-    rc.latch()
-    assert rc.channel(3) == 1600
-
-
-@pytest.mark.parametrize("seed", [0, 1])
-def test_the_vehicle_reads_its_radio_every_other_tick(seed):
-    from sitl.ardusub.vehicle import ArduSubVehicle
-
-    v = ArduSubVehicle(seed=seed, boot_elapsed_s=30.0)
-    reads = []
-    for _ in range(8):
-        v._rc.set(3, 1500 + len(reads) + 1, v.time_s)
-        v.advance(1.0 / v.LOOP_RATE_HZ)
-        reads.append(v.channel(3))
-    # a new value every second tick (50 Hz), each the one set just before that tick
-    read_at = [k for k in range(8) if reads[k] == 1500 + k + 1]
-    assert read_at in ([0, 2, 4, 6], [1, 3, 5, 7])
-    assert all(reads[k] == reads[k - 1] for k in range(1, 8) if k not in read_at)
 
 
 def test_pilot_gain_steps_and_announces():
