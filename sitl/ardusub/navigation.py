@@ -117,7 +117,12 @@ class Navigation:
         else:
             sens = self._sim.sensors
             tau = sens.params.ekf_depth_time_constant_s
-            self._ekf_depth = d + sens.down_speed_m_s.value * dt + (baro - d) * min(1.0, dt / tau)
+            # the Bar30's value is the mean of the conversions since the last 10 Hz update, so
+            # it describes the vehicle at depth_taken_s; carried to now with the vertical speed
+            # (as the EKF fuses a delayed baro against its delayed state), it pulls without lag
+            v = sens.down_speed_m_s.value
+            age = max(0.0, sens.down_speed_m_s.t_s - sens.depth_taken_s)
+            self._ekf_depth = d + v * dt + (baro + v * age - d) * min(1.0, dt / tau)
         if self.positioning:
             self._dead_reckon(dt)
 

@@ -113,9 +113,6 @@ def test_acro_yaw_rate_without_heading_hold(make_vehicle, new_gcs):
     assert log[-1, 3] > 20.0
 
 
-@pytest.mark.xfail(strict=True, reason="the Bar30's 10 Hz mean is ~0.09 s old on average and the simulated "
-                   "EKF (sitl/ardusub/navigation.py, not this branch's) pulls to it as if current: it must "
-                   "fuse it at its age (Sensors.depth_taken_s)")
 def test_alt_hold_holds_depth_to_about_a_centimetre(make_vehicle, new_gcs):
     v, g = _armed_in(make_vehicle, new_gcs, ALT_HOLD)
     d0 = v.sim.depth_m

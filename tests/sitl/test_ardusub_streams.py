@@ -210,7 +210,10 @@ def test_streams_off_keeps_the_heartbeat_and_an_interval_restarts_one_message(gc
     _rate_request(gcs, mavlink.MAV_DATA_STREAM_ALL, 0, start=0)
     gcs.run(0.5)
     c = _counts(gcs, 3.0)
-    assert set(c) == {"HEARTBEAT"} and abs(c["HEARTBEAT"] - 3) <= 1
+    # PARAM_VALUE is no stream: a Bar30 reading above its boot pressure at the surface makes
+    # the firmware re-zero and announce BARO<n>_GND_PRESS (AP_Baro::update_calibration)
+    assert set(c) - {"PARAM_VALUE"} == {"HEARTBEAT"} and abs(c["HEARTBEAT"] - 3) <= 1
+    assert all(m.param_id.endswith("_GND_PRESS") for m in gcs.inbox if m.get_type() == "PARAM_VALUE")
     assert _set_interval(gcs, ATTITUDE, 20000) == mavlink.MAV_RESULT_ACCEPTED
     gcs.run(0.5)
     c = _counts(gcs, 2.0)

@@ -31,9 +31,6 @@ def test_no_local_position_ned_even_when_asked(gcs):
     assert gcs.of_type(msgs, "GLOBAL_POSITION_INT")  # while the rest streams
 
 
-@pytest.mark.xfail(strict=True, reason="the Bar30's 10 Hz mean is ~0.09 s old on average and the simulated "
-                   "EKF (sitl/ardusub/navigation.py, not this branch's) pulls to it as if current: it must "
-                   "fuse it at its age (Sensors.depth_taken_s)")
 def test_without_positioning_altitudes_and_position_stay_zero(make_vehicle, new_gcs):
     v = make_vehicle(initial_depth_m=1.0, ekf_origin_s=0.0)  # no origin without positioning, whenever
     g = new_gcs(v)
