@@ -260,7 +260,7 @@ class Mission:
         link = self.vehicle.link
         link.batch_listeners.append(self._absorb_read)
         try:
-            return await self._fly_fixed(period)
+            return await self._fly_fixed(period, self.t_start)
         finally:
             link.batch_listeners.remove(self._absorb_read)
 
@@ -268,19 +268,20 @@ class Mission:
         if self.last is not None:  # the estimator starts with the first step
             self.absorb()
 
-    async def _fly_fixed(self, period: float) -> str:
+    async def _fly_fixed(self, period: float, t0: float) -> str:
+        """The fixed schedule from clock time ``t0`` (s), a step every ``period`` s."""
         k = 0
         while True:
-            t_k = self.t_start + k * period
+            t_k = t0 + k * period
             await self.clock.sleep_until(t_k)
             now = self.clock.now()
             if now - t_k > period:
                 # Late by a whole period: count it, and skip the periods we lost so the
                 # schedule stays fixed to the start instead of drifting.
                 self.stats.deadline_misses += 1
-                self.stats.miss_times_s.append(round(now - self.t_start, 3))
-                k = int((now - self.t_start) / period)
-            t_m = now - self.t_start
+                self.stats.miss_times_s.append(round(now - t0, 3))
+                k = int((now - t0) / period)
+            t_m = now - t0
             if (end := self._end_reason(t_m, now)) is not None:
                 return end
             self.step(t_m, now)
