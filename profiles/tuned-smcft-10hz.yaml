@@ -6,9 +6,9 @@
 # LOCAL_POSITION_NED (no DVL), depth from the Bar30, attitude, gyro and accelerometer.
 #
 # Tuned in the embedded (stock) simulator as it ships, fresh boot, seeds 0-2, on the
-# app's own signals (never the simulator's truth): depth RMSE 0.19 / 0.20 / 0.22 cm and
-# heading RMSE 0.15 / 0.15 / 0.14 deg after t_b (MANUAL_CONTROL; RC override 0.18-0.21 cm,
-# 0.15 deg), the predefined-time property holding (error at t_b/2 at 54-58 % of its
+# app's own signals (never the simulator's truth): depth RMSE 0.18 / 0.18 / 0.17 cm and
+# heading RMSE 0.15 / 0.14 / 0.14 deg after t_b (MANUAL_CONTROL), the predefined-time
+# property holding (error at t_b/2 at 54-58 % of its
 # start, inside 2 cm / 2 deg from t_b on). The paper reports 1.03 cm / 2.72 deg in its
 # pool with this sensing. Print the figures with
 #   gcs dry-run profiles/tuned-smcft-10hz.yaml --seed N --out runs --quiet
@@ -20,6 +20,13 @@
 # the heading is inside 2 deg by t_b (4.1 / 4.6 s), from 100 deg at 5.5 s, from 120 deg
 # at 6.2 s with 4.5 deg after t_b, all without a limit cycle. More heading K_i or K_d
 # reaches further but cycles with 50 ms more sensor delay.
+#
+# On the real ArduSub firmware (SITL on this project's physics, benchmarks/firmware_gap.py,
+# issue 21) this profile limit-cycled at 0.6 Hz (3.3-4.5 cm): the loop predicted with one
+# IMU sample per period and could not make up the Bar30 value's 0-100 ms age there. The
+# fixed loop now fuses every IMU sample as it arrives (0.83 cm); the depth K_d 60 -> 45,
+# alpha_c 2 -> 1.2 and depth_noise_m 0.003 -> 0.005 leave phase margin for the firmware's
+# 10-20 ms more input latency (0.50 cm there, inside 2 cm from 4.4 s).
 #
 # What makes 10 Hz work (issue 12 measured the 50 Hz profile's gains on this sensing:
 # a limit cycle, 13-15 cm / 7 deg):
@@ -70,11 +77,11 @@ controller:
   smc:
     kappa: 5.0                 # S_d decay, 1/s (the paper's)
     # tau = -K_d (S + K_i * integral of sat(S / boundary)). K_d / m is the rate at which S
-    # is pushed to 0 (depth: 60 N s/m on 11.5 kg + 14.6 kg added mass ~ 2.3 1/s); heading 2.5
+    # is pushed to 0 (depth: 45 N s/m on 11.5 kg + 14.6 kg added mass ~ 1.7 1/s); heading 2.5
     # and roll 0.5 N·m s/rad. Higher heading K_d (3-4) tracks better on the model but
     # cycles at ~1.5 Hz with 50 ms more sensor delay; roll 1-2 cycles at 2-5 deg: at 10 Hz
     # the roll axis (small inertia, passively stable) can only be held softly.
-    kd: {z: 60, roll: 0.5, yaw: 2.5}        # N s/m, N·m s/rad
+    kd: {z: 45, roll: 0.5, yaw: 2.5}        # N s/m, N·m s/rad (z 60 cycled on the firmware)
     ki: {z: 0.7, roll: 0.05, yaw: 0.2}      # integral gains: reject buoyancy, battery and
                                             # thrust-per-command errors (0.5 in depth let
                                             # thrust x0.6 double the RMSE)
@@ -85,7 +92,7 @@ controller:
   tbg:
     alpha0: 1.005              # 1 + eps, as in the paper
     delta: 0.001               # 0 < delta << 1: e(t_b) = e(t0) (delta/(1+delta))^alpha0
-    alpha_c: {z: 2.0, roll: 1.0, yaw: 2.0}  # slope after t_b, 1/s: below K_d/m so S stays
+    alpha_c: {z: 1.2, roll: 1.0, yaw: 2.0}  # slope after t_b, 1/s: below K_d/m so S stays
                                             # the fast loop and e the slow one (roll 2-4
                                             # made the roll loop ring at 10 Hz)
 
@@ -99,8 +106,9 @@ estimator:
                                # Without it a bias of a few cm/s^2 (a MEMS part's; the
                                # simulator draws one per seed) shows up as depth error:
                                # seed 1 0.47 cm -> 0.20 cm; 0.003-0.03 do the same
-  depth_noise_m: 0.003         # m, sigma of one Bar30 reading as the filter models it
-                               # (default; covers noise and the 10 Pa ~ 1 mm quantisation)
+  depth_noise_m: 0.005         # m, sigma of one Bar30 reading as the filter models it
+                               # (covers noise, the 10 Pa ~ 1 mm quantisation and
+                               # ArduPilot SITL's +-4 mm; 0.003, the default, cycled there)
   depth_delay_s: null          # the source's default age (SCALED_PRESSURE2: 0.04 s)
 
 differentiator:                # the paper's Levant differentiator (eq. 38): here only the

@@ -36,6 +36,9 @@ from collections import deque
 
 __all__ = ["DepthHealth", "line_innovation"]
 
+#: a run of spikes whose spread is within this many of its first reading's sigma is a jump
+AGREE_SIGMA = 3.0
+
 
 def line_innovation(a: tuple[float, float], b: tuple[float, float], t_s: float, depth_m: float, r_m2: float,
                     accel_m_s2: float = 5.0) -> tuple[float, float]:
@@ -124,7 +127,10 @@ class DepthHealth:
         n = len(run)
         mean = sum(run) / n
         spread = math.sqrt(sum((v - mean) ** 2 for v in run) / n)
-        if spread <= self.spike_sigma * self._run_sigma:  # they agree as a good reading does with its prediction
+        # they agree as good readings do with each other: a 3-sigma spread (a noisy sensor's
+        # spikes scatter by their own, larger sigma; spike_sigma is too wide a gate for that
+        # once the filter weighs a reading less, e.g. depth_noise_m 0.006)
+        if spread <= AGREE_SIGMA * self._run_sigma:
             return f"depth jumped ({mean * 100:+.0f} cm, {n} readings in a row)"
         ratio = math.sqrt(sum(v * v for v in run) / n) / self._run_sigma
         return f"depth noisy ({n} readings in a row {ratio:.0f}x their modelled sigma off)"
