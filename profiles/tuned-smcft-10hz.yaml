@@ -62,8 +62,8 @@ connection:
 output:
   mode: manual_control         # MANUAL_CONTROL messages; rc_override holds the same figures
   max_thrust_fraction: 1.0     # scale on every axis command, (0, 1]
-  battery_v: 14.8              # what the app's T200 curve assumes (a 4S pack); a vehicle on
-                               # a 12 V pack the app is not told about still holds (table)
+  battery_v: 14.8              # the T200 curve's voltage when the vehicle reports none
+                               # (a 4S pack); otherwise it follows SYS_STATUS (thrust_voltage)
 
 loop:
   rate_hz: 10                  # the paper's hardware limited its control loop to 10 Hz

@@ -157,7 +157,10 @@ def test_kalman_state_is_logged_per_step(paper_profile, tmp_path):
     # profile's Bar30 readings are 40 ms old and the filter deliberately leads them by
     # rate x delay: ~5 cm in this t_b = 1 s dive at ~1 m/s.
     prof = paper_profile("tuned-smcft-50hz.yaml", mission={"duration_s": 3.0, "depth_source": "global_position_int"},
-                         controller={"t_b_s": 1.0}, estimator={"depth": "kalman"})
+                         controller={"t_b_s": 1.0},
+                         # the estimator's default weights (the profile's weigh a Bar30 value
+                         # less, for ArduPilot SITL's +-4 mm), which sit on a clean reading
+                         estimator={"depth": "kalman", "accel_noise": 0.5, "depth_noise_m": 0.003})
     res = dry_run(prof, out_dir=tmp_path)
     assert res.reason == "mission complete"
     rows = _rows(res.run_dir)
