@@ -11,7 +11,7 @@ inertia -/+30 %    ``sim.vehicle.inertia_scale`` and ``added_mass_scale`` 0.7 / 
 drag x0.5/x2       ``sim.vehicle.drag_scale``
 buoyancy -/+5 N    ``sim.vehicle.buoyancy_offset_n``
 delay +50 ms       ``sim.sensors.delay_s`` 0.05
-battery 12 V       ``sim.battery_v`` 12 (the thrust model follows the reported voltage; ``output.battery_v`` is its fallback)
+battery 12 V       ``sim.battery_v`` 12 (the thrust model follows the voltage reported)
 =================  ==========================================================
 
 and prints one table per profile: depth RMSE after t_b (cm, mean and max over seeds),
