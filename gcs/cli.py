@@ -272,29 +272,28 @@ def _cmd_run(args: argparse.Namespace) -> int:
     return 0 if res.reason in ("mission complete", "stopped by operator") else 1
 
 
-def _cmd_preflight(args: argparse.Namespace) -> int:
-    from gcs.preflight.command import main as preflight_main
-
+def _profile_and_url(args: argparse.Namespace) -> tuple[Profile, str]:
+    """``--profile`` (default: the TUI's) and ``--connect`` (default: its connection.url)."""
     if args.profile is not None:
         profile = _load(args.profile)
     else:
         from gcs.tui.startup import default_profile
 
         profile = default_profile()
-    url = _connect_url(args.connect) if args.connect else profile.connection.url
+    return profile, _connect_url(args.connect) if args.connect else profile.connection.url
+
+
+def _cmd_preflight(args: argparse.Namespace) -> int:
+    from gcs.preflight.command import main as preflight_main
+
+    profile, url = _profile_and_url(args)
     return preflight_main(profile, url, _link_options(args), as_json_output=args.json)
 
 
 def _cmd_calibrate_surface(args: argparse.Namespace) -> int:
     from gcs.calibrate import main as calibrate_main
 
-    if args.profile is not None:
-        profile = _load(args.profile)
-    else:
-        from gcs.tui.startup import default_profile
-
-        profile = default_profile()
-    url = _connect_url(args.connect) if args.connect else profile.connection.url
+    profile, url = _profile_and_url(args)
     return calibrate_main(profile, url, _link_options(args), as_json_output=args.json)
 
 

@@ -3,14 +3,22 @@
 # chattering. All values are SI; keys ending in _deg are degrees.
 #
 # Flies what a stock BlueROV2 sends (no DVL, so no LOCAL_POSITION_NED): depth from the
-# Bar30 (SCALED_PRESSURE2, converting at the MS5837 driver's ~80 Hz, streamed at 50 Hz),
+# Bar30 (SCALED_PRESSURE2: ArduSub publishes 10 new values a second, each the mean of the
+# MS5837's ~80 Hz conversions; streamed at 50 Hz it repeats them),
 # fused with the IMU's vertical specific force (SCALED_IMU2) in the app's Kalman filter,
 # which also estimates the accelerometer's bias; heading rate from the gyro
 # (ATTITUDE.yawspeed); one loop step per new ATTITUDE sample.
 # Tuned in the embedded stock simulator (gcs dry-run, seeds 0-2, fresh boot): depth RMSE
-# ~0.1 cm and heading RMSE ~0.18 deg after t_b, both inside their bands (2 cm, 2 deg)
+# ~0.07 cm and heading RMSE ~0.12 deg after t_b, both inside their bands (2 cm, 2 deg)
 # from t_b on; `python benchmarks/plant_variation.py` prints the figures on plants unlike
 # the model (thrust, inertia, drag, buoyancy, sensor delay, battery).
+# On the real ArduSub firmware (SITL on this project's physics, `benchmarks/firmware_gap.py`)
+# the estimator's noise settings decided it (issue 21): with the defaults (accel_noise 0.5,
+# depth_noise_m 0.003) depth RMSE was 0.64-0.73 cm, a ~1.2 Hz jitter of the heave command
+# from a heave-rate estimate 0.015 m/s off the truth; with accel_noise 0.1 and
+# depth_noise_m 0.006 it is 0.30 cm (0.005 m/s off): the firmware's IMU follows the true
+# vertical acceleration to 0.014 m/s^2, and a Bar30 value read 10 times a second with
+# ArduPilot SITL's +-4 mm is worth less than the 3 mm the default gives one.
 
 name: tuned-smcft-50hz
 description: >-
@@ -71,8 +79,12 @@ estimator:
                                # ICM-20602-class IMU) leaves a constant 0.2-0.5 cm depth offset
                                # the depth integral cannot remove (it is in the estimate)
   yaw_rate: gyro               # ATTITUDE.yawspeed instead of differentiating the heading
-  # depth_noise_m, depth_delay_s, accel_noise: the estimator's defaults (the Bar30's ~40 ms
-  # conversion-and-stream age; see EstimatorConfig in gcs/profile/sections.py)
+  accel_noise: 0.1             # m/s^2 per IMU sample: trust the IMU between Bar30 values
+                               # (see the top; the default 0.5 jittered on the firmware)
+  depth_noise_m: 0.006         # m, one Bar30 value as the filter weighs it: 10 a second,
+                               # each +-4 mm on ArduPilot SITL (the default 0.003 trusts it
+                               # more than the firmware's IMU)
+  # depth_delay_s: the source's default (the Bar30's ~40 ms conversion-and-stream age)
 
 differentiator:                # still used for roll (and for depth/heading rate if the
                                # estimator above is set back to differentiator)
