@@ -4,10 +4,11 @@ Streamed at the rates of :mod:`sitl.streams` and sent on request (MAV_CMD_REQUES
 Angles as ArduPilot sends them (yaw in (-pi, pi] in ATTITUDE and AHRS2, heading 0..359
 deg in VFR_HUD and centidegrees in GLOBAL_POSITION_INT); depth as altitude (m, + up).
 Headings are the AHRS's plus the boot phase's offset (:mod:`sitl.ardusub.boot`). The
-pressure messages carry the Bar30's latest conversion (repeated when sent faster than it
-converts). RAW_IMU and SCALED_IMU2 carry the same IMU sample (mG, mrad/s; no compass is
-simulated: mag 0). Without positioning there is no LOCAL_POSITION_NED (None: a request
-for it is accepted and nothing is sent, as on ArduSub).
+pressure messages carry the Bar30's latest published value (ArduSub's 10 Hz barometer
+update, :mod:`sitl.sensors`; repeated when sent faster). RAW_IMU and SCALED_IMU2 carry
+the same IMU sample (mG, mrad/s; no compass is simulated: mag 0). Without positioning
+there is no LOCAL_POSITION_NED (None: a request for it is accepted and nothing is sent,
+as on ArduSub).
 """
 
 from __future__ import annotations
