@@ -37,7 +37,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .base import FloatArray
-from .t200 import VOLTAGE_STEP_V, T200Curve, curve_on_grid
+from .t200 import V_MAX, V_MIN, VOLTAGE_STEP_V, T200Curve, curve_on_grid
 
 __all__ = [
     "THRUSTER_DIRECTIONS",
@@ -213,12 +213,10 @@ class Allocator:
             raise ValueError(f"max_coef must be in (0, 1], got {max_coef}")
         self.B = b
         self.B.flags.writeable = False
-        self.curve = T200Curve.at_voltage(14.8) if curve is None else curve
         self.max_coef = float(max_coef)
         self._pinv = np.linalg.pinv(b)
         self._pinv_rows = self._pinv.tolist()
-        self.max_forward_n = float(self.curve.thrust_n(self.max_coef))
-        self.max_reverse_n = float(-self.curve.thrust_n(-self.max_coef))
+        self.set_curve(T200Curve.at_voltage(14.8) if curve is None else curve)
 
     def set_curve(self, curve: T200Curve) -> None:
         """Allocate with ``curve`` from now on (its thrust limits with it)."""
@@ -233,8 +231,8 @@ class Allocator:
         grid boundary from swapping curves every step; the curve is then off by at most
         ``step_v`` (0.05 V: ~0.4 % of the thrust)."""
         cur = self.curve.volts
-        v = min(max(float(volts), 12.0), 16.0)  # the tables' range, as curve_on_grid
-        if cur is not None and abs(v - min(max(cur, 12.0), 16.0)) <= step_v + 1e-9:  # (+: float grid)
+        v = min(max(float(volts), V_MIN), V_MAX)  # the tables' range, as curve_on_grid
+        if cur is not None and abs(v - min(max(cur, V_MIN), V_MAX)) <= step_v + 1e-9:  # (+: float grid)
             return False
         new = curve_on_grid(v)
         if new is self.curve:

@@ -39,11 +39,13 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from .t200 import V_MAX, V_MIN
+
 __all__ = ["VoltageEstimator", "VoltageReading", "FLOOR_V", "CEILING_V", "PLAUSIBLE_V", "UNKNOWN_V",
            "DEFAULT_TAU_S", "DEFAULT_STALE_S", "usable_report"]
 
-FLOOR_V = 12.0  #: V, the lowest T200 table (gcs/data/t200-12v.csv)
-CEILING_V = 16.0  #: V, the highest T200 table (gcs/data/t200-16v.csv)
+FLOOR_V = V_MIN  #: V, the lowest T200 table (gcs/data/t200-12v.csv)
+CEILING_V = V_MAX  #: V, the highest T200 table (gcs/data/t200-16v.csv)
 #: V, reports outside this are garbage (a 4S pack is 12-16.8 V; a 3S or 6S pack would still pass)
 PLAUSIBLE_V = (6.0, 30.0)
 UNKNOWN_V = 65.535  #: SYS_STATUS.voltage_battery = UINT16_MAX mV: "not sent by the autopilot"

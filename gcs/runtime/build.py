@@ -116,7 +116,6 @@ class Plan:
     control: ControllerStage
     allocation: AllocatorStage
     allocator: Allocator
-    curve: T200Curve  #: the curve at output.battery_v (the start; :attr:`voltage` moves the allocator's)
     voltage: ThrustVoltage  #: the battery voltage the allocator's curve follows (output.thrust_voltage)
     safety: SafetyConfig
     depth_source: str
@@ -249,8 +248,7 @@ def build_plan(profile: Profile, initial_eta: npt.ArrayLike | None = None, tb_s:
         mask[DOF.index(axis)] = True
     out = profile.output
     # the start (and fallback): the profile's voltage; thrust_voltage: reported moves it to the vehicle's
-    curve = T200Curve.at_voltage(out.battery_v)
-    allocator = Allocator(curve=curve, max_coef=out.max_thrust_fraction)
+    allocator = Allocator(curve=T200Curve.at_voltage(out.battery_v), max_coef=out.max_thrust_fraction)
     m = profile.mission
     tb = tb_s if tb_s is not None else (c.t_b_s if c.type == "smcft" else None)
     estimator = build_estimator(profile)
@@ -270,7 +268,6 @@ def build_plan(profile: Profile, initial_eta: npt.ArrayLike | None = None, tb_s:
         control=ControllerStage(build_controller(c, tb), tb),
         allocation=AllocatorStage(allocator),
         allocator=allocator,
-        curve=curve,
         voltage=ThrustVoltage(allocator, out.battery_v, follow=out.thrust_voltage == "reported"),
         safety=profile.safety,
         depth_source=m.depth_source,
