@@ -10,8 +10,8 @@ sensor that is what the estimator assumes:
 - **spike**: ``|q| > spike_sigma`` — the reading is not used (one outlier must not move the
   estimate), and counted;
 - **a run of spikes**: ``spike_run`` spikes in a row is a fault: *jumped* when they agree
-  with each other (their spread within ``spike_sigma`` modelled sigmas, as a good reading
-  agrees with its prediction: an offset or a step of the sensor), else *noisy* (the firmware
+  with each other (their spread within :data:`AGREE_SIGMA` modelled sigmas, as good readings
+  agree: an offset or a step of the sensor), else *noisy* (the firmware
   SITL's ±0.2 m baro read 3 spikes of one sign after a noisy first reading: noise, not a
   jump). During a run each reading is judged against the ``s`` of its first one: the
   Kalman filter's prediction variance grows while no reading is used, and a jump must not
@@ -34,7 +34,7 @@ from __future__ import annotations
 import math
 from collections import deque
 
-__all__ = ["DepthHealth", "line_innovation"]
+__all__ = ["AGREE_SIGMA", "DepthHealth", "line_innovation"]
 
 #: a run of spikes whose spread is within this many of its first reading's sigma is a jump
 AGREE_SIGMA = 3.0
