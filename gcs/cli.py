@@ -27,6 +27,7 @@ import sys
 from collections.abc import Callable
 from typing import TYPE_CHECKING, Protocol
 
+from gcs import vehicle_commands
 from gcs.errors import GcsError, ProfileError, ReportError, UsageError
 from gcs.study import commands as study_commands
 
@@ -153,6 +154,7 @@ def _parser() -> argparse.ArgumentParser:
     fl.add_argument("--realtime", action="store_true", help="embedded simulator in real time instead of lock step")
     fl.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override in every profile")
 
+    vehicle_commands.add_parser(sub)  # gcs vehicle list|forget|fit
     study_commands.add_parsers(sub)  # sweep, tune
 
     t = sub.add_parser("tui", help="the operator's terminal UI")
@@ -269,6 +271,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
     if not args.quiet:
         sys.stderr.write("\n")
     print(_summary(res))
+    for line in res.notes:
+        print(line)
     return 0 if res.reason in ("mission complete", "stopped by operator") else 1
 
 
@@ -408,7 +412,7 @@ def main(argv: list[str] | None = None) -> int:
     handlers: dict[str, Handler] = {"dry-run": _cmd_dry_run, "run": _cmd_run, "check": _cmd_check,
                                     "preflight": _cmd_preflight, "calibrate-surface": _cmd_calibrate_surface,
                                     "sitl": _cmd_sitl, "tui": _cmd_tui, "compare": _cmd_compare,
-                                    "report": _cmd_report, "fleet": _cmd_fleet,
+                                    "report": _cmd_report, "fleet": _cmd_fleet, "vehicle": vehicle_commands.cmd_vehicle,
                                     "sweep": study_commands.cmd_sweep, "tune": study_commands.cmd_tune}
     if args.cmd is None:
         parser.print_help()

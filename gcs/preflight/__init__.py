@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
+from gcs import measured
 from gcs.errors import MissionError
 from gcs.preflight.checks import (
     LEVELS,
@@ -75,18 +76,21 @@ def run_checks(obs: Observation, profile: Profile) -> list[Check]:
 async def preflight(session: Session, profile: Profile) -> tuple[Observation, list[Check]]:
     """Observe the vehicle on ``session`` (opened if needed) and check it against ``profile``."""
     obs = await observe(session, profile)
+    if obs.heard_vehicle:  # what earlier runs measured of it (gcs.measured: a file, read here at the edge)
+        obs.measured, obs.measured_problem = measured.load(measured.vehicle_key(obs.hardware_uid, obs.vehicle_sysid))
     return obs, run_checks(obs, profile)
 
 
-async def require(session: Session, profile: Profile) -> list[Check]:
-    """The checks before a mission arms (``gcs run``): the checks, or MissionError with the
-    first failing one's line (the link is closed then: nothing was commanded)."""
-    _, checks = await preflight(session, profile)
+async def require(session: Session, profile: Profile) -> tuple[Observation, list[Check]]:
+    """The checks before a mission arms (``gcs run``): the observation and the checks, or
+    MissionError with the first failing one's line (the link is closed then: nothing was
+    commanded)."""
+    obs, checks = await preflight(session, profile)
     reason = refusal(checks)
     if reason is not None:
         await session.link.close()
         raise MissionError(f"{reason} (gcs run --skip-preflight flies anyway)")
-    return checks
+    return obs, checks
 
 
 def notes(checks: Sequence[Check] | None) -> list[str]:

@@ -14,6 +14,7 @@ from typing import Literal
 
 from gcs.link.codec import mavlink
 from gcs.link.rates import Station
+from gcs.measured import Measured
 from gcs.runtime.readiness import boot_missing, not_ready
 from gcs.vehicle import Telemetry
 
@@ -123,6 +124,10 @@ class Observation:
     vehicle_type: int | None = None
     autopilot: int | None = None
     flight_sw_version: int | None = None  #: AUTOPILOT_VERSION.flight_sw_version
+    hardware_uid: str | None = None  #: AUTOPILOT_VERSION's uid2 / uid as hex (None: not given)
+    #: what earlier runs measured of this vehicle, by axis ("heading": :mod:`gcs.measured`)
+    measured: dict[str, Measured] = field(default_factory=dict)
+    measured_problem: str | None = None  #: the measurement file exists but could not be read
     params: dict[str, float] = field(default_factory=dict)
     probes: dict[str, Probe] = field(default_factory=dict)
     stations: list[Station] = field(default_factory=list)

@@ -31,7 +31,7 @@ from gcs.profile import Profile
 from gcs.runtime.session import Session
 from gcs.vehicle import PA_PER_M_FRESH, Vehicle
 
-__all__ = ["observe", "WINDOW_S", "PARAMS"]
+__all__ = ["observe", "hardware_uid", "WINDOW_S", "PARAMS"]
 
 #: seconds of measurement after our rates took effect; the rate is read half-way and at the end
 WINDOW_S = 1.6
@@ -57,6 +57,7 @@ class _Listener:
         self.mav_type: int | None = None
         self.autopilot: int | None = None
         self.version: int | None = None
+        self.uid: str | None = None  #: AUTOPILOT_VERSION's hardware id (hex), None if it gave none
         self.intervals: dict[int, int] = {}
         self.signed_frames = 0
 
@@ -69,8 +70,19 @@ class _Listener:
             self.mav_type, self.autopilot = msg.type, msg.autopilot
         elif mtype == "AUTOPILOT_VERSION":
             self.version = int(msg.flight_sw_version)
+            self.uid = hardware_uid(msg)
         elif mtype == "MESSAGE_INTERVAL":
             self.intervals[int(msg.message_id)] = int(msg.interval_us)
+
+
+def hardware_uid(msg: Any) -> str | None:
+    """AUTOPILOT_VERSION's id of the flight controller as hex: uid2 (18 bytes, MAVLink 2)
+    when any byte is set, else uid (64 bits) when nonzero, else None (a simulator's zeros)."""
+    uid2 = bytes(int(b) & 0xFF for b in (getattr(msg, "uid2", None) or []))
+    if any(uid2):
+        return uid2.hex()
+    uid = int(getattr(msg, "uid", 0) or 0)
+    return f"{uid:016x}" if uid else None
 
 
 #: the messages of the depth sources the check measures, and their mission.depth_source names
@@ -250,6 +262,7 @@ async def observe(session: Session, profile: Profile, *, heartbeat_timeout_s: fl
         obs.depth_series = pr.depths.series()
         obs.vehicle_type, obs.autopilot = pr.heard.mav_type, pr.heard.autopilot
         obs.flight_sw_version = pr.heard.version
+        obs.hardware_uid = pr.heard.uid
         obs.stations = link.stations.active(clock.now())
         obs.signing = Signing(we_sign=link.signing, vehicle_frames_signed=pr.heard.signed_frames > 0,
                               vehicle_signs_our_key=link.vehicle_signs, bad_signature=link.stats.bad_signature)

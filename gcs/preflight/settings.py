@@ -16,10 +16,12 @@ import math
 import numpy as np
 
 from gcs.control.battery import FLOOR_V, usable_report
-from gcs.control.feasibility import ReferenceBound, check_initial_error
+from gcs.control.feasibility import WU2018_YAW, ReferenceBound, check_initial_error
+from gcs.control.predict import BAND_FROM, Prediction, predict_tb, smallest_holding_tb
+from gcs.control.trajectory import Trajectory
 from gcs.preflight.checks import Check, Observation
 from gcs.profile import Profile
-from gcs.runtime.build import build_reference
+from gcs.runtime.build import build_controller, build_reference
 
 __all__ = ["pilot_failsafe", "gcs_failsafe", "pilot_gain", "override_time", "battery", "start_depth",
            "start_heading", "envelope", "BATTERY_TOLERANCE_V", "MIN_PILOT_TIMEOUT_S", "ABOVE_SURFACE_M",
@@ -200,16 +202,57 @@ def _start(obs: Observation, profile: Profile, axis: str, i: int, now: float) ->
     if c.type != "smcft" or c.t_b_s is None:
         return Check(name, "ok", f"{seen} ({c.type}: no convergence time to check)")
     bound = ReferenceBound.over(ref[i], 0.0, c.t_b_s)
+    measured = obs.measured.get("heading") if axis == "yaw" else None
     f = check_initial_error(axis, e0, c.t_b_s, float(c.tau_limit[i]), reference=bound, alpha0=c.tbg.alpha0,
-                            delta=c.tbg.delta)
+                            delta=c.tbg.delta, model=None if measured is None else measured.fit.model)
     if f.feasible:
-        return Check(name, "ok", f"{seen}: {f.message}")
+        if axis != "yaw":
+            return Check(name, "ok", f"{seen}: {f.message}")
+        return _predicted(name, seen, f.message, obs, profile, e0, ref[i])
     why, _, hint = f.message.partition(": choose ")
     if not hint:  # the reference alone is more than the clamp allows, whatever t_b
         key = "z" if axis == "z" else "yaw"
         return Check(name, "fail", f"{seen}: {why}",
                      f"raise controller.tau_limit.{key} or give the trajectory a smaller amplitude or a longer period")
     return Check(name, "fail", f"{seen}: {why}", f"choose {hint}")
+
+
+def _predicted(name: str, seen: str, reach: str, obs: Observation, profile: Profile, e0: float,
+               ref: Trajectory) -> Check:
+    """The heading's t_b against the plant this vehicle showed in an earlier run: the
+    profile's controller flown on the fitted model (:mod:`gcs.control.predict`). Without a
+    measurement, the nominal plant's open-loop line and how to get one."""
+    m = obs.measured.get("heading")
+    key_note = "" if obs.hardware_uid else (f"; kept under sysid {obs.vehicle_sysid}: the vehicle reports no "
+                                            "hardware id, so every vehicle with that sysid shares it")
+    if m is None:
+        why = f"; {obs.measured_problem}" if obs.measured_problem else ""
+        return Check(name, "ok", f"{seen}: {reach} (nominal plant: no turn measured on this vehicle yet{why})")
+    c = profile.controller
+    tb = float(c.t_b_s or 0.0)
+    rate = float(profile.loop.rate_hz)
+
+    def fly(t_b: float) -> Prediction:
+        return predict_tb(build_controller(c, t_b), m.fit.model, e0, t_b, rate_hz=rate, delay_s=m.fit.delay_s,
+                          reference=ref)
+
+    p = fly(tb)
+    nominal = m.fit.model.quadratic_damping / WU2018_YAW.quadratic_damping
+    plant = (f"this vehicle's measured yaw (D_q {m.fit.model.quadratic_damping:.3g} N·m per (rad/s)^2, "
+             f"{nominal:.1f}x the nominal; dead time {m.fit.delay_s * 1000:.0f} ms; {m.source()}{key_note})")
+    if p.holds:
+        return Check(name, "ok", f"{seen}: t_b = {tb:g} s holds on {plant}: predicted {math.degrees(p.max_after):.2f}° "
+                                 f"at most from {BAND_FROM:g} t_b")
+    best = smallest_holding_tb(fly, tb)
+    band_deg = math.degrees(p.band)
+    inside = "never" if math.isinf(p.in_band_from_s) else f"from {p.in_band_from_s:.1f} s"
+    what = (f"{seen}: t_b = {tb:g} s cannot hold on {plant}: predicted {math.degrees(p.error_at_tb):.1f}° off at "
+            f"t_b, {math.degrees(p.max_after):.1f}° at most after {BAND_FROM * tb:g} s, inside {band_deg:g}° {inside}")
+    if math.isinf(best):
+        return Check(name, "fail", what, "turn towards the reference first, or re-tune the heading gains for this "
+                                         f"vehicle (gcs vehicle forget {m.key} drops the measurement)")
+    return Check(name, "fail", what, f"choose t_b >= {best:g} s (--tb {best:g}) or turn towards "
+                                     f"the reference first (gcs vehicle forget {m.key} drops the measurement)")
 
 
 def calibrated_below(obs: Observation, depth_m: float, source: str) -> tuple[str, str] | None:

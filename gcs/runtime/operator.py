@@ -38,6 +38,7 @@ from collections.abc import Callable, Coroutine
 from pathlib import Path
 from typing import Any
 
+from gcs import measured
 from gcs.errors import MissionError
 from gcs.preflight import Check, Observation, failures, preflight, refusal, run_checks, summary
 from gcs.profile import Profile
@@ -374,6 +375,10 @@ class Operator:
         else:
             self.result = res
             self._ended(run_summary(res))
+            obs = self.preflight_obs
+            if obs is not None and obs.heard_vehicle and res.run_dir is not None:  # for the next check
+                self.say(measured.remember_run(measured.vehicle_key(obs.hardware_uid, obs.vehicle_sysid),
+                                               res.run_dir))
         finally:
             m = self.mission
             if m is not None and self._on_mission_note in m.note_listeners:

@@ -21,6 +21,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from gcs import measured
 from gcs.clock import Clock, WallClock
 from gcs.control import YAW, Z, metrics
 from gcs.dryrun import RealTimeSimClock, SimClock, SimTransport, sim_params
@@ -48,6 +49,7 @@ class RunResult:
     metrics: dict[str, Any]
     mission: Mission
     simulator: ArduSubVehicle | None = None  #: the in-process vehicle of a dry run
+    notes: list[str] = field(default_factory=list)  #: lines for the operator after the run
 
 
 def make_simulator(profile: Profile, seed: int | None = None, sysid: int = 1) -> ArduSubVehicle:
@@ -292,14 +294,18 @@ async def run_live_async(profile: Profile, url: str, out_dir: str | Path | None 
     with frozen_gc():
         # the preflight's fail-level checks refuse before arming (gcs.preflight); its warnings,
         # or that it was skipped, go to the mission's events.log
-        checks = await require(session, profile) if preflight else None
+        obs, checks = await require(session, profile) if preflight else (None, None)
 
         def on_mission(m: Mission) -> None:
             mission_ref.append(m)
             for line in notes(checks):
                 m.note(line)
 
-        return await execute(profile, session, out_dir, progress, on_mission)
+        res = await execute(profile, session, out_dir, progress, on_mission)
+    if obs is not None and res.run_dir is not None:  # the heading this vehicle showed, for its next check
+        res.notes.append(measured.remember_run(measured.vehicle_key(obs.hardware_uid, obs.vehicle_sysid),
+                                               res.run_dir))
+    return res
 
 
 def run_live(profile: Profile, url: str, out_dir: str | Path | None = None,

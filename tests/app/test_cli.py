@@ -73,6 +73,10 @@ def test_gcs_run_against_standalone_sitl_over_tcp(tmp_path):
     # real time at 50 Hz: about 200 steps, most of them on time on a shared machine
     assert 150 <= m["loop"]["steps"] <= 202
     assert m["link"]["rx"] > 100 and m["link"]["bad_bytes"] == 0
+    # the run's turn (240 -> 270 deg) is fitted for the vehicle's next pre-dive check, or it says why not
+    auth = json.loads((run / "authority.json").read_text())
+    assert auth["vehicle"] == "sysid-1" and "heading authority" in r.stdout
+    assert (auth["fit"] is None) == ("not measured" in r.stdout)
     print(f"over TCP: {m['loop']['steps']} steps, latency p50 {m['loop']['latency_ms_p50']:.1f} ms, "
           f"{m['loop']['deadline_misses']} deadline misses")
 
