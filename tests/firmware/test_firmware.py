@@ -67,16 +67,27 @@ def test_a_148_v_profile_on_a_12_v_pack_holds_as_on_a_148_v_one(tmp_path):
     assert cm12 <= 1.5 * max(cm14, 0.2) and deg12 <= 1.5 * max(deg14, 0.1), rmse
 
 
-@pytest.mark.xfail(strict=True, reason="issue 21 item 6, not built: on ArduPilot's plant the heading is 2.4 deg "
-                   "RMSE and nothing before arming says t_b cannot hold")
-def test_the_50hz_profile_on_ardupilots_own_plant_holds_or_is_refused(tmp_path):
+def test_the_50hz_profile_on_ardupilots_own_plant_is_refused_once_measured_and_holds_at_the_tb_offered(tmp_path):
+    """ArduPilot's submarine has ~3.4x Wu's quadratic yaw drag: from its 174 deg start the
+    shipped t_b = 5 s overshoots (~2.4 deg RMSE after t_b). The first run measures that turn;
+    the next pre-dive check refuses t_b = 5 s before arming and offers the smallest t_b its
+    prediction holds; flown at that t_b the profile holds (issue 21 item 6)."""
     with Firmware(5, "vectored") as fw:
-        f = fly("profiles/tuned-smcft-50hz.yaml", fw.url, tmp_path)
-    if f.returncode != 0:
-        assert "t_b" in f.output, f.output[-800:]  # refused before arming, saying why t_b cannot hold
-        return
-    _, cm, deg = _figures(f.run_dir)
+        first = fly("profiles/tuned-smcft-50hz.yaml", fw.url, tmp_path / "first")
+    assert first.returncode == 0 and first.run_dir is not None, first.output[-800:]
+    assert "heading authority measured" in first.output and (first.run_dir / "authority.json").is_file()
+    with Firmware(5, "vectored") as fw:
+        refused = fly("profiles/tuned-smcft-50hz.yaml", fw.url, tmp_path / "refused")
+    assert refused.returncode != 0 and refused.run_dir is None, refused.output[-800:]  # nothing armed
+    assert "t_b = 5 s cannot hold on this vehicle's measured yaw" in refused.output, refused.output[-800:]
+    offered = float(refused.output.split("choose t_b >= ")[1].split(" s")[0])
+    assert 5.0 < offered <= 15.0, offered
+    with Firmware(5, "vectored") as fw:
+        f = fly("profiles/tuned-smcft-50hz.yaml", fw.url, tmp_path / "offered", extra=("--tb", f"{offered:g}"))
+    assert f.returncode == 0 and f.run_dir is not None, f.output[-800:]
+    v, cm, deg = _figures(f.run_dir)
     assert cm <= 1.0 and deg <= 1.0, (cm, deg)
+    assert v.yaw.in_band_by(1.1 * offered) and not v.yaw.cycle, (v.yaw.in_band_from_s, v.yaw.osc)
 
 
 def test_a_boot_below_the_surface_is_rezeroed_by_the_firmware_and_calibrate_surface_agrees():
