@@ -14,10 +14,15 @@ For each profile, output mode and seed 0..N-1 it flies the profile twice in one 
   floating at the surface, as a real one is) or on ArduPilot's own submarine plant
   (``--plant vectored``).
 
-and prints, per run, the app's depth and heading RMSE after t_b, the largest error from
-1.1 t_b on, whether the error is inside its band (2 cm / 2 deg) from 1.1 t_b on and whether
-it limit-cycles (:mod:`gcs.study.verdict`, the same judge for both); then per profile and
-mode the means over seeds, the ratio firmware / embedded per figure, and the issue's
+and a third time on the embedded simulator with ArduPilot SITL's barometer noise instead of
+the simulator's Bar30 (**emb***: ``sim.depth_noise_m`` set so each published value carries
+run.sh's ``SIM_BAR2_RND`` 0.004, uniform: sigma 2.31 mm; the simulator averages its
+conversions as ArduSub does, SITL's value is one sample), so the part of the gap that is
+SITL's sensor model and the part that is the firmware show apart (ratio*). It prints, per
+run, the app's depth and heading RMSE after t_b, the largest error from 1.1 t_b on, whether
+the error is inside its band (2 cm / 2 deg) from 1.1 t_b on and whether it limit-cycles
+(:mod:`gcs.study.verdict`, the same judge for all); then per profile and mode the means
+over seeds, the ratio firmware / embedded per figure, and the issue's
 targets: ratio <= 1.5, 50 Hz <= 0.5 cm / 0.3 deg, 10 Hz <= 1.0 cm / 1.5 deg, in band from
 1.1 t_b, no limit cycle. Exits 1 if a target is missed (so it can gate), 0 otherwise.
 
@@ -34,6 +39,7 @@ import tempfile
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
@@ -42,6 +48,8 @@ from gcs.study.verdict import RunVerdict, judge_run  # noqa: E402
 from tests.firmware.harness import Firmware, fly, gcs, run_script  # noqa: E402
 
 RATIO = 1.5  #: firmware / embedded, per figure
+#: sigma (m) of one SCALED_PRESSURE2 value on run.sh's SITL: SIM_BAR2_RND 0.004 m, uniform
+SITL_BARO_SIGMA_M = 0.004 / math.sqrt(3.0)
 TARGET = {50.0: (0.5, 0.3), 10.0: (1.0, 1.5)}  #: loop rate Hz -> (depth cm, heading deg) RMSE ceilings
 
 
@@ -55,6 +63,20 @@ class Row:
     sim: RunVerdict | None
     fw: RunVerdict | None
     fw_note: str = ""
+    sim_sitl_baro: RunVerdict | None = None
+    sitl_baro_set: str = ""  #: the --set that gives the embedded Bar30 SITL's noise
+
+
+def sitl_baro_set(profile: Any) -> str:
+    """``sim.depth_noise_m=...`` for one profile: per conversion, so that the mean of the
+    conversions the simulator publishes as one value has :data:`SITL_BARO_SIGMA_M`."""
+    from sitl.params import SensorParams
+
+    sens = getattr(profile.sim, "sensors", None)
+    conv = float(getattr(sens, "depth_rate_hz", SensorParams().depth_rate_hz))
+    pub = float(getattr(sens, "depth_publish_rate_hz", SensorParams().depth_publish_rate_hz))
+    n = max(1.0, math.floor(conv / pub + 1e-9))
+    return f"sim.depth_noise_m={SITL_BARO_SIGMA_M * math.sqrt(n):.5f}"
 
 
 def _sets(mode: str, extra: list[str]) -> list[str]:
@@ -118,7 +140,7 @@ def report(rows: list[Row]) -> bool:
     ok_all = True
     print()
     print(f"{'profile':<22} {'mode':<14} {'emb cm':>6} {'fw cm':>6} {'ratio':>5}  {'emb deg':>7} {'fw deg':>6}"
-          f" {'ratio':>5}  {'target':<12} result")
+          f" {'ratio':>5}  {'emb* cm':>7} {'ratio*':>6}  {'target':<12} result")
     groups: dict[tuple[str, str], list[Row]] = {}
     for r in rows:
         groups.setdefault((r.profile, r.mode), []).append(r)
@@ -129,6 +151,8 @@ def report(rows: list[Row]) -> bool:
         s_dg = _mean([_deg(r.sim.yaw.rmse) for r in flown if r.sim])
         f_dg = _mean([_deg(r.fw.yaw.rmse) for r in flown if r.fw])
         rz, ry = f_cm / s_cm if s_cm > 0 else math.nan, f_dg / s_dg if s_dg > 0 else math.nan
+        b_cm = _mean([_cm(r.sim_sitl_baro.depth.rmse) for r in flown if r.sim_sitl_baro])
+        rb = f_cm / b_cm if b_cm > 0 else math.nan
         cap = TARGET.get(rs[0].rate_hz, (math.inf, math.inf))
         fails = []
         if len(flown) < len(rs):
@@ -144,7 +168,8 @@ def report(rows: list[Row]) -> bool:
             fails.append("cycle")
         ok_all &= not fails
         print(f"{prof:<22} {mode:<14} {_f(s_cm):>6} {_f(f_cm):>6} {_f(rz):>5}  {_f(s_dg):>7} {_f(f_dg):>6}"
-              f" {_f(ry):>5}  {cap[0]:g}cm/{cap[1]:g}deg  {'pass' if not fails else 'FAIL: ' + ', '.join(fails)}")
+              f" {_f(ry):>5}  {_f(b_cm):>7} {_f(rb):>6}  {cap[0]:g}cm/{cap[1]:g}deg  "
+              f"{'pass' if not fails else 'FAIL: ' + ', '.join(fails)}")
     return ok_all
 
 
@@ -171,7 +196,7 @@ def main(argv: list[str] | None = None) -> int:
     for p, m, s in jobs:
         prof = load_profile(ROOT / p)
         rows[(p, m, s)] = Row(Path(p).stem, m, s, float(prof.loop.rate_hz), float(prof.controller.t_b_s or 5.0),
-                              None, None)
+                              None, None, sitl_baro_set=sitl_baro_set(prof))
 
     def fw_job(i: int) -> None:
         p, m, s = jobs[i]
@@ -185,7 +210,11 @@ def main(argv: list[str] | None = None) -> int:
         for lane in lanes:
             lane.result()
     for p, m, s in jobs:
-        rows[(p, m, s)].sim = embedded(p, m, s, base / "embedded", a.set)
+        r = rows[(p, m, s)]
+        r.sim = embedded(p, m, s, base / "embedded", a.set)
+        r.sim_sitl_baro = embedded(p, m, s, base / "embedded-sitl-baro", [*a.set, r.sitl_baro_set])
+    print("\nemb*: the embedded simulator with SITL's barometer noise ("
+          + ", ".join(sorted({f"{r.profile}: {r.sitl_baro_set}" for r in rows.values()})) + ")")
     print(f"\nplant: {a.plant}; run directories under {base}\n")
     return 0 if report(list(rows.values())) else 1
 
