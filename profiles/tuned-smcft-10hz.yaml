@@ -26,7 +26,12 @@
 # IMU sample per period and could not make up the Bar30 value's 0-100 ms age there. The
 # fixed loop now fuses every IMU sample as it arrives (0.83 cm); the depth K_d 60 -> 45,
 # alpha_c 2 -> 1.2 and depth_noise_m 0.003 -> 0.005 leave phase margin for the firmware's
-# 10-20 ms more input latency (0.50 cm there, inside 2 cm from 4.4 s).
+# 10-20 ms more input latency (0.50 cm there, inside 2 cm from 4.4 s). That still left a
+# 0.55-0.78 Hz depth oscillation (~0.5 cm rms) on the firmware, the same with roll not
+# flown, a slower integral (ki.z 0.2: 0.75 cm, 4.5 cm after t_b) or a wider boundary
+# (0.5: 0.76 cm); the depth alpha_c 1.2 -> 0.7 (a slower surface after t_b, further from
+# the S loop) took it under the limit-cycle line: 0.48 cm (0.5: 0.50), against 0.21 cm
+# here in the simulator (was 0.18).
 #
 # What makes 10 Hz work (issue 12 measured the 50 Hz profile's gains on this sensing:
 # a limit cycle, 13-15 cm / 7 deg):
@@ -92,7 +97,7 @@ controller:
   tbg:
     alpha0: 1.005              # 1 + eps, as in the paper
     delta: 0.001               # 0 < delta << 1: e(t_b) = e(t0) (delta/(1+delta))^alpha0
-    alpha_c: {z: 1.2, roll: 1.0, yaw: 2.0}  # slope after t_b, 1/s: below K_d/m so S stays
+    alpha_c: {z: 0.7, roll: 1.0, yaw: 2.0}  # slope after t_b, 1/s: below K_d/m so S stays
                                             # the fast loop and e the slow one (roll 2-4
                                             # made the roll loop ring at 10 Hz)
 

@@ -32,8 +32,8 @@ def _figures(run_dir):
 @pytest.mark.parametrize("profile, rate", [
     ("profiles/tuned-smcft-50hz.yaml", 50.0),
     pytest.param("profiles/tuned-smcft-10hz.yaml", 10.0, marks=pytest.mark.xfail(
-        strict=True, reason="issue 21, open: 0.54-0.63 cm on the firmware, within 1 cm, but a 0.5 cm depth "
-        "oscillation at 0.55-0.78 Hz (benchmarks/firmware_gap.py)")),
+        strict=True, reason="issue 21, open: 0.49-0.70 cm on the firmware, within 1 cm, but seed 0 leaves its "
+        "2 cm band after 1.1 t_b (2.2 cm); a 0.78 Hz depth cycle in 1 run of 6 (benchmarks/firmware_gap.py)")),
 ])
 def test_a_tuned_profile_holds_on_the_firmware_with_the_projects_physics(tmp_path, profile, rate):
     with Firmware(3, "json", physics_args=("--seed", "0", "--initial-depth", "0")) as fw:
