@@ -6,15 +6,17 @@
 # LOCAL_POSITION_NED (no DVL), depth from the Bar30, attitude, gyro and accelerometer.
 #
 # Tuned in the embedded (stock) simulator as it ships, fresh boot, seeds 0-2, on the
-# app's own signals (never the simulator's truth): depth RMSE 0.18 / 0.18 / 0.17 cm and
-# heading RMSE 0.15 / 0.14 / 0.14 deg after t_b (MANUAL_CONTROL), the predefined-time
+# app's own signals (never the simulator's truth): depth RMSE 0.21 / 0.21 / 0.21 cm and
+# heading RMSE 0.15 / 0.15 / 0.14 deg after t_b (MANUAL_CONTROL), the predefined-time
 # property holding (error at t_b/2 at 54-58 % of its
 # start, inside 2 cm / 2 deg from t_b on). The paper reports 1.03 cm / 2.72 deg in its
 # pool with this sensing. Print the figures with
 #   gcs dry-run profiles/tuned-smcft-10hz.yaml --seed N --out runs --quiet
 # and the plant-variation table (thrust x0.6/x1.5, inertia +-30 %, drag x0.5/x2,
-# buoyancy +-5 N, +50 ms sensor delay, a 12 V battery: depth RMSE within 1.6x nominal,
-# no limit cycle) with benchmarks/plant_variation.py.
+# buoyancy +-5 N, +50 ms sensor delay, a 12 V battery) with benchmarks/plant_variation.py:
+# no limit cycle anywhere, depth RMSE within 1.7x nominal except thrust x0.6 (0.74 cm,
+# 3.5x, out of its band after t_b; 0.78 cm before the firmware retune below, so since the
+# depth K_d 60 -> 45), and drag x2 out of band after t_b on 2 seeds of 3 (0.35 cm).
 # Large heading errors: the torque is not the limit at 10 Hz (a 90 deg turn by t_b needs
 # ~0.6 N·m of 20, benchmarks/tb_feasibility.py), the loop's tracking is: from 90 and 95 deg
 # the heading is inside 2 deg by t_b (4.1 / 4.6 s), from 100 deg at 5.5 s, from 120 deg
