@@ -160,20 +160,21 @@ def smallest_holding_tb(predict: Callable[[float], Prediction], t_b_s: float, *,
     """The smallest t_b >= ``t_b_s`` (to ``resolution_s``, rounded up) whose prediction
     holds; inf if none does up to ``limit_s``. ``predict(t_b)`` flies one (:func:`predict_tb`).
 
-    Coarse steps of a second, then halving inside the first step that holds: assumed is
+    Steps of 1, 2, 4, ... s, then halving inside the first step that holds (a dozen
+    predictions at most, ~0.3 s when none holds: the pre-dive check runs it): assumed is
     that a longer t_b, a gentler motion, does not hold worse (true of the TBG on a plant
     whose drag grows with speed).
     """
     if predict(t_b_s).holds:
         return t_b_s
-    lo, hi = t_b_s, t_b_s
+    lo, hi, step = t_b_s, t_b_s, 1.0
     while True:
-        hi = min(hi + 1.0, limit_s)
+        hi = min(hi + step, limit_s)
         if predict(hi).holds:
             break
         if hi >= limit_s:
             return math.inf
-        lo = hi
+        lo, step = hi, 2.0 * step
     while hi - lo > resolution_s:
         mid = 0.5 * (lo + hi)
         lo, hi = (lo, mid) if predict(mid).holds else (mid, hi)
