@@ -304,7 +304,7 @@ def _cmd_calibrate_surface(args: argparse.Namespace) -> int:
 def _cmd_check(args: argparse.Namespace) -> int:
     for path in args.profile:
         p = _load(path)
-        print(f"{path}: ok ({p.controller.type}, {p.loop.rate_hz:g} Hz, {p.mission.duration_s:g} s)")
+        print(f"{path}: ok ({p.controller.type}, {p.loop.rate_hz:g} Hz, {p.mission.length_text})")
     return 0
 
 

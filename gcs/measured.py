@@ -25,6 +25,7 @@ import re
 from dataclasses import dataclass
 from datetime import UTC, datetime
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -32,8 +33,11 @@ from gcs.control.authority import AxisFit, NotExcited, fit_axis
 from gcs.control.feasibility import AxisModel
 from gcs.errors import ReportError
 
+if TYPE_CHECKING:  # the preflight imports this module (its Observation keeps a Measured)
+    from gcs.preflight.checks import Observation
+
 __all__ = ["STATE_ENV", "Measured", "state_dir", "vehicle_key", "load", "keys", "remember", "forget", "fit_run",
-           "remember_run"]
+           "remember_run", "after_run"]
 
 STATE_ENV = "BLUEROV_GCS_STATE_DIR"
 _FORMAT = 1
@@ -179,3 +183,11 @@ def remember_run(key: str, run_dir: str | Path) -> str:
     with contextlib.suppress(OSError):  # the run's own logs are written; this is extra
         (Path(run_dir) / "authority.json").write_text(json.dumps(doc, indent=2) + "\n", encoding="utf-8")
     return line
+
+
+def after_run(obs: Observation | None, run_dir: str | Path | None) -> str | None:
+    """:func:`remember_run` for a live run whose pre-dive check saw the vehicle (``obs``:
+    who it is); None when there is nothing to fit or nobody to keep it for."""
+    if obs is None or not obs.heard_vehicle or run_dir is None:
+        return None
+    return remember_run(vehicle_key(obs.hardware_uid, obs.vehicle_sysid), run_dir)

@@ -21,6 +21,7 @@ from gcs.profile import (
     AXES,
     ConstantRef,
     Endpoint,
+    HoldRef,
     MoveRef,
     Profile,
     ProfileError,
@@ -216,6 +217,8 @@ def test_shipped_profiles_build_the_control_core(path):
             refs[axis] = control.Sinusoid(ref.offset, ref.amplitude, ref.period_s, ref.phase_rad)
         elif isinstance(ref, ConstantRef):
             refs[axis] = control.Constant(ref.value)
+        elif isinstance(ref, HoldRef):  # what the vehicle measures at the start: 0 here
+            refs[axis] = control.Constant(0.0)
     if p.trajectory.plane is not None:  # x and y come from the plane path, yaw may follow it
         from gcs.control.plane import PathHeading, PlaneAxis
         from gcs.runtime.build import build_plane

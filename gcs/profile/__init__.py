@@ -18,6 +18,7 @@ from gcs.profile.models import (
     AlongPathRef,
     CircleRef,
     ConstantRef,
+    HoldRef,
     LawnmowerRef,
     MoveRef,
     SinusoidRef,
@@ -53,7 +54,7 @@ from gcs.profile.yaml_io import (
 __all__ = [
     "AXES", "ProfileError", "Endpoint", "parse_endpoint", "ConnectionConfig", "OutputConfig", "LoopConfig",
     "MissionConfig", "ControllerConfig", "PIDGains", "SMCGains", "TBGConfig", "DifferentiatorConfig",
-    "EstimatorConfig", "DepthHealthConfig", "TrajectoryConfig", "ConstantRef", "SinusoidRef", "MoveRef",
+    "EstimatorConfig", "DepthHealthConfig", "TrajectoryConfig", "ConstantRef", "HoldRef", "SinusoidRef", "MoveRef",
     "WaypointsRef", "AlongPathRef", "CircleRef", "LawnmowerRef", "SafetyConfig", "LoggingConfig", "SimConfig",
     "Profile", "load_profile", "parse_profile", "profile_to_dict", "dump_profile", "parse_overrides", "fleet_members",
 ]

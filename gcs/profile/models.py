@@ -250,7 +250,7 @@ def thaw(value: Any) -> Any:
 
 #: per type, the keys in the axis's unit (written ``_deg`` on angle axes)
 UNIT_KEYS = {"constant": ("value",), "sinusoid": ("offset", "amplitude"), "move": ("target",),
-             "waypoints": ("points",), "along_path": ()}
+             "waypoints": ("points",), "along_path": (), "hold": ()}
 
 
 class _Tagged(Section):
@@ -267,6 +267,13 @@ class ConstantRef(_Tagged):
     """``{type: constant, value | value_deg}``."""
     value: Real
     type: Literal["constant"] = "constant"
+
+
+@dataclass(frozen=True, config=CONFIG)
+class HoldRef(_Tagged):
+    """``{type: hold}``: the value measured on the axis when the controller starts, held
+    (a depth or heading hold: the reference anchors where the vehicle is)."""
+    type: Literal["hold"] = "hold"
 
 
 @dataclass(frozen=True, config=CONFIG)
@@ -347,7 +354,7 @@ class LawnmowerRef(_Tagged):
     type: Literal["lawnmower"] = "lawnmower"
 
 
-Reference = ConstantRef | SinusoidRef | MoveRef | WaypointsRef | AlongPathRef
+Reference = ConstantRef | HoldRef | SinusoidRef | MoveRef | WaypointsRef | AlongPathRef
 TrajectoryRef = Annotated[Reference, Field(discriminator="type")]
 PlaneRef = Annotated[CircleRef | LawnmowerRef, Field(discriminator="type")]
 TRAJECTORY_TYPES: tuple[str, ...] = tuple(c.type for c in get_args(Reference))

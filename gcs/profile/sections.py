@@ -111,13 +111,18 @@ class LoopConfig(Section):
 
 @dataclass(frozen=True, config=CONFIG)
 class MissionConfig(Section):
-    """``mission:`` — how long the controlled run lasts (s), arming, and the message giving depth (the Bar30:
-    scaled_pressure2)."""
-    duration_s: Annotated[Positive, remember("duration_s"), CHECK_DEFAULT] = 60.0
+    """``mission:`` — how long the controlled run lasts (s; ``.inf``: until the operator stops it, a hold),
+    arming, and the message giving depth (the Bar30: scaled_pressure2)."""
+    duration_s: Annotated[PositiveInf, remember("duration_s"), CHECK_DEFAULT] = 60.0
     arm: Flag = True
     disarm_at_end: Flag = True
     depth_source: DepthSource = "scaled_pressure2"
     ready_timeout_s: Positive = 30.0  # s to wait for the vehicle's EKF before refusing (gcs.runtime.readiness)
+
+    @property
+    def length_text(self) -> str:
+        """``60 s``, or ``until stopped`` for a hold (``.inf``)."""
+        return "until stopped" if math.isinf(self.duration_s) else f"{self.duration_s:g} s"
 
 
 @dataclass(frozen=True, config=CONFIG)

@@ -38,7 +38,7 @@ from gcs.control.estimators import DEFAULT_DELAY_S, DepthKalman
 from gcs.control.plane import Circle, Lawnmower, PathHeading, PlaneAxis, PlanePath
 from gcs.link.codec import mavlink
 from gcs.output import Output
-from gcs.profile import AlongPathRef, CircleRef, ConstantRef, MoveRef, SinusoidRef, WaypointsRef
+from gcs.profile import AlongPathRef, CircleRef, ConstantRef, HoldRef, MoveRef, SinusoidRef, WaypointsRef
 from gcs.runtime.stages import (
     AllocatorStage,
     ControllerStage,
@@ -169,14 +169,18 @@ def build_controller(c: ControllerConfig, tb_s: float | None = None) -> PID | Sl
                                  k_i=smc.ki, k_d=smc.kd, tau_limit=c.tau_limit, switching=smc.switching, phi=phi)
 
 
-def build_trajectory(axis: str, spec: ConstantRef | SinusoidRef | MoveRef | WaypointsRef, initial: float) -> Trajectory:
-    """One axis' trajectory; ``initial`` (m or rad) is where a ``move`` starts from.
+def build_trajectory(axis: str, spec: ConstantRef | HoldRef | SinusoidRef | MoveRef | WaypointsRef,
+                     initial: float) -> Trajectory:
+    """One axis' trajectory; ``initial`` (m or rad) is where a ``move`` starts from and what
+    a ``hold`` holds (NaN until the axis is measured: the reference stage rebuilds it then).
 
     On an angle axis a move takes the short way round: it starts at the angle equal to
     ``initial`` (mod 2 pi) nearest the target.
     """
     if isinstance(spec, ConstantRef):
         return Constant(spec.value)
+    if isinstance(spec, HoldRef):
+        return Constant(initial)
     if isinstance(spec, SinusoidRef):
         return Sinusoid(spec.offset, spec.amplitude, spec.period_s, phase_rad=spec.phase_rad)
     if isinstance(spec, MoveRef):

@@ -25,6 +25,7 @@ from gcs import measured
 from gcs.clock import Clock, WallClock
 from gcs.control import YAW, Z, metrics
 from gcs.dryrun import RealTimeSimClock, SimClock, SimTransport, sim_params
+from gcs.errors import UsageError
 from gcs.link import Link, TlogWriter, parse_url
 from gcs.link.transport import Transport
 from gcs.preflight import notes, require
@@ -50,6 +51,19 @@ class RunResult:
     mission: Mission
     simulator: ArduSubVehicle | None = None  #: the in-process vehicle of a dry run
     notes: list[str] = field(default_factory=list)  #: lines for the operator after the run
+
+
+def run_summary(res: RunResult) -> str:
+    """One line on a finished mission: its end reason, depth RMSE (cm), yaw RMSE (deg), logs."""
+    parts = [res.reason]
+    for name, unit, scale, shown in (("depth", "m", 100.0, "cm"), ("yaw", "deg", 1.0, "deg")):
+        a = res.metrics.get("axes", {}).get(name)
+        if a and a.get(f"rmse_{unit}") is not None:
+            parts.append(f"{name} RMSE {a[f'rmse_{unit}'] * scale:.2f} {shown}")
+    if res.run_dir is not None:
+        parts.append(f"logs in {res.run_dir}")
+    return "; ".join(parts)
+
 
 
 def make_simulator(profile: Profile, seed: int | None = None, sysid: int = 1) -> ArduSubVehicle:
@@ -260,6 +274,9 @@ async def execute(profile: Profile, session: Session, out_dir: str | Path | None
 async def dry_run_async(profile: Profile, out_dir: str | Path | None = None, seed: int | None = None,
                         progress: MissionCallback | None = None, on_mission: MissionCallback | None = None,
                         opts: LinkOptions | None = None) -> RunResult:
+    if math.isinf(profile.mission.duration_s):  # lock step has no operator to end it
+        raise UsageError(f"{profile.name}: mission.duration_s is .inf (held until the operator stops it): "
+                         "a dry run needs an end, e.g. --set mission.duration_s=60")
     session, vehicle = sim_session(profile, seed=seed, opts=opts)
     res = await execute(profile, session, out_dir, progress, on_mission)
     res.simulator = vehicle
@@ -282,7 +299,9 @@ async def run_live_async(profile: Profile, url: str, out_dir: str | Path | None 
     mission_ref: list[Mission] = []
 
     def _abort(*_: object) -> None:
-        if mission_ref:
+        if mission_ref and math.isinf(profile.mission.duration_s):
+            mission_ref[0].request_stop("stopped by operator")  # a hold ends so: neutral, release, disarm
+        elif mission_ref:
             mission_ref[0].abort("signal received")
         elif task:
             task.cancel()
@@ -302,9 +321,8 @@ async def run_live_async(profile: Profile, url: str, out_dir: str | Path | None 
                 m.note(line)
 
         res = await execute(profile, session, out_dir, progress, on_mission)
-    if obs is not None and res.run_dir is not None:  # the heading this vehicle showed, for its next check
-        res.notes.append(measured.remember_run(measured.vehicle_key(obs.hardware_uid, obs.vehicle_sysid),
-                                               res.run_dir))
+    if (line := measured.after_run(obs, res.run_dir)) is not None:  # the heading it showed, for its next check
+        res.notes.append(line)
     return res
 
 
@@ -316,5 +334,5 @@ def run_live(profile: Profile, url: str, out_dir: str | Path | None = None,
     return asyncio.run(run_live_async(profile, url, out_dir, progress, opts, preflight=preflight))
 
 
-__all__ = ["RunResult", "LinkOptions", "dry_run", "dry_run_async", "run_live", "run_live_async", "execute", "fly",
-           "sim_session", "live_session", "make_simulator", "compute_metrics", "MissionError"]
+__all__ = ["RunResult", "run_summary", "LinkOptions", "dry_run", "dry_run_async", "run_live", "run_live_async",
+           "execute", "fly", "sim_session", "live_session", "make_simulator", "compute_metrics", "MissionError"]
