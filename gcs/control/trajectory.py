@@ -219,6 +219,12 @@ class Reference6:
                 return traj
         raise KeyError(axis)
 
+    def with_trajectory(self, axis: int | str, trajectory: Trajectory) -> Reference6:
+        """A copy with ``trajectory`` on ``axis`` (replacing or adding it), the rest as they are."""
+        items: dict[int | str, Trajectory] = dict(self._items)
+        items[axis_index(axis)] = trajectory
+        return Reference6(items)
+
     def sample(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(eta_d, eta_d_dot, eta_d_ddot) at time ``t`` (s), each of shape (6,)."""
         pos, vel, acc = self.sample_floats(t)

@@ -22,8 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from gcs.control import YAW, Z
-from gcs.control.feasibility import ReferenceBound, check_initial_error
+from gcs.control import Z
 from gcs.errors import MissionError
 from gcs.runlog import RunLog
 from gcs.runtime.build import Plan, build_stages
@@ -39,7 +38,7 @@ from gcs.runtime.record import (
 )
 from gcs.runtime.sample_loop import SampleLoop
 from gcs.runtime.session import Session, SessionError
-from gcs.runtime.stages import Restart, Tracking
+from gcs.runtime.targets import Restart, retargeted, start_warnings, target_command
 from gcs.vehicle import VehicleError
 
 __all__ = ["Mission", "MissionError", "LoopStats", "StepSnapshot", "StepRecord", "Restart"]
@@ -117,6 +116,16 @@ class Mission:
         """Restart the controller from the current state at the next step (new t0; a new t_b
         in s after t0, or the current one with None). Queues a :class:`Restart` command."""
         self._command = Restart(tb_s)
+
+    def set_target(self, depth_m: float | None = None, heading_rad: float | None = None,
+                   tb_s: float | None = None) -> str:
+        """New depth (m) and/or heading (rad) from the next step, reached at t0 + t_b
+        (:func:`gcs.runtime.targets.target_command`: its checks refuse with ValueError).
+        Returns the line to show."""
+        last = None if self.last is None else self.last.eta
+        self._command, line = target_command(self.profile, self.plan.axis_mask, self.stages.controller.tb_s, last,
+                                             depth_m, heading_rad, tb_s)
+        return line
 
     # -- sequence --------------------------------------------------------------------------
     async def prepare(self) -> None:
@@ -327,23 +336,6 @@ class Mission:
             self.abort(self.DISARMED)
         self._was_armed = self._was_armed or v.tm.armed
 
-    def _check_tb(self, t_m: float, trk: Tracking) -> None:
-        """Warn at the start when the measured initial error makes t_b infeasible within the
-        axis' tau_limit (:func:`gcs.control.feasibility.check_initial_error`, nominal plant)."""
-        c = self.profile.controller
-        tb = self.stages.controller.tb_s
-        ref = self.stages.reference.reference
-        if c.type != "smcft" or tb is None or ref is None:
-            return
-        for axis, i in (("yaw", YAW), ("z", Z)):
-            if not (self.plan.axis_mask[i] and ref.active[i]):
-                continue
-            bound = ReferenceBound.over(ref[i], t_m, t_m + tb)
-            f = check_initial_error(axis, float(trk.e[i]), tb, float(c.tau_limit[i]), reference=bound,
-                                    alpha0=c.tbg.alpha0, delta=c.tbg.delta)
-            if not f.feasible:
-                self.note(f"warning: {f.message}")
-
     def absorb(self) -> None:
         """Let the estimator take in the samples that came since the last step, ahead of the
         next (:meth:`gcs.runtime.stages.Estimator.absorb`; the sample loop, after each read)."""
@@ -358,13 +350,17 @@ class Mission:
         prev = self.last
         meas = st.telemetry.read()
         est = st.estimator.update(meas)
+        cmd, self._command = (self._command, None) if prev is not None else (None, self._command)
+        if cmd is not None and cmd.targets:  # the new set points first: the restart converges on them
+            st.reference.retarget(est, lambda ref: retargeted(ref, t_m, est.eta, cmd.targets, cmd.ramp_s))
         trk = st.reference.track(t_m, est)  # anchored at the first measurement
         if prev is None:
             st.controller.start(t_m, trk)
-            self._check_tb(t_m, trk)
+            for line in start_warnings(self.profile, self.plan.axis_mask, self.stages.controller.tb_s,
+                                       st.reference.reference, t_m, trk.e):
+                self.note(f"warning: {line}")
             self._follow_battery(meas.now_s, count=False)  # the first command at the reported voltage
-        elif self._command is not None:
-            cmd, self._command = self._command, None
+        elif cmd is not None:
             self.note(st.controller.restart(t_m, trk, cmd))
         tau = st.controller.update(t_m, trk, saturated=prev is not None and prev.alloc_saturated)
         verdict = st.supervisor.apply(meas, est, tau)

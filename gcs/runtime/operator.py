@@ -43,10 +43,10 @@ from gcs.errors import MissionError
 from gcs.preflight import Check, Observation, failures, preflight, refusal, run_checks, summary
 from gcs.profile import Profile
 from gcs.runtime.mission import Mission
-from gcs.runtime.runner import RunResult, fly
+from gcs.runtime.runner import RunResult, fly, run_summary
 from gcs.runtime.session import Session
 
-__all__ = ["Operator", "OperatorState", "CommandRefused", "KEEPALIVE_S", "run_summary"]
+__all__ = ["Operator", "OperatorState", "CommandRefused", "KEEPALIVE_S"]
 
 log = logging.getLogger(__name__)
 
@@ -75,18 +75,6 @@ class CommandRefused(Exception):
         super().__init__(f"{command} refused: {reason}")
         self.command = command
         self.reason = reason
-
-
-def run_summary(res: RunResult) -> str:
-    """One line on a finished mission: its end reason, depth RMSE (cm), yaw RMSE (deg), logs."""
-    parts = [res.reason]
-    for name, unit, scale, shown in (("depth", "m", 100.0, "cm"), ("yaw", "deg", 1.0, "deg")):
-        a = res.metrics.get("axes", {}).get(name)
-        if a and a.get(f"rmse_{unit}") is not None:
-            parts.append(f"{name} RMSE {a[f'rmse_{unit}'] * scale:.2f} {shown}")
-    if res.run_dir is not None:
-        parts.append(f"logs in {res.run_dir}")
-    return "; ".join(parts)
 
 
 class Operator:
@@ -355,7 +343,7 @@ class Operator:
         self._stop_asked = False
         out = profile.logging.dir if out_dir is None else out_dir
         self._mission_task = self._spawn(self._fly(profile, out), "mission")
-        return f"starting {profile.controller.type} mission, {profile.mission.duration_s:g} s"
+        return f"starting {profile.controller.type} mission, {profile.mission.length_text}"
 
     def _on_mission(self, m: Mission) -> None:
         self.mission = m
@@ -375,10 +363,8 @@ class Operator:
         else:
             self.result = res
             self._ended(run_summary(res))
-            obs = self.preflight_obs
-            if obs is not None and obs.heard_vehicle and res.run_dir is not None:  # for the next check
-                self.say(measured.remember_run(measured.vehicle_key(obs.hardware_uid, obs.vehicle_sysid),
-                                               res.run_dir))
+            if (line := measured.after_run(self.preflight_obs, res.run_dir)) is not None:  # for the next check
+                self.say(line)
         finally:
             m = self.mission
             if m is not None and self._on_mission_note in m.note_listeners:
@@ -402,17 +388,32 @@ class Operator:
         disarm = ", disarm" if self.mission.plan.disarm_at_end else ""
         return f"stopping the mission: neutral, release{disarm}"
 
-    def restart(self, tb_s: float | None) -> str:
-        """Restart the convergence from the current state now, SMC-FT with ``tb_s`` (s) if given."""
-        self._running("restart")
+    def _flying_mission(self, command: str) -> Mission:
+        """The mission a command acts on: flying, its safety not latched (else refused)."""
+        self._running(command)
         m = self.mission
         if m is None or not self.flying():
-            raise CommandRefused("restart", "no mission running")
+            raise CommandRefused(command, "no mission running")
         if m.supervisor.latched_reason:
-            raise CommandRefused("restart", f"safety latched ({m.supervisor.latched_reason})")
+            raise CommandRefused(command, f"safety latched ({m.supervisor.latched_reason})")
+        return m
+
+    def restart(self, tb_s: float | None) -> str:
+        """Restart the convergence from the current state now, SMC-FT with ``tb_s`` (s) if given."""
+        m = self._flying_mission("restart")
         tb = tb_s if m.plan.controller_type == "smcft" else None
         m.restart_convergence(tb)
         return "convergence restarted from the current state" + (f" with t_b = {tb:g} s" if tb else "")
+
+    def set_target(self, depth_m: float | None = None, heading_rad: float | None = None,
+                   tb_s: float | None = None) -> str:
+        """A new depth (m) and/or heading (rad) reached at t_b from now
+        (:meth:`gcs.runtime.mission.Mission.set_target`); refused with its reason."""
+        m = self._flying_mission("target")
+        try:
+            return m.set_target(depth_m, heading_rad, tb_s)
+        except ValueError as exc:
+            raise CommandRefused("target", str(exc)) from None
 
     # -- the end -----------------------------------------------------------------------------
     async def shutdown(self, reason: str = "operator quit") -> None:

@@ -22,7 +22,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Protocol
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 import numpy.typing as npt
@@ -50,8 +50,11 @@ from gcs.runtime.telemetry import Measurement, Telemetry
 from gcs.safety import Decision, Supervisor
 from gcs.vehicle import Attitude, Sample
 
+if TYPE_CHECKING:  # (targets builds on this module)
+    from gcs.runtime.targets import Restart
+
 __all__ = ["Differentiator", "Measurement", "Telemetry", "Estimate", "DepthFilter", "euler_yaw_rate", "Estimator",
-           "Tracking", "ReferenceStage", "Restart", "ControllerStage", "Verdict", "SupervisorStage", "Command",
+           "Tracking", "ReferenceStage", "ControllerStage", "Verdict", "SupervisorStage", "Command",
            "AllocatorStage", "Sent", "OutputStage"]
 
 Vec = npt.NDArray[np.float64]
@@ -310,6 +313,11 @@ class ReferenceStage:
         self._waiting = not (self._anchored | ~self.axis_mask).all()
         return ref
 
+    def retarget(self, est: Estimate, change: Callable[[Reference6], Reference6]) -> None:
+        """The reference becomes ``change(reference)``, anchored on ``est`` first (new set points)."""
+        ref = self._anchored_reference(est) if self._waiting or self.reference is None else self.reference
+        self.reference = change(ref)
+
     def track(self, t_s: float, est: Estimate) -> Tracking:
         ref = self._anchored_reference(est) if self._waiting or self.reference is None else self.reference
         d, d_dot, _ = ref.sample_floats(t_s)
@@ -324,14 +332,6 @@ class ReferenceStage:
 
 
 # -- controller -----------------------------------------------------------------------------
-@dataclass(frozen=True, slots=True)
-class Restart:
-    """The operator's command: restart convergence from the current state (new t0), with a new
-    t_b (s after t0, SMC-FT) or the current one (``None``)."""
-
-    tb_s: float | None = None
-
-
 class ControllerStage:
     """The control law, its start and restarts; owns the current t_b (s) and t0 (mission s)."""
 

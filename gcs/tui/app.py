@@ -107,6 +107,7 @@ class GcsApp(EditingApp):
         Binding("d", "toggle_differentiator", "Diff", show=False),
         Binding("b", "edit('tb')", "t_b"),
         Binding("g", "edit('set')", "Gains"),
+        Binding("t", "edit('target')", "Target"),
         Binding("p", "edit('profile')", "Profile", show=False),
         Binding("c", "connect", "Connect", show=False),
         Binding("k", "checklist", "Checks"),
@@ -172,6 +173,8 @@ class GcsApp(EditingApp):
             yield Input(placeholder="smc.kd.z=150 pid.kp=100 mission.duration_s=30", id="set", compact=True,
                         validate_on=("changed", "submitted"),
                         validators=[EditValidator(lambda t: with_assignments(self.profile, t))])
+            yield Label("target", classes="field")
+            yield Input(placeholder="depth=0.8 heading=90 tb=5", id="target", compact=True, validate_on=())
             yield Label("profile", classes="field")
             yield Input(self.profile_path, placeholder="profiles/paper-pid.yaml", id="profile", compact=True,
                         validate_on=())
@@ -390,6 +393,7 @@ class GcsApp(EditingApp):
                             self.action_toggle_differentiator)
         yield SystemCommand("Set t_b", "Type the SMC-FT convergence time (b)", lambda: self.action_edit("tb"))
         yield SystemCommand("Set gains", "Type key=value settings (g)", lambda: self.action_edit("set"))
+        yield SystemCommand("New target", "A depth / heading reached at t_b (t)", lambda: self.action_edit("target"))
         yield SystemCommand("Load profile", "Type a profile path (p)", lambda: self.action_edit("profile"))
         yield SystemCommand("Connect", "Connect to the vehicle again (c)", self.action_connect)
         yield SystemCommand("Preflight checklist", "The pre-dive checks; r runs them again (k)", self.action_checklist)

@@ -1,4 +1,4 @@
-"""The profile half of the operator UI: the controller keys and the t_b / set / profile inputs.
+"""The profile half of the operator UI: the controller keys and the t_b / set / target / profile inputs.
 
 :class:`EditingApp` is the base of :class:`gcs.tui.app.GcsApp`. Every edit goes through
 :mod:`gcs.tui.edits`, so the profile the next mission flies is always a validated one; a
@@ -9,6 +9,7 @@ keeps the profile it started with (a new t_b applies to it through ``r``, the re
 from __future__ import annotations
 
 import contextlib
+import math
 from collections import deque
 from collections.abc import Callable
 from typing import Any, TypeVar
@@ -22,11 +23,12 @@ from textual.widget import Widget
 from textual.widgets import Input, Static
 
 from gcs.profile import Profile, ProfileError, load_profile
-from gcs.runtime.operator import Operator
+from gcs.runtime.operator import CommandRefused, Operator
 from gcs.tui.edits import (
     CONTROLLER_LABELS,
     EditRefused,
     label,
+    parse_target,
     with_assignments,
     with_controller,
     with_differentiator,
@@ -180,6 +182,18 @@ class EditingApp(App[int]):
             else:
                 self.say(f"set {event.value.strip()}")
             self.profile = new
+            event.input.value = ""
+        self._done_typing()
+
+    @on(Input.Submitted, "#target")
+    def _submit_target(self, event: Input.Submitted) -> None:
+        """A new depth / heading for the flying mission, reached at t_b (Operator.set_target)."""
+        try:
+            depth, heading_deg, tb = parse_target(event.value)
+            self.say(self.operator.set_target(depth, None if heading_deg is None else math.radians(heading_deg), tb))
+        except (EditRefused, CommandRefused) as err:
+            self.say(f"target {event.value.strip()!r} refused: {getattr(err, 'reason', err)}")
+        else:
             event.input.value = ""
         self._done_typing()
 

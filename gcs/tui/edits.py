@@ -19,7 +19,7 @@ import yaml
 
 from gcs.profile import AXES, Profile, ProfileError, parse_profile, profile_to_dict
 
-__all__ = [
+__all__ = ["parse_target",
     "CONTROLLER_LABELS",
     "DIFFERENTIATORS",
     "label",
@@ -199,3 +199,24 @@ def parse_assignments(text: str) -> dict[tuple[str, ...], Any]:
 def with_assignments(profile: Profile, text: str) -> Profile:
     """The profile with the ``key=value`` settings of :func:`parse_assignments`, validated."""
     return with_values(profile, parse_assignments(text))
+
+
+#: the target field's keys -> (TargetCommand field, unit shown)
+_TARGET_KEYS = {"depth": "depth_m", "heading": "heading_deg", "tb": "tb_s"}
+
+
+def parse_target(text: str) -> tuple[float | None, float | None, float | None]:
+    """``"depth=0.8 heading=90 tb=5"`` -> (depth m, heading deg, t_b s), each None when not
+    given; at least a depth or a heading (``Operator.set_target`` checks the rest)."""
+    got: dict[str, float] = {}
+    for tok in (t.rstrip(",") for t in _TOKEN.split(text.strip()) if t.rstrip(",")):
+        key, sep, raw = tok.partition("=")
+        if not sep or key not in _TARGET_KEYS:
+            raise EditRefused(f"{tok!r}: expected depth=M, heading=DEG or tb=S, e.g. depth=0.8 heading=90 tb=5")
+        try:
+            got[key] = float(raw)
+        except ValueError:
+            raise EditRefused(f"{tok!r}: {raw!r} is not a number") from None
+    if "depth" not in got and "heading" not in got:
+        raise EditRefused("give depth=M and/or heading=DEG (tb=S optional), e.g. depth=0.8 tb=5")
+    return got.get("depth"), got.get("heading"), got.get("tb")

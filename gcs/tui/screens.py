@@ -31,6 +31,7 @@ KEYS: tuple[tuple[str, str], ...] = (
     ("d", "differentiator: Levant <-> Euler (between missions)"),
     ("b", "type t_b (s), Enter applies; refused values keep the old one"),
     ("g", "type gains or settings: smc.kd.z=150 pid.kp=100 mission.duration_s=30"),
+    ("t", "a new target while flying, reached at t_b: depth=0.8 heading=90 tb=5"),
     ("p", "type a profile path to load, Enter loads (between missions)"),
     ("c", "connect again (if the vehicle was not found)"),
     ("k", "the preflight checklist (r in it runs the checks again); a failing check blocks s"),

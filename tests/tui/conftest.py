@@ -91,7 +91,7 @@ async def press(app, *keys: str) -> None:
     await asyncio.sleep(0.02)
 
 
-INPUTS = {"b": "tb", "g": "set", "p": "profile"}
+INPUTS = {"b": "tb", "g": "set", "p": "profile", "t": "target"}
 
 
 async def type_into(app, key: str, text: str) -> None:

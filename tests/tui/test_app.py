@@ -335,3 +335,27 @@ async def test_a_signal_during_a_quit_waits_for_its_disarm(tuned_profile, make_a
     assert at_signal == [(True, True)]  # the signal came while the quit was disarming
     assert sorted(code for code, _, _ in seen) == [0, 1]
     assert all(not armed and neutral for _, armed, neutral in seen), seen
+
+
+async def test_a_hold_takes_a_new_target_typed_in_flight_and_refuses_one_outside_the_envelope(tmp_path, make_app):
+    hold = load_profile(Path(__file__).resolve().parents[2] / "profiles/hold-smcft-50hz.yaml",
+                        overrides={"logging.dir": str(tmp_path / "runs"), "sim.boot_elapsed_s": 30.0})
+    app = make_app(hold)
+    async with app.run_test(size=SIZE) as pilot:
+        await fly_to(pilot, app, 3.0)
+        m = app.mission
+        h = m.history
+        assert abs(float(h["eta_d"][0][2]) - float(h["eta"][0][2])) < 1e-9  # anchored where it was measured
+        assert float(m.snapshot.eta_d[2]) == float(h["eta_d"][0][2])  # and held there
+        await submit(app, "t", "depth=5 tb=3")
+        assert said(app, "refused: depth target 5 m is outside the envelope")
+        await submit(app, "t", "depth=0.4 tb=3")
+        assert said(app, "target depth 0.40 m: from the next step, reached by t_b = 3 s")
+        await until(pilot, lambda: m.t0_controller > 3.0, "the convergence to restart on it")
+        t0 = m.t0_controller
+        await until(pilot, lambda: m.snapshot.t_s >= t0 + 3.5, "t0 + t_b + 0.5 s")
+        assert float(m.snapshot.eta_d[2]) == 0.4
+        assert abs(float(m.snapshot.eta[2]) - 0.4) < 0.02
+        await press(app, "e")  # a hold ends when the operator ends it
+        await until(pilot, lambda: not app.mission_active(), "the mission to end")
+    assert app.simulator.armed is False
