@@ -25,6 +25,7 @@ from gcs.preflight.checks import (
     ekf,
     gcs_sysid,
     identity,
+    one_pilot,
     signing,
     stations,
 )
@@ -67,7 +68,7 @@ def run_checks(obs: Observation, profile: Profile) -> list[Check]:
         return [head]
     checks = [identity(obs), gcs_sysid(obs), signing(obs), ekf(obs), boot(obs)]
     checks += signal_checks(obs, profile) + [depth_sensor(obs, profile)]
-    checks += [positioning(obs, profile), stations(obs), probes_restored(obs)]
+    checks += [positioning(obs, profile), stations(obs), one_pilot(obs), probes_restored(obs)]
     checks += [pilot_failsafe(obs), gcs_failsafe(obs), pilot_gain(obs, profile), override_time(obs)]
     checks += [battery(obs, profile), start_depth(obs, profile), start_heading(obs, profile), envelope(obs, profile)]
     return checks

@@ -19,7 +19,7 @@ from gcs.runtime.readiness import boot_missing, not_ready
 from gcs.vehicle import Telemetry
 
 __all__ = ["Check", "Level", "Observation", "DepthSeries", "Probe", "Signing", "LEVELS", "same_interval", "identity",
-           "gcs_sysid", "signing", "ekf", "boot", "stations", "version_text"]
+           "gcs_sysid", "signing", "ekf", "boot", "stations", "one_pilot", "JOYSTICK_OFF", "version_text"]
 
 Level = Literal["ok", "warn", "fail"]
 LEVELS: tuple[Level, ...] = ("ok", "warn", "fail")
@@ -128,6 +128,8 @@ class Observation:
     #: what earlier runs measured of this vehicle, by axis ("heading": :mod:`gcs.measured`)
     measured: dict[str, Measured] = field(default_factory=dict)
     measured_problem: str | None = None  #: the measurement file exists but could not be read
+    #: other stations' pilot input heard during the check: (sysid, compid) -> (message type, receive time s)
+    other_pilots: dict[tuple[int, int], tuple[str, float]] = field(default_factory=dict)
     params: dict[str, float] = field(default_factory=dict)
     probes: dict[str, Probe] = field(default_factory=dict)
     stations: list[Station] = field(default_factory=list)
@@ -260,3 +262,29 @@ def stations(obs: Observation) -> Check:
     if others:
         return Check("stations", "ok", f"{names}; stream rates held during the check")
     return Check("stations", "ok", "no other station heard")
+
+
+#: what turns another station's pilot input off, for the check's action (and the README)
+JOYSTICK_OFF = ("turn its joystick off (QGroundControl: Application Settings > Joystick, untick 'Enable "
+                "joystick input'; in BlueOS close that QGroundControl), then check again")
+
+
+def one_pilot(obs: Observation) -> Check:
+    """Another station sending MANUAL_CONTROL or RC override: ArduSub obeys pilot input from
+    its GCS sysid (MAV_GCS_SYSID / SYSID_MYGCS) whoever sends it, so a second pilot there
+    fights ours; one from another sysid is ignored by the vehicle."""
+    if not obs.other_pilots:
+        return Check("one pilot", "ok", "no other station sends pilot input")
+    obeyed = next((int(obs.params[n]) for n in ("MAV_GCS_SYSID", "SYSID_MYGCS") if n in obs.params), obs.our_sysid)
+    names = {(s.sysid, s.compid): s.describe() for s in obs.stations}
+
+    def who(key: tuple[int, int], kind: str) -> str:
+        return f"{names.get(key, f'sysid {key[0]} compid {key[1]}')} sends {kind}"
+
+    fighting = [who(k, v[0]) for k, v in sorted(obs.other_pilots.items()) if k[0] in (obeyed, obs.our_sysid)]
+    if fighting:
+        return Check("one pilot", "fail", f"{'; '.join(fighting)}: the vehicle obeys sysid {obeyed}'s pilot input, "
+                     "so it would take that station's sticks and ours", JOYSTICK_OFF)
+    ignored = "; ".join(who(k, v[0]) for k, v in sorted(obs.other_pilots.items()))
+    return Check("one pilot", "warn", f"{ignored}: ignored by the vehicle (it obeys sysid {obeyed} only)",
+                 f"if that station is meant to pilot, {JOYSTICK_OFF.split(' (')[0]} there before diving")

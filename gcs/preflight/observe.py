@@ -264,6 +264,7 @@ async def observe(session: Session, profile: Profile, *, heartbeat_timeout_s: fl
         obs.flight_sw_version = pr.heard.version
         obs.hardware_uid = pr.heard.uid
         obs.stations = link.stations.active(clock.now())
+        obs.other_pilots = {k: v for k, v in link.other_pilots.items() if v[1] >= t0}
         obs.signing = Signing(we_sign=link.signing, vehicle_frames_signed=pr.heard.signed_frames > 0,
                               vehicle_signs_our_key=link.vehicle_signs, bad_signature=link.stats.bad_signature)
         obs.reboot_rx_s = v.reboot_times[-1] if v.reboot_times else obs.reboot_rx_s

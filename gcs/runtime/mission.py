@@ -328,13 +328,17 @@ class Mission:
         return None
 
     def _check_vehicle(self, now: float) -> None:
-        """Stop (latched neutral) if the vehicle rebooted or disarmed under us."""
+        """Stop (latched neutral) if the vehicle rebooted or disarmed under us, or another
+        station pilots it with our sysid (the vehicle would take its sticks and ours)."""
         v = self.vehicle
         if v.reboots > self._reboots_at_start:
             self.abort("vehicle rebooted")
         elif self._was_armed and not v.tm.armed and self._stop_reason is None:
             self.abort(self.DISARMED)
         self._was_armed = self._was_armed or v.tm.armed
+        for (sysid, compid), (kind, t) in v.link.other_pilots.items():
+            if sysid == v.link.sysid and t >= (self.t_start or 0.0) and self._stop_reason is None:
+                self.abort(f"another pilot on the link: sysid {sysid} compid {compid} sends {kind}")
 
     def absorb(self) -> None:
         """Let the estimator take in the samples that came since the last step, ahead of the

@@ -27,6 +27,9 @@ class OtherStation:
     start_s: float
     sysid: int = 255
     compid: int = 230  # MAVProxy's default identity
+    #: MANUAL_CONTROL (neutral sticks, as QGroundControl with its joystick on) this often (Hz)
+    #: from ``start_s`` instead of stream requests; 0: none
+    pilot_hz: float = 0.0
     requests: int = 0
     task: object = None
     _codec: Codec = field(init=False)
@@ -53,10 +56,14 @@ class OtherStation:
             if armed_at is None and session.vehicle.tm.armed:
                 armed_at = now
             if armed_at is not None and now - armed_at >= self.start_s and (next_req is None or now >= next_req):
-                self._to_vehicle(vehicle, mavlink.MAVLink_request_data_stream_message(
-                    1, 1, mavlink.MAV_DATA_STREAM_ALL, self.rate_hz, 1 if self.rate_hz > 0 else 0))
+                if self.pilot_hz > 0:
+                    link.feed(self._to_vehicle(vehicle, mavlink.MAVLink_manual_control_message(1, 0, 0, 500, 0, 0)))
+                    next_req = now + 1.0 / self.pilot_hz
+                else:
+                    self._to_vehicle(vehicle, mavlink.MAVLink_request_data_stream_message(
+                        1, 1, mavlink.MAV_DATA_STREAM_ALL, self.rate_hz, 1 if self.rate_hz > 0 else 0))
+                    next_req = now + self.every_s
                 self.requests += 1
-                next_req = now + self.every_s
             await clock.sleep(0.02)
 
     def _heartbeat(self, vehicle, link: Link) -> None:

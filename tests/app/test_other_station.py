@@ -96,3 +96,24 @@ def test_a_station_that_keeps_resetting_stops_the_mission_once(tmp_path, monkeyp
     # the loop's regime is said with hysteresis: at 4 Hz it flips at every sample, the note does not
     assert len([e for e in events if "loop: no attitude sample" in e]) <= 2, events
     assert len([e for e in events if "loop: on attitude samples again" in e]) <= 1, events
+
+
+def test_a_second_pilot_with_our_sysid_stops_the_mission_naming_it(tmp_path, monkeypatch, capsys):
+    """QGroundControl's joystick through the same router (sysid 255 compid 190, as ours: the
+    vehicle obeys both): the mission stops once, neutral and disarmed, naming the station."""
+    station = OtherStation(rate_hz=0, every_s=0.0, start_s=6.0, compid=190, pilot_hz=10.0)
+    with_station(monkeypatch, station)
+    code, m, events, out = dry_run(tmp_path, 20.0, capsys)
+    assert station.requests > 0
+    assert code == 1 and out.startswith("another pilot on the link: sysid 255 compid 190 sends MANUAL_CONTROL"), out
+    assert 6.0 <= m["duration_s"] <= 6.5  # stopped at its first input
+    assert [e for e in events if "disarmed" in e], events
+    assert m["link"]["other_gcs"] == [255]
+
+
+def test_a_pilot_with_another_sysid_is_only_noted(tmp_path, monkeypatch, capsys):
+    """The vehicle ignores pilot input from any sysid but its GCS's: noted, the mission flies on."""
+    with_station(monkeypatch, OtherStation(rate_hz=0, every_s=0.0, start_s=3.0, sysid=250, compid=190, pilot_hz=10.0))
+    code, m, events, out = dry_run(tmp_path, 8.0, capsys)
+    assert code == 0 and out.startswith("mission complete"), out
+    assert any("sysid 250" in e for e in events), events

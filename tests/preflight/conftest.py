@@ -81,10 +81,11 @@ class Station:
     ``rate_hz``) every ``period_s`` of the session clock."""
 
     def __init__(self, sysid: int = 250, compid: int = 190, rate_hz: int = 4, period_s: float = 0.25,
-                 mav_type: int = mavlink.MAV_TYPE_GCS, request_streams: bool = True) -> None:
+                 mav_type: int = mavlink.MAV_TYPE_GCS, request_streams: bool = True, pilot: bool = False) -> None:
         self.mav = mav2.MAVLink(None, srcSystem=sysid, srcComponent=compid)
         self.rate_hz, self.period_s, self.mav_type = rate_hz, period_s, mav_type
         self.request_streams = request_streams
+        self.pilot = pilot  #: also MANUAL_CONTROL, neutral sticks (QGroundControl with its joystick on)
         self.sent = 0
 
     async def __call__(self, sim: Any, session: Any) -> None:
@@ -94,6 +95,8 @@ class Station:
             if self.request_streams:
                 msgs.append(mav2.MAVLink_request_data_stream_message(1, 1, mavlink.MAV_DATA_STREAM_ALL,
                                                                      self.rate_hz, 1))
+            if self.pilot:
+                msgs.append(mav2.MAVLink_manual_control_message(1, 0, 0, 500, 0, 0))
             for m in msgs:
                 frame = bytes(m.pack(self.mav))
                 sim.receive(frame, link_id)

@@ -20,7 +20,7 @@ from .conftest import BOOTED, PROFILES, Station, check, drop_tx, set_param, tune
 
 ALL_OK_NAMES = ["vehicle", "gcs sysid", "signing", "ekf", "boot", "signal ATTITUDE", "signal SCALED_PRESSURE2",
                 "signal SERVO_OUTPUT_RAW", "signal SYS_STATUS", "signal SCALED_IMU2", "depth sensor", "positioning",
-                "stations", "rates restored", "failsafe pilot", "failsafe gcs", "pilot gain", "override timeout",
+                "stations", "one pilot", "rates restored", "failsafe pilot", "failsafe gcs", "pilot gain", "override timeout",
                 "battery", "start depth", "start heading", "envelope"]
 
 
@@ -348,3 +348,15 @@ def test_checks_are_pure_in_the_profile(booted):
     other = run_checks(res.obs, tuned(output__battery_v=12.0, output__thrust_voltage="fixed"))
     assert {c.name: c.level for c in other}["battery"] == "warn"
     assert math.isclose(res.obs.tm.battery.value.voltage_v, 14.8, abs_tol=0.1)
+
+
+def test_a_second_pilot_the_vehicle_obeys_fails_naming_it_and_one_it_ignores_warns(booted):
+    qgc = check(booted, during=(Station(sysid=255, compid=191, request_streams=False, pilot=True),))
+    only_changed(qgc, {"one pilot": "fail", "stations": "warn"})  # (a GCS with our sysid: its own line)
+    c = qgc.line("one pilot")
+    assert c.seen.startswith("GCS sysid 255 compid 191 sends MANUAL_CONTROL: the vehicle obeys sysid 255")
+    assert "Enable joystick input" in c.action
+    assert refusal(qgc.checks).startswith("preflight: one pilot: GCS sysid 255 compid 191")
+    other = check(booted, during=(Station(sysid=250, request_streams=False, pilot=True),))
+    only_changed(other, {"one pilot": "warn"})
+    assert "ignored by the vehicle (it obeys sysid 255 only)" in other.line("one pilot").seen
