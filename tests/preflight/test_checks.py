@@ -20,8 +20,8 @@ from .conftest import BOOTED, PROFILES, Station, check, drop_tx, set_param, tune
 
 ALL_OK_NAMES = ["vehicle", "gcs sysid", "signing", "ekf", "boot", "signal ATTITUDE", "signal SCALED_PRESSURE2",
                 "signal SERVO_OUTPUT_RAW", "signal SYS_STATUS", "signal SCALED_IMU2", "depth sensor", "positioning",
-                "stations", "one pilot", "rates restored", "failsafe pilot", "failsafe gcs", "pilot gain", "override timeout",
-                "battery", "start depth", "start heading", "envelope"]
+                "stations", "one pilot", "rates restored", "failsafe pilot", "failsafe gcs", "pilot gain",
+                "override timeout", "battery", "start depth", "start heading", "envelope"]
 
 
 def only_changed(res, expected: dict[str, str]) -> None:
