@@ -29,7 +29,7 @@ def test_preflight_against_python_m_sitl_prints_the_checklist_and_exits_0():
         j = gcs("preflight", "--connect", url, "--json")
         assert j.returncode == 0, j.stderr
         out = json.loads(j.stdout)
-        assert out["ok"] is True and out["counts"] == {"ok": 22, "warn": 0, "fail": 0}
+        assert out["ok"] is True and out["counts"] == {"ok": 23, "warn": 0, "fail": 0}
         assert out["rates_hz"]["ATTITUDE"]["asked"] == 50.0
         assert out["rates_hz"]["ATTITUDE"]["seen"] == pytest.approx(50.0, rel=0.1)
         assert {c["name"] for c in out["checks"]} >= {"vehicle", "gcs sysid", "signal ATTITUDE", "battery"}
