@@ -11,6 +11,7 @@ import copy
 import dataclasses
 import inspect
 import math
+import re
 
 import pytest
 import yaml
@@ -358,6 +359,7 @@ LOCATIONS: dict[type, tuple[tuple, str]] = {
     profile_mod.SinusoidRef: ((), "trajectory.z"),
     profile_mod.ConstantRef: ((), "trajectory.roll"),
     profile_mod.HoldRef: ((("trajectory.z", {"type": "hold"}),), "trajectory.z"),
+    profile_mod.Leg: ((("mission.legs", [{"at_s": 5, "depth": 0.5}]),), "mission.legs.0"),
     profile_mod.MoveRef: (_WITH_MOVE, "trajectory.z"),
     profile_mod.WaypointsRef: (_WITH_WAYPOINTS, "trajectory.z"),
     profile_mod.AlongPathRef: (_WITH_CIRCLE, "trajectory.yaw"),
@@ -388,20 +390,22 @@ def test_every_dataclass_has_a_location_in_the_meta_test():
 def test_every_dataclass_rejects_unknown_keys(cls):
     changes, where = LOCATIONS[cls]
     data = patched(*changes)
+    parts = [int(x) if x.isdigit() else x for x in filter(None, where.split("."))]  # a number: a list item
     node = data
-    for part in filter(None, where.split(".")):
+    for part in parts:
         node = node[part]
     # it is the right place: the section parses into this class...
     p = parse_profile(copy.deepcopy(data))
     obj = p
-    for part in filter(None, where.split(".")):
-        obj = getattr(obj, part)
+    for part in parts:
+        obj = obj[part] if isinstance(part, int) else getattr(obj, part)
     assert type(obj) is cls
     # ... and every one of its keys is accepted while an unknown one is not
     node["no_such_key"] = 1
     with pytest.raises(ProfileError) as info:
         parse_profile(data, source="meta.yaml")
-    expected = f"{where}.no_such_key" if where else "no_such_key"
+    shown = re.sub(r"\.(\d+)", r"[\1]", where)  # the error names a list item as legs[0]
+    expected = f"{shown}.no_such_key" if where else "no_such_key"
     assert info.value.key_path == expected
     assert str(info.value).startswith(f"meta.yaml: {expected}: unknown key (expected one of: ")
 
@@ -411,8 +415,9 @@ def test_yaml_keys_follow_the_dataclass_fields():
     (and the trajectory values under their plain name) — no hidden or missing keys."""
     for cls, (changes, where) in LOCATIONS.items():
         d = profile_mod.profile_to_dict(parse_profile(patched(*changes)))
+        parts = [int(x) if x.isdigit() else x for x in filter(None, where.split("."))]
         node = d
-        for part in filter(None, where.split(".")):
+        for part in parts:
             node = node[part]
         yaml_keys = set(node)  # (trajectory refs: "type" is the union's tag, a field too)
         names = {f.name for f in dataclasses.fields(cls)} - {"source"}
@@ -428,8 +433,8 @@ def test_yaml_keys_follow_the_dataclass_fields():
         missing = names - mapped
         for name in missing:
             obj = parse_profile(patched(*changes))
-            for part in filter(None, where.split(".")):
-                obj = getattr(obj, part)
+            for part in parts:
+                obj = obj[part] if isinstance(part, int) else getattr(obj, part)
             assert getattr(obj, name) is None, (cls.__name__, name)
         assert mapped <= names, (cls.__name__, mapped - names)
 

@@ -35,6 +35,7 @@ from gcs.preflight.settings import (
     battery,
     envelope,
     gcs_failsafe,
+    legs,
     override_time,
     pilot_failsafe,
     pilot_gain,
@@ -70,7 +71,8 @@ def run_checks(obs: Observation, profile: Profile) -> list[Check]:
     checks += signal_checks(obs, profile) + [depth_sensor(obs, profile)]
     checks += [positioning(obs, profile), stations(obs), one_pilot(obs), probes_restored(obs)]
     checks += [pilot_failsafe(obs), gcs_failsafe(obs), pilot_gain(obs, profile), override_time(obs)]
-    checks += [battery(obs, profile), start_depth(obs, profile), start_heading(obs, profile), envelope(obs, profile)]
+    checks += [battery(obs, profile), start_depth(obs, profile), start_heading(obs, profile), envelope(obs, profile),
+               legs(obs, profile)]
     return checks
 
 

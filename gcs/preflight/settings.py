@@ -23,7 +23,7 @@ from gcs.preflight.checks import Check, Observation
 from gcs.profile import Profile
 from gcs.runtime.build import build_controller, build_reference
 
-__all__ = ["pilot_failsafe", "gcs_failsafe", "pilot_gain", "override_time", "battery", "start_depth",
+__all__ = ["legs", "pilot_failsafe", "gcs_failsafe", "pilot_gain", "override_time", "battery", "start_depth",
            "start_heading", "envelope", "BATTERY_TOLERANCE_V", "MIN_PILOT_TIMEOUT_S", "ABOVE_SURFACE_M",
            "calibrated_below"]
 
@@ -307,3 +307,30 @@ def envelope(obs: Observation, profile: Profile) -> Check:
                      "calibrated below the surface", below[1])
     return Check("envelope", "fail", f"depth {depth:.2f} m ({src}) outside {env}",
                  "bring the vehicle inside the envelope, or check the envelope and the surface pressure calibration")
+
+
+def legs(obs: Observation, profile: Profile) -> Check:
+    """The profile's ``mission.legs``: each leg's change of target (from the measured start,
+    then from the leg before) reachable by its t_b within tau_limit (SMC-FT, nominal plant,
+    :func:`check_initial_error`); the first one that is not is named with the t_b it needs."""
+    c = profile.controller
+    if not profile.mission.legs:
+        return Check("legs", "ok", "none in this profile")
+    if c.type != "smcft":
+        return Check("legs", "ok", f"{len(profile.mission.legs)} legs ({c.type}: each a t_b-long smooth reference)")
+    eta = _eta_now(obs, profile)
+    at = {"z": float(eta[2]), "yaw": float(eta[5])}
+    tb = float(c.t_b_s or 0.0)
+    for n, leg in enumerate(profile.mission.legs):
+        tb = leg.t_b_s if leg.t_b_s is not None else tb
+        for axis, i, v in (("z", 2, leg.depth), ("yaw", 5, None if leg.heading_deg is None
+                                                    else math.radians(leg.heading_deg))):
+            if v is None:
+                continue
+            e0 = at[axis] - v if axis == "z" else math.remainder(at[axis] - v, 2.0 * math.pi)
+            f = check_initial_error(axis, e0, tb, float(c.tau_limit[i]), alpha0=c.tbg.alpha0, delta=c.tbg.delta)
+            if not f.feasible:
+                return Check("legs", "fail", f"leg {n} (at {leg.at_s:g} s): {f.message.partition(': choose ')[0]}",
+                             f"give mission.legs[{n}] a larger t_b_s, or a nearer target")
+            at[axis] = v
+    return Check("legs", "ok", f"{len(profile.mission.legs)} legs, each reachable by its t_b")

@@ -31,6 +31,7 @@ from gcs.profile.sections import (
     DepthHealthConfig,
     DifferentiatorConfig,
     EstimatorConfig,
+    Leg,
     LoggingConfig,
     LoopConfig,
     MissionConfig,
@@ -53,7 +54,7 @@ from gcs.profile.yaml_io import (
 
 __all__ = [
     "AXES", "ProfileError", "Endpoint", "parse_endpoint", "ConnectionConfig", "OutputConfig", "LoopConfig",
-    "MissionConfig", "ControllerConfig", "PIDGains", "SMCGains", "TBGConfig", "DifferentiatorConfig",
+    "Leg", "MissionConfig", "ControllerConfig", "PIDGains", "SMCGains", "TBGConfig", "DifferentiatorConfig",
     "EstimatorConfig", "DepthHealthConfig", "TrajectoryConfig", "ConstantRef", "HoldRef", "SinusoidRef", "MoveRef",
     "WaypointsRef", "AlongPathRef", "CircleRef", "LawnmowerRef", "SafetyConfig", "LoggingConfig", "SimConfig",
     "Profile", "load_profile", "parse_profile", "profile_to_dict", "dump_profile", "parse_overrides", "fleet_members",

@@ -11,6 +11,7 @@ from pydantic import BeforeValidator, Field, ValidationInfo, field_serializer, f
 from pydantic.dataclasses import dataclass
 
 from gcs.link.endpoint import Endpoint, parse_endpoint
+from gcs.profile.legs import Leg, legs_flyable, legs_in_order
 from gcs.profile.models import (
     AXES,
     CHECK_DEFAULT,
@@ -118,6 +119,12 @@ class MissionConfig(Section):
     disarm_at_end: Flag = True
     depth_source: DepthSource = "scaled_pressure2"
     ready_timeout_s: Positive = 30.0  # s to wait for the vehicle's EKF before refusing (gcs.runtime.readiness)
+    legs: tuple[Leg, ...] = ()  # new targets at mission times, each reached at its t_b (issue 22)
+
+    @model_validator(mode="after")
+    def _legs_in_order(self) -> Self:
+        legs_in_order(self.legs, self.duration_s)
+        return self
 
     @property
     def length_text(self) -> str:
@@ -434,6 +441,7 @@ class Profile(Section):
         for i, (_, v) in enumerate(z.points if isinstance(z, WaypointsRef) else ()):
             if not lo <= v <= hi:
                 fail(f"depth {v:g} m is {env}", "trajectory", "z", "points", i, 1)
+        legs_flyable(self.mission.legs, lo, hi, env, self.controller.axes)
         # The sim section only matters for dry runs; there, starting outside would stop the run at once.
         if self.connection.url == "sitl" and not lo <= self.sim.initial_depth_m <= hi:
             fail(f"{self.sim.initial_depth_m:g} m is {env} (dry run)", "sim", "initial_depth_m")

@@ -38,7 +38,7 @@ from gcs.runtime.record import (
 )
 from gcs.runtime.sample_loop import SampleLoop
 from gcs.runtime.session import Session, SessionError
-from gcs.runtime.targets import Restart, retargeted, start_warnings, target_command
+from gcs.runtime.targets import Restart, leg_command, retargeted, start_warnings, target_command
 from gcs.vehicle import VehicleError
 
 __all__ = ["Mission", "MissionError", "LoopStats", "StepSnapshot", "StepRecord", "Restart"]
@@ -85,6 +85,7 @@ class Mission:
         self.last: StepRecord | None = None  #: the last step's record
         self._stop_reason: str | None = None
         self._command: Restart | None = None
+        self._legs = list(plan.profile.mission.legs)  # still to fly, in order
         self._reboots_at_start = 0
         self._was_armed = False
         session.note_listeners.append(self._log_event)  # the session's warnings reach events.log
@@ -354,6 +355,10 @@ class Mission:
         prev = self.last
         meas = st.telemetry.read()
         est = st.estimator.update(meas)
+        if self._legs and prev is not None and t_m >= self._legs[0].at_s:  # the profile's next leg
+            self._command, line = leg_command(self.profile, self.plan.axis_mask, st.controller.tb_s, prev.eta,
+                                              self._legs.pop(0))
+            self.note(line)
         cmd, self._command = (self._command, None) if prev is not None else (None, self._command)
         if cmd is not None and cmd.targets:  # the new set points first: the restart converges on them
             st.reference.retarget(est, lambda ref: retargeted(ref, t_m, est.eta, cmd.targets, cmd.ramp_s))

@@ -16,10 +16,10 @@ from dataclasses import dataclass
 
 from gcs.control import DOF, YAW, Constant, Reference6, SmoothMove, Trajectory, Z, wrap_pi
 from gcs.control.feasibility import ReferenceBound, check_initial_error
-from gcs.profile import Profile
+from gcs.profile import Leg, Profile
 from gcs.runtime.stages import ANGLES, BoolVec, Vec
 
-__all__ = ["Restart", "target_command", "retargeted", "start_warnings", "DEFAULT_RAMP_S"]
+__all__ = ["Restart", "target_command", "leg_command", "retargeted", "start_warnings", "DEFAULT_RAMP_S"]
 
 @dataclass(frozen=True, slots=True)
 class Restart:
@@ -114,3 +114,15 @@ def start_warnings(profile: Profile, axis_mask: BoolVec, tb_s: float | None, ref
             if not f.feasible:
                 out.append(f.message)
     return out
+
+
+def leg_command(profile: Profile, axis_mask: BoolVec, tb_now_s: float | None, last_eta: Vec | None,
+                leg: Leg) -> tuple[Restart | None, str]:
+    """:func:`target_command` for a profile's ``mission.legs`` entry; a leg it refuses is not
+    flown (None) and the line says why (the mission holds the target it has)."""
+    heading = None if leg.heading_deg is None else math.radians(leg.heading_deg)
+    try:
+        cmd, line = target_command(profile, axis_mask, tb_now_s, last_eta, leg.depth, heading, leg.t_b_s)
+    except ValueError as exc:
+        return None, f"leg at {leg.at_s:g} s not flown: {exc}"
+    return cmd, f"leg at {leg.at_s:g} s: {line}"

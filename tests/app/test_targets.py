@@ -96,3 +96,35 @@ def test_targets_the_mission_cannot_meet_are_refused_with_the_reason():
         target_command(weak, mask, 5.0, eta, None, math.radians(270.0), 1.0)
     cmd, _ = target_command(weak, mask, 5.0, eta, None, math.radians(270.0), 30.0)
     assert cmd.targets == ((5, math.radians(270.0)),) and cmd.tb_s == 30.0
+
+
+def test_a_profile_flies_its_legs_each_reached_at_its_t_b(tmp_path):
+    legs = [{"at_s": 5.0, "depth": 0.5, "t_b_s": 4.0}, {"at_s": 14.0, "heading_deg": 330.0}]
+    prof = _hold(**{"mission.legs": legs})
+    res = asyncio.run(dry_run_async(prof, tmp_path))
+    assert res.reason == "mission complete"
+    s, _ = read_csv(res.run_dir / "telemetry.csv")
+    events = (res.run_dir / "events.log").read_text()
+    assert "leg at 5 s: target depth 0.50 m: from the next step, reached by t_b = 4 s" in events
+    # no t_b of its own: the one in force, the first leg's
+    assert "leg at 14 s: target heading 330°: from the next step, reached by t_b = 4 s" in events
+    t = s["t_s"]
+    z_err = np.abs(s["depth_est_m"] - 0.5)[(t >= 5.0 + 4.0) & (t < 14.0)]
+    y_err = np.abs((s["yaw_deg"] - 330.0 + 180.0) % 360.0 - 180.0)[t >= 14.0 + 4.0 + 0.05]
+    assert z_err.max() < 0.02 and y_err.max() < 2.0
+    assert np.abs(s["depth_est_m"] - 0.5)[t >= 14.0].max() < 0.02  # the heading leg kept the depth
+    assert load_profile(res.run_dir / "profile.yaml").mission.legs == prof.mission.legs  # the run says what it flew
+
+
+@pytest.mark.parametrize("legs, where, problem", [
+    ([{"at_s": 5.0}], "mission.legs[0]", "a leg needs a depth and/or a heading_deg"),
+    ([{"at_s": 5.0, "depth": 0.5}, {"at_s": 5.0, "depth": 0.6}], "mission.legs[1].at_s", "is not after"),
+    ([{"at_s": 30.0, "depth": 0.5}], "mission.legs[0].at_s", "the mission (25 s) is over"),
+    ([{"at_s": 5.0, "depth": 2.0}], "mission.legs[0].depth", "outside the safety envelope"),
+    ([{"at_s": 5.0, "depth": 0.5, "speed": 1}], "mission.legs[0].speed", "unknown key"),
+])
+def test_legs_the_mission_could_not_fly_are_refused_when_the_profile_loads(tmp_path, legs, where, problem):
+    from gcs.profile import ProfileError
+
+    with pytest.raises(ProfileError, match=re.escape(where) + ".*" + re.escape(problem)):
+        _hold(**{"mission.legs": legs})

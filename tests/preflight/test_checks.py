@@ -21,7 +21,7 @@ from .conftest import BOOTED, PROFILES, Station, check, drop_tx, set_param, tune
 ALL_OK_NAMES = ["vehicle", "gcs sysid", "signing", "ekf", "boot", "signal ATTITUDE", "signal SCALED_PRESSURE2",
                 "signal SERVO_OUTPUT_RAW", "signal SYS_STATUS", "signal SCALED_IMU2", "depth sensor", "positioning",
                 "stations", "one pilot", "rates restored", "failsafe pilot", "failsafe gcs", "pilot gain",
-                "override timeout", "battery", "start depth", "start heading", "envelope"]
+                "override timeout", "battery", "start depth", "start heading", "envelope", "legs"]
 
 
 def only_changed(res, expected: dict[str, str]) -> None:
@@ -360,3 +360,14 @@ def test_a_second_pilot_the_vehicle_obeys_fails_naming_it_and_one_it_ignores_war
     other = check(booted, during=(Station(sysid=250, request_streams=False, pilot=True),))
     only_changed(other, {"one pilot": "warn"})
     assert "ignored by the vehicle (it obeys sysid 255 only)" in other.line("one pilot").seen
+
+
+def test_a_leg_its_t_b_cannot_reach_fails_naming_it_and_a_longer_one_passes():
+    weak = {"z": 80, "roll": 8, "yaw": 1.0}  # N·m: a weak heading clamp
+    legs = [{"at_s": 5.0, "depth": 0.4}, {"at_s": 20.0, "heading_deg": 60.0, "t_b_s": 1.0}]
+    res = check(tuned(controller__tau_limit=weak, mission__legs=legs))  # starts at 240: 180 deg to turn
+    only_changed(res, {"legs": "fail"})
+    c = res.line("legs")
+    assert c.seen.startswith("leg 1 (at 20 s): heading error 180° needs t_b >=") and "mission.legs[1]" in c.action
+    legs[1]["t_b_s"] = 30.0
+    assert check(tuned(controller__tau_limit=weak, mission__legs=legs)).line("legs").level == "ok"

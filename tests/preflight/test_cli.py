@@ -25,11 +25,11 @@ def test_preflight_against_python_m_sitl_prints_the_checklist_and_exits_0():
         assert r.returncode == 0, r.stdout + r.stderr
         lines = r.stdout.strip().splitlines()
         assert all(line.startswith("OK ") for line in lines[:-1]), r.stdout
-        assert lines[-1].startswith(f"preflight of tuned-smcft-50hz on {url}: 23 ok, 0 warn, 0 fail")
+        assert lines[-1].startswith(f"preflight of tuned-smcft-50hz on {url}: 24 ok, 0 warn, 0 fail")
         j = gcs("preflight", "--connect", url, "--json")
         assert j.returncode == 0, j.stderr
         out = json.loads(j.stdout)
-        assert out["ok"] is True and out["counts"] == {"ok": 23, "warn": 0, "fail": 0}
+        assert out["ok"] is True and out["counts"] == {"ok": 24, "warn": 0, "fail": 0}
         assert out["rates_hz"]["ATTITUDE"]["asked"] == 50.0
         assert out["rates_hz"]["ATTITUDE"]["seen"] == pytest.approx(50.0, rel=0.1)
         assert {c["name"] for c in out["checks"]} >= {"vehicle", "gcs sysid", "signal ATTITUDE", "battery"}
@@ -65,4 +65,4 @@ def test_gcs_run_refuses_with_the_failing_line_and_logs_a_skip(tmp_path):
                 "--set", "connection.gcs_sysid=200", "--tb", "2", "--set", "mission.duration_s=2")
         assert r.returncode == 0, r.stdout + r.stderr
         events = next((tmp_path / "c").rglob("events.log")).read_text()
-        assert "preflight: 23 ok, 0 warn, 0 fail" in events
+        assert "preflight: 24 ok, 0 warn, 0 fail" in events

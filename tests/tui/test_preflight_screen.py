@@ -70,4 +70,4 @@ async def test_passing_checks_stay_out_of_the_way(tuned_profile, make_app):
         app.refresh_panels()
         assert not isinstance(app.screen, ChecklistScreen)
         line = app.query_one("#preflight")
-        assert line.display and not line.has_class("-bad") and "23 ok, 0 warn, 0 fail" in str(line.render())
+        assert line.display and not line.has_class("-bad") and "24 ok, 0 warn, 0 fail" in str(line.render())
