@@ -1,0 +1,144 @@
+"""Hold and drive, measured (issue 22): changes of target that arrive at t_b.
+
+Run: ``python benchmarks/drive.py [--seeds 3] [--firmware]``. Flies
+``profiles/hold-smcft-50hz.yaml`` with these ``mission.legs`` (mission times in s):
+
+=======  ======================================  ====
+at 2     depth 0.5 m, t_b 5 s (dive from the surface)
+at 14    depth 0.8 m, t_b 2 s                    the issue's 0.5 -> 0.8 m, t_b 2 s
+at 26    depth 0.5 m, t_b 5 s                    back
+at 38    depth 0.8 m, t_b 5 s                    the issue's 0.5 -> 0.8 m, t_b 5 s
+at 50    heading +90 deg, t_b 5 s                the issue's heading +90 deg
+=======  ======================================  ====
+
+on the embedded simulator (seeds 0..N-1, powered on at the surface as a real vehicle is)
+and, with ``--firmware`` and ``ARDUSUB_SITL_RUN`` set, on the real ArduSub firmware on this
+project's physics (``gcs run``, seed 0). For each scored leg it prints when the error
+entered its band (2 cm / 2 deg) for good, in s after the leg, beside its t_b, and the
+overshoot past the target, beside ArduSub ALT_HOLD's figures quoted in the issue (4.7
+SITL: depth 0.5 -> 0.8 m within 2 cm after 0.65 s, overshoot 1.1-1.9 cm; heading +90 deg
+within 2 deg for good from 13.7-17.2 s, overshoot 3.4-6.6 deg). The issue's targets: inside
+from t_b (+- one period), overshoot <= 0.5 cm / 1 deg.
+
+The stick scenarios of the issue's table (surge, sway, stick release, takeover) need the
+pilot's axes, not built yet: this prints the target rows only.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from gcs.profile import dump_profile, load_profile  # noqa: E402
+from gcs.report.runs import read_csv  # noqa: E402
+from gcs.runtime.runner import dry_run  # noqa: E402
+
+LEGS = [{"at_s": 2.0, "depth": 0.5, "t_b_s": 5.0}, {"at_s": 14.0, "depth": 0.8, "t_b_s": 2.0},
+        {"at_s": 26.0, "depth": 0.5, "t_b_s": 5.0}, {"at_s": 38.0, "depth": 0.8, "t_b_s": 5.0},
+        {"at_s": 50.0, "heading_deg": None, "t_b_s": 5.0}]  # heading: +90 deg from the start, set per run
+SCORED = {1: "depth 0.5 -> 0.8 m, t_b 2 s", 3: "depth 0.5 -> 0.8 m, t_b 5 s", 4: "heading +90 deg, t_b 5 s"}
+ARDUSUB = {1: "within 2 cm after 0.65 s, overshoot 1.1-1.9 cm", 3: "within 2 cm after 0.65 s, overshoot 1.1-1.9 cm",
+           4: "within 2 deg from 13.7-17.2 s, overshoot 3.4-6.6 deg"}
+DURATION_S = 62.0
+
+
+@dataclass
+class Leg:
+    inside_from_s: float  #: s after the leg from which the error stays inside its band (inf: never)
+    overshoot: float  #: past the target, cm or deg
+    t_b_s: float
+
+
+def profile(start_heading_deg: float, **over: object):
+    legs = [dict(leg) for leg in LEGS]
+    legs[-1]["heading_deg"] = (start_heading_deg + 90.0) % 360.0
+    return load_profile(ROOT / "profiles/hold-smcft-50hz.yaml",
+                        overrides={"mission.duration_s": DURATION_S, "mission.legs": legs, **over})
+
+
+def score(run_dir: Path, legs: list[dict]) -> dict[int, Leg]:
+    s, _ = read_csv(run_dir / "telemetry.csv")
+    t = s["t_s"]
+    out = {}
+    for k in SCORED:
+        leg, end = legs[k], (legs[k + 1]["at_s"] if k + 1 < len(legs) else t[-1])
+        win = (t >= leg["at_s"]) & (t < end)
+        if leg.get("depth") is not None:
+            z = s["depth_est_m"] if np.isfinite(s["depth_est_m"]).any() else s["depth_m"]
+            err, band, scale = z[win] - leg["depth"], 0.02, 100.0
+            sign = 1.0  # deeper than the target is past it (each scored depth leg goes down)
+        else:
+            err = (s["yaw_deg"][win] - leg["heading_deg"] + 180.0) % 360.0 - 180.0
+            band, scale, sign = 2.0, 1.0, 1.0
+        out_idx = np.nonzero(np.abs(err) > band)[0]
+        tt = t[win] - leg["at_s"]
+        inside = 0.0 if out_idx.size == 0 else (math.inf if out_idx[-1] == err.size - 1 else float(tt[out_idx[-1] + 1]))
+        out[k] = Leg(inside, max(0.0, float(np.max(sign * err))) * scale, float(leg["t_b_s"]))
+    return out
+
+
+def embedded(seed: int) -> dict[int, Leg]:
+    p = profile(240.0, **{"sim.seed": seed, "sim.initial_depth_m": 0.0})  # the simulator starts at 240 deg
+    with tempfile.TemporaryDirectory() as d:
+        return score(dry_run(p, d).run_dir, _legs(p))
+
+
+def _legs(p) -> list[dict]:
+    return [{"at_s": leg.at_s, "depth": leg.depth, "heading_deg": leg.heading_deg, "t_b_s": leg.t_b_s}
+            for leg in p.mission.legs]
+
+
+def firmware() -> dict[int, Leg] | str:
+    from tests.firmware.harness import Firmware, fly, run_script
+
+    if run_script() is None:
+        return "ARDUSUB_SITL_RUN not set"
+    # the firmware's JSON physics starts at heading 0 (north)
+    p = profile(0.0)
+    with tempfile.TemporaryDirectory() as d:
+        f = Path(d) / "drive.yaml"
+        f.write_text(dump_profile(p))
+        with Firmware(3, "json", physics_args=("--seed", "0", "--initial-depth", "0")) as fw:
+            flight = fly(f, fw.url, Path(d) / "runs", extra=("--skip-preflight",))
+        if flight.run_dir is None:
+            return f"not flown: {flight.output.strip().splitlines()[-1:]}"
+        return score(flight.run_dir, _legs(p))
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0] if __doc__ else None)
+    ap.add_argument("--seeds", type=int, default=3)
+    ap.add_argument("--firmware", action="store_true", help="also fly the real firmware (ARDUSUB_SITL_RUN)")
+    a = ap.parse_args(argv)
+    rows = {f"embedded s{s}": embedded(s) for s in range(a.seeds)}
+    if a.firmware:
+        fw = firmware()
+        if isinstance(fw, str):
+            print(f"firmware: {fw}")
+        else:
+            rows["firmware s0"] = fw
+    print(f"{'scenario':<30} {'run':<12} {'inside from':>11} {'t_b':>5} {'overshoot':>10}   ArduSub ALT_HOLD")
+    ok = True
+    for k, name in SCORED.items():
+        unit = "deg" if "heading" in name else "cm"
+        cap = 1.0 if unit == "deg" else 0.5
+        for run, legs in rows.items():
+            leg = legs[k]
+            good = leg.inside_from_s <= leg.t_b_s + 0.02 + 1e-9 and leg.overshoot <= cap
+            ok &= good
+            print(f"{name:<30} {run:<12} {leg.inside_from_s:>9.2f} s {leg.t_b_s:>4g}s {leg.overshoot:>6.2f} {unit:<3}"
+                  f"   {ARDUSUB[k]}{'' if good else '   <- misses inside-from-t_b / overshoot cap'}")
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
