@@ -86,10 +86,23 @@ def score(run_dir: Path, legs: list[dict]) -> dict[int, Leg]:
     return out
 
 
-def embedded(seed: int) -> dict[int, Leg]:
+def at_rest(run_dir: Path, legs: list[dict]) -> tuple[float, float, float]:
+    """Holding 0.5 m after the third leg (from its t_b + 1 s to the next leg): depth std (cm),
+    heading std (deg) and heading creep (deg/s, the slope of a line through it)."""
+    s, _ = read_csv(run_dir / "telemetry.csv")
+    t = s["t_s"]
+    a, b = legs[2]["at_s"] + legs[2]["t_b_s"] + 1.0, legs[3]["at_s"]
+    win = (t >= a) & (t < b)
+    z = s["depth_est_m"] if np.isfinite(s["depth_est_m"]).any() else s["depth_m"]
+    yaw = np.degrees(np.unwrap(np.radians(s["yaw_deg"][win])))
+    return float(np.std(z[win]) * 100.0), float(np.std(yaw)), float(abs(np.polyfit(t[win], yaw, 1)[0]))
+
+
+def embedded(seed: int) -> dict:
     p = profile(240.0, **{"sim.seed": seed, "sim.initial_depth_m": 0.0})  # the simulator starts at 240 deg
     with tempfile.TemporaryDirectory() as d:
-        return score(dry_run(p, d).run_dir, _legs(p))
+        run = dry_run(p, d).run_dir
+        return {**score(run, _legs(p)), "rest": at_rest(run, _legs(p))}
 
 
 def _legs(p) -> list[dict]:
@@ -97,7 +110,7 @@ def _legs(p) -> list[dict]:
             for leg in p.mission.legs]
 
 
-def firmware() -> dict[int, Leg] | str:
+def firmware() -> dict | str:
     from tests.firmware.harness import Firmware, fly, run_script
 
     if run_script() is None:
@@ -111,7 +124,7 @@ def firmware() -> dict[int, Leg] | str:
             flight = fly(f, fw.url, Path(d) / "runs", extra=("--skip-preflight",))
         if flight.run_dir is None:
             return f"not flown: {flight.output.strip().splitlines()[-1:]}"
-        return score(flight.run_dir, _legs(p))
+        return {**score(flight.run_dir, _legs(p)), "rest": at_rest(flight.run_dir, _legs(p))}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -137,6 +150,14 @@ def main(argv: list[str] | None = None) -> int:
             ok &= good
             print(f"{name:<30} {run:<12} {leg.inside_from_s:>9.2f} s {leg.t_b_s:>4g}s {leg.overshoot:>6.2f} {unit:<3}"
                   f"   {ARDUSUB[k]}{'' if good else '   <- misses inside-from-t_b / overshoot cap'}")
+    print(f"\n{'holding 0.5 m (6 s)':<30} {'run':<12} {'depth std':>10} {'heading std':>12} {'creep':>11}"
+          "   ArduSub ALT_HOLD at rest")
+    for run, legs in rows.items():
+        z, y, creep = legs["rest"]
+        good = creep <= 0.05
+        ok &= good
+        print(f"{'':<30} {run:<12} {z:>7.2f} cm {y:>8.3f} deg {creep:>6.3f} deg/s   0.37-0.46 cm, 0.03-0.04 deg, "
+              f"creep 0.1-0.3 deg/s{'' if good else '   <- creep over 0.05 deg/s'}")
     return 0 if ok else 1
 
 
