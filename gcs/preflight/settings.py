@@ -20,7 +20,7 @@ from gcs.control.feasibility import WU2018_YAW, ReferenceBound, check_initial_er
 from gcs.control.predict import BAND_FROM, Prediction, predict_tb, smallest_holding_tb
 from gcs.control.trajectory import Trajectory
 from gcs.preflight.checks import Check, Observation
-from gcs.profile import Profile
+from gcs.profile import HoldRef, Profile
 from gcs.runtime.build import build_controller, build_reference
 
 __all__ = ["legs", "pilot_failsafe", "gcs_failsafe", "pilot_gain", "override_time", "battery", "start_depth",
@@ -43,6 +43,9 @@ MIN_PILOT_TIMEOUT_S = 1.0
 #: (ArduPilot SITL's default baro noise, +-0.2 m, is far beyond it: the depth-noise check
 #: says so first.)
 ABOVE_SURFACE_M = 0.05
+#: a hold that starts shallower than this (m) holds the surface: the vehicle (its top ~5 cm above
+#: the Bar30) breaks it there, its buoyancy changes with every wave, and the hold bobs
+SURFACE_HOLD_M = 0.05
 
 
 def _missing(name: str, *params: str) -> Check:
@@ -281,6 +284,12 @@ def start_depth(obs: Observation, profile: Profile) -> Check:
     below = calibrated_below(obs, d[0], d[1]) if d is not None else None
     if below is not None:
         return Check("start depth", "fail", *below)
+    legs = profile.mission.legs
+    if (d is not None and d[0] < SURFACE_HOLD_M and isinstance(profile.trajectory.z, HoldRef)
+            and not (legs and legs[0].depth is not None)):
+        return Check("start depth", "warn", f"depth {d[0]:.2f} m ({d[1]}): a hold here holds the surface, where "
+                     "the vehicle's buoyancy changes as it breaks it and it bobs",
+                     "dive first (in the TUI t: depth=0.5), or give mission.legs a first depth")
     return _start(obs, profile, "z", 2, d[0] if d else 0.0)
 
 

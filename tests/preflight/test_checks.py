@@ -371,3 +371,17 @@ def test_a_leg_its_t_b_cannot_reach_fails_naming_it_and_a_longer_one_passes():
     assert c.seen.startswith("leg 1 (at 20 s): heading error 180° needs t_b >=") and "mission.legs[1]" in c.action
     legs[1]["t_b_s"] = 30.0
     assert check(tuned(controller__tau_limit=weak, mission__legs=legs)).line("legs").level == "ok"
+
+
+def test_a_hold_started_at_the_surface_warns_and_a_first_depth_leg_clears_it():
+    from .conftest import PROFILES
+
+    def hold(**over):
+        return load_profile(PROFILES / "hold-smcft-50hz.yaml", overrides={**BOOTED, "sim.initial_depth_m": 0.0,
+                                                                          **over})
+    c = check(hold()).line("start depth")
+    assert c.level == "warn" and "a hold here holds the surface" in c.seen and "t: depth=0.5" in c.action
+    leg = check(hold(**{"mission.legs": [{"at_s": 1.0, "depth": 0.5}]})).line("start depth")
+    assert leg.level == "ok", leg.line()
+    deep = check(hold(**{"sim.initial_depth_m": 0.4})).line("start depth")
+    assert deep.level == "ok", deep.line()
