@@ -22,6 +22,7 @@ from gcs.control.trajectory import Trajectory
 from gcs.preflight.checks import Check, Observation
 from gcs.profile import HoldRef, Profile
 from gcs.runtime.build import build_controller, build_reference
+from gcs.runtime.targets import change_feasibility
 
 __all__ = ["legs", "pilot_failsafe", "gcs_failsafe", "pilot_gain", "override_time", "battery", "start_depth",
            "start_heading", "envelope", "BATTERY_TOLERANCE_V", "MIN_PILOT_TIMEOUT_S", "ABOVE_SURFACE_M",
@@ -327,19 +328,16 @@ def legs(obs: Observation, profile: Profile) -> Check:
         return Check("legs", "ok", "none in this profile")
     if c.type != "smcft":
         return Check("legs", "ok", f"{len(profile.mission.legs)} legs ({c.type}: each a t_b-long smooth reference)")
-    eta = _eta_now(obs, profile)
-    at = {"z": float(eta[2]), "yaw": float(eta[5])}
+    at = [float(v) for v in _eta_now(obs, profile)]  # where each change of target starts (m, rad)
     tb = float(c.t_b_s or 0.0)
     for n, leg in enumerate(profile.mission.legs):
         tb = leg.t_b_s if leg.t_b_s is not None else tb
-        for axis, i, v in (("z", 2, leg.depth), ("yaw", 5, None if leg.heading_deg is None
-                                                    else math.radians(leg.heading_deg))):
+        for i, v in ((2, leg.depth), (5, leg.heading_rad)):
             if v is None:
                 continue
-            e0 = at[axis] - v if axis == "z" else math.remainder(at[axis] - v, 2.0 * math.pi)
-            f = check_initial_error(axis, e0, tb, float(c.tau_limit[i]), alpha0=c.tbg.alpha0, delta=c.tbg.delta)
+            f = change_feasibility(profile, i, at[i], v, tb)
             if not f.feasible:
                 return Check("legs", "fail", f"leg {n} (at {leg.at_s:g} s): {f.message.partition(': choose ')[0]}",
                              f"give mission.legs[{n}] a larger t_b_s, or a nearer target")
-            at[axis] = v
+            at[i] = v
     return Check("legs", "ok", f"{len(profile.mission.legs)} legs, each reachable by its t_b")

@@ -23,6 +23,11 @@ class Leg(Section):
     heading_deg: Annotated[float | None, STRICT, expect("a number or null")] = None
     t_b_s: Annotated[float | None, STRICT, Field(gt=0), expect("a positive number or null")] = None
 
+    @property
+    def heading_rad(self) -> float | None:
+        """``heading_deg`` in rad (None: no heading)."""
+        return None if self.heading_deg is None else math.radians(self.heading_deg)
+
     @model_validator(mode="after")
     def _some_target(self) -> Self:
         if self.depth is None and self.heading_deg is None:

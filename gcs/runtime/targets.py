@@ -14,12 +14,14 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from gcs.control import DOF, YAW, Constant, Reference6, SmoothMove, Trajectory, Z, wrap_pi
-from gcs.control.feasibility import ReferenceBound, check_initial_error
+from gcs.control import DOF, YAW, Constant, Reference6, SmoothMove, Trajectory, Z, angle_error, wrap_pi
+from gcs.control.feasibility import Feasibility, ReferenceBound, check_initial_error
 from gcs.profile import Leg, Profile
 from gcs.runtime.stages import ANGLES, BoolVec, Vec
 
-__all__ = ["Restart", "target_command", "leg_command", "retargeted", "start_warnings", "DEFAULT_RAMP_S"]
+__all__ = ["Restart", "change_feasibility", "target_command", "leg_command", "retargeted", "start_warnings",
+           "DEFAULT_RAMP_S"]
+
 
 @dataclass(frozen=True, slots=True)
 class Restart:
@@ -35,6 +37,16 @@ class Restart:
 
 #: the time a PID or ASMC target's smooth reference takes when no t_b is given (s)
 DEFAULT_RAMP_S = 5.0
+
+
+def change_feasibility(profile: Profile, axis: int, now: float, target: float, tb_s: float) -> Feasibility:
+    """Can the SMC-FT take axis ``axis`` (Z or YAW) from ``now`` to ``target`` (m or rad) in
+    ``tb_s`` (s) within its tau_limit? (:func:`check_initial_error`, nominal plant; the
+    heading's error wrapped.)"""
+    c = profile.controller
+    e0 = now - target if axis == Z else float(angle_error(now, target))
+    return check_initial_error("z" if axis == Z else "yaw", e0, tb_s, float(c.tau_limit[axis]),
+                               alpha0=c.tbg.alpha0, delta=c.tbg.delta)
 
 
 def target_command(profile: Profile, axis_mask: BoolVec, tb_now_s: float | None, last_eta: Vec | None,
@@ -69,9 +81,7 @@ def target_command(profile: Profile, axis_mask: BoolVec, tb_now_s: float | None,
         raise ValueError(f"t_b must be a finite duration > 0 s, got {tb}")
     if c.type == "smcft" and last_eta is not None and tb is not None:
         for i, v in targets:
-            e0 = float(last_eta[i]) - v
-            f = check_initial_error("z" if i == Z else "yaw", e0 if i == Z else math.remainder(e0, 2 * math.pi), tb,
-                                    float(c.tau_limit[i]), alpha0=c.tbg.alpha0, delta=c.tbg.delta)
+            f = change_feasibility(profile, i, float(last_eta[i]), v, tb)
             if not f.feasible:
                 raise ValueError(f.message)
     ramp = None if c.type == "smcft" else (tb if tb is not None else DEFAULT_RAMP_S)
@@ -120,9 +130,8 @@ def leg_command(profile: Profile, axis_mask: BoolVec, tb_now_s: float | None, la
                 leg: Leg) -> tuple[Restart | None, str]:
     """:func:`target_command` for a profile's ``mission.legs`` entry; a leg it refuses is not
     flown (None) and the line says why (the mission holds the target it has)."""
-    heading = None if leg.heading_deg is None else math.radians(leg.heading_deg)
     try:
-        cmd, line = target_command(profile, axis_mask, tb_now_s, last_eta, leg.depth, heading, leg.t_b_s)
+        cmd, line = target_command(profile, axis_mask, tb_now_s, last_eta, leg.depth, leg.heading_rad, leg.t_b_s)
     except ValueError as exc:
         return None, f"leg at {leg.at_s:g} s not flown: {exc}"
     return cmd, f"leg at {leg.at_s:g} s: {line}"
