@@ -313,13 +313,15 @@ class ReferenceStage:
         self._waiting = not (self._anchored | ~self.axis_mask).all()
         return ref
 
+    def _current(self, est: Estimate) -> Reference6:
+        return self._anchored_reference(est) if self._waiting or self.reference is None else self.reference
+
     def retarget(self, est: Estimate, change: Callable[[Reference6], Reference6]) -> None:
         """The reference becomes ``change(reference)``, anchored on ``est`` first (new set points)."""
-        ref = self._anchored_reference(est) if self._waiting or self.reference is None else self.reference
-        self.reference = change(ref)
+        self.reference = change(self._current(est))
 
     def track(self, t_s: float, est: Estimate) -> Tracking:
-        ref = self._anchored_reference(est) if self._waiting or self.reference is None else self.reference
+        ref = self._current(est)
         d, d_dot, _ = ref.sample_floats(t_s)
         # plain floats: the same subtractions (angles wrapped) as on the arrays, cheaper at n = 6
         eta, eta_dot = est.eta, est.eta_dot
