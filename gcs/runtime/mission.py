@@ -356,8 +356,9 @@ class Mission:
         meas = st.telemetry.read()
         est = st.estimator.update(meas)
         if self._legs and prev is not None and t_m >= self._legs[0].at_s:  # the profile's next leg
-            self._command, line = leg_command(self.profile, self.plan.axis_mask, st.controller.tb_s, prev.eta,
-                                              self._legs.pop(0))
+            leg_cmd, line = leg_command(self.profile, self.plan.axis_mask, st.controller.tb_s, prev.eta,
+                                        self._legs.pop(0))
+            self._command = leg_cmd or self._command  # a leg not flown leaves a pending command as it is
             self.note(line)
         cmd, self._command = (self._command, None) if prev is not None else (None, self._command)
         if cmd is not None and cmd.targets:  # the new set points first: the restart converges on them

@@ -128,3 +128,25 @@ def test_legs_the_mission_could_not_fly_are_refused_when_the_profile_loads(tmp_p
 
     with pytest.raises(ProfileError, match=re.escape(where) + ".*" + re.escape(problem)):
         _hold(**{"mission.legs": legs})
+
+
+def test_a_leg_not_flown_leaves_the_operators_pending_target_as_it_is(tmp_path):
+    weak = {"z": 80, "roll": 8, "yaw": 0.5}  # a heading clamp no 180 deg turn in 1 s fits
+    prof = _hold(**{"controller.tau_limit": weak, "loop.trigger": "fixed",  # steps every 20 ms from t = 0
+                    "mission.legs": [{"at_s": 5.0, "heading_deg": 60.0, "t_b_s": 1.0}]})  # from 240 deg
+    said = []
+
+    def on_mission(m):
+        def give(rec):
+            if not said and rec.t_s >= 5.0 - 0.01:  # the step before the leg's: pending when the leg comes
+                said.append(rec.t_s)
+                m.set_target(0.3, None, 3.0)
+        m.observers.append(give)
+
+    res = asyncio.run(dry_run_async(prof, tmp_path, on_mission=on_mission))
+    events = (res.run_dir / "events.log").read_text()
+    assert "leg at 5 s not flown: heading error 180° needs t_b >=" in events, events
+    assert 4.99 <= said[0] < 5.0  # (the leg is taken at the first step from 5 s on: the next)
+    assert "with t_b = 3 s" in events  # the operator's target went on
+    s, _ = read_csv(res.run_dir / "telemetry.csv")
+    assert s["depth_d_m"][-1] == 0.3
