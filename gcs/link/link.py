@@ -126,7 +126,6 @@ class Link:
         self.vehicle_signs = False
         #: called once per (sysid, compid) of another ground station sending pilot input
         self.on_other_gcs: Callable[[int, int], None] | None = None
-        self._other_gcs_ids: set[tuple[int, int]] = set()
         #: (sysid, compid) of another station -> (message type, receive time s) of its last pilot input
         self.other_pilots: dict[tuple[int, int], tuple[str, float]] = {}
         self._sent_pilot: deque[bytes] = deque(maxlen=_ECHO_MEMORY)
@@ -199,10 +198,11 @@ class Link:
             return  # our own frame, back from a router or a broadcast bus
         src, comp = msg.get_srcSystem(), msg.get_srcComponent()
         self.stats.other_gcs[src] = t
-        if (src, comp) in self.other_pilots or len(self.other_pilots) < _MAX_OTHER_GCS_REPORTS:
-            self.other_pilots[(src, comp)] = (msg.get_type(), t)
-        if (src, comp) not in self._other_gcs_ids and len(self._other_gcs_ids) < _MAX_OTHER_GCS_REPORTS:
-            self._other_gcs_ids.add((src, comp))
+        new = (src, comp) not in self.other_pilots
+        if new and len(self.other_pilots) >= _MAX_OTHER_GCS_REPORTS:
+            return  # (a flood of sysids: counted in stats.other_gcs, not kept or reported each)
+        self.other_pilots[(src, comp)] = (msg.get_type(), t)
+        if new:
             log.warning("another ground station (sysid %d, compid %d) is sending %s", src, comp, msg.get_type())
             if self.on_other_gcs is not None:
                 self.on_other_gcs(src, comp)
