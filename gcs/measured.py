@@ -36,8 +36,8 @@ from gcs.errors import ReportError
 if TYPE_CHECKING:  # the preflight imports this module (its Observation keeps a Measured)
     from gcs.preflight.checks import Observation
 
-__all__ = ["STATE_ENV", "Measured", "state_dir", "vehicle_key", "load", "keys", "remember", "forget", "fit_run",
-           "remember_run", "after_run"]
+__all__ = ["STATE_ENV", "Measured", "state_dir", "vehicle_key", "key_of", "load", "keys", "remember", "forget",
+           "fit_run", "remember_run", "after_run"]
 
 STATE_ENV = "BLUEROV_GCS_STATE_DIR"
 _FORMAT = 1
@@ -57,6 +57,11 @@ def vehicle_key(hardware_uid: str | None, sysid: int | None) -> str:
     if hardware_uid:
         return f"uid-{hardware_uid}"
     return f"sysid-{sysid if sysid is not None else 0}"
+
+
+def key_of(obs: Observation) -> str:
+    """The key of the vehicle a pre-dive check saw (:func:`vehicle_key` of its hardware id and sysid)."""
+    return vehicle_key(obs.hardware_uid, obs.vehicle_sysid)
 
 
 @dataclass(frozen=True, slots=True)
@@ -124,10 +129,11 @@ def remember(key: str, fit: AxisFit, run_dir: str | Path, when: datetime | None 
     """Keep ``fit`` as the vehicle's measurement of its axis (replacing an older one)."""
     p = _path(key)
     old, problem = load(key)
-    axes = {} if problem else {a: {"fit": _fit_json(m.fit), "run_dir": m.run_dir, "measured_utc": m.measured_utc}
-                                for a, m in old.items()}
     stamp = (when or datetime.now(UTC)).astimezone(UTC).isoformat(timespec="seconds")
-    axes[fit.model.name] = {"fit": _fit_json(fit), "run_dir": str(run_dir), "measured_utc": stamp}
+    kept = {} if problem else old
+    kept[fit.model.name] = Measured(key, fit, str(run_dir), stamp)
+    axes = {a: {"fit": _fit_json(m.fit), "run_dir": m.run_dir, "measured_utc": m.measured_utc}
+            for a, m in kept.items()}
     p.parent.mkdir(parents=True, exist_ok=True)
     tmp = p.with_suffix(".tmp")
     tmp.write_text(json.dumps({"format": _FORMAT, "key": key, "axes": axes}, indent=2) + "\n", encoding="utf-8")
@@ -190,4 +196,4 @@ def after_run(obs: Observation | None, run_dir: str | Path | None) -> str | None
     who it is); None when there is nothing to fit or nobody to keep it for."""
     if obs is None or not obs.heard_vehicle or run_dir is None:
         return None
-    return remember_run(vehicle_key(obs.hardware_uid, obs.vehicle_sysid), run_dir)
+    return remember_run(key_of(obs), run_dir)

@@ -80,7 +80,7 @@ async def preflight(session: Session, profile: Profile) -> tuple[Observation, li
     """Observe the vehicle on ``session`` (opened if needed) and check it against ``profile``."""
     obs = await observe(session, profile)
     if obs.heard_vehicle:  # what earlier runs measured of it (gcs.measured: a file, read here at the edge)
-        obs.measured, obs.measured_problem = measured.load(measured.vehicle_key(obs.hardware_uid, obs.vehicle_sysid))
+        obs.measured, obs.measured_problem = measured.load(measured.key_of(obs))
     return obs, run_checks(obs, profile)
 
 
