@@ -72,17 +72,17 @@ def score(run_dir: Path, legs: list[dict]) -> dict[int, Leg]:
     for k in SCORED:
         leg, end = legs[k], (legs[k + 1]["at_s"] if k + 1 < len(legs) else t[-1])
         win = (t >= leg["at_s"]) & (t < end)
+        # each scored leg goes down or turns positive: past the target is a positive error
         if leg.get("depth") is not None:
             z = s["depth_est_m"] if np.isfinite(s["depth_est_m"]).any() else s["depth_m"]
             err, band, scale = z[win] - leg["depth"], 0.02, 100.0
-            sign = 1.0  # deeper than the target is past it (each scored depth leg goes down)
         else:
             err = (s["yaw_deg"][win] - leg["heading_deg"] + 180.0) % 360.0 - 180.0
-            band, scale, sign = 2.0, 1.0, 1.0
+            band, scale = 2.0, 1.0
         out_idx = np.nonzero(np.abs(err) > band)[0]
         tt = t[win] - leg["at_s"]
         inside = 0.0 if out_idx.size == 0 else (math.inf if out_idx[-1] == err.size - 1 else float(tt[out_idx[-1] + 1]))
-        out[k] = Leg(inside, max(0.0, float(np.max(sign * err))) * scale, float(leg["t_b_s"]))
+        out[k] = Leg(inside, max(0.0, float(np.max(err))) * scale, float(leg["t_b_s"]))
     return out
 
 

@@ -70,12 +70,8 @@ class Row:
 def sitl_baro_set(profile: Any) -> str:
     """``sim.depth_noise_m=...`` for one profile: per conversion, so that the mean of the
     conversions the simulator publishes as one value has :data:`SITL_BARO_SIGMA_M`."""
-    from sitl.params import SensorParams
-
-    sens = getattr(profile.sim, "sensors", None)
-    conv = float(getattr(sens, "depth_rate_hz", SensorParams().depth_rate_hz))
-    pub = float(getattr(sens, "depth_publish_rate_hz", SensorParams().depth_publish_rate_hz))
-    n = max(1.0, math.floor(conv / pub + 1e-9))
+    sens = profile.sim.sensors  # (sitl.params.SensorParams, its defaults where the profile says nothing)
+    n = max(1.0, math.floor(sens.depth_rate_hz / sens.depth_publish_rate_hz + 1e-9))
     return f"sim.depth_noise_m={SITL_BARO_SIGMA_M * math.sqrt(n):.5f}"
 
 
