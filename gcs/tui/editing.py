@@ -192,7 +192,7 @@ class EditingApp(App[int]):
             depth, heading_deg, tb = parse_target(event.value)
             self.say(self.operator.set_target(depth, None if heading_deg is None else math.radians(heading_deg), tb))
         except (EditRefused, CommandRefused) as err:
-            self.say(f"target {event.value.strip()!r} refused: {getattr(err, 'reason', err)}")
+            self.say(f"target {event.value.strip()!r} refused: {err.reason}")
         else:
             event.input.value = ""
         self._done_typing()
