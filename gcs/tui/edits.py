@@ -201,8 +201,8 @@ def with_assignments(profile: Profile, text: str) -> Profile:
     return with_values(profile, parse_assignments(text))
 
 
-#: the target field's keys -> (TargetCommand field, unit shown)
-_TARGET_KEYS = {"depth": "depth_m", "heading": "heading_deg", "tb": "tb_s"}
+#: the target field's keys: depth (m), heading (deg), tb (s)
+_TARGET_KEYS = ("depth", "heading", "tb")
 
 
 def parse_target(text: str) -> tuple[float | None, float | None, float | None]:
