@@ -5,155 +5,61 @@ y starboard, z down (Fossen 2011), origin at the centre of buoyancy (CO = CB).
 
 Every class is a frozen pydantic dataclass, so construction validates: unknown keys and bad
 values raise naming the key and what was expected. The profile's ``sim`` section is checked
-by these same types (``gcs.profile``). :meth:`_Params.from_dict` turns the first error into
+by these same types (``gcs.profile``). Their value types, error and base are
+:mod:`sitl.param_types`; :meth:`~sitl.param_types.Params.from_dict` turns the first error into
 ``ValueError("sim.vehicle.mass: expected a positive number, got -3")``.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import difflib
 import math
-from collections.abc import Callable
-from typing import Annotated, Any, Self
+from typing import Annotated, Self
 
-from pydantic import BeforeValidator, ConfigDict, ValidationError, model_validator
+from pydantic import ConfigDict, model_validator
 from pydantic.dataclasses import dataclass
-from pydantic_core import ArgsKwargs, ErrorDetails, PydanticCustomError
+
+from sitl.param_types import (
+    BatteryVoltage,
+    Count,
+    Fraction,
+    NonNegative,
+    NonPositive,
+    Number,
+    Params,
+    Positive,
+    PositiveOrNone,
+    expected,
+    sequence,
+)
 
 __all__ = [
     "VehicleParams", "effective_vehicle", "ThrusterParams", "EnvParams", "SensorParams", "GRAVITY_M_S2",
-    "Positive", "NonNegative", "Vec3", "BatteryVoltage", "PositiveOrNone", "error_location", "expected", "UNKNOWN_KEY",
+    "Positive", "NonNegative", "Vec3", "BatteryVoltage", "PositiveOrNone",
 ]
 
 #: Standard gravity (m/s^2), used for pressure and to turn W, B into masses where needed.
 GRAVITY_M_S2 = 9.81
 
 _CONFIG = ConfigDict(extra="forbid")
-UNKNOWN_KEY = "unknown_key"  #: the simulator's own error kind for a key these types lack (key in ctx["at"])
 
 
-# --- value types: each check raises one "expected ..., got ..." error -----------------------
-
-def expected(what: str, value: object, at: tuple[str | int, ...] = ()) -> PydanticCustomError:
-    """The value error of these types: ``ctx`` keeps ``what`` (for other renderings of the
-    value) and ``at`` (key path below the validated value, e.g. an index)."""
-    return PydanticCustomError("expected", "expected {what}, got {got}", {"what": what, "got": repr(value), "at": at})
-
-
-def _real(value: object) -> float | None:
-    """``value`` as a float if it is a finite int or float (not a bool), else None."""
-    if isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value):
-        return float(value)
-    return None
-
-
-def _number(pred: Callable[[float], bool], what: str) -> BeforeValidator:
-    def check(value: object) -> float:
-        x = _real(value)
-        if x is None or not pred(x):
-            raise expected(what, value)
-        return x
-
-    return BeforeValidator(check)
-
-
-def _sequence(n: int, what: str) -> BeforeValidator:
-    """A list or tuple of exactly ``n`` items (the items are checked by their own type)."""
-
-    def check(value: object) -> tuple[object, ...]:
-        if not isinstance(value, (list, tuple)) or len(value) != n:
-            raise expected(what, value)
-        return tuple(value)
-
-    return BeforeValidator(check)
-
-
-def _positive_or_none(value: object) -> float | None:
-    if value is None:
-        return None
-    x = _real(value)
-    if x is None or not x > 0:
-        raise expected("a positive number or null", value)
-    return x
-
-
-Number = Annotated[float, _number(lambda v: True, "a number")]
-Positive = Annotated[float, _number(lambda v: v > 0, "a positive number")]
-NonNegative = Annotated[float, _number(lambda v: v >= 0, "a non-negative number")]
-PositiveOrNone = Annotated[float | None, BeforeValidator(_positive_or_none)]
-_NonPositive = Annotated[float, _number(lambda v: v <= 0, "a non-positive number (Fossen's hydrodynamic derivatives)")]
-Vec3 = Annotated[tuple[Number, Number, Number], _sequence(3, "a sequence of 3 numbers")]
-_Vec3NonNeg = Annotated[tuple[NonNegative, NonNegative, NonNegative], _sequence(3, "a sequence of 3 numbers")]
-_Vec3Pos = Annotated[tuple[Positive, Positive, Positive], _sequence(3, "a sequence of 3 numbers")]
-_Vec6NonPos = Annotated[
-    tuple[_NonPositive, _NonPositive, _NonPositive, _NonPositive, _NonPositive, _NonPositive],
-    _sequence(6, "a sequence of 6 numbers"),
-]
-_Vec6NonNeg = Annotated[
-    tuple[NonNegative, NonNegative, NonNegative, NonNegative, NonNegative, NonNegative],
-    _sequence(6, "a sequence of 6 numbers"),
-]
+_Vec3NonNeg = Annotated[tuple[NonNegative, NonNegative, NonNegative], sequence(3, "a sequence of 3 numbers")]
+_Vec3Pos = Annotated[tuple[Positive, Positive, Positive], sequence(3, "a sequence of 3 numbers")]
+Vec3 = Annotated[tuple[Number, Number, Number], sequence(3, "a sequence of 3 numbers")]
+_Vec6NonPos = Annotated[tuple[NonPositive, NonPositive, NonPositive, NonPositive, NonPositive, NonPositive],
+                        sequence(6, "a sequence of 6 numbers")]
+_Vec6NonNeg = Annotated[tuple[NonNegative, NonNegative, NonNegative, NonNegative, NonNegative, NonNegative],
+                        sequence(6, "a sequence of 6 numbers")]
 _Six3 = tuple[Vec3, Vec3, Vec3, Vec3, Vec3, Vec3]
-_Geometry = Annotated[_Six3, _sequence(6, "6 positions (one per thruster M1..M6)")]
-_Directions = Annotated[_Six3, _sequence(6, "6 directions (one per thruster M1..M6)")]
-BatteryVoltage = Annotated[
-    float, _number(lambda v: 12.0 <= v <= 16.0, "a voltage in [12, 16] V (the T200 tables' range)")
-]
-_Fraction = Annotated[float, _number(lambda v: 0.0 <= v <= 1.0, "a number in [0, 1]")]
-
-
-def _count(value: object) -> int:
-    if isinstance(value, bool) or not isinstance(value, int) or value < 0:
-        raise expected("an integer >= 0", value)
-    return value
-
-
-_Count = Annotated[int, BeforeValidator(_count)]
-
-
-def error_location(err: ErrorDetails) -> tuple[str | int, ...]:
-    """Key path of a validation error: pydantic's ``loc`` plus the ``at`` of our errors."""
-    return tuple(err["loc"]) + tuple(err.get("ctx", {}).get("at", ()))
-
-
-class _Params:
-    """Base: rejects unknown keys with the list of known ones, and a ``from_dict`` entry."""
-
-    @model_validator(mode="before")
-    @classmethod
-    def _known_keys(cls, data: Any) -> Any:
-        keys = data.kwargs or {} if isinstance(data, ArgsKwargs) else data
-        if isinstance(keys, dict):
-            known = list(getattr(cls, "__dataclass_fields__", {}))  # the subclasses are dataclasses
-            for key in keys:
-                if key not in known:
-                    close = difflib.get_close_matches(str(key), known, n=1, cutoff=0.6)
-                    hint = f"; did you mean {close[0]!r}?" if close else ""
-                    raise PydanticCustomError(UNKNOWN_KEY, "unknown key (expected one of: {known}){hint}",
-                                              {"known": ", ".join(sorted(known)), "hint": hint, "at": (key,)})
-        return data
-
-    @classmethod
-    def from_dict(cls, d: object, path: str = "") -> Self:
-        """Build from a mapping (absent keys keep their defaults); ``ValueError`` naming
-        ``path.key`` and what was expected on the first bad key or value."""
-        if not isinstance(d, dict):
-            raise ValueError(f"{path or '<root>'}: expected a mapping, got {d!r}")
-        try:
-            return cls(**d)
-        except ValidationError as exc:
-            err = exc.errors()[0]
-            where = path
-            for part in error_location(err):
-                where += f"[{part}]" if isinstance(part, int) else ("." if where else "") + str(part)
-            raise ValueError(f"{where}: {err['msg']}") from None
+_Geometry = Annotated[_Six3, sequence(6, "6 positions (one per thruster M1..M6)")]
+_Directions = Annotated[_Six3, sequence(6, "6 directions (one per thruster M1..M6)")]
 
 
 # --- vehicle ------------------------------------------------------------------------------
 
 @dataclass(frozen=True, config=_CONFIG)
-class VehicleParams(_Params):
+class VehicleParams(Params):
     """Rigid-body and hydrodynamic parameters of a standard (6-thruster) BlueROV2.
 
     Defaults are the widely used set of Wu (2018), "6-DoF Modelling and Control of a
@@ -228,9 +134,9 @@ class VehicleParams(_Params):
     added_mass: _Vec6NonPos = (-5.5, -12.7, -14.57, -0.12, -0.12, -0.12)
     linear_damping: _Vec6NonPos = (-4.03, -6.22, -5.18, -0.07, -0.07, -0.07)
     quadratic_damping: _Vec6NonPos = (-49.8, -59.3, -36.99, -1.55, -1.55, -1.55)
-    added_mass_coriolis_scale: _Fraction = 1.0
-    roll_pitch_munk_scale: _Fraction = 0.0
-    yaw_munk_scale: _Fraction = 0.0
+    added_mass_coriolis_scale: Fraction = 1.0
+    roll_pitch_munk_scale: Fraction = 0.0
+    yaw_munk_scale: Fraction = 0.0
     height_m: Positive = 0.25
     inertia_scale: Positive = 1.0
     added_mass_scale: NonNegative = 1.0
@@ -285,7 +191,7 @@ _DEFAULT_DIRECTIONS = (
 
 
 @dataclass(frozen=True, config=_CONFIG)
-class ThrusterParams(_Params):
+class ThrusterParams(Params):
     """Six Blue Robotics T200 thrusters on the standard (vectored) BlueROV2 frame.
 
     Attributes
@@ -330,7 +236,7 @@ class ThrusterParams(_Params):
 # --- environment --------------------------------------------------------------------------
 
 @dataclass(frozen=True, config=_CONFIG)
-class EnvParams(_Params):
+class EnvParams(Params):
     """Water, surface and current.
 
     Attributes
@@ -360,7 +266,7 @@ class EnvParams(_Params):
 # --- sensors ------------------------------------------------------------------------------
 
 @dataclass(frozen=True, config=_CONFIG)
-class SensorParams(_Params):
+class SensorParams(Params):
     """The stock BlueROV2's sensors as ArduSub reports them (docs/sensor-models.md has the
     measurements). "SITL tlogs" = ArduSub 4.7 SITL flying this project's physics (the
     firmware-json-2026-12-16 runs): figures of the firmware's estimator and its simulated
@@ -431,7 +337,7 @@ class SensorParams(_Params):
     depth_spike_from_s: PositiveOrNone = None
     depth_spike_rate_hz: Positive = 1.0
     depth_spike_size_m: Number = 0.3
-    depth_spike_count: _Count = 0
+    depth_spike_count: Count = 0
     pressure_resolution_pa: NonNegative = 10.0
     ekf_depth_time_constant_s: Positive = 0.5
     imu_rate_hz: Positive = 100.0
@@ -445,5 +351,5 @@ class SensorParams(_Params):
     accel_bias_sigma_m_s2: NonNegative = 0.03
     dvl_rate_hz: Positive = 8.0
     dvl_noise_sigma_m_s: NonNegative = 0.005
-    dvl_dropout_prob: _Fraction = 0.02
+    dvl_dropout_prob: Fraction = 0.02
     delay_s: NonNegative = 0.0

@@ -20,8 +20,8 @@ SITL_ALLOWED_IN_GCS = {
     "gcs/dryrun.py": "the in-process simulator as a transport; sim_params builds sitl.params from the profile",
     "gcs/runtime/runner.py": "make_simulator: the dry run's in-process ArduSubVehicle",
     "gcs/cli.py": "`gcs sitl ...` hands its arguments to the simulator's own entry point",
-    "gcs/profile/sections.py": "the profile's sim section is validated by the simulator's parameter types",
-    "gcs/profile/yaml_io.py": "words the simulator's parameter errors as profile errors (error_location, UNKNOWN_KEY)",
+    "gcs/profile/sim.py": "the profile's sim section is validated by the simulator's parameter types",
+    "gcs/profile/yaml_io.py": "prints the simulator's parameter errors as profile errors (their kind, error_location)",
 }
 
 

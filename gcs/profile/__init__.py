@@ -13,8 +13,20 @@ number}, stored as a 6-tuple in DOF order :data:`AXES`. ``profiles/*.yaml`` docu
 
 from gcs.errors import ProfileError
 from gcs.link.endpoint import Endpoint, parse_endpoint
-from gcs.profile.models import (
-    AXES,
+from gcs.profile.control import (
+    ControllerConfig,
+    DepthHealthConfig,
+    DifferentiatorConfig,
+    EstimatorConfig,
+    PIDGains,
+    SMCGains,
+    TBGConfig,
+)
+from gcs.profile.legs import Leg
+from gcs.profile.profile import Profile
+from gcs.profile.run import ConnectionConfig, LoggingConfig, LoopConfig, MissionConfig, OutputConfig, SafetyConfig
+from gcs.profile.sim import SimConfig
+from gcs.profile.trajectory import (
     AlongPathRef,
     CircleRef,
     ConstantRef,
@@ -25,24 +37,7 @@ from gcs.profile.models import (
     TrajectoryConfig,
     WaypointsRef,
 )
-from gcs.profile.sections import (
-    ConnectionConfig,
-    ControllerConfig,
-    DepthHealthConfig,
-    DifferentiatorConfig,
-    EstimatorConfig,
-    Leg,
-    LoggingConfig,
-    LoopConfig,
-    MissionConfig,
-    OutputConfig,
-    PIDGains,
-    Profile,
-    SafetyConfig,
-    SimConfig,
-    SMCGains,
-    TBGConfig,
-)
+from gcs.profile.types import AXES
 from gcs.profile.yaml_io import (
     dump_profile,
     fleet_members,

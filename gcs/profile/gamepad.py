@@ -17,7 +17,7 @@ from pydantic import BeforeValidator, Field, model_validator
 from pydantic.dataclasses import dataclass
 
 from gcs.pilot import ACTIONS, STICK_AXES
-from gcs.profile.models import CONFIG, STRICT, Section, did_you_mean, expect, fail, show
+from gcs.profile.types import CONFIG, STRICT, Section, did_you_mean, expect, fail, show
 
 __all__ = ["GamepadConfig", "GamepadAxes", "GamepadButtons", "SDL_AXES", "SDL_BUTTONS", "UNMAPPED", "axis_source"]
 

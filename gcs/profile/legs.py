@@ -9,7 +9,7 @@ from typing import Annotated, Self
 from pydantic import Field, model_validator
 from pydantic.dataclasses import dataclass
 
-from gcs.profile.models import CONFIG, STRICT, NonNeg, Section, expect, fail
+from gcs.profile.types import CONFIG, STRICT, NonNeg, Section, expect, fail
 
 __all__ = ["Leg", "legs_in_order", "legs_flyable"]
 

@@ -19,7 +19,7 @@ from pydantic import Field
 from pydantic.dataclasses import dataclass
 
 from gcs.profile.gamepad import GamepadConfig
-from gcs.profile.models import CONFIG, STRICT, NonNeg, Positive, Section, expect
+from gcs.profile.types import CONFIG, STRICT, NonNeg, Positive, Section, expect
 
 __all__ = ["PilotConfig", "PilotGain", "Preset"]
 

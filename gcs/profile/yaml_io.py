@@ -14,9 +14,12 @@ from pydantic import TypeAdapter, ValidationError
 from pydantic_core import ErrorDetails
 
 from gcs.errors import ProfileError, one_line
-from gcs.profile.models import ANGLE_AXES, PLANE_TYPES, TRAJECTORY_TYPES, KeyPath, not_one_of, show, thaw, yaml_key
-from gcs.profile.sections import CONTROLLER_TYPES, Profile
-from sitl.params import UNKNOWN_KEY, error_location
+from gcs.profile.control import CONTROLLER_TYPES
+from gcs.profile.profile import Profile
+from gcs.profile.trajectory import PLANE_TYPES, TRAJECTORY_TYPES, yaml_key
+from gcs.profile.types import ANGLE_AXES, ERROR_KIND, KeyPath, not_one_of, show, thaw
+from sitl.param_types import ERROR_KIND as SIM_ERROR_KIND
+from sitl.param_types import error_location
 
 _ADAPTER = TypeAdapter(Profile)
 _MAX_FILE_BYTES, _MAX_NODES = 1_000_000, 100_000
@@ -49,12 +52,10 @@ def _yaml_path(err: ErrorDetails) -> KeyPath:
 
 
 def _problem(err: ErrorDetails) -> str:
-    """Our wording for an error (ours and the simulator's are already worded)."""
+    """The problem's words: the profile's checks and the simulator's word their own; pydantic's are worded here."""
     kind, c = err["type"], err.get("ctx", {})
-    if kind in ("profile", UNKNOWN_KEY) or (kind == "expected" and c.get("at")):
+    if kind in (ERROR_KIND, SIM_ERROR_KIND):
         return err["msg"]
-    if kind == "expected":  # the simulator's types: the value shown the YAML way
-        return f"expected {c['what']}, got {show(err['input'])}"
     if kind == "literal_error":  # a Literal's choices, from pydantic's "'a', 'b' or 'c'"
         return not_one_of(err["input"], re.findall(r"'([^']*)'", c["expected"]))
     if kind.startswith("union_tag"):  # a reference's type

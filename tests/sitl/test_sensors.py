@@ -125,7 +125,7 @@ def test_from_dict_unknown_key_names_the_path():
         (VehicleParams, {"r_g_m": [0, 0]}, r"^v\.r_g_m: expected a sequence of 3 numbers"),
         (VehicleParams, {"linear_damping": [4, 6, 5, 0, 0, 0]},
          r"^v\.linear_damping\[0\]: expected a non-positive number"),
-        (VehicleParams, {"mass": True}, r"^v\.mass: expected a positive number, got True"),
+        (VehicleParams, {"mass": True}, r"^v\.mass: expected a positive number, got true$"),
         (VehicleParams, {"added_mass_coriolis_scale": 2},
          r"^v\.added_mass_coriolis_scale: expected a number in \[0, 1\], got 2$"),
         (EnvParams, {"floor_depth_m": -1}, r"^v\.floor_depth_m: expected a positive number or null, got -1$"),

@@ -6,14 +6,15 @@ import pytest
 from pydantic import ValidationError
 
 from gcs.profile import ProfileError, parse_profile
-from sitl.params import UNKNOWN_KEY, SensorParams, VehicleParams
+from sitl.param_types import ERROR_KIND
+from sitl.params import SensorParams, VehicleParams
 
 
 def test_an_unknown_key_is_the_simulators_error_not_the_apps():
     with pytest.raises(ValidationError) as info:
         VehicleParams(masss=12.0)
     (err,) = info.value.errors()
-    assert err["type"] == UNKNOWN_KEY != "profile"
+    assert err["type"] == ERROR_KIND != "profile"
     assert err["ctx"]["at"] == ("masss",)
     assert err["msg"].startswith("unknown key (expected one of: ") and err["msg"].endswith("; did you mean 'mass'?")
 
