@@ -69,7 +69,7 @@ def test_every_per_axis_value_of_a_shipped_profile_is_resolved(path):
     undriven = [i for i, a in enumerate(("x", "y", "z", "roll", "pitch", "yaw")) if a not in profile.controller.axes]
     gains = profile.controller.smc or profile.controller.pid
     assert gains is not None
-    assert all(getattr(gains, "kd")[i] == 0.0 for i in undriven)
+    assert all(gains.kd[i] == 0.0 for i in undriven)
 
 
 def _profile(**sections):
