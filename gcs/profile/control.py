@@ -14,6 +14,7 @@ from gcs.profile.types import (
     AXES,
     CONFIG,
     STRICT,
+    Flag,
     NonNeg,
     Positive,
     PositiveInf,
@@ -85,6 +86,9 @@ class ControllerConfig(Section):
     pid: PIDGains | None = None
     smc: SMCGains | None = None
     tbg: TBGConfig = TBGConfig()
+    # smcft: a new depth or heading target's move along the sliding surface is fed forward on the nominal plant
+    # (gcs.runtime.control_stage); false: the law alone, as the paper flies it
+    target_feedforward: Flag = True
 
     @model_validator(mode="after")
     def _consistent(self, info: ValidationInfo) -> Self:

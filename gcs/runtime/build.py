@@ -44,10 +44,10 @@ from gcs.output import Output
 from gcs.pilot import PilotSource
 from gcs.pilot.axes import PASS_THROUGH, axis_capacity
 from gcs.profile import AlongPathRef, CircleRef, ConstantRef, HoldRef, MoveRef, SinusoidRef, WaypointsRef
+from gcs.runtime.control_stage import ControllerStage
 from gcs.runtime.pilot_stage import PilotStage
 from gcs.runtime.stages import (
     AllocatorStage,
-    ControllerStage,
     DepthFilter,
     Differentiator,
     Estimator,
@@ -248,6 +248,18 @@ def build_estimator(profile: Profile) -> Estimator:
                      DepthHealth(h.window, h.noisy_ratio, h.spike_sigma, h.spike_run), e.depth_noise_m)
 
 
+#: the nominal plant of a move's feed-forward and of the pilot's (the vehicle's measured yaw replaces Wu's)
+NOMINAL_MODELS = {Z: WU2018_HEAVE, YAW: WU2018_YAW}
+
+
+def build_control_stage(c: ControllerConfig, tb_s: float | None) -> ControllerStage:
+    """The law of ``c`` at ``tb_s`` (SMC-FT), and, with ``c.target_feedforward``, its moves to a new depth or
+    heading fed forward on the nominal plant (:mod:`gcs.runtime.control_stage`)."""
+    models = NOMINAL_MODELS if c.type == "smcft" and c.target_feedforward else {}
+    return ControllerStage(build_controller(c, tb_s), tb_s, {i: m for i, m in models.items() if c.active[i]},
+                           c.tau_limit, c.tbg.alpha0, c.tbg.delta)
+
+
 def build_plan(profile: Profile, initial_eta: npt.ArrayLike | None = None, tb_s: float | None = None) -> Plan:
     """The mission's plan. ``initial_eta`` (6,): the pose a ``move`` starts from; by default
     the reference is anchored at the first measurement of the mission."""
@@ -275,7 +287,7 @@ def build_plan(profile: Profile, initial_eta: npt.ArrayLike | None = None, tb_s:
         axis_mask=mask,
         anchor=ReferenceStage(anchored, mask, given),
         estimator=estimator,
-        control=ControllerStage(build_controller(c, tb), tb),
+        control=build_control_stage(c, tb),
         allocation=AllocatorStage(allocator),
         allocator=allocator,
         voltage=ThrustVoltage(allocator, out.battery_v, follow=out.thrust_voltage == "reported"),
@@ -316,7 +328,7 @@ def build_pilot(plan: Plan, source: PilotSource, yaw_model: AxisModel | None = N
     cap = [axis_capacity(rows, i, a.max_forward_n, a.max_reverse_n) for i in range(6)]
     limits = [cap[i] if i in PASS_THROUGH else min(cap[i], c.tau_limit[i]) for i in range(6)]
     s = plan.safety
-    models = {Z: WU2018_HEAVE, YAW: yaw_model or WU2018_YAW}
+    models = {**NOMINAL_MODELS, YAW: yaw_model or WU2018_YAW}
     return PilotStage(source, plan.profile.pilot, plan.axis_mask.tolist(), limits, (s.min_depth_m, s.max_depth_m),
                       models, 1.0 / plan.rate_hz)
 

@@ -43,7 +43,8 @@ from gcs.control.kinematics import J1
 from gcs.pilot import PilotInput, PilotSource, Sticks
 from gcs.pilot.axes import PASS_THROUGH, STICK_DOF, Jog, JogState, jog, owners, shape
 from gcs.profile.pilot import PilotConfig
-from gcs.runtime.stages import ANGLES, ControllerStage, Estimate, ReferenceStage, Tracking
+from gcs.runtime.control_stage import ControllerStage
+from gcs.runtime.stages import ANGLES, Estimate, ReferenceStage, Tracking
 
 __all__ = ["PilotStep", "PilotStage", "TAKEOVER_HYSTERESIS"]
 

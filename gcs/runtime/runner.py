@@ -347,9 +347,11 @@ async def run_live_async(profile: Profile, url: str, out_dir: str | Path | None 
             for line in notes(checks):
                 m.note(line)
             heading = measured.load(measured.key_of(obs))[0].get("heading") if obs is not None else None
-            if heading is not None and m.stages.pilot is not None:  # the pilot's feed-forward on this vehicle
-                m.stages.pilot.models[YAW] = heading.fit.model
-                m.note(f"pilot: heading feed-forward on this vehicle's measured yaw ({heading.source()})")
+            fed = [s.models for s in (m.stages.pilot, m.stages.controller) if s is not None and YAW in s.models]
+            if heading is not None and fed:  # the pilot's and the targets' feed-forward on this vehicle
+                for models in fed:
+                    models[YAW] = heading.fit.model
+                m.note(f"heading feed-forward on this vehicle's measured yaw ({heading.source()})")
 
         res = await execute(profile, session, out_dir, progress, on_mission, pilot=pilot)
     if (line := measured.after_run(obs, res.run_dir)) is not None:  # the heading it showed, for its next check

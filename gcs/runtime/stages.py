@@ -7,8 +7,9 @@ facade; :class:`Estimator` turns them into the pose ``eta`` and its rate ``eta_d
 differentiators, paper eq. 38, the repeated-reading hold and the yaw unwrapper);
 :class:`ReferenceStage` gives ``eta_d`` (eq. 31-32), anchored at the first measurement, and
 the tracking error;
-:class:`ControllerStage` runs the control law (eq. 22-29, 33) and owns its (re)start and
-the current t_b; :class:`SupervisorStage` masks what may not be commanded now;
+:class:`~gcs.runtime.control_stage.ControllerStage` runs the control law (eq. 22-29, 33)
+and owns its (re)start, the current t_b and a new set point's feed-forward;
+:class:`SupervisorStage` masks what may not be commanded now;
 :class:`AllocatorStage` maps the earth-frame demand to thruster coefficients (eq. 8-17,
 30); :class:`OutputStage` sends them (or neutral). All are built by
 :func:`gcs.runtime.build.build_plan` / :func:`~gcs.runtime.build.build_stages`.
@@ -22,7 +23,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Protocol
+from typing import Protocol
 
 import numpy as np
 import numpy.typing as npt
@@ -33,8 +34,6 @@ from gcs.control import (
     YAW,
     Allocator,
     Constant,
-    Controller,
-    ControlOutput,
     Reference6,
     SmoothMove,
     Unwrapper,
@@ -53,11 +52,8 @@ from gcs.runtime.telemetry import Measurement, Telemetry
 from gcs.safety import Decision, Supervisor
 from gcs.vehicle import Sample
 
-if TYPE_CHECKING:  # (targets builds on this module)
-    from gcs.runtime.targets import Restart
-
 __all__ = ["Differentiator", "Measurement", "Telemetry", "Estimate", "DepthFilter", "euler_yaw_rate", "Estimator",
-           "Tracking", "ReferenceStage", "ControllerStage", "Verdict", "SupervisorStage", "Command",
+           "Tracking", "ReferenceStage", "Verdict", "SupervisorStage", "Command",
            "AllocatorStage", "Sent", "OutputStage"]
 
 Vec = npt.NDArray[np.float64]
@@ -294,47 +290,6 @@ class ReferenceStage:
             e[i] = angle_error(eta[i], d[i]) if i in ANGLES else eta[i] - d[i]
             e_dot[i] = eta_dot[i] - d_dot[i]
         return Tracking([float(v) for v in d], [float(v) for v in d_dot], e, e_dot)
-
-
-# -- controller -----------------------------------------------------------------------------
-class ControllerStage:
-    """The control law, its start and restarts; owns the current t_b (s) and t0 (mission s)."""
-
-    def __init__(self, controller: Controller, tb_s: float | None) -> None:
-        self.controller = controller
-        self.tb_s = tb_s  #: current SMC-FT convergence time after t0 (s); None for the others
-        self.t0_s = 0.0  #: mission time of the last (re)start
-
-    def start(self, t_s: float, trk: Tracking) -> None:
-        self.controller.start(t_s, trk.e, trk.e_dot, self.tb_s)
-        self.t0_s = t_s
-
-    def restart(self, t_s: float, trk: Tracking, cmd: Restart) -> str:
-        """Apply ``cmd`` (bumpless, see :class:`gcs.control.Controller`); returns the note to show."""
-        self.controller.start(t_s, trk.e, trk.e_dot, cmd.tb_s)
-        if cmd.tb_s is not None:
-            self.tb_s = cmd.tb_s
-        self.t0_s = t_s
-        return f"convergence restarted at t = {t_s:.2f} s" + (f" with t_b = {cmd.tb_s:g} s" if cmd.tb_s else "")
-
-    def recapture(self, t_s: float, trk: Tracking, axis: int, tau0: float) -> None:
-        """The hold takes ``axis`` back from the pilot at ``t_s`` (s): a restart from ``trk``
-        (the t_b in force) whose first output is ``tau0`` (N, N·m) on that axis and the last
-        output on the others (:meth:`gcs.control.Controller.start`'s ``tau0``)."""
-        tau = self.controller.output().tau_eta.copy()
-        tau[axis] = tau0
-        self.controller.start(t_s, trk.e, trk.e_dot, None, tau0=tau)
-        self.t0_s = t_s
-
-    def update(self, t_s: float, trk: Tracking, saturated: bool) -> list[float]:
-        """The demand tau_eta (N, N·m, six floats); ``saturated``: the allocator scaled the
-        previous demand down (anti-windup). The whole output is then :meth:`output`."""
-        return self.controller.update(t_s, trk.e, trk.e_dot, saturated=saturated)
-
-    def output(self) -> ControlOutput:
-        """The last update's output with its diagnostics (for the step record: asked for
-        after the command is written, its arrays are built then)."""
-        return self.controller.output()
 
 
 # -- supervisor -----------------------------------------------------------------------------

@@ -150,3 +150,24 @@ def test_a_leg_not_flown_leaves_the_operators_pending_target_as_it_is(tmp_path):
     assert "with t_b = 3 s" in events  # the operator's target went on
     s, _ = read_csv(res.run_dir / "telemetry.csv")
     assert s["depth_d_m"][-1] == 0.3
+
+
+@pytest.mark.parametrize("fed", [True, False])
+def test_a_fast_depth_leg_arrives_at_t_b_without_overshoot_when_its_move_is_fed_forward(tmp_path, fed):
+    """The issue's 0.5 -> 0.8 m with t_b 2 s: fed forward, inside 2 cm from t_b (less one period) and under
+    0.5 cm past the target (measured 0.21-0.35 cm, inside from 1.59 s); the law alone lags its barometer,
+    overshoots ~0.9 cm and leaves the band after t_b (measured 2.25-2.31 s)."""
+    legs = [{"at_s": 2.0, "depth": 0.5, "t_b_s": 5.0}, {"at_s": 12.0, "depth": 0.8, "t_b_s": 2.0}]
+    prof = _hold(**{"mission.duration_s": 18.0, "mission.legs": legs, "controller.target_feedforward": fed})
+    res = asyncio.run(dry_run_async(prof, tmp_path))
+    assert res.reason == "mission complete"
+    s, _ = read_csv(res.run_dir / "telemetry.csv")
+    events = (res.run_dir / "events.log").read_text()
+    t, err = s["t_s"], s["depth_est_m"] - 0.8
+    leg = (t >= 12.0)
+    after = t >= 12.0 + 0.02 + 2.0 - 0.02  # the step after the leg, plus t_b, less one period
+    assert ("with t_b = 2 s (its move fed forward)" in events) == fed
+    if fed:
+        assert np.abs(err[after]).max() < 0.02 and err[leg].max() < 0.005
+    else:
+        assert err[leg].max() > 0.005
