@@ -115,7 +115,7 @@ def full_stick_figures(vehicle: VehicleParams, mode: str | None = None, transien
     ``mode`` None drives the sim's mixing directly (open loop); "MANUAL" or "ALT_HOLD" sends
     MANUAL_CONTROL (x or y = 1000, z = 500) at 10 Hz to the simulated ArduSub at pilot gain 1.
     Per leg: top and final speed (m/s), max |pitch| and |roll| (deg) over the leg and after its
-    first ``transient_s`` seconds, and the depth change (m).
+    first ``transient_s`` seconds, the depth change (m) and the thrusters' supply at its end (V).
     """
     sim = BlueROV2Sim(vehicle=vehicle, initial_depth_m=20.0, seed=1)
     step, send = _driver(sim, mode)
@@ -134,6 +134,7 @@ def full_stick_figures(vehicle: VehicleParams, mode: str | None = None, transien
                 f["pitch_late"], f["roll_late"] = max(f["pitch_late"], pitch), max(f["roll_late"], roll)
         f["final"] = float(sim.nu[0] if forward else sim.nu[1])
         f["dz"] = sim.depth_m - z0
+        f["supply_v"] = sim.thruster_bank.supply_v  # the pack's sag through the simulated ArduSub
         legs.append(f)
     return legs
 
@@ -179,7 +180,8 @@ def _print_manoeuvre() -> None:
         for f in full_stick_figures(vp, mode):
             print(f"  {f['leg']:5s}: top {f['top']:.2f} m/s, final {f['final']:+.2f} m/s; max |pitch| "
                   f"{f['pitch']:.1f} deg ({f['pitch_late']:.1f} after 3 s), max |roll| {f['roll']:.1f} deg "
-                  f"({f['roll_late']:.1f} after 3 s); depth change {f['dz']:+.2f} m")
+                  f"({f['roll_late']:.1f} after 3 s); depth change {f['dz']:+.2f} m; "
+                  f"thrusters at {f['supply_v']:.1f} V")
 
 
 def main() -> None:
