@@ -1,6 +1,6 @@
 """Which initial errors can the SMC-FT bring to zero by t_b within the shipped tau_limits?
 
-Run: ``python benchmarks/tb_feasibility.py [--margin 0.8] [--fly]``. Prints, for every
+Run: ``python benchmarks/tb_feasibility.py [--margin 0.8] [--fly | --fly-only]``. Prints, for every
 SMC-FT profile in ``profiles/*.yaml`` (its ``controller.tau_limit`` on yaw and z, its
 ``controller.tbg`` and its reference), on the nominal BlueROV2 of Wu (2018)
 (:mod:`gcs.control.feasibility`):
@@ -13,7 +13,8 @@ SMC-FT profile in ``profiles/*.yaml`` (its ``controller.tau_limit`` on yaw and z
 ``--fly`` also flies the 50 Hz and the paper SMC-FT profiles in the embedded simulator
 (``gcs dry-run``, 20 s, both output modes) from -90 deg and 180 deg of heading error and
 prints the measured peak |tau_yaw| before t_b beside the predicted demand, the error at
-t_b / 2 and t_b and the largest |error| after t_b. Asserts nothing.
+t_b / 2 and t_b and the largest |error| after t_b; ``--fly-only`` prints that alone.
+Asserts nothing.
 """
 
 from __future__ import annotations
@@ -149,9 +150,11 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--margin", type=float, default=0.8, help="share of tau_limit the motion may use (0, 1]")
     ap.add_argument("--fly", action="store_true", help="also fly 90/180 deg in the embedded simulator")
+    ap.add_argument("--fly-only", action="store_true", help="fly, and print the flown figures alone")
     args = ap.parse_args(argv)
-    print(table(args.margin))
-    if args.fly:
+    if not args.fly_only:
+        print(table(args.margin))
+    if args.fly or args.fly_only:
         with tempfile.TemporaryDirectory() as tmp:
             print("\nmeasured in the embedded simulator (gcs dry-run, seed 0, 20 s), heading error in deg:")
             print(fly(Path(tmp)))
