@@ -11,12 +11,16 @@ paper-smcft-tb5 with t_b in {2.5, 5, 10, 20}, 3 seeds, 60 s missions):
 2. the runs alone in parallel (``--jobs``, default the CPU count), wall time;
 3. the runs alone serially in one process (unless ``--skip-serial``), wall time;
 
-and prints runs/s and the serial/parallel ratio. Output goes to a temporary directory.
+and prints runs/s and the serial/parallel ratio, then the paper's table of the report the
+whole command wrote (its ``report.md``, "The paper's table": our figures beside the paper's,
+energy included), so the docs' table of the comparison comes from the same run. Output goes
+to a temporary directory.
 """
 
 from __future__ import annotations
 
 import argparse
+import itertools
 import os
 import sys
 import tempfile
@@ -26,6 +30,17 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 PROFILES = [str(ROOT / "profiles" / n) for n in ("paper-pid.yaml", "paper-asmc.yaml", "paper-smcft-tb5.yaml")]
 TBS = [2.5, 5.0, 10.0, 20.0]
+
+
+def paper_table(out_dir: Path) -> list[str]:
+    """The rows of the paper's table in the report ``gcs compare --out out_dir`` wrote (markdown)."""
+    report = next(out_dir.glob("compare-*/report.md"), None)
+    if report is None:
+        return ["(no report.md written)"]
+    lines = report.read_text(encoding="utf-8").splitlines()
+    after = lines[lines.index("## The paper's table") + 1:] if "## The paper's table" in lines else []
+    rows = itertools.dropwhile(lambda ln: not ln.startswith("|"), after)
+    return list(itertools.takewhile(lambda ln: ln.startswith("|"), rows)) or ["(no paper's table in report.md)"]
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -48,6 +63,7 @@ def main(argv: list[str] | None = None) -> int:
         t0 = time.perf_counter()
         rc = gcs_main(cmd)
         whole = time.perf_counter() - t0
+        table = paper_table(tmp / "cmd")
 
         jobs = plan_jobs(PROFILES, TBS, args.seeds)
         t0 = time.perf_counter()
@@ -82,6 +98,9 @@ def main(argv: list[str] | None = None) -> int:
     for f in failures:
         print(f"FAILED {f}")
     print(f"one run in a worker: median {per_run[len(per_run) // 2]:.2f} s, max {per_run[-1]:.2f} s wall")
+    print()
+    print("the paper's table of the whole command's report.md:")
+    print("\n".join(table))
     return 1 if failures else 0
 
 

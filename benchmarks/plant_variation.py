@@ -152,7 +152,8 @@ def _fmt(v: float | None, nd: int = 2) -> str:
 
 def table(path: str, runs: dict[str, list[dict[str, Any]]]) -> tuple[list[str], bool]:
     """The printed rows for one profile and whether every variation passed."""
-    lines = [f"== {path}",
+    shown = Path(path).absolute()
+    lines = [f"== {shown.relative_to(ROOT) if shown.is_relative_to(ROOT) else path}",
              f"{'variation':<15} {'depth cm mean':>13} {'max':>6} {'yaw deg mean':>12} {'max':>6}"
              f" {'ratio':>6} {'pt':<4} {'cycle':<5} result",
              "-" * 86]
