@@ -41,6 +41,8 @@ controller:
     delta: 0.001               # 0 < delta << 1: e(t_b) = e(t0) (delta/(1+delta))^alpha0
     alpha_c: {z: 10, roll: 10, yaw: 5}      # alpha after t_b: 10 depth, 5 heading (paper);
                                             # roll is not given in the paper: 10, like depth
+  target_feedforward: true     # a later target's (or leg's) move along the sliding surface fed
+                               # forward on the nominal plant; unused by the paper's own run
 
 differentiator:
   type: levant                 # Levant's robust exact differentiator, eq. 38

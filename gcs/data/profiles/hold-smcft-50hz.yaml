@@ -57,6 +57,11 @@ controller:
     delta: 0.001               # 0 < delta << 1: e(t_b) = e(t0) (delta/(1+delta))^alpha0
     alpha_c: {z: 2.0, roll: 4.0, yaw: 2.0}  # slope after t_b, 1/s: below K_d/m so S stays
                                             # the fast loop and e the slow one
+  # a new depth or heading (a leg, the operator's target) restarts the TBG on the new error;
+  # its move along the sliding surface is fed forward on the nominal plant (M e'' + D(e')),
+  # so the law corrects the model's error instead of chasing the whole move: 0.3 m in 2 s
+  # overshoots 0.2-0.35 cm with it, 0.9 cm without (gcs/runtime/control_stage.py)
+  target_feedforward: true
 
 estimator:
   depth: kalman                # Bar30 depth + IMU vertical specific force (gcs/control/estimators.py)
