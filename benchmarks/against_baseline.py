@@ -1,6 +1,7 @@
 """This build against a baseline checkout, side by side: dry-run telemetry, dry-run speed, loop latency.
 
-Run: ``python benchmarks/against_baseline.py BASELINE_DIR [--rounds 3] [--profiles P ...] [--skip-latency]``,
+Run: ``python benchmarks/against_baseline.py BASELINE_DIR [--rounds 3] [--profiles P ...] [--seeds 0 1 2]
+[--skip-telemetry] [--skip-dry-run] [--skip-latency]``,
 where BASELINE_DIR is another checkout of the project (``git worktree add --detach ../base COMMIT``). Prints
 figures; asserts nothing. Issue 23's "behaviour unchanged" check: a refactor must leave the dry-run telemetry of
 the shipped profiles identical (or say where and by how much it is not) and the speed within 10 %.
@@ -113,13 +114,13 @@ def _ratio_table(title: str, figures: dict[str, dict[str, list[float]]]) -> None
               f"this {', '.join(f'{x:.4g}' for x in by_tree['this'])})")
 
 
-def speed(base: Path, this: Path, rounds: int, latency: bool) -> None:
+def speed(base: Path, this: Path, rounds: int, latency: bool, dry_run: bool = True) -> None:
     dry: dict[str, dict[str, list[float]]] = {}
     lat: dict[str, dict[str, list[float]]] = {}
     for _ in range(rounds):
         for name, tree in (("base", base), ("this", this)):
             # each tree's own copy of the benchmark: its timers wrap that tree's classes
-            text = _run(tree, ["benchmarks/dryrun_speed.py", "--repeat", "1"])
+            text = _run(tree, ["benchmarks/dryrun_speed.py", "--repeat", "1"]) if dry_run else ""
             for m in re.finditer(r"^(\S+\.yaml): .*?; ([0-9.]+) s CPU:", text, re.M):
                 dry.setdefault(f"{Path(m.group(1)).name} CPU s", {"base": [], "this": []})[name].append(
                     float(m.group(2)))
@@ -129,7 +130,8 @@ def speed(base: Path, this: Path, rounds: int, latency: bool) -> None:
                     for i, q in enumerate(("p50", "p99")):
                         value = _number(rf"^all\s+{client}\s+([0-9.]+)\s+([0-9.]+)", text, i + 1)
                         lat.setdefault(f"{client} {q} ms", {"base": [], "this": []})[name].append(value)
-    _ratio_table("dry-run speed (benchmarks/dryrun_speed.py --repeat 1, CPU s of one run)", dry)
+    if dry_run:
+        _ratio_table("dry-run speed (benchmarks/dryrun_speed.py --repeat 1, CPU s of one run)", dry)
     if latency:
         _ratio_table("loop latency (benchmarks/loop_latency.py --rounds 1)", lat)
 
@@ -142,13 +144,14 @@ def main() -> int:
     ap.add_argument("--seeds", type=int, nargs="*", default=[0, 1, 2])
     ap.add_argument("--skip-latency", action="store_true")
     ap.add_argument("--skip-telemetry", action="store_true")
+    ap.add_argument("--skip-dry-run", action="store_true")
     args = ap.parse_args()
     base = args.baseline.resolve()
     if not (base / "gcs").is_dir():
         ap.error(f"{base}: not a checkout of this project (no gcs/)")
     if not args.skip_telemetry:
         telemetry(base, HERE, args.profiles, args.seeds)
-    speed(base, HERE, args.rounds, not args.skip_latency)
+    speed(base, HERE, args.rounds, not args.skip_latency, not args.skip_dry_run)
     return 0
 
 
