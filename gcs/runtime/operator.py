@@ -45,7 +45,7 @@ from gcs.pilot import PilotSource
 from gcs.preflight import Check, Observation, failures, preflight, refusal, run_checks, summary
 from gcs.profile import Profile
 from gcs.runtime.mission import Mission
-from gcs.runtime.runner import RunResult, fly, run_summary
+from gcs.runtime.runner import RunResult, fly, measured_feedforward, run_summary
 from gcs.runtime.session import Session
 
 __all__ = ["Operator", "OperatorState", "CommandRefused", "KEEPALIVE_S"]
@@ -347,6 +347,7 @@ class Operator:
     def _on_mission(self, m: Mission) -> None:
         self.mission = m
         self._mission_notes = m.on_note.subscribe(self._on_mission_note)
+        measured_feedforward(m, self.preflight_obs)
 
     async def _fly(self, profile: Profile, out_dir: str | Path, pilot: PilotSource | None) -> None:
         try:

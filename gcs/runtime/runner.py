@@ -30,7 +30,7 @@ from gcs.link import Link, TlogWriter, parse_url
 from gcs.link.transport import Transport
 from gcs.pilot import PilotSource
 from gcs.pilot.replay import PilotRecorder
-from gcs.preflight import notes, require
+from gcs.preflight import Observation, notes, require
 from gcs.profile import Profile, dump_profile
 from gcs.runlog import RunLog, new_run_dir
 from gcs.runtime.build import build_plan
@@ -346,17 +346,23 @@ async def run_live_async(profile: Profile, url: str, out_dir: str | Path | None 
             mission_ref.append(m)
             for line in notes(checks):
                 m.note(line)
-            heading = measured.load(measured.key_of(obs))[0].get("heading") if obs is not None else None
-            fed = [s.models for s in (m.stages.pilot, m.stages.controller) if s is not None and YAW in s.models]
-            if heading is not None and fed:  # the pilot's and the targets' feed-forward on this vehicle
-                for models in fed:
-                    models[YAW] = heading.fit.model
-                m.note(f"heading feed-forward on this vehicle's measured yaw ({heading.source()})")
+            measured_feedforward(m, obs)
 
         res = await execute(profile, session, out_dir, progress, on_mission, pilot=pilot)
     if (line := measured.after_run(obs, res.run_dir)) is not None:  # the heading it showed, for its next check
         res.notes.append(line)
     return res
+
+
+def measured_feedforward(m: Mission, obs: Observation | None) -> None:
+    """The pilot's and the targets' heading feed-forward on the vehicle's measured yaw, if the
+    pre-dive check's observation ``obs`` found one stored (:mod:`gcs.measured`); said in the run's log."""
+    heading = measured.load(measured.key_of(obs))[0].get("heading") if obs is not None else None
+    fed = [s.models for s in (m.stages.pilot, m.stages.controller) if s is not None and YAW in s.models]
+    if heading is not None and fed:
+        for models in fed:
+            models[YAW] = heading.fit.model
+        m.note(f"heading feed-forward on this vehicle's measured yaw ({heading.source()})")
 
 
 def run_live(profile: Profile, url: str, out_dir: str | Path | None = None,

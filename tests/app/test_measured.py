@@ -78,3 +78,34 @@ def test_gcs_vehicle_lists_fits_and_forgets(tmp_path):
     assert r.returncode == 2 and "nothing measured for uid-00ab" in r.stderr
     r = _gcs("vehicle", "fit", str(tmp_path))
     assert r.returncode == 2 and "telemetry.csv" in r.stderr  # not a run: one line, no traceback
+
+
+def test_a_measured_yaw_feeds_the_targets_and_the_pilots_moves_forward_on_that_vehicle_only():
+    """gcs run and the TUI: the heading feed-forward of a new target (and of the pilot's jog) flies on the
+    vehicle's stored fit instead of Wu's, and the run says so; another vehicle, or a stage feeding nothing,
+    keeps what it had."""
+    from types import SimpleNamespace
+
+    from gcs.control import YAW, Z
+    from gcs.control.feasibility import WU2018_HEAVE, WU2018_YAW
+    from gcs.runtime.control_stage import ControllerStage
+    from gcs.runtime.runner import measured_feedforward
+
+    measured.remember("uid-00ab", FIT, "runs/x")
+
+    def mission(models):
+        notes: list[str] = []
+        ctl = ControllerStage(None, 5.0, dict(models))  # type: ignore[arg-type]  (the law is not used here)
+        return SimpleNamespace(stages=SimpleNamespace(pilot=None, controller=ctl), note=notes.append), notes
+
+    m, notes = mission({Z: WU2018_HEAVE, YAW: WU2018_YAW})
+    measured_feedforward(m, SimpleNamespace(hardware_uid="00ab", vehicle_sysid=1))
+    assert m.stages.controller.models == {Z: WU2018_HEAVE, YAW: FIT.model}
+    assert notes == [f"heading feed-forward on this vehicle's measured yaw "
+                     f"({measured.load('uid-00ab')[0]['heading'].source()})"]
+    other, said = mission({Z: WU2018_HEAVE, YAW: WU2018_YAW})
+    measured_feedforward(other, SimpleNamespace(hardware_uid="ffff", vehicle_sysid=1))
+    assert other.stages.controller.models[YAW] is WU2018_YAW and said == []
+    bare, said = mission({})  # PID, ASMC or target_feedforward false: nothing to feed
+    measured_feedforward(bare, SimpleNamespace(hardware_uid="00ab", vehicle_sysid=1))
+    assert bare.stages.controller.models == {} and said == []
