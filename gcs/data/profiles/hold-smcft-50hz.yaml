@@ -61,7 +61,7 @@ controller:
   # its move along the sliding surface is fed forward on the nominal plant (M e'' + D(e')),
   # so the law corrects the model's error instead of chasing the whole move: 0.3 m in 2 s
   # overshoots 0.2-0.35 cm with it, 0.9 cm without on the simulator (gcs/runtime/control_stage.py;
-  # on the firmware's noisier baro 0.9-1.6 against 0.8-1.1 cm: docs/operating.md)
+  # on the firmware 0.9-1.8 against 0.8-1.1 cm, heading better: docs/operating.md)
   target_feedforward: true
 
 estimator:
