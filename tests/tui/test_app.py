@@ -310,15 +310,21 @@ async def test_a_signal_mid_mission_disarms_before_the_app_exits_with_1(tuned_pr
 
 async def test_a_signal_during_a_quit_waits_for_its_disarm(tuned_profile, make_app):
     """The second shutdown (the signal's) waits for the first (the quit's) instead of returning
-    at once and letting the app exit with the disarm still on its way."""
+    at once and letting the app exit with the disarm still on its way. Both end together; which
+    of the two exits Textual still runs once the other has begun the app's teardown is a race
+    (a CI run saw one only), so every exit that is called is checked, and the signal's return."""
     app = make_app(tuned_profile)
     seen = _exits_seen(app)
     at_signal: list[tuple[bool, bool]] = []
+    signal_returned: list[tuple[bool, bool]] = []  # (armed, neutral) as each shutdown but the quit's returned
     shutdown = app.shutdown_vehicle
 
     async def quit_then_signal(reason: str = "operator quit") -> None:
         if reason != "operator quit":
-            return await shutdown(reason)
+            await shutdown(reason)
+            signal_returned.append((bool(app.simulator.armed), bool(np.all(np.asarray(app.simulator.sim.pwm_us)
+                                                                            == 1500.0))))
+            return
         first = asyncio.ensure_future(shutdown(reason))
         await asyncio.sleep(0)  # the quit's shutdown has begun
         at_signal.append((app.operator.closed, bool(app.simulator.armed)))
@@ -331,9 +337,11 @@ async def test_a_signal_during_a_quit_waits_for_its_disarm(tuned_profile, make_a
         await press(app, "ctrl+q")
         await until(pilot, lambda: isinstance(app.screen, ConfirmQuit), "the quit dialog")
         await press(app, "y")
-        await until(pilot, lambda: len(seen) == 2, "both to ask the app to exit")
+        await until(pilot, lambda: signal_returned and seen, "the signal's shutdown to return and an exit")
     assert at_signal == [(True, True)]  # the signal came while the quit was disarming
-    assert sorted(code for code, _, _ in seen) == [0, 1]
+    # ...and its shutdown (and any later one, the app's own at teardown) returned only after that disarm
+    assert signal_returned and all(r == (False, True) for r in signal_returned), signal_returned
+    assert seen and {code for code, _, _ in seen} <= {0, 1}
     assert all(not armed and neutral for _, armed, neutral in seen), seen
 
 
