@@ -146,9 +146,7 @@ class Decoder:
         if boot_ms is not None:
             self.reboot.observe(tm, tv, t)
         if mtype == "HEARTBEAT":
-            if msg.type != mavlink.MAV_TYPE_SUBMARINE and msg.type != mavlink.MAV_TYPE_GCS:
-                return
-            if msg.type == mavlink.MAV_TYPE_GCS:
+            if msg.type != mavlink.MAV_TYPE_SUBMARINE:  # another station's (a GCS) or component's
                 return
             armed = bool(msg.base_mode & mavlink.MAV_MODE_FLAG_SAFETY_ARMED)
             tm.heartbeat = Sample(Heartbeat(armed, msg.custom_mode, msg.system_status), tv, t)
