@@ -51,7 +51,6 @@ class ControllerStage:
         self.limits = [float(v) for v in limits]
         self.alpha0, self.delta = alpha0, delta
         self._moves: dict[int, SurfaceMove] = {}
-        self.feedforward = [0.0] * 6  #: the last update's feed-forward per axis (N, N·m), inside its tau
 
     def start(self, t_s: float, trk: Tracking) -> None:
         self.controller.start(t_s, trk.e, trk.e_dot, self.tb_s)
@@ -87,12 +86,9 @@ class ControllerStage:
         within ``limits``; ``saturated``: the allocator scaled the previous demand down
         (anti-windup). The law's own output is then :meth:`output`."""
         tau = self.controller.update(t_s, trk.e, trk.e_dot, saturated=saturated)
-        ff = [0.0] * 6
         for i, move in self._moves.items():
             lim = self.limits[i]
-            total = min(max(tau[i] + move.demand(t_s, self.models[i]), -lim), lim)
-            ff[i], tau[i] = total - tau[i], total
-        self.feedforward = ff
+            tau[i] = min(max(tau[i] + move.demand(t_s, self.models[i]), -lim), lim)
         return tau
 
     def output(self) -> ControlOutput:

@@ -98,7 +98,7 @@ def test_the_stage_adds_a_targets_move_within_tau_limit_until_t_b():
     move = SurfaceMove(10.0, 2.0, -0.3, 1.005, 0.001)
     tau = stage.update(10.4, _trk(), False)
     assert_allclose(tau[Z], 1.0 + move.demand(10.4, WU2018_HEAVE), rtol=1e-12)
-    assert tau[YAW] == 1.0 and stage.feedforward[Z] == pytest.approx(tau[Z] - 1.0)  # only the target's axis
+    assert tau[YAW] == 1.0  # only the target's axis
     big = ControllerStage(_Law(15.0), 2.0, {Z: WU2018_HEAVE}, limits)
     big.restart(10.0, _trk(), Restart(2.0, ((Z, 0.8),)))
     peak = max(big.update(t, _trk(), False)[Z] for t in np.linspace(10.0, 12.0, 201))
