@@ -357,9 +357,11 @@ async def run_live_async(profile: Profile, url: str, out_dir: str | Path | None 
 def measured_feedforward(m: Mission, obs: Observation | None) -> None:
     """The pilot's and the targets' heading feed-forward on the vehicle's measured yaw, if the
     pre-dive check's observation ``obs`` found one stored (:mod:`gcs.measured`); said in the run's log."""
-    heading = measured.load(measured.key_of(obs))[0].get("heading") if obs is not None else None
     fed = [s.models for s in (m.stages.pilot, m.stages.controller) if s is not None and YAW in s.models]
-    if heading is not None and fed:
+    if not fed or obs is None:
+        return
+    heading = measured.load(measured.key_of(obs))[0].get("heading")
+    if heading is not None:
         for models in fed:
             models[YAW] = heading.fit.model
         m.note(f"heading feed-forward on this vehicle's measured yaw ({heading.source()})")
