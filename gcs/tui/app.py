@@ -198,7 +198,6 @@ class GcsApp(DrivingApp):
     async def on_unmount(self) -> None:
         await self.shutdown_vehicle("the operator UI closed")
 
-    # -- dispatch -----------------------------------------------------------------------------
     # -- refresh -----------------------------------------------------------------------------
     def refresh_panels(self) -> None:
         """Copy the runtime's state into the panels (4 Hz, wall clock)."""
