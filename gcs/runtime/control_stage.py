@@ -86,6 +86,9 @@ class ControllerStage:
         within ``limits``; ``saturated``: the allocator scaled the previous demand down
         (anti-windup). The law's own output is then :meth:`output`."""
         tau = self.controller.update(t_s, trk.e, trk.e_dot, saturated=saturated)
+        if not self._moves:
+            return tau
+        tau = list(tau)  # the law's list is its own: its output() and a restart's bumpless start read it
         for i, move in self._moves.items():
             lim = self.limits[i]
             tau[i] = min(max(tau[i] + move.demand(t_s, self.models[i]), -lim), lim)

@@ -120,3 +120,21 @@ def test_a_recapture_a_restart_without_targets_or_a_stage_without_models_feeds_n
     bare.restart(10.0, _trk(), Restart(2.0, ((Z, 0.8),)))
     assert bare.update(10.5, _trk(), False) == [0.0] * 6 and "fed forward" not in bare.restart(
         10.0, _trk(), Restart(2.0, ((Z, 0.8),)))
+
+
+def test_the_feed_forward_leaves_the_laws_own_output_alone():
+    """The law's list is its output (and what a restart starts bumpless from): the stage adds the move to a
+    copy, so the law's output stays the law's while the demand carries the move."""
+    own = [1.0] * 6
+
+    class Law(_Law):
+        def update(self, t, e, e_dot, saturated=False):
+            return own
+
+        def output(self):
+            return SimpleNamespace(tau_eta=np.array(own))
+
+    stage = ControllerStage(Law(1.0), 2.0, {Z: WU2018_HEAVE})
+    stage.restart(10.0, _trk(), Restart(2.0, ((Z, 0.8),)))
+    tau = stage.update(10.4, _trk(), False)
+    assert tau[Z] != 1.0 and own == [1.0] * 6 and stage.output().tau_eta[Z] == 1.0
