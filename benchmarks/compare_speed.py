@@ -20,12 +20,13 @@ to a temporary directory.
 from __future__ import annotations
 
 import argparse
-import itertools
 import os
 import sys
 import tempfile
 import time
 from pathlib import Path
+
+from compare_tables import DEFAULT_TABLE, table  # benchmarks/ (this script's directory)
 
 ROOT = Path(__file__).resolve().parents[1]
 PROFILES = [str(ROOT / "profiles" / n) for n in ("paper-pid.yaml", "paper-asmc.yaml", "paper-smcft-tb5.yaml")]
@@ -35,12 +36,7 @@ TBS = [2.5, 5.0, 10.0, 20.0]
 def paper_table(out_dir: Path) -> list[str]:
     """The rows of the paper's table in the report ``gcs compare --out out_dir`` wrote (markdown)."""
     report = next(out_dir.glob("compare-*/report.md"), None)
-    if report is None:
-        return ["(no report.md written)"]
-    lines = report.read_text(encoding="utf-8").splitlines()
-    after = lines[lines.index("## The paper's table") + 1:] if "## The paper's table" in lines else []
-    rows = itertools.dropwhile(lambda ln: not ln.startswith("|"), after)
-    return list(itertools.takewhile(lambda ln: ln.startswith("|"), rows)) or ["(no paper's table in report.md)"]
+    return ["(no report.md written)"] if report is None else table(report, DEFAULT_TABLE)
 
 
 def main(argv: list[str] | None = None) -> int:
