@@ -170,11 +170,15 @@ class Vehicle:
         p = list(params) + [0.0] * (7 - len(params))
         name = mavlink.enums["MAV_CMD"][command].name if command in mavlink.enums["MAV_CMD"] else str(command)
         for attempt in range(retries + 1):
-            self._acks.pop(command, None)
+            # an ACK newer than the one stored now answers us; it is read, not taken, so two
+            # tasks sending the same command at once (an ABORT's disarm and the mission's own)
+            # both return on it — taking it left the second with a KeyError and the mission
+            # half shut down (CI, 2026-12-22)
+            before = self._acks.get(command)
             tsys, tcomp = self.link.target
             self.link.send(mavlink.MAVLink_command_long_message(tsys, tcomp, command, attempt, *p))
-            if await self.until(lambda: command in self._acks, timeout_s):
-                return self._acks.pop(command)[0]
+            if await self.until(lambda: self._acks.get(command) is not before, timeout_s):
+                return self._acks[command][0]
         raise VehicleError(f"{name}: no COMMAND_ACK after {retries + 1} tries of {timeout_s:g} s")
 
     async def arm(self, *, force: bool = False, retry_for_s: float = 5.0) -> None:

@@ -45,3 +45,25 @@ def test_the_vehicle_facade_has_no_polling_loop():
              for inner in ast.walk(node) if isinstance(inner, ast.Await)
              and "sleep" in ast.unparse(inner) and "0.5" not in ast.unparse(inner)]
     assert polls == [], f"a while loop sleeping to poll at lines {polls} (the arm retry's 0.5 s pacing is not one)"
+
+
+def test_two_tasks_sending_one_command_at_once_both_return_on_its_ack(paper_profile):
+    """An ABORT's disarm and the mission's own shutdown disarm run together: the ACK that
+    answers one answers both (the second used to find it taken and raise KeyError)."""
+    prof = paper_profile("tuned-smcft-50hz.yaml", sim={"boot_elapsed_s": 30.0})
+
+    async def go():
+        session, sim = sim_session(prof)
+        v = session.vehicle
+        await session.open()
+        try:
+            await v.wait_heartbeat(5.0)
+            await v.arm()
+            t0 = session.clock.now()
+            await asyncio.gather(v.disarm(), v.disarm())
+            assert sim.armed is False
+            assert session.clock.now() - t0 < 0.5  # on the first ACK, not a resend a second later
+        finally:
+            await session.close(disarm=False)
+
+    asyncio.run(go())
