@@ -30,6 +30,7 @@ from typing import TYPE_CHECKING, Protocol
 
 from gcs import vehicle_commands
 from gcs.errors import GcsError, PilotError, ProfileError, ReportError, UsageError
+from gcs.identify import command as identify_command
 from gcs.pilot import pads_command
 from gcs.study import commands as study_commands
 
@@ -160,6 +161,7 @@ def _parser() -> argparse.ArgumentParser:
     fl.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override in every profile")
 
     vehicle_commands.add_parser(sub)  # gcs vehicle list|forget|fit
+    identify_command.add_parser(sub)  # gcs identify
     pads_command.add_parser(sub)  # gcs pads [--watch]
     study_commands.add_parsers(sub)  # sweep, tune
 
@@ -419,7 +421,7 @@ def main(argv: list[str] | None = None) -> int:
                                     "sitl": _cmd_sitl, "tui": _cmd_tui, "compare": _cmd_compare,
                                     "report": _cmd_report, "fleet": _cmd_fleet, "vehicle": vehicle_commands.cmd_vehicle,
                                     "sweep": study_commands.cmd_sweep, "tune": study_commands.cmd_tune,
-                                    "pads": pads_command.cmd_pads}
+                                    "pads": pads_command.cmd_pads, "identify": identify_command.cmd_identify}
     if args.cmd is None:
         parser.print_help()
         return 2

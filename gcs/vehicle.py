@@ -174,12 +174,15 @@ class Vehicle:
             # tasks sending the same command at once (an ABORT's disarm and the mission's own)
             # both return on it — taking it left the second with a KeyError and the mission
             # half shut down (CI, 2026-12-22)
-            before = self._acks.get(command)
             tsys, tcomp = self.link.target
             self.link.send(mavlink.MAVLink_command_long_message(tsys, tcomp, command, attempt, *p))
-            if await self.until(lambda: self._acks.get(command) is not before, timeout_s):
+            if await self.until(self._newer_ack(command, self._acks.get(command)), timeout_s):
                 return self._acks[command][0]
         raise VehicleError(f"{name}: no COMMAND_ACK after {retries + 1} tries of {timeout_s:g} s")
+
+    def _newer_ack(self, command: int, before: tuple[int, float] | None) -> Callable[[], bool]:
+        """True once an ACK of ``command`` other than ``before`` (the one stored at the send) is in."""
+        return lambda: self._acks.get(command) is not before
 
     async def arm(self, *, force: bool = False, retry_for_s: float = 5.0) -> None:
         """Arm, retrying while a freshly booted vehicle refuses (ArduSub: ~1.5 s after boot)."""

@@ -22,6 +22,7 @@ SITL_ALLOWED_IN_GCS = {
     "gcs/cli.py": "`gcs sitl ...` hands its arguments to the simulator's own entry point",
     "gcs/profile/sim.py": "the profile's sim section is validated by the simulator's parameter types",
     "gcs/profile/yaml_io.py": "prints the simulator's parameter errors as profile errors (their kind, error_location)",
+    "gcs/identify/report.py": "writes the plant overlay in the simulator's parameter set (its knobs folded in)",
 }
 
 

@@ -55,7 +55,7 @@ PA_PER_M_FRESH = 9800.0
 _NUMERIC_CSV = ("t_s", "depth_m", "depth_d_m", "yaw_deg", "yaw_d_deg", "roll_deg", "roll_d_deg",
                 "depth_rate_mps", "yaw_rate_dps", "roll_rate_dps", "xi", "alpha_depth", "alpha_yaw",
                 "s_r_depth", "s_r_yaw", "tau_z_n", "tau_roll_nm", "tau_yaw_nm", "power_w", "battery_v", "model_v",
-                "depth_est_m", "pilot_surge", "pilot_sway", "pilot_heave", "pilot_yaw")
+                "depth_est_m", "depth_rate_est_mps", "pilot_surge", "pilot_sway", "pilot_heave", "pilot_yaw")
 
 _RESTART = re.compile(r"convergence restarted at t = ([-+0-9.eE]+) s(?: with t_b = ([-+0-9.eE]+) s)?")
 
