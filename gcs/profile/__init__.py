@@ -9,6 +9,9 @@
 Everything stored is SI (m, rad, s, N, N·m); a YAML key ``*_deg`` is degrees, stored in radians as
 ``*_rad`` (trajectory angle values under the plain name). Per-axis values are a number or {axis:
 number}, stored as a 6-tuple in DOF order :data:`AXES`. ``profiles/*.yaml`` document every key.
+
+A plant overlay (``gcs identify``'s identified ``sim.vehicle`` / ``sim.thrusters``) is read by :func:`load_plant`
+and flown with :func:`load_with_plant`: over the profile, under the overrides.
 """
 
 from gcs.errors import ProfileError
@@ -23,6 +26,7 @@ from gcs.profile.control import (
     TBGConfig,
 )
 from gcs.profile.legs import Leg
+from gcs.profile.plant import Plant, check_line, load_plant, load_with_plant
 from gcs.profile.profile import Profile
 from gcs.profile.run import ConnectionConfig, LoggingConfig, LoopConfig, MissionConfig, OutputConfig, SafetyConfig
 from gcs.profile.sim import SimConfig
@@ -53,4 +57,5 @@ __all__ = [
     "EstimatorConfig", "DepthHealthConfig", "TrajectoryConfig", "ConstantRef", "HoldRef", "SinusoidRef", "MoveRef",
     "WaypointsRef", "AlongPathRef", "CircleRef", "LawnmowerRef", "SafetyConfig", "LoggingConfig", "SimConfig",
     "Profile", "load_profile", "parse_profile", "profile_to_dict", "dump_profile", "parse_overrides", "fleet_members",
+    "Plant", "load_plant", "load_with_plant", "check_line",
 ]
