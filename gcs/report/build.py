@@ -15,12 +15,15 @@ import sys
 from collections.abc import Callable, Iterable, Sequence
 from datetime import datetime
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from gcs.report import paper
 from gcs.report.grouping import Group, group_runs
 from gcs.report.metrics import DEPTH_BAND_M, YAW_BAND_DEG, MeanStd, mean_std
 from gcs.report.runs import RunData, find_run_dirs, load_run
+
+if TYPE_CHECKING:
+    from gcs.profile import Plant
 
 __all__ = ["Group", "group_runs", "build_report", "write_report", "headline_text", "report_from_dirs",
            "stamp_dir", "render_markdown", "summary_dict"]
@@ -133,7 +136,7 @@ def _against_paper(groups: list[Group]) -> list[str]:
 
 def render_markdown(groups: list[Group], figures: list[tuple[str, str]], figure_note: str | None,
                     title: str, command: str | None = None, failures: list[str] | None = None,
-                    base: Path | None = None) -> str:
+                    base: Path | None = None, plant: Plant | None = None) -> str:
     """The text of ``report.md`` (pure: everything it shows is passed in)."""
     n_runs = sum(len(g.runs) for g in groups)
     sources: dict[str, int] = {}
@@ -143,6 +146,8 @@ def render_markdown(groups: list[Group], figures: list[tuple[str, str]], figure_
     L: list[str] = [f"# {title}", ""]
     if command:
         L += [f"Made by `{command}`.", ""]
+    if plant is not None:  # the file may change later: its hash says which one flew
+        L += [f"Flown for plant: {plant.label}.", ""]
     L += [f"{n_runs} runs; numbers recomputed from their samples: "
           + ", ".join(f"{k} ({v} runs)" for k, v in sorted(sources.items()))
           + ". metrics.json is not read.", ""]
@@ -300,8 +305,8 @@ def build_report(runs: list[RunData], out_dir: str | Path, *, plots: bool = True
 
 
 def write_report(groups: list[Group], out_dir: str | Path, *, plots: bool = True, title: str | None = None,
-                 command: str | None = None, failures: list[str] | None = None) -> Path:
-    """:func:`build_report` for runs already grouped by :func:`group_runs`."""
+                 command: str | None = None, failures: list[str] | None = None, plant: Plant | None = None) -> Path:
+    """:func:`build_report` for runs already grouped by :func:`group_runs`; ``plant``: the overlay they flew."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     figures: list[tuple[str, str]] = []
@@ -319,9 +324,12 @@ def write_report(groups: list[Group], out_dir: str | Path, *, plots: bool = True
         else:
             figures = fig.draw_all(groups, out / "figures")
             figures = [(str(Path(p).relative_to(out)), cap) for p, cap in figures]
-    md = render_markdown(groups, figures, note, title or "Comparison report", command, failures, base=out)
+    md = render_markdown(groups, figures, note, title or "Comparison report", command, failures, base=out,
+                         plant=plant)
     (out / "report.md").write_text(md, encoding="utf-8")
     summary = json_safe(summary_dict(groups, failures, figures))
+    if plant is not None:
+        summary["plant"] = plant.record()
     (out / "summary.json").write_text(json.dumps(summary, indent=2, allow_nan=False) + "\n", encoding="utf-8")
     return out / "report.md"
 

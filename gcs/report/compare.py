@@ -20,13 +20,16 @@ import time
 from dataclasses import dataclass
 from functools import partial
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from gcs.errors import ReportError
 from gcs.report.build import Group, group_runs, stamp_dir, write_report
 from gcs.report.runs import load_run
 from gcs.study.flight import Job, JobResult, fly_job
 from gcs.study.pool import TaskPool
+
+if TYPE_CHECKING:
+    from gcs.profile import Plant
 
 __all__ = ["Job", "JobResult", "CompareOptions", "CompareResult", "parse_tb_list", "plan_jobs", "run_jobs",
            "run_compare"]
@@ -59,15 +62,16 @@ def parse_tb_list(text: str | None) -> list[float] | None:
 
 
 def plan_jobs(profiles: list[str], tbs: list[float] | None = None, seeds: int = 1, rate_hz: float | None = None,
-              duration_s: float | None = None) -> list[Job]:
-    """Every combination, each profile loaded (validated) with its overrides here.
+              duration_s: float | None = None, plant: Plant | None = None) -> list[Job]:
+    """Every combination, each profile loaded (validated) with its overrides here, flying ``plant`` (if any)
+    under them.
 
     Raises
     ------
     gcs.profile.ProfileError
         A profile, or a combination (e.g. a t_b longer than the mission), that does not load.
     """
-    from gcs.profile import load_profile
+    from gcs.profile import load_with_plant
 
     base: dict[str, Any] = {}
     if rate_hz is not None:
@@ -76,7 +80,7 @@ def plan_jobs(profiles: list[str], tbs: list[float] | None = None, seeds: int = 
         base["mission.duration_s"] = duration_s
     jobs: list[Job] = []
     for path in profiles:
-        p = load_profile(path, overrides=dict(base) or None)
+        p = load_with_plant(path, plant, base)
         sweep: list[float | None] = list(tbs) if (p.controller.type == "smcft" and tbs) else [
             p.controller.t_b_s if p.controller.type == "smcft" else None]
         for tb in sweep:
@@ -86,7 +90,7 @@ def plan_jobs(profiles: list[str], tbs: list[float] | None = None, seeds: int = 
                 if tb is not None and p.controller.type == "smcft":
                     ov["controller.t_b_s"] = tb
                 # validated here, before any process starts; the worker gets the profile itself
-                prof = load_profile(path, overrides=ov)
+                prof = load_with_plant(path, plant, ov)
                 label = p.name if tb is None else f"{p.name}_tb{tb:g}"
                 jobs.append(Job(prof, seed, (), label, tb))
     return jobs
@@ -125,6 +129,8 @@ class CompareOptions:
         A Dask scheduler (``tcp://HOST:PORT``) to run on instead of local processes.
     plots : bool
         Draw the PNG figures.
+    plant : gcs.profile.Plant or None
+        A plant overlay every run flies (``--plant``), recorded in the report.
     """
 
     profiles: tuple[str, ...]
@@ -136,6 +142,7 @@ class CompareOptions:
     jobs: int | None = None
     plots: bool = True
     scheduler: str | None = None
+    plant: Plant | None = None
 
     @property
     def command(self) -> str:
@@ -151,6 +158,8 @@ class CompareOptions:
                 parts.append(f"{flag} {v:g}" if isinstance(v, float) else f"{flag} {v}")
         if not self.plots:
             parts.append("--no-plots")
+        if self.plant is not None:
+            parts.append(f"--plant {self.plant.path}")
         return " ".join(parts)
 
 
@@ -181,7 +190,7 @@ def run_compare(opts: CompareOptions, progress: bool = True) -> CompareResult:
         No run completed (the comparison directory is removed).
     """
     jobs = plan_jobs(list(opts.profiles), list(opts.tbs) if opts.tbs else None, opts.seeds, opts.rate_hz,
-                     opts.duration_s)
+                     opts.duration_s, opts.plant)
     if opts.tbs and not any(j.controller == "smcft" for j in jobs):
         print("gcs: note: --tb applies to smcft profiles only, and none was given", file=sys.stderr)
     out = stamp_dir(Path(opts.out_dir), "compare")
@@ -205,5 +214,5 @@ def run_compare(opts: CompareOptions, progress: bool = True) -> CompareResult:
         raise ReportError("no run completed: " + "; ".join(failures)[:300])
     groups = group_runs(runs)
     md = write_report(groups, out, plots=opts.plots, title="Comparison report", command=opts.command,
-                      failures=failures)
+                      failures=failures, plant=opts.plant)
     return CompareResult(groups, md, results, failures, wall)

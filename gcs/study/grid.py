@@ -20,7 +20,7 @@ from typing import TYPE_CHECKING, Any
 from gcs.errors import UsageError
 
 if TYPE_CHECKING:
-    from gcs.profile import Profile
+    from gcs.profile import Plant, Profile
 
 __all__ = ["Vary", "Relative", "parse_vary", "resolve", "combinations", "plan_grid", "GridPoint"]
 
@@ -145,9 +145,10 @@ class GridPoint:
 
 
 def plan_grid(paths: Sequence[str], varies: Sequence[Vary], seeds: Sequence[int],
-              sets: Mapping[str, Any] | None = None) -> list[GridPoint]:
-    """Every profile x combination x seed, each loaded (validated) with ``sets``, the
-    combination's values and ``sim.seed``; in that order (profile slowest, seed fastest).
+              sets: Mapping[str, Any] | None = None, plant: Plant | None = None) -> list[GridPoint]:
+    """Every profile x combination x seed, each loaded (validated) flying ``plant`` (if any) with
+    ``sets``, the combination's values and ``sim.seed`` over it; in that order (profile slowest,
+    seed fastest). A relative value scales the plant's number where the plant sets the key.
 
     Raises
     ------
@@ -156,7 +157,7 @@ def plan_grid(paths: Sequence[str], varies: Sequence[Vary], seeds: Sequence[int]
     gcs.errors.UsageError
         A key given to ``--vary`` twice, or a relative value that cannot be resolved.
     """
-    from gcs.profile import load_profile
+    from gcs.profile import load_with_plant
 
     keys = [v.key for v in varies]
     dup = {k for k in keys if keys.count(k) > 1}
@@ -167,10 +168,10 @@ def plan_grid(paths: Sequence[str], varies: Sequence[Vary], seeds: Sequence[int]
         raise UsageError(f"{clash[0]} is both set (--set) and varied (--vary)")
     out: list[GridPoint] = []
     for path in paths:
-        base = load_profile(path, overrides=dict(sets or {}) or None)
+        base = load_with_plant(path, plant, sets)
         combos = combinations([(v.key, resolve(v, base, path)) for v in varies])
         for i, combo in enumerate(combos):
             for seed in seeds:
-                prof = load_profile(path, overrides={**(sets or {}), **dict(combo), "sim.seed": seed})
+                prof = load_with_plant(path, plant, {**(sets or {}), **dict(combo), "sim.seed": seed})
                 out.append(GridPoint(str(path), prof, combo, i, seed))
     return out

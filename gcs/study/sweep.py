@@ -2,7 +2,8 @@
 
 Writes the sweep directory::
 
-    summary.json   the command, versions, where it ran, and one row per run (job order):
+    summary.json   the command, the plant (--plant: path, sha256), versions, where it ran,
+                   and one row per run (job order):
                    {profile, params, seed, worker, depth_rmse_m, yaw_rmse_deg, u_rms,
                     converged_depth_s, converged_yaw_s, safety_events, end_reason,
                     limit_cycle, error, run_dir}; and the per-combination statistics
@@ -25,7 +26,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import partial
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from gcs.report.build import json_safe
 from gcs.report.metrics import MeanStd, mean_std
@@ -33,13 +34,17 @@ from gcs.study.flight import Job, JobResult, fly_job
 from gcs.study.grid import GridPoint, Vary, plan_grid
 from gcs.study.pool import TaskPool
 
+if TYPE_CHECKING:
+    from gcs.profile import Plant
+
 __all__ = ["SweepOptions", "SweepResult", "plan_sweep", "run_sweep", "group_rows", "versions"]
 
 
 @dataclass(frozen=True)
 class SweepOptions:
     """What ``gcs sweep`` runs: profile files, ``--vary`` values, seeds 0..seeds-1, ``--set``
-    overrides for every run, local ``workers`` or a Dask ``scheduler``, the output directory."""
+    overrides for every run, local ``workers`` or a Dask ``scheduler``, the output directory,
+    and the ``--plant`` every run flies (under ``sets`` and the varied values)."""
 
     profiles: tuple[str, ...]
     varies: tuple[Vary, ...] = ()
@@ -50,6 +55,7 @@ class SweepOptions:
     out_dir: str = "sweep"
     plots: bool = True
     command: str = "gcs sweep"
+    plant: Plant | None = None
 
 
 @dataclass(frozen=True)
@@ -73,7 +79,7 @@ def _slug(params: Sequence[tuple[str, Any]]) -> str:
 
 def plan_sweep(opts: SweepOptions) -> list[Job]:
     """The jobs of a sweep, each profile validated (nothing runs)."""
-    points: list[GridPoint] = plan_grid(opts.profiles, opts.varies, list(range(opts.seeds)), opts.sets)
+    points: list[GridPoint] = plan_grid(opts.profiles, opts.varies, list(range(opts.seeds)), opts.sets, opts.plant)
     jobs = []
     for p in points:
         slug = _slug(p.params)
@@ -151,6 +157,8 @@ def render_report(opts: SweepOptions, groups: list[dict[str, Any]], rows: list[d
          "| combination | runs | depth RMSE (cm) | yaw RMSE (deg) | u_rms | depth converged (s) "
          "| heading converged (s) | ended early | limit cycle | safety trips | failed |",
          "|---|---|---|---|---|---|---|---|---|---|---|"]
+    if opts.plant is not None:  # after the command: the file may change later, its hash says which one flew
+        L[4:4] = [f"Flown for plant: {opts.plant.label}.", ""]
     for g in groups:
         n = len(g["seeds"])
         L.append(f"| {group_label(g, several)} | {n} | {_ms(g['depth_rmse_m'], 2, 100.0)} | "
@@ -197,8 +205,8 @@ def run_sweep(opts: SweepOptions, progress: bool = True) -> SweepResult:
             several = len({g["profile"] for g in groups}) > 1
             if figures.fig_sweep([group_label(g, several) for g in groups], groups, out / "figures" / "sweep.png"):
                 figure = "figures/sweep.png"
-    summary = {"command": opts.command, "versions": versions(), "where": where, "wall_s": wall,
-               "runs": rows, "groups": groups}
+    summary = {"command": opts.command, "plant": None if opts.plant is None else opts.plant.record(),
+               "versions": versions(), "where": where, "wall_s": wall, "runs": rows, "groups": groups}
     (out / "summary.json").write_text(json.dumps(json_safe(summary), indent=2, allow_nan=False) + "\n",
                                       encoding="utf-8")
     (out / "report.md").write_text(render_report(opts, groups, rows, where, wall, figure), encoding="utf-8")

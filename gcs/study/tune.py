@@ -20,7 +20,10 @@ Trial 0 is the start profile's own gains. Before each batch the sampler is seede
 
 Writes ``tuned.yaml`` (the start profile with the best gains, dumped by
 :func:`gcs.profile.dump_profile`, a header comment with the command, budget, objective,
-seed and date), ``trials.csv`` and ``convergence.png``.
+seed and date), ``trials.csv`` and ``convergence.png``. With ``--plant`` every run flies that
+plant overlay (under ``--set``, the gains and the ``--vary`` values), and ``tuned.yaml`` carries
+it in its ``sim:`` section (every value is dumped), so it flies the same plant without
+``--plant``; its header names the plant's file and hash.
 """
 
 from __future__ import annotations
@@ -34,13 +37,16 @@ from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from functools import partial
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from gcs.errors import UsageError
 from gcs.study.flight import Job, fly_job
 from gcs.study.grid import Vary, combinations, resolve
 from gcs.study.pool import TaskPool
 from gcs.study.space import WORST, Gain, Objective, gain_overrides, is_worst, run_score, search_space, trial_value
+
+if TYPE_CHECKING:
+    from gcs.profile import Plant
 
 __all__ = ["TuneOptions", "TuneResult", "run_tune"]
 
@@ -66,6 +72,7 @@ class TuneOptions:
     resume: bool = False
     plots: bool = True
     command: str = "gcs tune"
+    plant: Plant | None = None
 
 
 @dataclass(frozen=True)
@@ -119,21 +126,25 @@ def _variants(opts: TuneOptions, base: Any) -> list[tuple[tuple[str, Any], ...]]
 
 
 def _setup(opts: TuneOptions, variants: Sequence[Any]) -> str:
-    """What a resumed study must agree with (JSON text)."""
+    """What a resumed study must agree with (JSON text); the plant by its bytes' hash, and only when given (a
+    study made before ``--plant`` existed still resumes)."""
+    plant = {} if opts.plant is None else {"plant_sha256": opts.plant.sha256}
     return json.dumps({"profile": str(Path(opts.profile).resolve()), "sets": dict(opts.sets),
                        "variants": [list(map(list, v)) for v in variants], "seeds": opts.seeds,
-                       "objective": opts.objective.text, "sampler": opts.sampler}, sort_keys=True, default=str)
+                       "objective": opts.objective.text, "sampler": opts.sampler, **plant}, sort_keys=True,
+                      default=str)
 
 
 def _trial_jobs(path: str, base: Any, sets: Mapping[str, Any], params: Mapping[str, float],
-                variants: Sequence[tuple[tuple[str, Any], ...]], seeds: int, number: int) -> list[Job]:
-    from gcs.profile import load_profile
+                variants: Sequence[tuple[tuple[str, Any], ...]], seeds: int, number: int,
+                plant: Plant | None = None) -> list[Job]:
+    from gcs.profile import load_with_plant
 
     gains = gain_overrides(base, params)
     jobs = []
     for vi, var in enumerate(variants):
         for seed in range(seeds):
-            prof = load_profile(path, overrides={**sets, **gains, **dict(var), "sim.seed": seed})
+            prof = load_with_plant(path, plant, {**sets, **gains, **dict(var), "sim.seed": seed})
             jobs.append(Job(prof, seed, var, f"trial{number:04d}_v{vi:02d}"))
     return jobs
 
@@ -158,15 +169,15 @@ def run_tune(opts: TuneOptions, progress: bool = True) -> TuneResult:
         Bad options, a study directory in the way (or missing, with ``resume``), a resumed
         study made with other options: before anything runs.
     """
-    from gcs.profile import load_profile
+    from gcs.profile import load_with_plant
 
     optuna = _optuna()
     t_wall, t_cpu = time.perf_counter(), _cpu_s()
-    base = load_profile(opts.profile, overrides=dict(opts.sets) or None)
+    base = load_with_plant(opts.profile, opts.plant, opts.sets)  # xF values scale the plant's numbers
     space = search_space(base)
     variants = _variants(opts, base)
     for var in variants:  # every variant validated before anything runs
-        _trial_jobs(opts.profile, base, opts.sets, {}, [var], 1, 0)
+        _trial_jobs(opts.profile, base, opts.sets, {}, [var], 1, 0, opts.plant)
     out = Path(opts.out_dir)
     store = out / _STORAGE
     if store.exists() and not opts.resume:
@@ -197,7 +208,7 @@ def run_tune(opts: TuneOptions, progress: bool = True) -> TuneResult:
             study.sampler = _sampler(optuna, opts.sampler, opts.seed, done, space, opts.trials)
             asked = [study.ask(dists) for _ in range(n)]
             jobs = [j for tr in asked for j in _trial_jobs(opts.profile, base, opts.sets, tr.params, variants,
-                                                            opts.seeds, tr.number)]
+                                                            opts.seeds, tr.number, opts.plant)]
             if progress:
                 print(f"\rtrials {done}..{done + n - 1} of {opts.trials}", end="", flush=True)
             results = pool.map(partial(fly_job, runs_dir=None), jobs, progress=False)
@@ -231,7 +242,7 @@ def _write(opts: TuneOptions, study: Any, space: Sequence[Gain], base: Any, per_
            cpu_s: float) -> TuneResult:
     import optuna
 
-    from gcs.profile import dump_profile, load_profile
+    from gcs.profile import dump_profile, load_profile, load_with_plant
 
     out = Path(opts.out_dir)
     trials = [t for t in study.trials if t.state == optuna.trial.TrialState.COMPLETE]
@@ -251,7 +262,7 @@ def _write(opts: TuneOptions, study: Any, space: Sequence[Gain], base: Any, per_
         if figures.available():
             figures.fig_convergence([t.value for t in trials], WORST, out / "convergence.png",
                                     f"gcs tune {Path(opts.profile).name}: {len(trials)} trials x {per_trial} runs")
-    tuned = load_profile(opts.profile, overrides={**opts.sets, **gain_overrides(base, best.params)})
+    tuned = load_with_plant(opts.profile, opts.plant, {**opts.sets, **gain_overrides(base, best.params)})
     st, bt = _trial_dict(start), _trial_dict(best)
 
     def nums(t: Mapping[str, Any]) -> str:
@@ -264,6 +275,7 @@ def _write(opts: TuneOptions, study: Any, space: Sequence[Gain], base: Any, per_
     header = [
         f"# Tuned by gcs tune from {opts.profile} ({datetime.now(UTC).strftime('%Y-%m-%d %H:%M UTC')}):",
         f"#   {opts.command}",
+        *([] if opts.plant is None else [f"# tuned for plant: {opts.plant.label}"]),
         f"# Budget: {len(trials)} trials x {per_trial} runs ({opts.seeds} seed(s) x "
         f"{per_trial // opts.seeds} plant variant(s){': ' + variants if variants else ''}); "
         f"sampler {opts.sampler}, --seed {opts.seed}.",
@@ -271,7 +283,8 @@ def _write(opts: TuneOptions, study: Any, space: Sequence[Gain], base: Any, per_
         f"# Searched: {', '.join(f'{g.name} in [{g.low:.4g}, {g.high:.4g}] (log)' for g in space)}.",
         f"# Start (trial {st['number']}): {nums(st)}.",
         f"# Tuned (trial {bt['number']}): {nums(bt)}.",
-        "# Means over the tuning runs, in the embedded simulator as it ships.",
+        "# Means over the tuning runs, in the embedded simulator "
+        + ("as it ships." if opts.plant is None else "flying that plant (the sim: section below holds it)."),
         "",
     ]
     path = out / "tuned.yaml"
