@@ -3,7 +3,7 @@
 Commands:
   gcs dry-run PROFILE     the mission against the in-process simulator, faster than real time
   gcs run PROFILE         the mission against a vehicle or SITL (--connect URL), in real time
-  gcs check PROFILE       validate a profile and exit
+  gcs check PROFILE       validate a profile (or a plant overlay) and exit
   gcs preflight           check a vehicle against a profile before the dive (changes nothing)
   gcs calibrate-surface   zero the vehicle's depth at the surface (ArduSub's barometer calibration)
   gcs sitl ...            the standalone ArduSub-like simulator (python -m sitl)
@@ -97,6 +97,7 @@ def _parser() -> argparse.ArgumentParser:
     d = sub.add_parser("dry-run", help="fly a profile against the in-process simulator")
     d.add_argument("profile")
     d.add_argument("--seed", type=int, default=None, help="simulator seed (default: the profile's sim.seed)")
+    study_commands.plant_arg(d, "--set and --tb win")  # not on run: a vehicle is its own plant
     _flight_args(d)
 
     r = sub.add_parser("run", help="fly a profile against a vehicle or SITL in real time")
@@ -128,7 +129,7 @@ def _parser() -> argparse.ArgumentParser:
                     help="take the signing passphrase from this environment variable (key = SHA-256)")
     cs.set_defaults(faults=None, fault_seed=0, setup_signing=False)
 
-    c = sub.add_parser("check", help="validate a profile")
+    c = sub.add_parser("check", help="validate a profile (or a plant overlay)")
     c.add_argument("profile", nargs="+")
 
     s = sub.add_parser("sitl", help="run the standalone simulator (same as python -m sitl)", add_help=False)
@@ -145,6 +146,7 @@ def _parser() -> argparse.ArgumentParser:
     cp.add_argument("--jobs", type=int, default=None, help="parallel processes (default: CPU count)")
     cp.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT", help="run on a Dask cluster instead")
     cp.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
+    study_commands.plant_arg(cp, "--tb, --rate and --duration win")
 
     rp = sub.add_parser("report", help="the same report from existing run directories")
     rp.add_argument("runs", nargs="+")
@@ -170,13 +172,13 @@ def _parser() -> argparse.ArgumentParser:
     return p
 
 
-def _load(path: str, tb: float | None = None, sets: list[str] | None = None) -> Profile:
-    from gcs.profile import load_profile, parse_overrides
+def _load(path: str, tb: float | None = None, sets: list[str] | None = None, plant: str | None = None) -> Profile:
+    from gcs.profile import load_with_plant, parse_overrides
 
     overrides = parse_overrides(sets or [])
     if tb is not None:
         overrides["controller.t_b_s"] = tb
-    return load_profile(path, overrides=overrides or None)
+    return load_with_plant(path, plant, overrides)  # the plant (a file) under --set and --tb
 
 
 def _link_options(args: argparse.Namespace) -> LinkOptions:
@@ -250,7 +252,7 @@ def _progress_line(m: _Progress) -> None:
 def _cmd_dry_run(args: argparse.Namespace) -> int:
     from gcs.runtime.runner import dry_run, run_summary
 
-    profile = _load(args.profile, args.tb, args.set)
+    profile = _load(args.profile, args.tb, args.set, args.plant)
     out = args.out if args.out is not None else profile.logging.dir
     with _pilot(args, profile) as pilot:
         res = dry_run(profile, out_dir=out, seed=args.seed, progress=None if args.quiet else _progress_line,
@@ -307,9 +309,10 @@ def _cmd_calibrate_surface(args: argparse.Namespace) -> int:
 
 
 def _cmd_check(args: argparse.Namespace) -> int:
-    for path in args.profile:
-        p = _load(path)
-        print(f"{path}: ok ({p.controller.type}, {p.loop.rate_hz:g} Hz, {p.mission.length_text})")
+    from gcs.profile import check_line
+    from gcs.tui.startup import default_profile
+    for path in args.profile:  # a plant overlay (the one key sim) is checked on the TUI's default profile
+        print(check_line(path, _load, default_profile))
     return 0
 
 
@@ -339,7 +342,7 @@ def _cmd_compare(args: argparse.Namespace) -> int:
             raise UsageError(f"{flag} must be a positive number, got {v:g}")
     opts = CompareOptions(profiles=tuple(args.profiles), tbs=None if tbs is None else tuple(tbs), seeds=args.seeds,
                           rate_hz=args.rate, duration_s=args.duration, out_dir=args.out, jobs=args.jobs,
-                          plots=not args.no_plots, scheduler=args.scheduler)
+                          plots=not args.no_plots, scheduler=args.scheduler, plant=study_commands.plant_of(args))
     res = run_compare(opts)
     n = len(res.results)
     print(headline_text(res.groups))

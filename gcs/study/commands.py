@@ -11,11 +11,29 @@ import argparse
 import os
 import shlex
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from gcs.errors import UsageError
 
-__all__ = ["add_parsers", "cmd_sweep", "cmd_tune"]
+if TYPE_CHECKING:
+    from gcs.profile import Plant
+
+__all__ = ["add_parsers", "cmd_sweep", "cmd_tune", "plant_arg", "plant_of"]
+
+
+def plant_arg(p: argparse.ArgumentParser, under: str) -> None:
+    """``--plant FILE``, for the commands that fly the simulator (not ``run`` or ``tui``: a vehicle is its own
+    plant); ``under``: the options that still win over it."""
+    p.add_argument("--plant", default=None, metavar="FILE",
+                   help="fly an identified plant: a YAML file of sim.vehicle and/or sim.thrusters values (as gcs "
+                        f"identify writes them) set over the profile's; {under}")
+
+
+def plant_of(args: argparse.Namespace) -> Plant | None:
+    """The ``--plant`` file, read (its shape checked; a bad one is a ProfileError, one line)."""
+    from gcs.profile import load_plant
+
+    return load_plant(args.plant) if args.plant else None
 
 
 def _where_args(p: argparse.ArgumentParser) -> None:
@@ -25,6 +43,7 @@ def _where_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--vary", action="append", default=[], metavar="KEY=V1,V2",
                    help="values to vary, as --set reads them; xF = F times the profile's value (repeatable)")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override in every run")
+    plant_arg(p, "--set and --vary win")
     p.add_argument("--seeds", type=int, default=1, help="seeds 0..N-1 per combination (sim.seed)")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -81,7 +100,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     sets, varies = _common(args)
     out = args.out or str(stamp_dir(Path("reports"), "sweep"))
     opts = SweepOptions(tuple(args.profiles), tuple(varies), args.seeds, sets, args.workers, args.scheduler,
-                        out, not args.no_plots, _command(args))
+                        out, not args.no_plots, _command(args), plant_of(args))
     res = run_sweep(opts, progress=not args.quiet)
     several = len({g["profile"] for g in res.groups}) > 1
     for g in res.groups:
@@ -107,7 +126,7 @@ def cmd_tune(args: argparse.Namespace) -> int:
     out = args.out or str(stamp_dir(Path("reports"), "tune"))
     opts = TuneOptions(args.profile, args.trials, args.seed, args.sampler, parse_objective(args.objective),
                        tuple(varies), args.seeds, sets, args.workers, args.scheduler, out, args.resume,
-                       not args.no_plots, _command(args))
+                       not args.no_plots, _command(args), plant_of(args))
     res = run_tune(opts, progress=not args.quiet)
     print(res.text())
     return 0
