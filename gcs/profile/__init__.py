@@ -11,7 +11,8 @@ Everything stored is SI (m, rad, s, N, N·m); a YAML key ``*_deg`` is degrees, s
 number}, stored as a 6-tuple in DOF order :data:`AXES`. ``profiles/*.yaml`` document every key.
 
 A plant overlay (``gcs identify``'s identified ``sim.vehicle`` / ``sim.thrusters``) is read by :func:`load_plant`
-and flown with :func:`load_with_plant`: over the profile, under the overrides.
+(a :class:`gcs.profile.plant.Plant`: not a profile section, so not exported here) and flown with
+:func:`load_with_plant`: over the profile, under the overrides.
 """
 
 from gcs.errors import ProfileError
@@ -26,7 +27,7 @@ from gcs.profile.control import (
     TBGConfig,
 )
 from gcs.profile.legs import Leg
-from gcs.profile.plant import Plant, check_line, load_plant, load_with_plant
+from gcs.profile.plant import check_line, load_plant, load_with_plant
 from gcs.profile.profile import Profile
 from gcs.profile.run import ConnectionConfig, LoggingConfig, LoopConfig, MissionConfig, OutputConfig, SafetyConfig
 from gcs.profile.sim import SimConfig
@@ -57,5 +58,5 @@ __all__ = [
     "EstimatorConfig", "DepthHealthConfig", "TrajectoryConfig", "ConstantRef", "HoldRef", "SinusoidRef", "MoveRef",
     "WaypointsRef", "AlongPathRef", "CircleRef", "LawnmowerRef", "SafetyConfig", "LoggingConfig", "SimConfig",
     "Profile", "load_profile", "parse_profile", "profile_to_dict", "dump_profile", "parse_overrides", "fleet_members",
-    "Plant", "load_plant", "load_with_plant", "check_line",
+    "load_plant", "load_with_plant", "check_line",
 ]

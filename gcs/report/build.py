@@ -23,7 +23,7 @@ from gcs.report.metrics import DEPTH_BAND_M, YAW_BAND_DEG, MeanStd, mean_std
 from gcs.report.runs import RunData, find_run_dirs, load_run
 
 if TYPE_CHECKING:
-    from gcs.profile import Plant
+    from gcs.profile.plant import Plant
 
 __all__ = ["Group", "group_runs", "build_report", "write_report", "headline_text", "report_from_dirs",
            "stamp_dir", "render_markdown", "summary_dict"]

@@ -29,7 +29,7 @@ from gcs.study.flight import Job, JobResult, fly_job
 from gcs.study.pool import TaskPool
 
 if TYPE_CHECKING:
-    from gcs.profile import Plant
+    from gcs.profile.plant import Plant
 
 __all__ = ["Job", "JobResult", "CompareOptions", "CompareResult", "parse_tb_list", "plan_jobs", "run_jobs",
            "run_compare"]

@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING, Any
 from gcs.errors import UsageError
 
 if TYPE_CHECKING:
-    from gcs.profile import Plant
+    from gcs.profile.plant import Plant
 
 __all__ = ["add_parsers", "cmd_sweep", "cmd_tune", "plant_arg", "plant_of"]
 

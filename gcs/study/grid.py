@@ -20,7 +20,8 @@ from typing import TYPE_CHECKING, Any
 from gcs.errors import UsageError
 
 if TYPE_CHECKING:
-    from gcs.profile import Plant, Profile
+    from gcs.profile import Profile
+    from gcs.profile.plant import Plant
 
 __all__ = ["Vary", "Relative", "parse_vary", "resolve", "combinations", "plan_grid", "GridPoint"]
 

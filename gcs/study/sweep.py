@@ -35,7 +35,7 @@ from gcs.study.grid import GridPoint, Vary, plan_grid
 from gcs.study.pool import TaskPool
 
 if TYPE_CHECKING:
-    from gcs.profile import Plant
+    from gcs.profile.plant import Plant
 
 __all__ = ["SweepOptions", "SweepResult", "plan_sweep", "run_sweep", "group_rows", "versions"]
 

@@ -46,7 +46,7 @@ from gcs.study.pool import TaskPool
 from gcs.study.space import WORST, Gain, Objective, gain_overrides, is_worst, run_score, search_space, trial_value
 
 if TYPE_CHECKING:
-    from gcs.profile import Plant
+    from gcs.profile.plant import Plant
 
 __all__ = ["TuneOptions", "TuneResult", "run_tune"]
 
