@@ -157,8 +157,7 @@ def _parser() -> argparse.ArgumentParser:
     fl = sub.add_parser("fleet", help="fly several vehicles from one process, all started at one t0")
     fl.add_argument("profiles", nargs="+", help="one vehicle per profile (a profile's fleet: section adds more)")
     fl.add_argument("--tb", type=float, default=None, help="the common t_b (s) for every vehicle")
-    fl.add_argument("--out", default=None,
-                    help="the fleet directory goes here (default: the first profile's logging.dir)")
+    fl.add_argument("--out", default=None, help="the fleet directory (default: the first profile's logging.dir)")
     fl.add_argument("--realtime", action="store_true", help="embedded simulator in real time instead of lock step")
     fl.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override in every profile")
 

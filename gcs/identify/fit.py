@@ -198,18 +198,30 @@ def identify(data: FlightData, mass_kg: float, *, thrust_scale: float | None = N
                        f"(under {MIN_R2_HELDOUT}): the axis does more than this equation has")
         results[axis] = AxisResult(axis, f, problem, r2 if math.isfinite(r2) else None, held_s, (lin, quad))
     s = 1.0 if thrust_scale is None else float(thrust_scale)
+    h = results["heave"].fit
+    s_floor = False
+    if thrust_scale is None and h is not None and h.model.inertia < mass_kg:
+        # the added mass is >= 0, so the data bound the thrust scale from below: at 1 the
+        # weighed mass would be over the inertia; taken at the bound (zero added mass)
+        s, s_floor = mass_kg / h.model.inertia, True
     izz = nominal_izz_kg_m2 if izz_kg_m2 is None else float(izz_kg_m2)
-    params = _physical(results, mass_kg, s, thrust_scale is not None, izz, izz_kg_m2 is not None)
+    y = results["yaw"].fit
+    if izz_kg_m2 is None and y is not None and s * y.model.inertia < izz:
+        izz = s * y.model.inertia  # the model's I_z is over what the turns show: none of it added
+    params = _physical(results, mass_kg, s, thrust_scale is not None, izz, izz_kg_m2 is not None, s_floor)
     return Identified(data.source, float(mass_kg), s, thrust_scale is not None, izz, izz_kg_m2 is not None,
                       results, params, data.rate_source, span)
 
 
 def _physical(axes: dict[str, AxisResult], m: float, s: float, s_given: bool, izz: float,
-              izz_given: bool) -> tuple[Param, ...]:
+              izz_given: bool, s_floor: bool = False) -> tuple[Param, ...]:
     """The per-thrust fits as Fossen's parameters (sign convention: added mass and damping
     derivatives negative) at thrust scale ``s``."""
     out: list[Param] = []
     assumed_s = "" if s_given else "at thrust scale 1 (assumed: the data give it only with the added mass)"
+    if s_floor:
+        assumed_s = (f"at thrust scale {s:.3g}, the least the dry mass allows (the heave inertia per thrust is "
+                     "under it), with no added mass")
 
     def pinned(r: AxisResult, k: int, note: str) -> str:
         share = r.shares[k]

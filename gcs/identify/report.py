@@ -67,7 +67,7 @@ def robust_varies(res: Identified) -> list[str]:
 def _md(res: Identified, plant: Path, varies: list[str]) -> str:
     lines = [f"# Identified: {res.source}", "",
              f"gcs identify, {datetime.now(UTC):%Y-%m-%d %H:%M} UTC. Dry mass {res.mass_kg:g} kg (given); thrust scale "
-             f"{res.thrust_scale:g} ({'given' if res.thrust_scale_given else 'assumed: the measured T200 curve'}); "
+             f"{res.thrust_scale:.3g} ({'given' if res.thrust_scale_given else 'assumed (see the parameters)'}); "
              f"I_z {res.izz_kg_m2:g} kg m^2 ({'given' if res.izz_given else 'the model’s'}). Heave rate: "
              f"{res.rate_source}. Fitted on {res.train_s[0]:.1f}-{res.train_s[1]:.1f} s.", "",
              "## Per unit of thrust (what the data determine)", "",

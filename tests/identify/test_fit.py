@@ -87,10 +87,17 @@ def test_an_axis_that_did_not_move_is_not_identified():
                             d.volts, d.valid, "surface", "exact"), 11.5)
 
 
-def test_a_total_inertia_under_the_dry_mass_says_the_thrust_scale_is_too_small():
-    res = identify(flight(), mass_kg=45.0)  # heavier than the 30 kg per thrust at scale 1
-    z = res.param("Z_wdot")
-    assert z.value > 0 and "thrust scale is over" in z.note
+def test_a_total_inertia_under_the_dry_mass_bounds_the_thrust_scale():
+    """Added mass is >= 0: a heave inertia per thrust (30 kg) under the weighed mass (45 kg) means
+    the thrusters give at least 1.5 x the curve; unknown, the scale is taken at that bound; given
+    below it, the impossible added mass is said."""
+    free = identify(flight(), mass_kg=45.0)
+    m_per = free.axes["heave"].fit.model.inertia
+    assert free.thrust_scale == pytest.approx(45.0 / m_per) and free.param("Z_wdot").value == pytest.approx(0.0)
+    assert "the least the dry mass allows" in free.param("Z_w").note
+    forced = identify(flight(), mass_kg=45.0, thrust_scale=1.0)
+    z = forced.param("Z_wdot")
+    assert z.value > 0 and "impossible" in z.note
 
 
 def test_the_prediction_is_the_equation_of_motion():
