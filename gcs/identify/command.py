@@ -68,6 +68,7 @@ def manoeuvre_profile(profile: Any, depth_m: float, heading_deg: float, scale: f
     d["mission"]["legs"] = [dict(x) for x in man.legs]
     d["mission"]["duration_s"] = man.duration_s + 2.0
     d["mission"]["disarm_at_end"] = True
+    d["trajectory"]["z"] = d["trajectory"]["yaw"] = {"type": "hold"}  # the legs move from a hold
     return parse_profile(d, profile.source)
 
 

@@ -54,6 +54,7 @@ from gcs.tui.edits import (
     with_assignments,
     with_tb,
 )
+from gcs.tui.identifying import start_identify
 from gcs.tui.screens import ChecklistScreen, ConfirmQuit, HelpScreen, preflight_line
 from gcs.tui.startup import DEFAULT_PROFILE, default_profile, logging_into, on_hangup
 from gcs.tui.views import (
@@ -112,6 +113,7 @@ class GcsApp(DrivingApp):
         Binding("p", "edit('profile')", "Profile", show=False),
         Binding("c", "connect", "Connect", show=False),
         Binding("k", "checklist", "Checks"),
+        Binding("i", "identify", "Identify", show=False),
         Binding("question_mark", "help", "Help"),
         Binding("q", "quit", "Quit"),
         Binding("ctrl+q", "quit", "Quit", show=False, priority=True),
@@ -291,6 +293,10 @@ class GcsApp(DrivingApp):
             self.push_screen(ChecklistScreen(lambda: (op.checks_for(self.profile), op.preflight_running()),
                                              lambda: self._command(lambda: op.rerun_preflight(self.profile)),
                                              self.action_calibrate))
+
+    def action_identify(self) -> None:
+        """``gcs identify``'s manoeuvre from here, then its fit (:mod:`gcs.tui.identifying`)."""
+        self._command(lambda: start_identify(self))
 
     def action_calibrate(self) -> None:
         """The surface calibration (``gcs calibrate-surface`` on this session), disarmed only."""

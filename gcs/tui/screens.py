@@ -34,6 +34,7 @@ KEYS: tuple[tuple[str, str], ...] = (
     ("t", "a new target while flying, reached at t_b: depth=0.8 heading=90 tb=5"),
     ("p", "type a profile path to load, Enter loads (between missions)"),
     ("c", "connect again (if the vehicle was not found)"),
+    ("i", "identify this vehicle: fly gcs identify's manoeuvre from here, fit it (plant.yaml in its run)"),
     ("k", "the preflight checklist (r in it runs the checks again); a failing check blocks s"),
     ("c in the checklist", "calibrate at the surface, disarmed: zero the depth there (gcs calibrate-surface)"),
     ("?", "this help"),

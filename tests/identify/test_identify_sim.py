@@ -3,7 +3,7 @@ from the manoeuvre within 15 % and predicts a held-out run; the command writes a
 profile checks accept; a vehicle much heavier or lighter than the model flies the manoeuvre
 inside the envelope and ends neutral and disarmed.
 
-The hidden plants are benchmarks/identify_hidden.py's (seeds 0-1 here; the benchmark prints 0-4)."""
+The hidden plants are benchmarks/identify_hidden.py's (its seed 1 here; the benchmark prints 0-4)."""
 
 from __future__ import annotations
 
@@ -26,6 +26,8 @@ ROOT = Path(__file__).resolve().parents[2]
 HOLD = ROOT / "profiles" / "hold-smcft-50hz.yaml"
 
 pytestmark = pytest.mark.slow
+#: the benchmark's seed 1 (of 0-4): the worst held-out heading and yaw linear drag there
+SEEDS = (1,)
 
 
 def _bench():
@@ -40,7 +42,7 @@ def _bench():
 def seeds(tmp_path_factory):
     bench = _bench()
     out = tmp_path_factory.mktemp("hidden")
-    return bench, out, [bench.run_seed(seed, False, out / str(seed)) for seed in (0, 1)]
+    return bench, out, [bench.run_seed(seed, False, out / str(seed)) for seed in SEEDS]
 
 
 def test_a_hidden_plant_is_identified_within_15_percent_and_predicts_a_held_out_run(seeds):
@@ -60,7 +62,7 @@ def test_a_hidden_plant_is_identified_within_15_percent_and_predicts_a_held_out_
 
 def test_gcs_identify_writes_an_overlay_the_profile_accepts(seeds, capsys):
     _, out, _ = seeds
-    run = next(p for p in sorted((out / "0").iterdir()) if p.name.startswith("identify-"))
+    run = next(p for p in sorted((out / str(SEEDS[0])).iterdir()) if p.name.startswith("identify-"))
     code = main(["identify", str(run), "--mass", "11.5"])
     printed = capsys.readouterr().out
     assert "heave: M" in printed and "held-out R²" in printed
