@@ -7,9 +7,11 @@ plant (ArduSub SITL, ``MODEL=vectored``: not this project's physics, not Wu (201
    tuned on Wu's vehicle) on the firmware: the un-tuned figure;
 2. flies ``gcs identify --connect`` (the manoeuvre) on a fresh instance and fits it (or takes
    ``--plant``, a plant.yaml from an earlier identification);
-3. ``gcs tune`` on the embedded simulator with that plant, across the fit's intervals (the
-   ``--vary`` options identify.md gives);
-4. flies the tuned profile on a fresh instance: the tuned figure.
+3. asks the pre-dive check (``gcs preflight``, on a fresh instance, with the vehicle now
+   measured) for the t_b the measured yaw can hold from the firmware's start heading;
+4. ``gcs tune`` on the embedded simulator with that plant, from that heading at that t_b,
+   across the fit's intervals (the ``--vary`` options identify.md gives);
+5. flies the tuned profile on a fresh instance: the tuned figure.
 
 Prints depth RMSE (cm), heading RMSE (deg), the largest errors after t_b and the convergence
 times, un-tuned beside tuned, and each step's wall time. Needs a quiet machine (the firmware
@@ -53,18 +55,32 @@ def on_firmware(profile: Path, out: Path) -> dict[str, float]:
     """Fly ``profile`` on a fresh instance as an operator would: when the pre-dive check refuses
     its t_b on the vehicle's measured yaw, again with the t_b it offers (``--tb``)."""
     extra: tuple[str, ...] = ()
+    skipped = 0.0
     for _ in range(2):
         with Firmware(instance=0, plant="vectored") as fw:
             f = fly(profile, fw.url, out, extra=extra, timeout_s=300)
-        offer = re.search(r"choose t_b >= ([0-9.]+) s", f.output)
-        if f.returncode == 0 or offer is None or extra:
+        if f.returncode == 0 or extra:
             break
-        print(f"  the check refused t_b on the measured yaw; flying --tb {offer.group(1)}")
-        extra = ("--tb", offer.group(1))
+        offer = re.search(r"choose t_b >= ([0-9.]+) s", f.output)
+        refused = re.search(r"start heading: (.*?) \(gcs vehicle forget", f.output)
+        if offer is not None:
+            print(f"  the check refused t_b on the measured yaw; flying --tb {offer.group(1)}")
+            extra = ("--tb", offer.group(1))
+        elif refused is not None:  # no t_b offered: the operator's override, said
+            print(f"  the check refused ({refused.group(1)[:160]}...); flying --skip-preflight")
+            extra, skipped = ("--skip-preflight",), 1.0
+        else:
+            break
     if f.returncode != 0:
         print(f"  gcs run exited {f.returncode}: {f.output.strip().splitlines()[-1:]}")
     got = figures(f.run_dir)
-    got["t_b_s"] = float(extra[1]) if extra else float("nan")
+    got["t_b_s"] = float(extra[1]) if extra[:1] == ("--tb",) else float("nan")
+    got["preflight_skipped"] = skipped
+    if f.run_dir is not None and (f.run_dir / "telemetry.csv").is_file():
+        with open(f.run_dir / "telemetry.csv", encoding="utf-8") as fh:
+            fh.readline()
+            first = fh.readline().split(",")
+        got["start_heading_deg"] = float(first[3]) if len(first) > 3 and first[3] else float("nan")
     return got
 
 
@@ -94,15 +110,26 @@ def main() -> int:
             t0 = time.time()
             with Firmware(instance=0, plant="vectored") as fw:
                 p = gcs(["identify", "--connect", fw.url, "--mass", str(MASS_KG), "--out", str(out / "ident")], 600)
-            print(p.stdout.strip())
+            print("\n".join(line for line in p.stdout.splitlines() if not line.startswith("wrote ")))
             plant = next((out / "ident").glob("*/plant.yaml"))
-            print(f"identified in {time.time() - t0:.0f} s: {plant}")
+            print(f"identified in {time.time() - t0:.0f} s")
         md = (plant.parent / "identify.md").read_text() if (plant.parent / "identify.md").is_file() else ""
         varies = [w for line in md.splitlines() if line.startswith("gcs tune")
                   for w in line.split() if w.startswith("sim.vehicle.")]
+        start_deg = before.get("start_heading_deg", float("nan"))
+        with Firmware(instance=0, plant="vectored") as fw:
+            check = gcs(["preflight", "--connect", fw.url, "--profile", str(PROFILE)], 120)
+        offer = re.search(r"choose t_b >= ([0-9.]+) s", check.stdout + check.stderr)
+        tb = float(offer.group(1)) if offer else None
+        print(f"the check on the measured vehicle: t_b {tb if tb else 'as the profile has it'}"
+              f" from {start_deg:.0f} deg")
         t0 = time.time()
         cmd = [sys.executable, "-m", "gcs", "tune", str(PROFILE), "--plant", str(plant), "--trials", str(args.trials),
                "--out", str(out / "tune"), "--quiet", "--no-plots"]
+        if start_deg == start_deg:  # the firmware's start: the situation the tune is for
+            cmd += ["--set", f"sim.initial_yaw_deg={start_deg:.1f}"]
+        if tb is not None:
+            cmd += ["--set", f"controller.t_b_s={tb:g}"]
         for v in varies:
             cmd += ["--vary", v]
         tune = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True)
@@ -118,7 +145,8 @@ def main() -> int:
     print(f"tune: {args.trials} trials on the identified plant, --vary {' '.join(varies) or '(none)'}: {t_tune:.0f} s")
     print(f"{'figure':<28} {'un-tuned':>10} {'tuned':>10}   target")
     targets = {"depth_cm": "<= 0.5", "yaw_deg": "<= 1.0"}
-    for k in ("depth_cm", "yaw_deg", "depth_after_cm", "yaw_after_deg", "depth_conv_s", "yaw_conv_s", "t_b_s"):
+    for k in ("depth_cm", "yaw_deg", "depth_after_cm", "yaw_after_deg", "depth_conv_s", "yaw_conv_s", "t_b_s",
+              "start_heading_deg", "preflight_skipped"):
         print(f"{k:<28} {before.get(k, float('nan')):>10.2f} {after.get(k, float('nan')):>10.2f}   "
               f"{targets.get(k, '')}")
     print(f"(flights {t_untuned:.0f} s and {t_tuned:.0f} s wall)")

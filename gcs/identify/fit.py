@@ -236,7 +236,8 @@ def _physical(axes: dict[str, AxisResult], m: float, s: float, s_given: bool, iz
         out.append(Param("heave inertia per thrust", mm.inertia, 1.96 * se[0], "kg"))
         under = (f"over zero, impossible: the dry mass is over the inertia, so the thrust scale is over "
                  f"{m / mm.inertia:.3g}" if total < m else "")
-        out.append(Param("Z_wdot", -(total - m), 1.96 * s * se[0], "kg", "; ".join(x for x in (assumed_s, under) if x)))
+        z_note = "; ".join(x for x in (assumed_s, under) if x)
+        out.append(Param("Z_wdot", m - total + 0.0, 1.96 * s * se[0], "kg", z_note))
         hr = axes["heave"]
         out.append(Param("Z_w", -s * mm.linear_damping, 1.96 * s * se[1], "N s/m", pinned(hr, 0, assumed_s)))
         out.append(Param("Z_w|w|", -s * mm.quadratic_damping, 1.96 * s * se[2], "N s^2/m^2", pinned(hr, 1, assumed_s)))
@@ -248,7 +249,7 @@ def _physical(axes: dict[str, AxisResult], m: float, s: float, s_given: bool, iz
         izz_note = ("" if izz_given else
                     f"with the model's I_z {izz:g} kg m^2 (not weighed: the data give I_z + |N_rdot|)")
         out.append(Param("yaw inertia per thrust", mm.inertia, 1.96 * se[0], "kg m^2"))
-        out.append(Param("N_rdot", -(s * mm.inertia - izz), 1.96 * s * se[0], "kg m^2",
+        out.append(Param("N_rdot", izz - s * mm.inertia + 0.0, 1.96 * s * se[0], "kg m^2",
                          "; ".join(x for x in (assumed_s, izz_note) if x)))
         yr = axes["yaw"]
         out.append(Param("N_r", -s * mm.linear_damping, 1.96 * s * se[1], "N m s/rad", pinned(yr, 0, assumed_s)))
