@@ -148,7 +148,7 @@ def from_run_dir(run_dir: str | Path) -> FlightData:
 
 def from_tlog(path: str | Path) -> FlightData:
     """A dive's tlog (any station's: QGroundControl, MAVProxy, ours), on its ATTITUDE times:
-    depth from SCALED_PRESSURE2 (the Bar30, relative to its first value at the surface...)
+    depth from SCALED_PRESSURE2 (the Bar30, against its first reading, taken at the surface)
     when present, else VFR_HUD's altitude (the EKF's, negated); PWMs from SERVO_OUTPUT_RAW;
     voltage from SYS_STATUS; valid while the HEARTBEAT says armed."""
     from pymavlink import mavutil

@@ -16,7 +16,7 @@ from gcs.profile import Profile
 from gcs.runtime.operator import CommandRefused, Operator
 from gcs.runtime.session import Session
 
-__all__ = ["CalibrationHost", "start_calibration"]
+__all__ = ["CalibrationHost", "between_missions", "start_calibration"]
 
 _NAME = "calibrate"
 
@@ -36,13 +36,19 @@ class CalibrationHost(Protocol):
 _running: weakref.WeakKeyDictionary[Session, asyncio.Task[None]] = weakref.WeakKeyDictionary()
 
 
+def between_missions(app: CalibrationHost, name: str) -> None:
+    """Refuse ``name`` (CommandRefused) unless connected and no mission is running: what a
+    command that talks to the vehicle on its own needs (this calibration, the identification)."""
+    if not app.session.connected:
+        raise CommandRefused(name, "not connected yet")
+    if app.operator.mission_active():
+        raise CommandRefused(name, "a mission is running")
+
+
 def start_calibration(app: CalibrationHost) -> str:
     """Start the calibration in the background; what it is doing, or CommandRefused."""
     op, session = app.operator, app.session
-    if not session.connected:
-        raise CommandRefused(_NAME, "not connected yet")
-    if op.mission_active():
-        raise CommandRefused(_NAME, "a mission is running")
+    between_missions(app, _NAME)
     if op.armed_or_flying():
         raise CommandRefused(_NAME, "the vehicle is armed: disarm it first (z); ArduSub refuses to calibrate armed")
     if op.preflight_running():

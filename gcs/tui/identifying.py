@@ -11,28 +11,17 @@ from __future__ import annotations
 
 import asyncio
 import math
-from typing import Protocol
 
 from gcs.profile import Profile
-from gcs.runtime.operator import CommandRefused, Operator
-from gcs.runtime.session import Session
+from gcs.runtime.operator import CommandRefused
+from gcs.tui.calibration import CalibrationHost as IdentifyHost  # the same needs of the app
+from gcs.tui.calibration import between_missions
 
 __all__ = ["IdentifyHost", "start_identify"]
 
 _NAME = "identify"
 #: how many of the manoeuvre's steps to fly (None: all; the tests fly a few)
 STEPS: int | None = None
-
-
-class IdentifyHost(Protocol):
-    """What the identification needs of the app (:class:`gcs.tui.app.GcsApp` has it)."""
-
-    session: Session
-    operator: Operator
-
-    @property
-    def profile(self) -> Profile: ...
-    def say(self, text: str) -> None: ...
 
 
 def _fit_lines(run_dir: str, profile: Profile) -> list[str]:
@@ -61,10 +50,7 @@ def start_identify(app: IdentifyHost) -> str:
     from gcs.identify.command import manoeuvre_profile
 
     op, session = app.operator, app.session
-    if not session.connected:
-        raise CommandRefused(_NAME, "not connected yet")
-    if op.mission_active():
-        raise CommandRefused(_NAME, "a mission is running")
+    between_missions(app, _NAME)
     profile = app.profile
     tm = session.vehicle.tm
     src = profile.mission.depth_source

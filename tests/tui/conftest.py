@@ -57,6 +57,13 @@ async def connected(pilot, app) -> None:
     await until(pilot, lambda: app.session.connected, "the vehicle to connect")
 
 
+async def checked(pilot, app) -> None:
+    """Connected, and the first pre-dive checks done."""
+    await connected(pilot, app)
+    await until(pilot, lambda: not app.operator.preflight_running() and app.operator.preflight_obs is not None,
+                "the first checks")
+
+
 async def fly_to(pilot, app, t_s: float, *, arm_first: bool = False) -> None:
     """Connect, arm with ``a`` first if asked (else ``s`` arms), start with ``s``, and wait
     until the mission has flown ``t_s`` s: the start most tests of a flying app share."""

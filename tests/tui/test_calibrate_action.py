@@ -7,7 +7,7 @@ from dataclasses import replace
 
 from gcs.tui.screens import ChecklistScreen
 
-from .conftest import connected, press, sim_time_passes, until
+from .conftest import checked, connected, press, sim_time_passes, until
 
 SIZE = (110, 34)
 
@@ -47,9 +47,7 @@ async def test_c_is_refused_while_armed(tuned_profile, make_app):
     profile = replace(tuned_profile, sim=replace(tuned_profile.sim, boot_elapsed_s=30.0))
     app = make_app(profile)
     async with app.run_test(size=SIZE) as pilot:
-        await connected(pilot, app)
-        await until(pilot, lambda: not app.operator.preflight_running() and app.operator.preflight_obs is not None,
-                    "the first checks")
+        await checked(pilot, app)
         await press(app, "a")
         await until(pilot, lambda: app.simulator.armed and app.session.vehicle.tm.armed, "the vehicle to arm")
         await press(app, "k")

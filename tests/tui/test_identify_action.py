@@ -9,7 +9,7 @@ import yaml
 
 import gcs.tui.identifying as identifying
 
-from .conftest import connected, press, until
+from .conftest import checked, press, until
 
 SIZE = (110, 34)
 
@@ -26,9 +26,7 @@ async def test_i_flies_the_manoeuvre_and_says_the_fit(tuned_profile, make_app, m
     profile = replace(tuned_profile, sim=replace(tuned_profile.sim, boot_elapsed_s=30.0, initial_depth_m=0.5))
     app = make_app(profile)
     async with app.run_test(size=SIZE) as pilot:
-        await connected(pilot, app)
-        await until(pilot, lambda: not app.operator.preflight_running() and app.operator.preflight_obs is not None,
-                    "the first checks")
+        await checked(pilot, app)
         await press(app, "i")
         await until(pilot, lambda: said(app, "identify: the manoeuvre from"), "the start")
         await until(pilot, lambda: app.operator.mission is not None and app.operator.mission.plan.profile.name
