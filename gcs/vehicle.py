@@ -174,9 +174,10 @@ class Vehicle:
             # tasks sending the same command at once (an ABORT's disarm and the mission's own)
             # both return on it — taking it left the second with a KeyError and the mission
             # half shut down (CI, 2026-12-22)
+            newer = self._newer_ack(command, self._acks.get(command))  # before the send: its ACK may come at once
             tsys, tcomp = self.link.target
             self.link.send(mavlink.MAVLink_command_long_message(tsys, tcomp, command, attempt, *p))
-            if await self.until(self._newer_ack(command, self._acks.get(command)), timeout_s):
+            if await self.until(newer, timeout_s):
                 return self._acks[command][0]
         raise VehicleError(f"{name}: no COMMAND_ACK after {retries + 1} tries of {timeout_s:g} s")
 
