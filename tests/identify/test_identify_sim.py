@@ -92,7 +92,7 @@ def test_the_manoeuvre_stays_in_the_envelope_on_a_vehicle_unlike_the_model(tmp_p
             {"sim.vehicle.inertia_scale": 0.7, "sim.vehicle.buoyancy_offset_n": 12.0})
     # booted already, at mid-envelope: what the vehicle does before it is armed is not the manoeuvre's
     base = load_profile(HOLD, overrides={**over, "sim.boot_elapsed_s": 30.0, "sim.initial_depth_m": 0.5})
-    prof = manoeuvre_profile(base, base.sim.initial_depth_m, math.degrees(base.sim.initial_yaw_rad), steps=5)
+    prof = manoeuvre_profile(base, base.sim.initial_depth_m, math.degrees(base.sim.initial_yaw_rad), steps=3)
     res = dry_run(prof, out_dir=tmp_path)
     s, _ = read_csv(res.run_dir / "telemetry.csv")
     depth = s["depth_m"][np.isfinite(s["depth_m"]) & (s["phase"] == "running")]

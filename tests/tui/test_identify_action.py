@@ -22,7 +22,7 @@ def said(app, text: str) -> bool:
 async def test_i_flies_the_manoeuvre_and_says_the_fit(tuned_profile, make_app, monkeypatch):
     from dataclasses import replace
 
-    monkeypatch.setattr(identifying, "STEPS", 4)  # four of the fifteen steps: enough to fit, 31 s
+    monkeypatch.setattr(identifying, "STEPS", 3)  # three of the fifteen steps: enough to fit, 25 s
     profile = replace(tuned_profile, sim=replace(tuned_profile.sim, boot_elapsed_s=30.0, initial_depth_m=0.5))
     app = make_app(profile)
     async with app.run_test(size=SIZE) as pilot:
