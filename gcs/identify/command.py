@@ -38,17 +38,11 @@ def add_parser(sub: Any) -> None:
 
 
 def _profile(args: argparse.Namespace) -> Any:
-    from gcs.profile import load_profile, parse_overrides
+    """``--profile`` (default: the TUI's hold) with ``--set``."""
+    from gcs.profile import parse_overrides
+    from gcs.tui.startup import default_profile
 
-    overrides = parse_overrides(args.set or [])
-    if args.profile is not None:
-        return load_profile(args.profile, overrides=overrides or None)
-    from importlib import resources
-
-    from gcs.tui.startup import DEFAULT_PROFILE
-
-    with resources.as_file(resources.files("gcs").joinpath("data", "profiles", DEFAULT_PROFILE)) as f:
-        return load_profile(f, overrides=overrides or None)
+    return default_profile(args.profile, parse_overrides(args.set or []) or None)
 
 
 def manoeuvre_profile(profile: Any, depth_m: float, heading_deg: float, scale: float = 1.0,
@@ -90,11 +84,10 @@ async def _where_is_it(profile: Any, url: str, opts: Any) -> tuple[float, float]
         await session.close(disarm=False)
 
 
-def _fly(args: argparse.Namespace) -> Path:
-    """Fly the manoeuvre (live or embedded); the run directory."""
+def _fly(args: argparse.Namespace, profile: Any) -> Path:
+    """Fly the manoeuvre from ``profile`` (live or embedded); the run directory."""
     from gcs.runtime.runner import LinkOptions, dry_run, run_live, run_summary
 
-    profile = _profile(args)
     if args.sitl:
         ident = manoeuvre_profile(profile, profile.sim.initial_depth_m, math.degrees(profile.sim.initial_yaw_rad),
                                 args.scale)
@@ -124,14 +117,15 @@ def cmd_identify(args: argparse.Namespace) -> int:
     from gcs.control.authority import NotExcited
     from gcs.identify.data import load_flight
     from gcs.identify.fit import identify
-    from gcs.identify.report import write_outputs
+    from gcs.identify.report import summary_lines, write_outputs
 
     flying = args.sitl or args.connect is not None
     if flying == (args.source is not None) or (args.sitl and args.connect):
         raise UsageError("identify: give a run directory or tlog, or one of --connect URL / --sitl (to fly first)")
     if not 0.0 < args.scale <= 1.0:
         raise UsageError(f"--scale: expected a number in (0, 1], got {args.scale:g}")
-    source = _fly(args) if flying else Path(args.source)
+    profile = _profile(args)  # flies the manoeuvre, and its model is what the overlay keeps
+    source = _fly(args, profile) if flying else Path(args.source)
     try:
         data = load_flight(source)
         held = load_flight(args.holdout) if args.holdout else None
@@ -143,16 +137,8 @@ def cmd_identify(args: argparse.Namespace) -> int:
         raise UsageError(f"identify: {exc}") from None
     out = Path(args.out) if args.out and not flying else (source if source.is_dir() else
                                                           source.with_name(source.stem + "-identify"))
-    base = _profile(args).sim.vehicle  # the model the overlay keeps for what was not identified
-    plant, md = write_outputs(res, out, base)
-    for axis, r in res.axes.items():
-        if r.fit is None:
-            print(r.problem)
-        else:
-            held_txt = "" if r.r2_heldout is None else f"; held-out R² {r.r2_heldout:.3f}"
-            print(f"{axis}: {r.fit.describe()}{held_txt}")
-    for line in res.problems:
-        if not line.startswith("cannot identify"):
-            print(line)
+    plant, md = write_outputs(res, out, profile.sim.vehicle)  # what was not identified stays the model's
+    for line in summary_lines(res):
+        print(line)
     print(f"wrote {plant} and {md}")
     return 1 if res.problems else 0

@@ -13,7 +13,7 @@ import yaml
 from gcs.identify.fit import G_MPS2, MIN_R2_HELDOUT, Identified
 from sitl.params import VehicleParams, effective_vehicle
 
-__all__ = ["plant_overlay", "write_outputs", "robust_varies"]
+__all__ = ["plant_overlay", "write_outputs", "robust_varies", "summary_lines"]
 
 
 def plant_overlay(res: Identified, base: VehicleParams | None = None) -> dict[str, Any]:
@@ -38,6 +38,19 @@ def plant_overlay(res: Identified, base: VehicleParams | None = None) -> dict[st
         "quadratic_damping": [float(x) for x in dq],
         "inertia_scale": 1.0, "added_mass_scale": 1.0, "drag_scale": 1.0, "buoyancy_offset_n": 0.0}
     return {"sim": {"vehicle": veh, "thrusters": {"thrust_scale": res.thrust_scale}}}
+
+
+def summary_lines(res: Identified) -> list[str]:
+    """The fit for an operator: per axis its numbers and held-out R² (or why it was not
+    identified), then the other problems (``gcs identify``'s output, the TUI's lines)."""
+    lines = []
+    for axis, r in res.axes.items():
+        if r.fit is None:
+            lines.append(r.problem or f"{axis}: not identified")
+        else:
+            held = "" if r.r2_heldout is None else f"; held-out R² {r.r2_heldout:.3f}"
+            lines.append(f"{axis}: {r.fit.describe()}{held}")
+    return lines + [p for p in res.problems if not p.startswith("cannot identify")]
 
 
 def robust_varies(res: Identified) -> list[str]:

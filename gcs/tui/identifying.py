@@ -29,7 +29,7 @@ def _fit_lines(run_dir: str, profile: Profile) -> list[str]:
     from gcs.control.authority import NotExcited
     from gcs.identify.data import load_flight
     from gcs.identify.fit import identify
-    from gcs.identify.report import write_outputs
+    from gcs.identify.report import summary_lines, write_outputs
 
     mass = profile.sim.vehicle.mass * profile.sim.vehicle.inertia_scale
     try:
@@ -37,12 +37,10 @@ def _fit_lines(run_dir: str, profile: Profile) -> list[str]:
     except NotExcited as exc:
         return [f"identify: {exc}"]
     plant, _ = write_outputs(res, run_dir, profile.sim.vehicle)
-    lines = [r.problem or "" if r.fit is None else f"identify {axis}: {r.fit.describe()}"
-             for axis, r in res.axes.items()]
-    lines += [p for p in res.problems if not p.startswith("cannot identify")]
+    lines = [f"identify {line}" for line in summary_lines(res)]
     lines.append(f"identify: {plant} (dry mass {mass:g} kg from the profile's model: "
                  f"gcs identify {run_dir} --mass KG refits with the weighed one)")
-    return [x for x in lines if x]
+    return lines
 
 
 def start_identify(app: IdentifyHost) -> str:

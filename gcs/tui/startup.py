@@ -10,9 +10,10 @@ import logging
 import os
 import signal
 from collections import deque
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Mapping
 from importlib import resources
 from pathlib import Path
+from typing import Any
 
 from gcs.profile import Profile, load_profile
 
@@ -24,8 +25,9 @@ __all__ = ["DEFAULT_PROFILE", "default_profile", "logging_into", "terminal_fds",
 DEFAULT_PROFILE = "hold-smcft-50hz.yaml"
 
 
-def default_profile(path: str | Path | None = None) -> Profile:
-    """``path``, else the shipped :data:`DEFAULT_PROFILE` (package data, whatever the cwd).
+def default_profile(path: str | Path | None = None, overrides: Mapping[str, Any] | None = None) -> Profile:
+    """``path``, else the shipped :data:`DEFAULT_PROFILE` (package data, whatever the cwd),
+    with ``overrides`` (``--set``) applied as :func:`load_profile` takes them.
 
     Raises
     ------
@@ -33,10 +35,10 @@ def default_profile(path: str | Path | None = None) -> Profile:
         The given file is not a valid profile.
     """
     if path is not None:
-        return load_profile(path)
+        return load_profile(path, overrides=overrides)
     shipped = resources.files("gcs").joinpath("data", "profiles", DEFAULT_PROFILE)
     with resources.as_file(shipped) as file:
-        return load_profile(file)
+        return load_profile(file, overrides=overrides)
 
 
 class _ToApp(logging.Handler):
